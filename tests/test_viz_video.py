@@ -188,3 +188,15 @@ def test_importing_the_video_module_first_chooses_egl_when_headless() -> None:
     late = "import os, mujoco, planlearn.viz.video; print(os.environ.get('MUJOCO_GL'))"
     proc = subprocess.run([sys.executable, "-c", late], env=env, capture_output=True, text=True, timeout=60)
     assert proc.stdout.strip() == "None", proc.stderr  # too late to change MuJoCo's choice: left alone
+
+
+def test_render_error_lives_in_errors_and_its_old_names_still_import() -> None:
+    import planlearn.envs._render as env_render
+    import planlearn.viz.video as video
+    from planlearn.errors import PlanlearnError, RenderUnavailableError
+
+    # one class under every name, so `except` on any of them catches what either renderer raises
+    assert env_render.RenderUnavailableError is RenderUnavailableError
+    assert video.RenderUnavailableError is RenderUnavailableError
+    assert issubclass(RenderUnavailableError, PlanlearnError)  # the CLI prints it as one line
+    assert issubclass(RenderUnavailableError, RuntimeError)  # what the environments raised before the move

@@ -40,3 +40,11 @@ class InputError(PlanlearnError):
 
 class SimulationError(PlanlearnError):
     """The physics went wrong (NaN, solver warning): callers turn it into a failed trial."""
+
+
+class RenderUnavailableError(PlanlearnError, RuntimeError):
+    """No OpenGL context could be made for off-screen rendering (a video, an environment's ``render()``).
+
+    A ``RuntimeError`` as well, since that is what ``planlearn.envs`` raised before the error moved here, and a
+    ``PlanlearnError`` so that the CLI prints it as one line saying what to set or install.
+    """

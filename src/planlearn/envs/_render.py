@@ -14,11 +14,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from planlearn.errors import RenderUnavailableError
 from planlearn.sim import require_names
 
-
-class RenderUnavailableError(RuntimeError):
-    """No OpenGL context could be made for off-screen rendering."""
+__all__ = ["CameraConfig", "RenderUnavailableError", "TrackingRenderer"]  # the error's old home: still importable
 
 
 @dataclass(frozen=True)

@@ -54,8 +54,7 @@ from typing import TYPE_CHECKING, Any  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from planlearn.envs._render import RenderUnavailableError as _EnvRenderUnavailableError  # noqa: E402
-from planlearn.errors import PlanlearnError  # noqa: E402
+from planlearn.errors import PlanlearnError, RenderUnavailableError  # noqa: E402 - also importable from here
 from planlearn.gait.robot import Biped, BipedConfig  # noqa: E402
 from planlearn.sim import require_names  # noqa: E402
 from planlearn.viz.writer import VIDEO_SUFFIXES, VideoDependencyError, VideoWriter  # noqa: E402, F401
@@ -77,10 +76,6 @@ GL_PACKAGES: dict[str, str] = {
 
 
 # ---- errors ------------------------------------------------------------------------------------------------
-class RenderUnavailableError(_EnvRenderUnavailableError, PlanlearnError):
-    """No OpenGL context for off-screen rendering (the environments' error type, printed by the CLI)."""
-
-
 def gl_help(exc: BaseException | str) -> str:
     """What failed and exactly what to do about it, for the GL back-end in force."""
     backend = (os.environ.get("MUJOCO_GL") or "").lower()
