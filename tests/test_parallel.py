@@ -4,6 +4,16 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -106,3 +116,89 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
         with pytest.raises(ValueError, match="math domain error"):
             list(rex.map_unordered(math.sqrt, [1.0, -1.0]))
     assert not ray.is_initialized(), "the executor shuts down the instance it started"
+
+
+# ---- an existing cluster (`ray start --head`), joined with --address ---------------------------------------------
+RAY_BIN = Path(sys.executable).with_name("ray")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture
+def ray_head() -> Iterator[tuple[str, dict[str, str], Path]]:
+    """A one-node cluster started as a user would (`ray start --head`): its address, the client environment and
+    the head's temp dir.
+
+    Stopped by its own process id, not `ray stop`: that kills every Ray process of the machine, including the local
+    instance another test worker may be running at the same time. `--block` keeps `ray start` in the foreground,
+    and on SIGTERM it stops exactly the processes it started (their reaper catches the rest if it is killed).
+    """
+    if not ray_available() or not RAY_BIN.exists():
+        pytest.skip(f"needs ray and its `ray` executable beside {sys.executable} (pip install 'planlearn[ray]')")
+    port = _free_port()
+    # Own temp dir: nothing is left in /tmp/ray for `--address auto` to find. Short: Ray's socket paths inside it
+    # must stay under the 107-character limit of Unix sockets, which pytest's tmp_path can exceed.
+    temp = tempfile.mkdtemp(prefix="plray")
+    # Its own token, so nothing depends on ~/.ray/auth_token; a client joining a cluster needs RAY_AUTH_MODE=token
+    # explicitly (Ray 2.60 turns it on by default only for the processes that start a cluster).
+    env = {**os.environ, "RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": secrets.token_hex(32)}
+    log_path = Path(temp) / "head.log"
+    with log_path.open("w") as log:
+        head = subprocess.Popen(
+            [str(RAY_BIN), "start", "--head", "--port", str(port), "--num-cpus", "2", "--block",
+             "--include-dashboard=false", "--disable-usage-stats", "--temp-dir", temp],
+            env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+        )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        while "block forever" not in log_path.read_text():
+            assert head.poll() is None, f"ray start --head exited with {head.returncode}:\n{log_path.read_text()}"
+            assert time.monotonic() < deadline, f"the head did not come up in 60 s:\n{log_path.read_text()}"
+            time.sleep(0.2)
+        yield f"127.0.0.1:{port}", env, Path(temp)
+    finally:
+        head.terminate()
+        try:
+            head.wait(timeout=45)  # it drains for up to 30 s
+        except subprocess.TimeoutExpired:
+            head.kill()
+            head.wait(timeout=15)
+        shutil.rmtree(temp, ignore_errors=True)
+
+
+def test_instruct_on_an_existing_cluster_equals_the_process_pool(ray_head, tmp_path) -> None:
+    from planlearn.cli import main
+
+    address, env, head_dir = ray_head
+    argv = ["terrain", "instruct", "--count", "2", "--seed", "0", "--budget", "30", "--quiet"]
+    on_ray = subprocess.run(  # another process, as a user submits: the test's own Ray state stays untouched
+        [sys.executable, "-m", "planlearn", *argv, "--out", str(tmp_path / "ray.csv"), "--executor", "ray",
+         "--address", address],
+        env=env, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert on_ray.returncode == 0, on_ray.stderr[-3000:]
+    assert "2 fields searched" in on_ray.stdout
+    assert main([*argv, "--out", str(tmp_path / "pool.csv"), "--workers", "2"]) == 0
+    pool_rows, ray_rows = ((tmp_path / f).read_text().splitlines() for f in ("pool.csv", "ray.csv"))
+    assert len(pool_rows) > 3 and sorted(pool_rows) == sorted(ray_rows)  # rows arrive in finishing order
+    # the command joined this head (a private local instance would have logged its driver elsewhere)
+    assert list(head_dir.glob("session_*/logs/python-core-driver-*.log")), "no driver joined the head"
+
+
+def test_terrain_fan_out_commands_take_the_executor_options() -> None:
+    from planlearn.cli import TERRAIN_FAN_OUT, build_parser
+
+    parser = build_parser()
+    needed = {"instruct": ["--out", "x.csv"], "dagger": ["--data", "x.csv", "--dagger-out", "y.csv", "--out", "z"]}
+    for name in TERRAIN_FAN_OUT:
+        base = ["terrain", name, *needed.get(name, [])]
+        args = parser.parse_args([*base, "--executor", "serial", "--workers", "3"])
+        assert executor_spec(args) == ExecutorSpec("serial") and args.workers == 3
+        # the handler runs under the chosen executor: a bad pair is refused before any work starts
+        bad = parser.parse_args([*base, "--address", "auto"])
+        with pytest.raises(SystemExit, match="needs --executor ray"):
+            bad.handler(bad)

@@ -139,6 +139,20 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return run_demo(quick=True)
 
 
+# The terrain commands that fan fields out. Their parsers belong to planlearn.terrain.commands, so the executor
+# options are added here, once for all of them (skipped where a parser already has its own).
+TERRAIN_FAN_OUT = ("calibrate", "instruct", "dagger", "evaluate")
+
+
+def _add_terrain_executor_options(terrain: argparse._SubParsersAction) -> None:
+    for name in TERRAIN_FAN_OUT:
+        p = terrain.choices.get(name)
+        if p is None or any("--executor" in a.option_strings for a in p._actions):
+            continue
+        add_executor_options(p, workers=False)  # each has its own --workers
+        p.set_defaults(handler=with_executor(p.get_default("handler")))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="planlearn", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -190,6 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
     from planlearn.interop.commands import add_terrain_interop_parsers
 
     add_terrain_interop_parsers(terrain)
+    _add_terrain_executor_options(terrain)
 
     p = sub.add_parser("demo", help="the quick demo that `make demo` runs")
     p.set_defaults(handler=cmd_demo)
