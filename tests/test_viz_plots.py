@@ -1,5 +1,5 @@
 """Terrain figures: height map with paths, the learned tree, the evaluation summary, the region layout — real PNGs of
-sensible size, paths read from evaluate's JSON form, fields rebuilt from their ids."""
+sensible size, paths read from evaluate's JSON form, fields rebuilt from their recorded sources or their ids."""
 
 from __future__ import annotations
 
@@ -8,11 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planlearn.errors import InputError
 from planlearn.terrain.features import feature_names
-from planlearn.terrain.stepfield import generate, read_csv
+from planlearn.terrain.stepfield import FieldConfig, generate, read_csv, write_csv
 from planlearn.terrain.tree import SklearnTreeLearner, model_to_json, save_model
 from planlearn.viz.terrain_plots import (
     field_from_id,
+    field_of_entry,
     map_png_path,
     paths_from_evaluation,
     plot_evaluation_summary,
@@ -137,6 +139,48 @@ def test_evaluation_plots_beside_the_json(tmp_path: Path) -> None:
     for p in written:
         assert min(png_size(p)) > 300
     assert png_size(plot_evaluation_summary(result, tmp_path / "s.png"))[0] > 600
+
+
+def test_fields_rebuilt_from_a_recorded_source(tmp_path: Path) -> None:
+    # format /2 records where each field came from, options included: no guessing from the id
+    two_pallets = {"pattern": "random", "seed": 3, "config": {"pallets": 2, "max_units": 3}}
+    rebuilt = field_of_entry({"field": "my-course", "source": two_pallets})
+    assert rebuilt == generate("random", 3, FieldConfig(pallets=2, max_units=3)) and rebuilt.rows == 24
+    (tmp_path / "sub").mkdir()
+    write_csv(read_csv(DATA / "random_seed0.csv"), tmp_path / "sub" / "f.csv")
+    entry = {"field": "f.csv", "source": {"csv": "f.csv", "post_width_m": 0.1}}
+    assert field_of_entry(entry, tmp_path / "sub") == read_csv(DATA / "random_seed0.csv")  # relative to the JSON
+    assert field_of_entry(entry, tmp_path) is None  # not there: skipped, not fatal
+    assert field_of_entry({"field": "random-s7"}) == generate("random", 7)  # format /1: from the id
+    with pytest.raises(InputError, match=r"eval\.json: field 'x': source has no 'seed'"):
+        field_of_entry({"field": "x", "source": {"pattern": "random"}}, where="eval.json")
+    with pytest.raises(InputError, match=r"field 'x': source.*unexpected keyword"):
+        field_of_entry({"field": "x", "source": {"pattern": "random", "seed": 1, "config": {"rows": 3}}})
+
+
+def test_recorded_paths_are_drawn_and_old_files_re_traced(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import planlearn.viz.terrain_plots as plots
+    from planlearn.cli import main
+    from planlearn.io import atomic_write_json
+
+    def no_rerun(*args: object, **kwargs: object) -> None:
+        raise AssertionError("recorded paths must be drawn as they are, not re-run")
+
+    recorded = evaluation("random-s0")
+    with monkeypatch.context() as m:
+        m.setattr(plots, "trace_paths", no_rerun)
+        written = write_evaluation_plots(tmp_path / "new.json", recorded, trace=True)
+    assert [p.name for p in written] == ["new.summary.png", "new.random-s0.map.png"]
+    # a /1 file without paths: maps only with --trace, which re-runs the controllers it names
+    old = evaluation("random-s0")
+    old["fields"][0]["controllers"] = {
+        name: {k: v for k, v in run.items() if k != "path"} | {"outcome": "failure", "reason": "stuck"}
+        for name, run in (("always-forward", old["fields"][0]["controllers"]["tree"]),)
+    }
+    atomic_write_json(tmp_path / "old.json", old)
+    assert [p.name for p in write_evaluation_plots(tmp_path / "old.json", old)] == ["old.summary.png"]
+    assert main(["plot", "evaluation", str(tmp_path / "old.json"), "--trace"]) == 0
+    assert png_size(tmp_path / "old.random-s0.map.png")[0] > 500
 
 
 def test_tree_figure_from_model_and_json(tmp_path: Path) -> None:

@@ -162,16 +162,28 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from planlearn.io import atomic_write_json
     from planlearn.terrain.evaluate import evaluate, format_table
     from planlearn.terrain.tree import load_model
+    from planlearn.viz.commands import film_evaluation
 
     model = load_model(args.model) if args.model else None
     controllers = args.controllers if model is not None else [c for c in args.controllers if c != "tree"]
-    result = evaluate(sources(args), model, controllers, instructor_config(args), workers=args.workers,
+    todo = sources(args)
+    result = evaluate(todo, model, controllers, instructor_config(args), workers=args.workers,
                       seed=args.random_seed, progress=not args.quiet)  # fmt: skip
     result["model"] = args.model
     print(format_table(result["summary"]))
     if args.json:
         atomic_write_json(args.json, result)
         print(f"per-field results in {args.json}")
+        if not args.no_plots:
+            from planlearn.viz.terrain_plots import write_evaluation_plots
+            from planlearn.viz.tree_plots import write_tree_plot
+
+            # the paths recorded in the JSON are drawn as they are: nothing is re-run for the figures
+            figures = write_evaluation_plots(args.json, result, max_fields=args.plot_fields or len(todo))
+            if model is not None and "tree" in controllers:
+                figures.append(write_tree_plot(args.json, model))  # results.json → results.tree.png
+            print("figures: " + ", ".join(str(f) for f in figures))
+    film_evaluation(args, todo, model)  # last: without GL the results and figures are written before the error
     return 0
 
 
@@ -243,7 +255,12 @@ def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersA
     add_instructor_options(p)
     p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=list(CONTROLLERS))
     p.add_argument("--random-seed", type=int, default=0, help="seed of the random controller")
-    p.add_argument("--json", help="write per-field, per-controller results here")
+    p.add_argument("--json", help="write per-field results (each run's path and actions too) here")
+    p.add_argument("--no-plots", action="store_true", help="no figures beside --json (summary, height maps, tree)")
+    p.add_argument("--plot-fields", type=int, default=0, metavar="N", help="height maps of the first N fields only")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    from planlearn.viz.commands import add_video_option
+
+    add_video_option(p)  # --video run.mp4: each controller on the first field, as run.<controller>.mp4
     p.set_defaults(handler=cmd_evaluate)
     return terrain

@@ -261,7 +261,7 @@ def cmd_plot_evaluation(args: argparse.Namespace) -> int:
 
 
 def cmd_plot_tree(args: argparse.Namespace) -> int:
-    from planlearn.viz.terrain_plots import plot_tree
+    from planlearn.viz.tree_plots import plot_tree
 
     depth = args.max_depth or None
     out = args.out or Path(args.model).with_suffix("").with_suffix(".tree.png")

@@ -154,12 +154,12 @@ class _Run:
 
 
 def _kind(obj: Any) -> str:
-    from planlearn.terrain.evaluate import FORMAT as EVAL_FORMAT
+    from planlearn.terrain.evaluate import FORMATS as EVAL_FORMATS
     from planlearn.terrain.tree import FORMAT as TREE_FORMAT
 
     if not isinstance(obj, dict):
         return "other"
-    if obj.get("format") == EVAL_FORMAT:
+    if obj.get("format") in EVAL_FORMATS:  # /1 files (no recorded paths) are still read
         return "evaluation"
     if obj.get("format") == TREE_FORMAT:
         return "tree"
@@ -240,7 +240,7 @@ def _gait_attempt(run: _Run, path: Path, obj: Mapping[str, Any]) -> str:
 
 def _evaluation(run: _Run, path: Path, obj: Mapping[str, Any]) -> str:
     from planlearn.viz.terrain_plots import (
-        field_from_id,
+        field_of_entry,
         map_png_path,
         paths_from_evaluation,
         plot_evaluation_summary,
@@ -311,7 +311,7 @@ def _evaluation(run: _Run, path: Path, obj: Mapping[str, Any]) -> str:
             break
         if png.is_file():  # written beside the JSON (by `plot evaluation`, possibly re-traced)
             parts.append(run.file_figure(png, caption))
-        elif fid in recorded and (fld := field_from_id(fid, path.parent)) is not None:
+        elif fid in recorded and (fld := field_of_entry(entry, path.parent, str(path))) is not None:
             paths, outcomes = recorded[fid]
 
             def draw(out: Path, f: Any = fld, p: Any = paths, o: Any = outcomes, c: str = caption) -> Path:
@@ -331,7 +331,7 @@ def _evaluation(run: _Run, path: Path, obj: Mapping[str, Any]) -> str:
 
 def _tree(run: _Run, path: Path, obj: Mapping[str, Any]) -> str:
     from planlearn.terrain.tree import format_rules, model_from_json
-    from planlearn.viz.terrain_plots import plot_tree
+    from planlearn.viz.tree_plots import plot_tree
 
     params = ", ".join(f"{k}={v}" for k, v in (obj.get("params") or {}).items()) or "—"
     parts = [

@@ -1,21 +1,20 @@
-"""Terrain figures (PNG): the height map with controllers' paths, the learned tree, the region layout.
+"""Terrain figures (PNG): the height map with controllers' paths, the evaluation summary, the region layout.
 
 * :func:`plot_height_map` draws a step field from above (x along travel to the right, y left up, as in
   ``planlearn.terrain.stepfield``) with any number of paths — the instructor's, the tree's … — each a sequence
   of tracked poses ``(x, y[, yaw])``, its start, its end (○ success, × failure) and the goal line.
 * :func:`paths_from_evaluation` reads paths from ``planlearn terrain evaluate --json`` where each controller's
   result has a ``"path"`` ([x, y, yaw] before the first and after each action); :func:`trace_paths` re-runs
-  controllers on a field to get them when it does not (``record_terrain_run`` without a video).
-* :func:`plot_tree` draws a model in ``planlearn.terrain.tree``'s JSON form: tests in the internal nodes, the
-  action and training weight at the leaves, a subtree that decides one action throughout drawn as one leaf (as
-  ``format_rules`` prints it).
+  controllers on a field to get them when it does not (format /1 files; ``record_terrain_run`` without a video).
+  :func:`field_of_entry` rebuilds a field from its recorded ``source`` (format /2) or its id.
 * :func:`plot_region_layout` is the terrain package's Figure 2 (``planlearn.terrain.figures.draw_regions``).
-* :func:`write_evaluation_plots` / :func:`write_tree_plot` write the figures beside the JSON they come from.
+* :func:`write_evaluation_plots` writes the figures beside the JSON they come from.
+* The learned tree's figure is in :mod:`planlearn.viz.tree_plots` (``plot_tree``, ``write_tree_plot``, also
+  importable from here).
 """
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -27,6 +26,8 @@ import matplotlib
 matplotlib.use("Agg")  # headless: figures are files, never windows
 import matplotlib.pyplot as plt
 import numpy as np
+
+from planlearn.viz.tree_plots import plot_tree, write_tree_plot  # noqa: F401 - re-exported (their old home)
 
 if TYPE_CHECKING:
     from planlearn.terrain.stepfield import StepField
@@ -142,7 +143,7 @@ _GENERATED_ID = re.compile(r"^(?P<pattern>[a-z][a-z-]*?)(?:x(?P<pallets>\d+))?-s
 
 def field_from_id(field_id: str, base: str | Path | None = None) -> StepField | None:
     """The field an evaluation or dataset names: a CSV path (as given, or relative to ``base``), or a generated id
-    like ``random-s17`` / ``valleyx2-s3`` (default field options assumed: evaluate does not record them)."""
+    like ``random-s17`` / ``valleyx2-s3`` (default field options assumed: ids and format /1 do not record them)."""
     from planlearn.terrain.patterns import PATTERNS
     from planlearn.terrain.stepfield import FieldConfig, generate, read_csv
 
@@ -152,6 +153,27 @@ def field_from_id(field_id: str, base: str | Path | None = None) -> StepField | 
     m = _GENERATED_ID.match(field_id)
     if m and m["pattern"] in PATTERNS:
         return generate(m["pattern"], int(m["seed"]), FieldConfig(pallets=int(m["pallets"] or 1)))
+    return None
+
+
+def field_of_entry(
+    entry: Mapping[str, Any], base: str | Path | None = None, where: str = "evaluation JSON"
+) -> StepField | None:
+    """The field of one evaluation entry: from its recorded ``source`` (format /2: the CSV, as given or relative to
+    ``base``, or the pattern, seed and field options exactly), else guessed from its id (:func:`field_from_id`).
+    ``where`` (the JSON file) is named if the source is malformed."""
+    from planlearn.terrain.evaluate import source_from_json
+    from planlearn.terrain.stepfield import read_csv
+
+    fid = str(entry["field"])
+    if "source" not in entry:
+        return field_from_id(fid, base)
+    source = source_from_json(fid, entry["source"], where)
+    if source.path is None:
+        return source.load()
+    for candidate in (Path(source.path), Path(base or ".") / source.path):
+        if candidate.is_file():
+            return read_csv(candidate, source.post_width_m)
     return None
 
 
@@ -232,7 +254,7 @@ def write_evaluation_plots(
         model = load_model(result["model"])
     for entry in result.get("fields", [])[:max_fields]:
         fid = str(entry["field"])
-        field = field_from_id(fid, base.parent)
+        field = field_of_entry(entry, base.parent, str(base))
         if field is None:
             continue
         if fid in recorded:
@@ -252,140 +274,6 @@ def map_png_path(json_path: str | Path, field_id: str) -> Path:
     base = Path(json_path)
     safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(field_id).stem if field_id.endswith(".csv") else field_id)
     return base.with_name(f"{base.stem}.{safe}.map.png")
-
-
-# ---- the tree ----------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class _Box:
-    x: float
-    depth: int
-    text: str
-    leaf: bool
-    label: str  # the node's action
-    parent: int  # index into the box list, −1 at the root
-    edge: str  # "≤" or ">" from the parent
-
-
-def _leaf_classes(node: Mapping[str, Any]) -> set[str]:
-    if "feature" not in node:
-        return {str(node["class"])}
-    return _leaf_classes(node["left"]) | _leaf_classes(node["right"])
-
-
-def _short(feature: str) -> str:
-    """``region_near_left.mean_height_m`` → ``near_left.mean_height_m``: the figure's boxes are narrow."""
-    return feature.removeprefix("region_")
-
-
-def _threshold(feature: str, v: float) -> str:
-    return f"{v:.3f} ({math.degrees(v):.0f}°)" if feature.endswith("_rad") else f"{v:.3f}"
-
-
-def _layout(tree: Mapping[str, Any], max_depth: int | None) -> list[_Box]:
-    boxes: list[_Box] = []
-    next_x = [0.0]
-
-    def walk(node: Mapping[str, Any], depth: int, parent: int, edge: str) -> float:
-        me = len(boxes)
-        cut = max_depth is not None and depth >= max_depth
-        if "feature" not in node or len(_leaf_classes(node)) == 1 or cut:
-            x = next_x[0]
-            next_x[0] += 1.0
-            dist = node.get("distribution", {})
-            total = sum(dist.values())
-            share = dist.get(node["class"], 0.0) / total if total else 0.0
-            more = "\n(subtree cut)" if cut and "feature" in node and len(_leaf_classes(node)) > 1 else ""
-            text = f"{node['class']}\n{total:.0f} ex., {share:.0%}{more}"
-            boxes.append(_Box(x, depth, text, True, str(node["class"]), parent, edge))
-            return x
-        feature = str(node["feature"])
-        missing = " or ?" if node.get("missing") == "left" else ""
-        text = f"{_short(feature)}\n≤ {_threshold(feature, float(node['threshold']))}{missing}"
-        boxes.append(_Box(0.0, depth, text, False, str(node["class"]), parent, edge))
-        xl = walk(node["left"], depth + 1, me, "yes")
-        xr = walk(node["right"], depth + 1, me, "no")
-        boxes[me] = _Box((xl + xr) / 2, depth, text, False, str(node["class"]), parent, edge)
-        return boxes[me].x
-
-    walk(tree, 0, -1, "")
-    return boxes
-
-
-def plot_tree(model: TreeModel | Mapping[str, Any] | str | Path, out: str | Path, max_depth: int | None = 5) -> Path:
-    """The decision tree as a figure (a model, its JSON form, or the JSON file). Internal nodes show their test —
-    left is "yes" (``x <= threshold``), "or ?" marks the side missing values take; leaves show the action, the
-    training examples and the share that agree. Deeper than ``max_depth`` a subtree is drawn as its majority leaf."""
-    from planlearn.io import read_json
-    from planlearn.terrain.tree import TreeModel, model_to_json
-
-    if isinstance(model, TreeModel):
-        obj: Mapping[str, Any] = model_to_json(model)
-    elif isinstance(model, Mapping):
-        obj = model
-    else:
-        obj = read_json(model)
-    boxes = _layout(obj["tree"], max_depth)
-    classes = list(obj.get("classes") or sorted({b.label for b in boxes}))
-    colours = {c: plt.get_cmap("tab10")(i % 10) for i, c in enumerate(classes)}
-    leaves = sum(b.leaf for b in boxes)
-    depth = max(b.depth for b in boxes)
-    # about 1.45 in per leaf and 1.1 in per level keep two-line boxes apart; the cap keeps the PNG openable
-    fig, ax = plt.subplots(figsize=(min(60.0, max(6.0, 1.45 * leaves)), max(3.0, 1.1 * (depth + 1) + 1)), dpi=100)
-    for b in boxes:
-        if b.parent >= 0:
-            p = boxes[b.parent]
-            ax.plot([p.x, b.x], [-p.depth, -b.depth], color="0.5", lw=0.8, zorder=1)
-            ax.text(
-                (p.x + b.x) / 2,
-                -(p.depth + b.depth) / 2,
-                b.edge,
-                fontsize=6,
-                color="0.35",
-                ha="center",
-                va="center",
-                bbox={"fc": "white", "ec": "none", "pad": 0.5},
-                zorder=2,
-            )
-    for b in boxes:
-        face = (*colours[b.label][:3], 0.35) if b.leaf else "white"
-        ax.text(
-            b.x,
-            -b.depth,
-            b.text,
-            ha="center",
-            va="center",
-            fontsize=6.5 if b.leaf else 6,
-            zorder=3,
-            bbox={"boxstyle": "round,pad=0.3", "fc": face, "ec": colours[b.label] if b.leaf else "0.3"},
-        )
-    ax.set_xlim(-0.7, max(0.7, leaves - 0.3))
-    ax.set_ylim(-depth - 0.6, 0.6)
-    ax.axis("off")
-    learner = obj.get("learner", "?")
-    ax.set_title(
-        f"Learned situation–action tree ({learner}): {obj.get('leaves', leaves)} leaves, depth "
-        f"{obj.get('depth', depth)}; drawn: {leaves} leaves"
-        + (f", cut at depth {max_depth}" if max_depth is not None and depth >= max_depth else ""),
-        fontsize=9,
-    )
-    handles = [plt.Rectangle((0, 0), 1, 1, fc=(*colours[c][:3], 0.35), ec=colours[c]) for c in classes]
-    ax.legend(
-        handles,
-        classes,
-        fontsize=7,
-        ncol=min(8, len(classes)),
-        loc="lower center",
-        bbox_to_anchor=(0.5, -0.08),
-        frameon=False,
-    )
-    fig.tight_layout()
-    return _save(fig, out)
-
-
-def write_tree_plot(model_path: str | Path, model: TreeModel | Mapping[str, Any] | None = None) -> Path:
-    """``model.json`` → ``model.tree.png`` beside it."""
-    stem = Path(model_path).with_suffix("")
-    return plot_tree(model if model is not None else model_path, stem.with_suffix(".tree.png"))
 
 
 # ---- regions -----------------------------------------------------------------------------------------------
