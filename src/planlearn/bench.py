@@ -1,6 +1,9 @@
 """``make bench``: the longer measurements, written to docs/BENCHMARKS.md with the command of each.
 
-Speed figures are ratios measured within one run (the machine is shared and noisy), never timed tests.
+Speed figures are ratios measured within one run (the machine is shared and noisy), never timed tests. The gait,
+sim, video and Ray sections are here; the terrain ones come from ``planlearn.terrain.benchmarks`` (``terrain-*``,
+one per section of its ``--only``) plus the calibration and scene figures (``planlearn.terrain.calibration``,
+``planlearn.terrain.bench``). ``--only terrain-learning`` alone runs the whole terrain recipe (long; resumable).
 """
 
 from __future__ import annotations
@@ -9,7 +12,7 @@ import argparse
 import platform
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from planlearn.timing import best_of
@@ -163,20 +166,56 @@ def bench_ray() -> str:
     return bench_scale_out()
 
 
+def bench_terrain_calibration(seed: int = 0, fields: int = 30, budget: int = 300, more_seed: int = 1000,
+                              more_fields: int = 100, workers: int = 2) -> str:  # fmt: skip
+    """How hard the default random fields are: always-forward failures, and a plain search's crossings."""
+    from planlearn.terrain.calibration import Job, calibrate, summarize
+
+    searched = summarize(calibrate([Job(seed + i, search_budget=budget) for i in range(fields)], workers))
+    forward = summarize(calibrate([Job(more_seed + i) for i in range(more_fields)], workers))
+    cmd = ".venv/bin/planlearn terrain calibrate"
+    return (
+        "## Terrain: honest difficulty of the default random fields\n\n"
+        f"Commands: `{cmd} --count {fields} --seed {seed} --budget {budget}` and "
+        f"`{cmd} --count {more_fields} --seed {more_seed}` (details in docs/terrain.md):\n\n"
+        f"```\n{searched}\n```\n\n```\n{forward}\n```\n"
+    )
+
+
+def bench_terrain_scene() -> str:
+    from planlearn.terrain.bench import report
+
+    return report()
+
+
+def _terrain_sections() -> dict[str, Callable[[], str]]:
+    """``terrain-<name>`` for each section of ``planlearn.terrain.benchmarks`` (taken from its registry, so that a
+    section added there is run here too)."""
+    from planlearn.terrain import benchmarks
+
+    return {f"terrain-{name}": fn for name, fn in benchmarks.SECTIONS.items()}
+
+
 SECTIONS: dict[str, Callable[[], str]] = {
     "sim": bench_sim,
     "gait": bench_gait,
     "space": bench_space,
     "video": bench_video,
     "ray": bench_ray,
+    "terrain-calibration": bench_terrain_calibration,
+    "terrain-scene": bench_terrain_scene,
+    **_terrain_sections(),
 }
 
 
-def main() -> None:
+def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default=None, help="write the Markdown here (default: print)")
     parser.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated of {', '.join(SECTIONS)}")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
+    unknown = [name for name in args.only.split(",") if name not in SECTIONS]
+    if unknown:
+        parser.error(f"unknown section(s) {', '.join(unknown)}; known: {', '.join(SECTIONS)}")
     parts = [
         "# Benchmarks\n",
         f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()},"
