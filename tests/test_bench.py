@@ -7,11 +7,19 @@ from pathlib import Path
 
 import pytest
 
-import planlearn.bench as bench
 from planlearn.terrain import benchmarks as terrain_benchmarks
 
 
-def test_registry_runs_every_terrain_benchmark_section() -> None:
+@pytest.fixture
+def bench():
+    # Imported here, not at collection: importing planlearn.bench first in a process sets MUJOCO_GL=egl (before
+    # MuJoCo loads), which would change the GL back-end every later test in this worker sees.
+    import planlearn.bench
+
+    return planlearn.bench
+
+
+def test_registry_runs_every_terrain_benchmark_section(bench) -> None:
     for name, fn in terrain_benchmarks.SECTIONS.items():
         assert bench.SECTIONS[f"terrain-{name}"] is fn
     assert {"sim", "gait", "space", "video", "ray", "terrain-calibration", "terrain-scene"} <= set(bench.SECTIONS)
@@ -19,7 +27,7 @@ def test_registry_runs_every_terrain_benchmark_section() -> None:
     assert all(callable(fn) for fn in bench.SECTIONS.values())
 
 
-def test_only_and_out_write_the_chosen_sections(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_only_and_out_write_the_chosen_sections(bench, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     ran: list[str] = []
 
     def fake(name: str):
@@ -36,7 +44,7 @@ def test_only_and_out_write_the_chosen_sections(tmp_path: Path, monkeypatch: pyt
     assert ran == ["c", "a"], "an unknown section stops before anything runs"
 
 
-def test_terrain_calibration_section_is_markdown_with_its_commands() -> None:
+def test_terrain_calibration_section_is_markdown_with_its_commands(bench) -> None:
     text = bench.bench_terrain_calibration(fields=1, budget=3, more_fields=1, workers=1)
     assert text.startswith("## Terrain: honest difficulty")
     assert "`.venv/bin/planlearn terrain calibrate --count 1 --seed 0 --budget 3`" in text
