@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from planlearn.terrain.dagger import DaggerConfig, DaggerJob, choose_states, dagger, run_dagger_job
+from planlearn.terrain.dagger import DaggerConfig, DaggerJob, choose_states, dagger, failure_onset, run_dagger_job
 from planlearn.terrain.dataset import instruct, sources_from_files
 from planlearn.terrain.examples import read_examples
 from planlearn.terrain.instructor import InstructorConfig
@@ -16,7 +16,17 @@ def test_choose_states() -> None:
     rng = np.random.default_rng(0)
     assert choose_states(4, 6, rng) == [0, 1, 2, 3]
     picked = choose_states(20, 6, rng)
-    assert len(picked) == len(set(picked)) == 6 and picked[-3:] == [17, 18, 19], "the run's last states, and others"
+    assert len(picked) == len(set(picked)) == 6, "a successful run: states at random"
+    picked = choose_states(20, 6, rng, onset=10, before=2, after=2)
+    assert len(picked) == 6 and set(range(8, 13)) <= set(picked), "a failed run: the onset window, then one more"
+    assert choose_states(20, 6, rng, onset=19, before=2, after=2)[-3:] == [17, 18, 19], "the window is clipped"
+    assert choose_states(20, 3, rng, onset=10, before=2, after=2) == [8, 9, 10], "k caps the window"
+
+
+def test_failure_onset_is_after_the_last_progress() -> None:
+    assert failure_onset([True, True, True, False, False, False]) == 2
+    assert failure_onset([True, True, True]) == 2, "progress to the end: a flip or side exit in the last action"
+    assert failure_onset([True, False, False]) == 0
 
 
 def test_dagger_rounds_label_the_trees_states(tmp_path) -> None:

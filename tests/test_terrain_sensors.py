@@ -26,6 +26,17 @@ def test_pixel_directions_span_the_field_of_view() -> None:
     assert dirs[0, 0, 1] > 0 and dirs[0, 0, 2] > 0, "row 0 is the top, column 0 the left"
 
 
+def test_tilting_the_imager_up_sees_farther_and_leaves_the_physics_alone() -> None:
+    flat = StepField(np.zeros((12, 12)))
+    level, tilted = Rover(flat), Rover(flat, RoverConfig(imager=RangeImagerConfig(tilt_up_deg=10.0)))
+    near, far = level.range_image().points_m[:, 0], tilted.range_image().points_m[:, 0]
+    # 45° down with a 39.6° frame: the top row meets the floor ~1.4 m ahead; 35° down: ~2.4 m (0.69 m mast)
+    assert 1.2 < near.max() < 1.6 and 2.1 < far.max() < 2.7 and far.min() > near.min()
+    for rover in (level, tilted):
+        rover.apply("forward")
+    np.testing.assert_array_equal(level.sim.snapshot().state, tilted.sim.snapshot().state)
+
+
 def test_flat_floor_only_floor_points_and_the_robot_masked() -> None:
     rover = Rover(StepField(np.zeros((12, 12))))
     image = rover.range_image()

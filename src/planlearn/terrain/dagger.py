@@ -4,9 +4,13 @@ compounding errors of cloning from the instructor's own paths only.
 Each round trains a tree on everything gathered so far, drives it closed loop on fresh fields, and asks the
 instructor what to do in states the *tree* reached: from a snapshot of such a state the instructor searches (it
 still sees only simulator outcomes), and the first ``path_labels`` actions of its path are replayed from there and
-recorded with their sensor features. States are chosen per run: the last ``states_per_run // 2`` before the run
-ended (where a failing tree went wrong) and the rest at random (seeded). States from which the instructor finds no
-path within its budget give no label. The aggregated rows go to one examples CSV, written through the same
+recorded with their sensor features. States are chosen per run: for a failed run, a window around the *onset* of
+the failure — the state after the tree's last action that made progress (for a stuck run, where it drove into what
+blocked it; for a flip or a side exit, the last state) — and the rest at random (seeded). The window matters: the
+states just before a stuck run ends are pressing against the obstacle with the stuck timer nearly run out, and
+from there no path exists; around the onset, measured on 18 failed runs of the cloned tree, the instructor found a
+way on (backing off, spinning away) from 10–13 of them. States from which the instructor finds no path within its
+budget give no label. The aggregated rows go to one examples CSV, written through the same
 resumable writer as ``terrain instruct`` (ids ``dagger<round>/<field>``), so an interrupted run resumes.
 """
 
@@ -32,7 +36,9 @@ from planlearn.terrain.tree import LEARNERS, TreeModel, model_from_json, model_t
 @dataclass(frozen=True)
 class DaggerConfig:
     rounds: int = 2
-    states_per_run: int = 6  # learner states labelled per run (half at its end, half at random)
+    states_per_run: int = 6  # learner states labelled per run: the onset window of a failure first, then at random
+    before_onset: int = 2  # states before a failure's onset in its window (where it could still be avoided)
+    after_onset: int = 2  # states after it (being blocked: what to do then)
     path_labels: int = 3  # actions of the instructor's path recorded from each state (1: textbook DAgger)
     query: InstructorConfig = field(default_factory=lambda: InstructorConfig(budget=150))
     seed: int = 0
@@ -52,22 +58,34 @@ class DaggerJob:
         return f"dagger{self.round}/{self.source.field_id}"
 
 
-def choose_states(n: int, k: int, rng: np.random.Generator) -> list[int]:
-    """Indices of the states to label: the last ``k // 2`` and ``k - k // 2`` others at random."""
+def failure_onset(progress_times: Sequence[bool]) -> int:
+    """Index of the state after the last action that made progress (0 if none did): ``progress_times[i]`` says
+    whether the action leading into state ``i`` counted as progress (state 0, the start, counts)."""
+    return max(i for i, progressed in enumerate(progress_times) if progressed or i == 0)
+
+
+def choose_states(
+    n: int, k: int, rng: np.random.Generator, onset: int | None = None, before: int = 2, after: int = 2
+) -> list[int]:
+    """Indices of the states to label: the window ``onset - before … onset + after`` of a failed run (``onset``
+    None: the run succeeded, no window), then others at random up to ``k`` in all."""
     if n <= k:
         return list(range(n))
-    tail = list(range(n - k // 2, n))
-    rest = rng.choice(n - k // 2, size=k - len(tail), replace=False)
-    return sorted([*map(int, rest), *tail])
+    window = [] if onset is None else list(range(max(0, onset - before), min(n, onset + after + 1)))[:k]
+    rest = [i for i in range(n) if i not in window]
+    extra = rng.choice(len(rest), size=k - len(window), replace=False) if k > len(window) else []
+    return sorted([*window, *(rest[int(j)] for j in extra)])
 
 
 def run_dagger_job(job: DaggerJob) -> FieldExamples:
     rover = Rover(job.source.load(), job.rover)
     policy = TreePolicy(model_from_json(job.model), job.features)
     visited: list[tuple[RoverSnapshot, Pose | None]] = []
+    progressed: list[bool] = []  # did the action into this state count as progress (the stuck timer restarted)?
     outcome = rover.reset()
     while not outcome.done:
         snap, previous = rover.snapshot(), policy.previous
+        progressed.append(abs(snap.tracker.best_time_s - outcome.time_s) < 1e-9)
         action = policy(rover)
         visited.append((snap, previous))
         outcome = rover.apply(action)
@@ -76,7 +94,9 @@ def run_dagger_job(job: DaggerJob) -> FieldExamples:
     rows, actions = [], []
     expanded = steps = 0
     search_s = 0.0
-    for i in choose_states(len(visited), job.config.states_per_run, rng):
+    cfg = job.config
+    onset = None if outcome.success else failure_onset(progressed)
+    for i in choose_states(len(visited), cfg.states_per_run, rng, onset, cfg.before_onset, cfg.after_onset):
         snap, previous = visited[i]
         found = instructor.search(rover, start=snap)
         expanded, steps, search_s = expanded + found.expanded, steps + found.simulated_steps, search_s + found.wall_s

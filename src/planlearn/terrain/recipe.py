@@ -9,7 +9,7 @@ fields from 10000, DAgger fields from 20000, test fields from 0 (the calibration
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -41,8 +41,7 @@ class Recipe:
 
     @property
     def dagger_config(self) -> DaggerConfig:
-        return DaggerConfig(self.dagger_rounds, self.dagger.states_per_run, self.dagger.path_labels,
-                            self.dagger.query, self.dagger.seed)  # fmt: skip
+        return replace(self.dagger, rounds=self.dagger_rounds)
 
 
 QUICK = Recipe(train_fields=12, dagger_rounds=1, dagger_fields=6, test_fields=4, cv_folds=3)

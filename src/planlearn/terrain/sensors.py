@@ -32,6 +32,9 @@ class RangeImagerConfig:
     max_range_m: float = 7.5
     noise_sd_m: float = 0.0  # Gaussian range noise (the SR-3000's is about 1 cm at 1 m); 0: exact
     site: str = "range_imager"  # optical axis = the site's +x, image rows run down, columns to the right
+    # Re-aims the imager on its mount: the optical axis is pitched this much up from the site's axis (45° down in
+    # models/rover.xml). A site carries no mass, so the physics are unchanged and recorded paths replay exactly.
+    tilt_up_deg: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,7 +58,12 @@ def pixel_directions(config: RangeImagerConfig) -> np.ndarray:
     tv = math.tan(math.radians(config.vfov_deg) / 2) * v
     tv_grid, tu_grid = np.meshgrid(tv, tu, indexing="ij")
     dirs = np.stack([np.ones_like(tu_grid), -tu_grid, -tv_grid], axis=-1).reshape(-1, 3)
-    return dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    if config.tilt_up_deg:
+        a = math.radians(config.tilt_up_deg)  # a rotation about the sensor's y (left) axis by -a lifts +x to +z
+        rot = np.array([[math.cos(a), 0.0, -math.sin(a)], [0.0, 1.0, 0.0], [math.sin(a), 0.0, math.cos(a)]])
+        dirs = dirs @ rot.T
+    return dirs
 
 
 class RangeImager:
