@@ -191,9 +191,11 @@ def bench_terrain_scene() -> str:
 def _terrain_sections() -> dict[str, Callable[[], str]]:
     """``terrain-<name>`` for each section of ``planlearn.terrain.benchmarks`` (taken from its registry, so that a
     section added there is run here too)."""
-    from planlearn.terrain import benchmarks
+    from planlearn.terrain import benchmarks, diagnostics
 
-    return {f"terrain-{name}": fn for name, fn in benchmarks.SECTIONS.items()}
+    sections = {f"terrain-{name}": fn for name, fn in benchmarks.SECTIONS.items()}
+    # after the learning benchmark: the diagnostics reuse its instructed paths (runs/terrain-bench)
+    return sections | {f"terrain-diagnostics-{name}": fn for name, fn in diagnostics.SECTIONS.items()}
 
 
 SECTIONS: dict[str, Callable[[], str]] = {

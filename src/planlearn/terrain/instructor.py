@@ -117,8 +117,14 @@ class Instructor:
         self.config = config
 
     def search(
-        self, rover: Rover, start: RoverSnapshot | None = None, record_physics: bool = False
+        self,
+        rover: Rover,
+        start: RoverSnapshot | None = None,
+        record_physics: bool = False,
+        goal_x_m: float | None = None,
     ) -> InstructorResult:
+        """A* to the field's goal line, or to ``goal_x_m`` if nearer (a receding-horizon search: it then knows the
+        terrain only as far as its paths reach, about ``goal_x_m`` + one action)."""
         cfg = self.config
         t0 = time.perf_counter()
         if start is None:
@@ -127,7 +133,7 @@ class Instructor:
             rover.restore(start)
         root = _Node(rover.snapshot(), rover.observe())
         advance = advance_bound_m(rover, cfg)
-        goal_x = rover.goal_x_m
+        goal_x = rover.goal_x_m if goal_x_m is None else min(goal_x_m, rover.goal_x_m)
         dt = rover.sim.timestep
         yaw_cell = math.radians(cfg.cell_yaw_deg)
         stats = {"actions": 0, "steps": 0, "max_adv": 0.0, "merged": 0}
@@ -166,7 +172,7 @@ class Instructor:
             root,
             successors,
             lambda n: cfg.weight * heuristic_actions(n.outcome, goal_x, advance, cfg.whole_actions),
-            lambda n: n.outcome.success,
+            lambda n: n.outcome.success or n.outcome.pose.x_m >= goal_x,
             key=key,
             budget=cfg.budget,
         )

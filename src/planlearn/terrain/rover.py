@@ -207,6 +207,11 @@ class Rover:
         self._tracker = _Tracker(best_x_m=self.pose().x_m, best_time_s=self.sim.time)
         return self.observe()
 
+    @property
+    def root_qpos_address(self) -> int:
+        """Index in ``qpos`` of the chassis' free joint (x, y, z, then the quaternion w, x, y, z)."""
+        return self._root_qpos
+
     # ---- state ----------------------------------------------------------------------------------------------
     def reset(self) -> Outcome:
         self.sim.restore(self._start)
