@@ -19,6 +19,7 @@ from planlearn.terrain.diagnostics import (
     perturb_start,
 )
 from planlearn.terrain.instructor import Instructor, InstructorConfig
+from planlearn.terrain.recipe import Recipe
 from planlearn.terrain.rover import Pose, Rover
 from planlearn.terrain.stepfield import StepField, write_csv
 
@@ -77,14 +78,13 @@ def test_a_local_goal_ends_the_search_early() -> None:
 
 
 def test_cloning_from_logged_paths(tmp_path: Path) -> None:
-    log = tmp_path / "examples.fields.jsonl"
-    with pytest.raises(FileNotFoundError, match="benchmarks --only learning"):
-        logged_paths(tmp_path)
+    tiny = Recipe(pattern="flat", train_fields=2, instructor=InstructorConfig(budget=40))
+    paths = logged_paths(tmp_path, tiny)  # instructs the two fields, then reads the log
+    assert sorted(s.field_id for s, _ in paths) == ["flat-s10000", "flat-s10001"] and all(a for _, a in paths)
+    assert logged_paths(tmp_path, tiny) == paths, "the second time it only reads the log"
     path = tmp_path / "flat.csv"
     write_csv(StepField(np.full((4, 12), 0.05)), path)
     (source,) = sources_from_files([path])
     straight = ("forward",) * 6
-    log.write_text("", encoding="utf-8")
-    assert logged_paths(tmp_path) == []
     model, outcomes = clone_and_drive([(source, straight)], "corridor clearances (9 headings)", [source], 1, 1)
     assert model.classes == ("forward",) and outcomes == {"success": 1}

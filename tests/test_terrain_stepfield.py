@@ -15,7 +15,7 @@ FIELDS = Path(__file__).parent / "data" / "fields"
 @pytest.mark.parametrize("pattern", sorted(PATTERNS))
 def test_generator_is_deterministic_per_seed(pattern: str) -> None:
     assert generate(pattern, 7) == generate(pattern, 7)
-    if pattern == "random":
+    if pattern in ("random", "rubble"):
         assert generate(pattern, 7) != generate(pattern, 8)
 
 
@@ -60,7 +60,21 @@ def test_pallets_in_a_row_make_a_longer_course() -> None:
 def test_golden_random_field_pins_the_generator() -> None:
     # If this fails the generator changed: re-run the calibration in docs/terrain.md, then rewrite this file.
     assert read_csv(FIELDS / "random_seed0.csv") == generate("random", 0)
+    assert read_csv(FIELDS / "rubble_seed0.csv") == generate("rubble", 0), "the first calibration's random fields"
     assert read_csv(FIELDS / "diagonal_hill_seed1.csv") == generate("diagonal-hill", 1)
+
+
+def test_random_fields_undulate_with_holes_and_rubble_has_pillars() -> None:
+    unit = FieldConfig().unit_m
+    for seed in range(20):
+        smooth = np.rint(generate("random", seed).heights_m / unit)
+        rough = np.rint(generate("rubble", seed).heights_m / unit)
+        assert smooth[0].max() <= 1 and smooth[-1].max() <= 2, "the entry row at most one unit, the exit low"
+        steps = np.abs(np.diff(smooth, axis=0))
+        assert np.mean(steps <= 1) > 0.9, "mostly steps the rover climbs"
+        assert rough.max() <= FieldConfig().max_units
+    tall = [np.rint(generate("random", s).heights_m / unit).max() for s in range(20)]
+    assert max(tall) == FieldConfig().max_units, "the undulation reaches the top of the range"
 
 
 def test_stepfield_is_read_only_and_validated() -> None:

@@ -1,8 +1,9 @@
 """Why the cloned tree falls short of the instructor: measurements that bound what cloning can reach here.
 
-Each section returns Markdown naming its command (``python -m planlearn.terrain.diagnostics --only …``). They reuse
-the instructor's logged paths of the learning benchmark (``runs/terrain-bench/examples.fields.jsonl``; run
-``python -m planlearn.terrain.benchmarks --only learning`` first, or pass ``--workdir``):
+Each section returns Markdown naming its command (``python -m planlearn.terrain.diagnostics --only …``). They are
+about the ``rubble`` fields (the first calibration of random fields, with pillars), on which cloning failed, and
+share the instructor's paths on the 400 training fields of the learning recipe, instructed once into
+``runs/terrain-rubble`` (resumable; about 15 minutes on 2 processes):
 
 * ``privileged`` — clone the same paths from *privileged* features the robot cannot sense: the true post heights
   ahead in the robot's frame, or, per candidate heading, the distance to the first edge the rover cannot climb.
@@ -32,7 +33,7 @@ import mujoco
 import numpy as np
 
 from planlearn.parallel import make_executor
-from planlearn.terrain.dataset import FieldSource, log_path, record, rerecord, sources_from_seeds
+from planlearn.terrain.dataset import FieldSource, instruct, log_path, record, rerecord, sources_from_seeds
 from planlearn.terrain.features import REGIONS, FeatureConfig, FeatureExtractor, Region, tracker_features
 from planlearn.terrain.instructor import Instructor, InstructorConfig
 from planlearn.terrain.recipe import Recipe
@@ -42,7 +43,8 @@ from planlearn.terrain.stepfield import StepField
 from planlearn.terrain.tree import SklearnTreeLearner, TreeModel, model_from_json, model_to_json
 
 PY = ".venv/bin/python -m planlearn.terrain.diagnostics"
-WORKDIR = Path("runs") / "terrain-bench"
+WORKDIR = Path("runs") / "terrain-rubble"
+RUBBLE = Recipe(pattern="rubble")
 CLIMB_LIMIT_M = 0.075  # a step up this high stops the rover (it climbs 7.5 cm and not 10: docs/terrain.md)
 
 
@@ -144,15 +146,13 @@ def _drive_privileged(job: _DriveJob) -> str:
     return outcome.status.value
 
 
-def logged_paths(workdir: Path, recipe: Recipe | None = None) -> list[tuple[FieldSource, tuple[str, ...]]]:
-    """The instructor's paths of the learning benchmark's training fields, in the log's order."""
-    log = log_path(workdir / "examples.csv")
-    if not log.exists():
-        raise FileNotFoundError(f"{log}: no instructed paths; run `.venv/bin/python -m planlearn.terrain.benchmarks "
-                                "--only learning` first (or pass --workdir)")  # fmt: skip
-    recipe = recipe or Recipe()
-    by_id = {s.field_id: s for s in sources_from_seeds(recipe.train_fields, recipe.train_seed)}
-    entries = [json.loads(line) for line in log.read_text(encoding="utf-8").splitlines() if line.strip()]
+def logged_paths(workdir: Path = WORKDIR, recipe: Recipe = RUBBLE) -> list[tuple[FieldSource, tuple[str, ...]]]:
+    """The instructor's paths on the recipe's training fields, in the log's order (instructed first if need be)."""
+    sources = sources_from_seeds(recipe.train_fields, recipe.train_seed, recipe.pattern)
+    instruct(sources, workdir / "examples.csv", recipe.instructor, progress=True)  # resumes; nothing to do if done
+    by_id = {s.field_id: s for s in sources}
+    log = log_path(workdir / "examples.csv").read_text(encoding="utf-8")
+    entries = [json.loads(line) for line in log.splitlines() if line.strip()]
     return [(by_id[e["field"]], tuple(e["actions"])) for e in entries if e.get("examples") and e["field"] in by_id]
 
 
@@ -176,7 +176,7 @@ def _rate(outcomes: Counter[str]) -> str:
 
 
 def section_privileged(workdir: Path = WORKDIR, n_tests: int = 50, workers: int = 2) -> str:
-    paths, tests = logged_paths(workdir), sources_from_seeds(n_tests, Recipe().test_seed)
+    paths, tests = logged_paths(workdir), sources_from_seeds(n_tests, RUBBLE.test_seed, RUBBLE.pattern)
     rows = []
     for kind in PRIVILEGED:
         for leaf in (3, 10):
@@ -192,7 +192,7 @@ def section_privileged(workdir: Path = WORKDIR, n_tests: int = 50, workers: int 
 
 
 def section_curve(workdir: Path = WORKDIR, n_tests: int = 50, workers: int = 2) -> str:
-    paths, tests = logged_paths(workdir), sources_from_seeds(n_tests, Recipe().test_seed)
+    paths, tests = logged_paths(workdir), sources_from_seeds(n_tests, RUBBLE.test_seed, RUBBLE.pattern)
     kind = "corridor clearances (9 headings)"
     rows = []
     for share in (0.25, 0.5, 1.0):
@@ -281,9 +281,10 @@ def section_imager(workdir: Path = WORKDIR, n_tests: int = 50, workers: int = 2)
     from planlearn.terrain.evaluate import evaluate
     from planlearn.terrain.examples import read_examples
 
-    recipe = Recipe()
-    sources = sources_from_seeds(recipe.train_fields, recipe.train_seed)
-    tests = sources_from_seeds(n_tests, recipe.test_seed)
+    recipe = RUBBLE
+    logged_paths(workdir, recipe)  # instructed first if need be
+    sources = sources_from_seeds(recipe.train_fields, recipe.train_seed, recipe.pattern)
+    tests = sources_from_seeds(n_tests, recipe.test_seed, recipe.pattern)
     rows = []
     for tilt in (0.0, 10.0):
         for far in (False, True):
@@ -341,11 +342,11 @@ def section_receding(lookahead_m: float = 0.7, budget: int = 60, n_train: int = 
     from planlearn.terrain.evaluate import evaluate
     from planlearn.terrain.features import feature_names
 
-    recipe, pool, t0 = Recipe(), make_executor(workers), time.perf_counter()
-    tests = sources_from_seeds(n_tests, recipe.test_seed)
+    recipe, pool, t0 = RUBBLE, make_executor(workers), time.perf_counter()
+    tests = sources_from_seeds(n_tests, recipe.test_seed, recipe.pattern)
     own = Counter(r[0] for _, r in pool.map_unordered(_run_receding, [_RecedingJob(s, lookahead_m, budget)
                                                                         for s in tests]))  # fmt: skip
-    train = sources_from_seeds(n_train, recipe.train_seed)
+    train = sources_from_seeds(n_train, recipe.train_seed, recipe.pattern)
     runs = [r for _, r in pool.map_unordered(_run_receding, [_RecedingJob(s, lookahead_m, budget, True)
                                                                for s in train])]  # fmt: skip
     kept = [(X, a) for _, X, a in runs if X is not None]

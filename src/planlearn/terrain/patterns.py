@@ -3,7 +3,7 @@
 A pattern is ``f(rng, (rows, cols), max_units) -> int array``; the caller clips to ``[0, max_units]`` and scales
 by the unit. Rows run along the direction of travel, columns across. The NIST topographies are deterministic
 shapes; the seed only varies where their ridge or peak sits, so that a training set of them is not one field
-repeated. ``random`` is the one the paper's experiments are about.
+repeated. ``random`` is the one the paper's experiments are about; ``rubble`` is an earlier, harder calibration.
 """
 
 from __future__ import annotations
@@ -14,15 +14,17 @@ import numpy as np
 
 Pattern = Callable[[np.random.Generator, tuple[int, int], int], np.ndarray]
 
-# Random fields (calibrated in docs/terrain.md): a gentle random undulation whose adjacent posts differ by at
-# most about one unit — what the rover climbs — with isolated pillars and holes RANDOM_SPIKE_UNITS deep on top,
-# which it cannot climb and must steer round. Lattice: one random value every RANDOM_LATTICE_POSTS posts,
-# bilinearly interpolated. The lattice row on the leading edge and those past the trailing edge are held to one
-# unit, so that the first and last rows are at most one unit tall (pillars aside): a
-# cliff at the entry would make a field impossible, not hard.
+# Random fields (calibrated in docs/terrain.md): a random undulation over the whole height range — one random value
+# every RANDOM_LATTICE_POSTS posts, bilinearly interpolated and rounded, so that adjacent posts differ by about one
+# unit (what the rover climbs) and here and there by two (what it does not) — with holes RANDOM_SPIKE_UNITS deep.
+# The lattice row on the leading edge and those past the trailing edge are held to one unit, so that the first row
+# is at most one unit tall and the last rows fall towards one: a cliff at the entry would make a field impossible.
+# ``rubble`` is the first calibration: a gentler undulation (to one unit below the top) with isolated pillars
+# RANDOM_SPIKE_UNITS tall as well. Pillars make a field a maze that only a search of the whole field threads, which
+# a situation-action tree cannot learn to drive (docs/terrain.md, "Why random fields have no pillars").
 RANDOM_LATTICE_POSTS = 4
-RANDOM_PILLAR_PROBABILITY = 0.025
 RANDOM_HOLE_PROBABILITY = 0.02
+RUBBLE_PILLAR_PROBABILITY = 0.025
 RANDOM_SPIKE_UNITS = 2
 
 
@@ -72,22 +74,34 @@ def valley(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> 
     return max_units - _pyramid(rng, shape, max_units)
 
 
-def random(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> np.ndarray:
-    """Rubble-like: a gentle undulation (steps of about one unit) with pillars and holes to steer round."""
+def _undulation(rng: np.random.Generator, shape: tuple[int, int], top_units: int) -> np.ndarray:
+    """Lattice values uniform in [0, top_units], edges held to one unit, interpolated and rounded."""
     rows, cols = shape
     lattice = RANDOM_LATTICE_POSTS
-    base_units = max(max_units - 1, 1)
-    coarse = rng.uniform(0, base_units, size=(rows // lattice + 2, cols // lattice + 2))
+    coarse = rng.uniform(0, max(top_units, 1), size=(rows // lattice + 2, cols // lattice + 2))
     last = (rows - 1) // lattice  # the last lattice row inside the field
     coarse[0] = np.minimum(coarse[0], 1.0)
     coarse[last + 1 :] = np.minimum(coarse[last + 1 :], 1.0)
-    units = np.rint(_bilinear(coarse, rows, cols, lattice)).astype(np.int64)
-    draw = rng.random(shape)
-    units[draw < RANDOM_PILLAR_PROBABILITY] += RANDOM_SPIKE_UNITS
-    units[(draw >= RANDOM_PILLAR_PROBABILITY) & (draw < RANDOM_PILLAR_PROBABILITY + RANDOM_HOLE_PROBABILITY)] -= (
-        RANDOM_SPIKE_UNITS
-    )
+    return np.rint(_bilinear(coarse, rows, cols, lattice)).astype(np.int64)
+
+
+def _spikes(rng: np.random.Generator, units: np.ndarray, pillar_probability: float) -> np.ndarray:
+    """Pillars (+RANDOM_SPIKE_UNITS) and holes (−RANDOM_SPIKE_UNITS) at random posts; one draw per post."""
+    draw = rng.random(units.shape)
+    units[draw < pillar_probability] += RANDOM_SPIKE_UNITS
+    hole = (draw >= pillar_probability) & (draw < pillar_probability + RANDOM_HOLE_PROBABILITY)
+    units[hole] -= RANDOM_SPIKE_UNITS
     return units
+
+
+def random(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> np.ndarray:
+    """An undulation over the whole height range (steps of about one unit, here and there two) with holes."""
+    return _spikes(rng, _undulation(rng, shape, max_units), 0.0)
+
+
+def rubble(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> np.ndarray:
+    """The first calibration: a gentler undulation with pillars and holes to steer round."""
+    return _spikes(rng, _undulation(rng, shape, max_units - 1), RUBBLE_PILLAR_PROBABILITY)
 
 
 def _bilinear(coarse: np.ndarray, rows: int, cols: int, spacing: int) -> np.ndarray:
@@ -110,4 +124,5 @@ PATTERNS: dict[str, Pattern] = {
     "pinnacle": pinnacle,
     "valley": valley,
     "random": random,
+    "rubble": rubble,
 }

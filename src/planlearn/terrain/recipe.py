@@ -26,6 +26,7 @@ from planlearn.terrain.tree import LEARNERS, TreeModel, save_model
 
 @dataclass(frozen=True)
 class Recipe:
+    pattern: str = "random"  # of every field: training, DAgger and test
     train_fields: int = 400
     train_seed: int = 10000
     dagger_rounds: int = 3
@@ -66,12 +67,12 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
     workdir.mkdir(parents=True, exist_ok=True)
     examples, dagger_csv = workdir / "examples.csv", workdir / "dagger.csv"
     n_test = test_fields or recipe.test_fields
-    instruct(sources_from_seeds(recipe.train_fields, recipe.train_seed), examples, recipe.instructor,
+    instruct(sources_from_seeds(recipe.train_fields, recipe.train_seed, recipe.pattern), examples, recipe.instructor,
                     workers=workers, progress=progress)  # fmt: skip
     base = read_examples(examples)
     bc = _fit(base, "sklearn", recipe.sklearn)
     save_model(bc, workdir / "model-bc.json")
-    rounds = [sources_from_seeds(recipe.dagger_fields, recipe.dagger_seed + r * recipe.dagger_fields)
+    rounds = [sources_from_seeds(recipe.dagger_fields, recipe.dagger_seed + r * recipe.dagger_fields, recipe.pattern)
               for r in range(recipe.dagger_rounds)]  # fmt: skip
     tree, history = dagger(examples, dagger_csv, rounds, "sklearn", recipe.sklearn, recipe.dagger_config,
                            workers=workers, progress=progress)  # fmt: skip
@@ -86,7 +87,7 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
         j48 = _fit(data, "j48", recipe.j48)
         save_model(j48, workdir / "model-j48.json")
         models["J48, same data"] = (j48, data, "j48", recipe.j48)
-    tests = sources_from_seeds(n_test, recipe.test_seed)
+    tests = sources_from_seeds(n_test, recipe.test_seed, recipe.pattern)
     main = evaluate(tests, tree, workers=workers, instructor=recipe.instructor, progress=progress)
     atomic_write_json(workdir / f"evaluation-{n_test}.json", main)
     summary = dict(main["summary"])
@@ -104,15 +105,17 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
     sizes = "\n".join(_describe(n, m, d, recipe.cv_folds, lr, p) for n, (m, d, lr, p) in models.items())
     rounds_text = "; ".join(f"round {h.round}: a tree of {h.model_leaves} leaves drove {recipe.dagger_fields} fields, "
                             f"+{h.added} rows" for h in history) or "none"  # fmt: skip
+    pat = "" if recipe.pattern == "random" else f" --pattern {recipe.pattern}"
     by_hand = [
-        f"planlearn terrain instruct --count {recipe.train_fields} --seed {recipe.train_seed} --out examples.csv",
+        f"planlearn terrain instruct --count {recipe.train_fields} --seed {recipe.train_seed}{pat} --out examples.csv",
         f"planlearn terrain dagger --data examples.csv --dagger-out dagger.csv --out model.json --rounds "
-        f"{recipe.dagger_rounds} --count {recipe.dagger_fields} --seed {recipe.dagger_seed} --budget "
+        f"{recipe.dagger_rounds} --count {recipe.dagger_fields} --seed {recipe.dagger_seed}{pat} --budget "
         f"{recipe.dagger.query.budget} --min-samples-leaf {recipe.sklearn['min_samples_leaf']}",
-        f"planlearn terrain evaluate --model model.json --count {n_test} --seed {recipe.test_seed} --json results.json",
+        f"planlearn terrain evaluate --model model.json --count {n_test} --seed {recipe.test_seed}{pat} "
+        "--json results.json",
     ]
     return (
-        f"## Terrain: the learned tree on {n_test} held-out random fields\n\n"
+        f"## Terrain: the learned tree on {n_test} held-out {recipe.pattern} fields\n\n"
         f"Command: `{command}` (work directory `{workdir}`, resumable). The same by hand: "
         + ", ".join(f"`{c}`" for c in by_hand)
         + ".\n\n"
