@@ -127,10 +127,12 @@ def time_actions(fields: Sequence[StepField], config: RoverConfig | None = None,
     )
 
 
-def report(n_fields: int = 10, seed: int = 0) -> str:
+def report(n_fields: int = 10, seed: int = 0, pattern: str = "rubble") -> str:
+    # Rubble by default: its pillars split the runs of equal posts, the harder case for merging, and the figures in
+    # docs/terrain.md were measured on it (it was the default random field then).
     scene = SceneConfig()
-    fields = [generate("random", seed + i) for i in range(n_fields)]
-    course = generate("random", seed, FieldConfig(pallets=3))
+    fields = [generate(pattern, seed + i) for i in range(n_fields)]
+    course = generate(pattern, seed, FieldConfig(pallets=3))
     merge_one, merge_three = compare_merging(fields[0]), compare_merging(course)
     timing = time_actions(fields)
     rows = "\n".join(
@@ -141,10 +143,10 @@ def report(n_fields: int = 10, seed: int = 0) -> str:
     return (
         "## Terrain: merged posts and the cost of an action\n\n"
         "Command: `.venv/bin/python -m planlearn.terrain.bench`\n\n"
-        "| random field | posts | boxes per post → merged | µs per step | contacts per step |\n"
+        f"| {pattern} field | posts | boxes per post → merged | µs per step | contacts per step |\n"
         f"|---|---|---|---|---|\n{rows}\n\n"
         f"Timestep {scene.timestep_s * 1e3:g} ms, so one action = {round(1 / scene.timestep_s)} steps. "
-        f"Always-forward on {n_fields} random fields ({timing.actions} actions, {timing.steps} steps): "
+        f"Always-forward on {n_fields} {pattern} fields ({timing.actions} actions, {timing.steps} steps): "
         f"**{timing.ms_per_action:.2f} ms per one-second action**, {timing.steps_per_s:,.0f} steps/s "
         f"({timing.rover_us_per_step:.1f} µs per step through `Rover.apply` against {timing.raw_us_per_step:.1f} µs "
         f"for bare `mj_step`: {timing.overhead:+.0%} for the outcome checks).\n"
@@ -155,7 +157,7 @@ def drive_once(merge: bool, pallets: int, seed: int = 0) -> None:
     """The fixed drive of ``compare_merging`` once, for an instruction count that load cannot disturb:
     ``valgrind --tool=callgrind --toggle-collect=mj_step python -m planlearn.terrain.bench --drive merged``."""
     config = RoverConfig(scene=SceneConfig(merge_posts=merge))
-    rover = Rover(generate("random", seed, FieldConfig(pallets=pallets)), config)
+    rover = Rover(generate("rubble", seed, FieldConfig(pallets=pallets)), config)
     for name in DRIVE:
         rover.apply(name)
 
@@ -165,7 +167,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--fields", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--drive", choices=("merged", "per-post"), help="only run the fixed drive (for callgrind)")
-    p.add_argument("--pallets", type=int, default=1, help="with --drive: pallets of the random field")
+    p.add_argument("--pallets", type=int, default=1, help="with --drive: pallets of the rubble field")
     args = p.parse_args(argv)
     if args.drive:
         drive_once(args.drive == "merged", args.pallets, args.seed)

@@ -26,7 +26,7 @@ def draw_regions(out: str | Path = DEFAULT_OUT, seed: int = 3, config: FeatureCo
     from matplotlib.patches import Rectangle
 
     config = config or FeatureConfig()
-    rover = Rover(generate("random", seed))
+    rover = Rover(generate("rubble", seed))  # the field docs/figures/regions.png was drawn on
     rover.apply("forward")  # one action in: the view then holds some of the field
     extractor = FeatureExtractor(config)
     pts = extractor.points(rover.range_image(), rover.attitude())
