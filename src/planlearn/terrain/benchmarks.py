@@ -82,9 +82,16 @@ def bench_latency(model: TreeModel | None = None, n_fields: int = 3, seed: int =
     if model is None:
         model = _demo_model()
     extractor = FeatureExtractor()
+    # One untimed decision first: a fresh process's first feature extraction costs ~9 ms more (NumPy and LAPACK
+    # set themselves up on first use), which a controller pays once at start-up, not per decision.
+    warm = Rover(generate("random", seed))
+    cold_t0 = time.perf_counter()
+    model.predict_one(extractor.extract(warm.range_image(), warm.attitude(), warm.pose(), None))
+    cold_ms = 1e3 * (time.perf_counter() - cold_t0)
     cast, feat, infer = [], [], []
     for i in range(n_fields):
         rover = Rover(generate("random", seed + i))
+        rover.range_image()  # builds the imager (once per rover, not per decision) outside the timing
         previous = None
         for _ in range(8):
             t0 = time.perf_counter()
@@ -112,7 +119,8 @@ def bench_latency(model: TreeModel | None = None, n_fields: int = 3, seed: int =
         f"{model.n_leaves} leaves, depth {model.depth}:\n\n"
         "| range image (1 584 rays) | features | tree | **total** |\n|---|---|---|---|\n"
         f"| {ms(cast)} | {ms(feat)} | {ms(infer)} | **{ms(total)}** |\n\n"
-        f"Largest total: {1e3 * float(total.max()):.2f} ms (target < 5 ms).\n"
+        f"Largest total: {1e3 * float(total.max()):.2f} ms (target < 5 ms). The process's first decision, before "
+        f"these (NumPy/LAPACK first-use set-up and the imager's construction), took {cold_ms:.1f} ms.\n"
     )
 
 

@@ -81,8 +81,8 @@ REGION_FEATURES: dict[str, str] = {
 # A seventh per region (``FeatureConfig.deviation``, not in the paper's six): how far the region's highest point
 # rises above the plane. What blocks the rover is a post sticking up (a hole under a 0.2 m wheel hardly matters),
 # and the most-deviating point is often a hole or a step edge instead; nor can a tree compute a distance from the
-# plane out of the coordinates. Measured (docs/terrain.md): as a detector of a pillar in a region, this has a ROC
-# AUC of 0.72–0.84, the signed deviation of the most-deviating point 0.56–0.72.
+# plane out of the coordinates. Measured (docs/terrain.md, on rubble fields): as a detector of a pillar in a region,
+# this has a ROC AUC of 0.72–0.84, the signed deviation of the most-deviating point 0.56–0.72.
 DEVIATION_FEATURE = "rise_m"
 ATTITUDE_FEATURES: dict[str, str] = {
     "attitude.pitch_rad": "pitch of the chassis, nose down > 0",
