@@ -13,7 +13,7 @@ from planlearn.terrain.instructor import (
     replay,
 )
 from planlearn.terrain.rover import ACTION_NAMES, Rover
-from planlearn.terrain.stepfield import StepField
+from planlearn.terrain.stepfield import StepField, generate
 
 
 @pytest.fixture(scope="module")
@@ -68,3 +68,10 @@ def test_replay_reproduces_the_search_bit_exactly() -> None:
     snap = rover.snapshot()
     assert replay(rover, found.actions[1:], start=snap) == list(found.outcomes[1:])
     assert mid.actions == 0
+
+
+def test_a_found_path_ends_in_success_not_a_hair_past_the_line() -> None:
+    # On this field the last action of a path ends 2.1 m in with the rover still running: its checks within the
+    # action read the pose a physics step late. Such a node is past the line but not a crossing.
+    found = Instructor().search(Rover(generate("random", 1046)))
+    assert found.found and found.final.success, f"the path ends {found.final.status.value}"

@@ -167,12 +167,18 @@ class Instructor:
                 cells.add(cell)
                 yield name, child, 1.0
 
+        def goal(node: _Node) -> bool:
+            # The field's goal line only counts when the run succeeded: the rover's checks within an action read
+            # the pose one physics step late, so a child can end a hair past the line and still be running.
+            reached = goal_x_m is not None and node.outcome.pose.x_m >= goal_x and not node.outcome.done
+            return node.outcome.success or reached
+
         cells.add(key(root))
         result = astar(
             root,
             successors,
             lambda n: cfg.weight * heuristic_actions(n.outcome, goal_x, advance, cfg.whole_actions),
-            lambda n: n.outcome.success or n.outcome.pose.x_m >= goal_x,
+            goal,
             key=key,
             budget=cfg.budget,
         )
