@@ -164,12 +164,34 @@ def bench_learning(workdir: str | Path = Path("runs") / "terrain-bench", test_fi
     return run_recipe(Path(workdir), test_fields=test_fields, workers=workers)
 
 
+def bench_heldout(workdir: str | Path = Path("runs") / "terrain-bench", n_fields: int = 100, seed: int = 1000,
+                  workers: int = 2) -> str:  # fmt: skip
+    """The learning benchmark's DAgger tree on more held-out fields (run ``learning`` first)."""
+    from planlearn.terrain.evaluate import format_table
+
+    path = Path(workdir) / "model-dagger.json"
+    if not path.exists():
+        bench_learning(workdir, workers=workers)
+    model = load_model(path)
+    out = evaluate(sources_from_seeds(n_fields, seed), model, workers=workers)
+    s = out["summary"]
+    tree, inst, fwd = (s[k]["success_rate"] for k in ("tree", "instructor", "always-forward"))
+    return (
+        f"## Terrain: the same tree on {n_fields} more held-out random fields\n\n"
+        f"Command: `{PY} --only heldout` (= `planlearn terrain evaluate --model {path} --count {n_fields} "
+        f"--seed {seed} --json results.json`; seeds {seed}–{seed + n_fields - 1}, never trained on):\n\n"
+        f"{format_table(s)}\n\nTree {tree:.0%} = {tree / inst if inst else float('nan'):.0%} of the instructor's "
+        f"{inst:.0%}, {100 * (tree - fwd):+.0f} points against always-forward {fwd:.0%}.\n"
+    )
+
+
 SECTIONS: dict[str, Callable[[], str]] = {
     "instructor": bench_instructor,
     "overhead": bench_overhead,
     "latency": bench_latency,
     "speedup": bench_speedup,
     "learning": bench_learning,
+    "heldout": bench_heldout,
 }
 
 
