@@ -26,10 +26,8 @@ def test_registry_runs_every_terrain_benchmark_section(bench) -> None:
     assert {"instructor", "overhead", "latency", "speedup", "learning"} <= set(terrain_benchmarks.SECTIONS)
     from planlearn.terrain import diagnostics
 
-    names = list(bench.SECTIONS)
     for name, fn in diagnostics.SECTIONS.items():
         assert bench.SECTIONS[f"terrain-diagnostics-{name}"] is fn
-        assert names.index(f"terrain-diagnostics-{name}") > names.index("terrain-learning"), "they reuse its paths"
     assert all(callable(fn) for fn in bench.SECTIONS.values())
 
 

@@ -20,7 +20,7 @@ def test_choose_states() -> None:
     picked = choose_states(20, 6, rng, onset=10, before=2, after=2)
     assert len(picked) == 6 and set(range(8, 13)) <= set(picked), "a failed run: the onset window, then one more"
     assert choose_states(20, 6, rng, onset=19, before=2, after=2)[-3:] == [17, 18, 19], "the window is clipped"
-    assert choose_states(20, 3, rng, onset=10, before=2, after=2) == [8, 9, 10], "k caps the window"
+    assert choose_states(20, 3, rng, onset=10, before=2, after=2) == [9, 10, 11], "k keeps the states nearest the onset"
 
 
 def test_failure_onset_is_after_the_last_progress() -> None:

@@ -1,5 +1,6 @@
 """Examples from the instructor: replay records the search's path, resume never duplicates, bad CSVs name the line."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,7 @@ from planlearn.terrain.dataset import (
 )
 from planlearn.terrain.examples import read_examples
 from planlearn.terrain.instructor import InstructorConfig
-from planlearn.terrain.stepfield import StepField, write_csv
+from planlearn.terrain.stepfield import StepField, read_csv, write_csv
 
 FAST = InstructorConfig(budget=40)
 
@@ -130,3 +131,18 @@ def test_rerecord_replays_logged_paths_with_other_features(tmp_path) -> None:
     )
     same = [a.feature_names.index(n) for n in b.feature_names]
     np.testing.assert_array_equal(a.X[np.lexsort((a.steps, a.fields))][:, same], b.X[np.lexsort((b.steps, b.fields))])
+
+
+def test_resuming_onto_a_changed_field_is_refused(tmp_path) -> None:
+    (path,) = toy_fields(tmp_path, 1)
+    out = tmp_path / "examples.csv"
+    instruct(sources_from_files([path]), out, FAST, workers=1, progress=False)
+    entry = json.loads(log_path(out).read_text().splitlines()[0])
+    assert entry["field_sha256"] == read_csv(path).fingerprint()
+    again = instruct(sources_from_files([path]), out, FAST, workers=1, progress=False)
+    assert (again.ran, again.skipped) == (0, 1), "the same field: resumed, nothing to do"
+    edited = np.array(read_csv(path).heights_m)
+    edited[0, 0] += 0.05
+    write_csv(StepField(edited), path)
+    with pytest.raises(InputError, match="was logged on other terrain"):
+        instruct(sources_from_files([path]), out, FAST, workers=1, progress=False)

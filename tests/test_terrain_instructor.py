@@ -73,5 +73,8 @@ def test_replay_reproduces_the_search_bit_exactly() -> None:
 def test_a_found_path_ends_in_success_not_a_hair_past_the_line() -> None:
     # On this field the last action of a path ends 2.1 m in with the rover still running: its checks within the
     # action read the pose a physics step late. Such a node is past the line but not a crossing.
-    found = Instructor().search(Rover(generate("random", 1046)))
+    rover = Rover(generate("random", 1046))
+    found = Instructor().search(rover)
     assert found.found and found.final.success, f"the path ends {found.final.status.value}"
+    beyond = Instructor().search(rover, goal_x_m=rover.goal_x_m + 0.5)  # a receding horizon past the field's end
+    assert beyond.found and beyond.final.success, f"with a local goal past the line: {beyond.final.status.value}"

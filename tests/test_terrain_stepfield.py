@@ -64,17 +64,29 @@ def test_golden_random_field_pins_the_generator() -> None:
     assert read_csv(FIELDS / "diagonal_hill_seed1.csv") == generate("diagonal-hill", 1)
 
 
+def _pillars(units: np.ndarray) -> int:
+    """Posts at least two units above all four neighbours (inside the field)."""
+    inner, around = units[1:-1, 1:-1], (units[:-2, 1:-1], units[2:, 1:-1], units[1:-1, :-2], units[1:-1, 2:])
+    return int(np.all([inner - n >= 2 for n in around], axis=0).sum())
+
+
+def _holes(units: np.ndarray) -> int:
+    inner, around = units[1:-1, 1:-1], (units[:-2, 1:-1], units[2:, 1:-1], units[1:-1, :-2], units[1:-1, 2:])
+    return int(np.all([n - inner >= 2 for n in around], axis=0).sum())
+
+
 def test_random_fields_undulate_with_holes_and_rubble_has_pillars() -> None:
     unit = FieldConfig().unit_m
-    for seed in range(20):
-        smooth = np.rint(generate("random", seed).heights_m / unit)
-        rough = np.rint(generate("rubble", seed).heights_m / unit)
-        assert smooth[0].max() <= 1 and smooth[-1].max() <= 2, "the entry row at most one unit, the exit low"
-        steps = np.abs(np.diff(smooth, axis=0))
-        assert np.mean(steps <= 1) > 0.9, "mostly steps the rover climbs"
-        assert rough.max() <= FieldConfig().max_units
-    tall = [np.rint(generate("random", s).heights_m / unit).max() for s in range(20)]
-    assert max(tall) == FieldConfig().max_units, "the undulation reaches the top of the range"
+    smooth = [np.rint(generate("random", seed).heights_m / unit) for seed in range(20)]
+    rough = [np.rint(generate("rubble", seed).heights_m / unit) for seed in range(20)]
+    for units in smooth:
+        assert units[0].max() <= 1 and units[-1].max() <= 2, "the entry row at most one unit, the exit low"
+        assert np.mean(np.abs(np.diff(units, axis=0)) <= 1) > 0.9, "mostly steps the rover climbs"
+        assert _pillars(units) == 0, "random fields have no pillars"
+    assert sum(map(_pillars, rough)) >= 20, "rubble has pillars (about one per field)"
+    assert sum(map(_holes, smooth)) >= 3 and sum(map(_holes, rough)) >= 3, "both have holes (where there is room)"
+    assert max(u.max() for u in smooth) == FieldConfig().max_units, "the undulation reaches the top of the range"
+    assert max(u.max() for u in rough) <= FieldConfig().max_units
 
 
 def test_stepfield_is_read_only_and_validated() -> None:

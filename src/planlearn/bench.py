@@ -194,7 +194,7 @@ def _terrain_sections() -> dict[str, Callable[[], str]]:
     from planlearn.terrain import benchmarks, diagnostics
 
     sections = {f"terrain-{name}": fn for name, fn in benchmarks.SECTIONS.items()}
-    # after the learning benchmark: the diagnostics reuse its instructed paths (runs/terrain-bench)
+    # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
     return sections | {f"terrain-diagnostics-{name}": fn for name, fn in diagnostics.SECTIONS.items()}
 
 

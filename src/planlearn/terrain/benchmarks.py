@@ -1,6 +1,6 @@
 """Benchmarks of the terrain learning system; each returns a Markdown section naming the command that made it.
 
-``python -m planlearn.terrain.benchmarks [--only instructor,overhead,latency,speedup,learning] [--out F.md]``.
+``python -m planlearn.terrain.benchmarks [--only instructor,overhead,latency,speedup,learning,heldout] [--out F.md]``.
 Timings are wall-clock ratios within one run (the machine is shared): the instructor's overhead against raw
 ``mj_step`` over exactly the children it simulated, and 2 against 1 process on the same fields.
 """
@@ -200,6 +200,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated of {', '.join(SECTIONS)}")
     p.add_argument("--out", help="also write the Markdown here")
     args = p.parse_args(argv)
+    unknown = [n for n in args.only.split(",") if n not in SECTIONS]
+    if unknown:
+        p.error(f"unknown section(s) {', '.join(unknown)}; known: {', '.join(SECTIONS)}")
     parts = []
     for name in args.only.split(","):
         t0 = time.perf_counter()

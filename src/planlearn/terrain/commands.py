@@ -137,7 +137,8 @@ def cmd_dagger(args: argparse.Namespace) -> int:
     from planlearn.terrain.tree import format_rules, save_model
 
     config = DaggerConfig(rounds=args.rounds, states_per_run=args.states, path_labels=args.labels,
-                          query=InstructorConfig(budget=args.budget, weight=args.weight), seed=args.seed)  # fmt: skip
+                          query=InstructorConfig(budget=args.budget, weight=args.weight),
+                          seed=args.state_seed)  # fmt: skip
     fields = field_config(args)
     rounds = [sources_from_seeds(args.count, args.seed + r * args.count, args.pattern[0], fields)
               for r in range(args.rounds)]  # fmt: skip
@@ -240,6 +241,7 @@ def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersA
     add_field_options(p)
     p.add_argument("--states", type=int, default=6, help="states of each run the instructor labels")
     p.add_argument("--labels", type=int, default=3, help="actions of the instructor's path recorded per state")
+    p.add_argument("--state-seed", type=int, default=0, help="seeds the choice of the states labelled at random")
     p.add_argument("--budget", type=int, default=150, help="A* expansions per labelling search")
     p.add_argument("--weight", type=float, default=2.0, help="heuristic weight of the labelling searches")
     p.add_argument("--workers", type=int, default=2)

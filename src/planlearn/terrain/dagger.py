@@ -6,10 +6,10 @@ instructor what to do in states the *tree* reached: from a snapshot of such a st
 still sees only simulator outcomes), and the first ``path_labels`` actions of its path are replayed from there and
 recorded with their sensor features. States are chosen per run: for a failed run, a window around the *onset* of
 the failure — the state after the tree's last action that made progress (for a stuck run, where it drove into what
-blocked it; for a flip or a side exit, the last state) — and the rest at random (seeded). The window matters: the
-states just before a stuck run ends are pressing against the obstacle with the stuck timer nearly run out, and
-from there no path exists; around the onset, measured on 18 failed runs of the cloned tree, the instructor found a
-way on (backing off, spinning away) from 10–13 of them. States from which the instructor finds no path within its
+blocked it) — and the rest at random (seeded). The window matters: the states just before a stuck run ends press
+against the obstacle with the stuck timer nearly run out, and from there no path exists; around the onset, in
+development runs on the cloned tree's failures, the instructor mostly found a way on (backing off, spinning away).
+States from which the instructor finds no path within its
 budget give no label. The aggregated rows go to one examples CSV, written through the same
 resumable writer as ``terrain instruct`` (ids ``dagger<round>/<field>``), so an interrupted run resumes.
 """
@@ -71,7 +71,8 @@ def choose_states(
     None: the run succeeded, no window), then others at random up to ``k`` in all."""
     if n <= k:
         return list(range(n))
-    window = [] if onset is None else list(range(max(0, onset - before), min(n, onset + after + 1)))[:k]
+    window = [] if onset is None else list(range(max(0, onset - before), min(n, onset + after + 1)))
+    window = sorted(sorted(window, key=lambda i: (abs(i - (onset or 0)), i))[:k])  # k too small: nearest the onset
     rest = [i for i in range(n) if i not in window]
     extra = rng.choice(len(rest), size=k - len(window), replace=False) if k > len(window) else []
     return sorted([*window, *(rest[int(j)] for j in extra)])
@@ -109,7 +110,8 @@ def run_dagger_job(job: DaggerJob) -> FieldExamples:
     width = len(policy.extractor.names)
     features = np.vstack(rows) if rows else np.empty((0, width))
     status = "found" if actions else "none"
-    return FieldExamples(job.field_id, status, tuple(actions), features, expanded, steps, search_s, True)
+    return FieldExamples(job.field_id, status, tuple(actions), features, expanded, steps, search_s, True,
+                         rover.field.fingerprint())  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -128,6 +128,7 @@ class FieldExamples:
     simulated_steps: int
     search_s: float
     replay_exact: bool  # the replay's outcomes equal the search's, bit for bit
+    field_sha256: str = ""  # StepField.fingerprint() of the field it ran on ("" : not recorded)
 
     def log_entry(self) -> dict[str, object]:
         return {
@@ -139,23 +140,24 @@ class FieldExamples:
             "simulated_steps": self.simulated_steps,
             "search_s": round(self.search_s, 3),
             "replay_exact": self.replay_exact,
-        }
+        } | ({"field_sha256": self.field_sha256} if self.field_sha256 else {})
 
 
 def run_instruct_job(job: InstructJob) -> FieldExamples:
     """Search one field, replay the path and record its features (a module-level function for the executor)."""
-    rover = Rover(job.source.load(), job.rover)
+    terrain = job.source.load()
+    rover = Rover(terrain, job.rover)
     found = Instructor(job.instructor).search(rover)
     extractor = FeatureExtractor(job.features)
     if not found.found:
         empty = np.empty((0, len(extractor.names)))
         return FieldExamples(job.source.field_id, found.status, (), empty, found.expanded, found.simulated_steps,
-                             found.wall_s, True)  # fmt: skip
+                             found.wall_s, True, terrain.fingerprint())  # fmt: skip
     noise = np.random.default_rng(zlib.crc32(job.source.field_id.encode()))  # the imager's noise, if any, per field
     rec = record(rover, found.actions, extractor, rng=noise)
     return FieldExamples(
         job.source.field_id, found.status, found.actions, rec.features, found.expanded, found.simulated_steps,
-        found.wall_s, rec.outcomes == found.outcomes,
+        found.wall_s, rec.outcomes == found.outcomes, terrain.fingerprint(),
     )  # fmt: skip
 
 
@@ -204,6 +206,18 @@ def _read_log(path: Path) -> dict[str, dict[str, object]]:
         if isinstance(entry, dict) and "field" in entry:
             done[str(entry["field"])] = entry
     return done
+
+
+def _check_fingerprints(log: Path, done: dict[str, dict[str, object]], jobs: Sequence[_Job]) -> None:
+    """Refuse to resume onto fields that changed since they were logged (ids name a seed or a file, not terrain)."""
+    for job in jobs:
+        logged = done.get(job.field_id, {}).get("field_sha256")
+        if logged and logged != job.source.load().fingerprint():
+            raise InputError(
+                SourceLocation(str(log)),
+                f"field {job.field_id!r} was logged on other terrain than it has now (the generator or the CSV "
+                "changed); delete this log and its CSV, or write to another --out",
+            )
 
 
 def _reconcile(out: Path, log: Path, expected_header: list[str]) -> dict[str, dict[str, object]]:
@@ -266,6 +280,9 @@ class _Job(Protocol):
     @property
     def field_id(self) -> str: ...
 
+    @property
+    def source(self) -> FieldSource: ...
+
 
 J = TypeVar("J", bound=_Job)
 
@@ -287,6 +304,7 @@ def collect(
     log = log_path(out)
     jobs = list({j.field_id: j for j in jobs}.values())
     done = _reconcile(out, log, header(features))
+    _check_fingerprints(log, done, jobs)
     todo = [j for j in jobs if j.field_id not in done]
     skipped = len(jobs) - len(todo)
     if max_fields is not None:
@@ -326,7 +344,8 @@ def run_rerecord_job(job: RerecordJob) -> FieldExamples:
     rover = Rover(job.source.load(), job.rover)
     extractor = FeatureExtractor(job.features)
     rec = record(rover, job.actions, extractor, rng=np.random.default_rng(zlib.crc32(job.source.field_id.encode())))
-    return FieldExamples(job.source.field_id, "found", job.actions, rec.features, 0, 0, 0.0, rec.outcomes[-1].success)
+    return FieldExamples(job.source.field_id, "found", job.actions, rec.features, 0, 0, 0.0, rec.outcomes[-1].success,
+                         rover.field.fingerprint())  # fmt: skip
 
 
 def rerecord(

@@ -28,6 +28,7 @@ from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -131,7 +132,7 @@ def _record_privileged(job: _PathJob) -> np.ndarray:
 @dataclass(frozen=True)
 class _DriveJob:
     source: FieldSource
-    model: dict  # JSON form
+    model: dict[str, Any]  # JSON form
     kind: str
 
 
@@ -153,7 +154,8 @@ def logged_paths(workdir: Path = WORKDIR, recipe: Recipe = RUBBLE) -> list[tuple
     by_id = {s.field_id: s for s in sources}
     log = log_path(workdir / "examples.csv").read_text(encoding="utf-8")
     entries = [json.loads(line) for line in log.splitlines() if line.strip()]
-    return [(by_id[e["field"]], tuple(e["actions"])) for e in entries if e.get("examples") and e["field"] in by_id]
+    return [(by_id[e["field"]], tuple(e.get("actions", ()))) for e in entries
+            if e.get("examples") and e.get("field") in by_id]  # fmt: skip
 
 
 def clone_and_drive(paths: Sequence[tuple[FieldSource, tuple[str, ...]]], kind: str, tests: Sequence[FieldSource],
@@ -171,6 +173,8 @@ def clone_and_drive(paths: Sequence[tuple[FieldSource, tuple[str, ...]]], kind: 
 
 def _rate(outcomes: Counter[str]) -> str:
     n = sum(outcomes.values())
+    if n == 0:
+        return "no runs"
     fails = ", ".join(f"{k} {v}" for k, v in outcomes.most_common() if k != "success")
     return f"{outcomes['success']}/{n} = {outcomes['success'] / n:.0%} ({fails or 'no failures'})"
 
@@ -350,6 +354,8 @@ def section_receding(lookahead_m: float = 0.7, budget: int = 60, n_train: int = 
     runs = [r for _, r in pool.map_unordered(_run_receding, [_RecedingJob(s, lookahead_m, budget, True)
                                                                for s in train])]  # fmt: skip
     kept = [(X, a) for _, X, a in runs if X is not None]
+    if not kept:
+        return f"## Terrain diagnostics: a receding-horizon instructor\n\nIt crossed none of {n_train} fields.\n"
     X, y = np.vstack([x for x, _ in kept]), np.array([a for _, acts in kept for a in acts])
     model = SklearnTreeLearner(min_samples_leaf=5).fit(X, y, feature_names()).model_
     tree = evaluate(tests, model, ("tree",), workers=workers)["summary"]["tree"]

@@ -170,7 +170,9 @@ class Instructor:
         def goal(node: _Node) -> bool:
             # The field's goal line only counts when the run succeeded: the rover's checks within an action read
             # the pose one physics step late, so a child can end a hair past the line and still be running.
-            reached = goal_x_m is not None and node.outcome.pose.x_m >= goal_x and not node.outcome.done
+            # A nearer local goal (a receding-horizon search) is reached by position; the field's line never is.
+            local = goal_x_m is not None and goal_x_m < rover.goal_x_m
+            reached = local and node.outcome.pose.x_m >= goal_x and not node.outcome.done
             return node.outcome.success or reached
 
         cells.add(key(root))

@@ -11,6 +11,7 @@ The CSV interchange format is one line per row of posts, heights in metres, comm
 
 from __future__ import annotations
 
+import hashlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -86,6 +87,13 @@ class StepField:
 
     def __hash__(self) -> int:
         return hash((self.post_width_m, self.heights_m.shape, self.heights_m.tobytes()))
+
+    def fingerprint(self) -> str:
+        """A stable digest of the post width and heights: logs record it, so that a resumed run can tell when
+        the field behind an id has changed (a new generator, an edited CSV)."""
+        digest = hashlib.sha256(repr((self.post_width_m, self.heights_m.shape)).encode())
+        digest.update(np.ascontiguousarray(self.heights_m, dtype="<f8").tobytes())
+        return digest.hexdigest()[:16]
 
     def then(self, other: StepField) -> StepField:
         """This field followed by ``other`` (pallets in a row make a longer course)."""
