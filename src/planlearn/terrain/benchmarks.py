@@ -7,7 +7,6 @@ Timings are wall-clock ratios within one run (the machine is shared): the instru
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import tempfile
 import time
@@ -22,6 +21,7 @@ from planlearn.terrain.instructor import Instructor, InstructorConfig, advance_b
 from planlearn.terrain.rover import Rover
 from planlearn.terrain.stepfield import generate
 from planlearn.terrain.tree import TreeModel, load_model
+from planlearn.timing import run_sections
 
 PY = ".venv/bin/python -m planlearn.terrain.benchmarks"
 
@@ -196,24 +196,7 @@ SECTIONS: dict[str, Callable[[], str]] = {
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated of {', '.join(SECTIONS)}")
-    p.add_argument("--out", help="also write the Markdown here")
-    args = p.parse_args(argv)
-    unknown = [n for n in args.only.split(",") if n not in SECTIONS]
-    if unknown:
-        p.error(f"unknown section(s) {', '.join(unknown)}; known: {', '.join(SECTIONS)}")
-    parts = []
-    for name in args.only.split(","):
-        t0 = time.perf_counter()
-        parts.append(SECTIONS[name]())
-        print(parts[-1])
-        print(f"[{name}: {time.perf_counter() - t0:.0f} s]\n", flush=True)
-    if args.out:
-        from planlearn.io import atomic_write_text
-
-        atomic_write_text(args.out, "\n".join(parts))
-    return 0
+    return run_sections(SECTIONS, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

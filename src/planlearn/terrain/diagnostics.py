@@ -20,7 +20,6 @@ share the instructor's paths on the 400 training fields of the learning recipe, 
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import time
@@ -42,6 +41,7 @@ from planlearn.terrain.rover import Outcome, Pose, Rover, RoverConfig
 from planlearn.terrain.sensors import RangeImagerConfig
 from planlearn.terrain.stepfield import StepField
 from planlearn.terrain.tree import SklearnTreeLearner, TreeModel, model_from_json, model_to_json
+from planlearn.timing import run_sections
 
 PY = ".venv/bin/python -m planlearn.terrain.diagnostics"
 WORKDIR = Path("runs") / "terrain-rubble"
@@ -379,24 +379,7 @@ SECTIONS: dict[str, Callable[[], str]] = {
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated of {', '.join(SECTIONS)}")
-    p.add_argument("--out", help="also write the Markdown here")
-    args = p.parse_args(argv)
-    names = args.only.split(",")
-    unknown = [n for n in names if n not in SECTIONS]
-    if unknown:
-        p.error(f"unknown section(s) {', '.join(unknown)}; known: {', '.join(SECTIONS)}")
-    parts = []
-    for name in names:
-        t0 = time.perf_counter()
-        parts.append(SECTIONS[name]())
-        print(parts[-1], f"\n[{name}: {time.perf_counter() - t0:.0f} s]\n", flush=True)
-    if args.out:
-        from planlearn.io import atomic_write_text
-
-        atomic_write_text(args.out, "\n".join(parts))
-    return 0
+    return run_sections(SECTIONS, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":
