@@ -6,7 +6,11 @@ from planlearn.timing import best_of, run_sections
 
 
 def test_best_of_is_the_shortest_run() -> None:
-    assert best_of(lambda: None, 3) >= 0.0
+    import time
+
+    waits = iter([0.03, 0.002, 0.02])
+    shortest = best_of(lambda: time.sleep(next(waits)), 3)
+    assert 0.002 <= shortest < 0.015, "the least-disturbed run, not the mean or the last"
 
 
 def test_run_sections_runs_the_chosen_ones_and_writes_them(tmp_path, capsys) -> None:
