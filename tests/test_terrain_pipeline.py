@@ -71,7 +71,8 @@ def test_evaluate_writes_the_schema(trained, evaluated) -> None:
     assert data["format"] == FORMAT == "planlearn.terrain.evaluation/2" and data["controllers"] == list(CONTROLLERS)
     assert [f["field"] for f in data["fields"]] == fields[:2]
     for f in data["fields"]:
-        assert f["source"] == {"csv": f["field"], "post_width_m": 0.1}
+        sha = read_csv(f["field"]).fingerprint()
+        assert f["source"] == {"csv": f["field"], "post_width_m": 0.1, "field_sha256": sha}
         for name in CONTROLLERS:
             r = f["controllers"][name]
             assert r["outcome"] in ("success", "failure") and isinstance(r["reason"], str)

@@ -156,6 +156,10 @@ def test_fields_rebuilt_from_a_recorded_source(tmp_path: Path) -> None:
         field_of_entry({"field": "x", "source": {"pattern": "random"}}, where="eval.json")
     with pytest.raises(InputError, match=r"field 'x': source.*unexpected keyword"):
         field_of_entry({"field": "x", "source": {"pattern": "random", "seed": 1, "config": {"rows": 3}}})
+    stamped = {"pattern": "random", "seed": 7, "field_sha256": generate("random", 7).fingerprint()}
+    assert field_of_entry({"field": "random-s7", "source": stamped}) == generate("random", 7)
+    with pytest.raises(InputError, match=r"field 'random-s7': the terrain its source names now is not"):
+        field_of_entry({"field": "random-s7", "source": stamped | {"field_sha256": "0" * 16}}, where="eval.json")
 
 
 def test_recorded_paths_are_drawn_and_old_files_re_traced(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

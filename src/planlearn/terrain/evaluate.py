@@ -194,7 +194,8 @@ def run_eval_job(job: EvalJob) -> dict[str, Any]:
     rover = Rover(job.source.load(), job.rover)
     return {
         "field": job.source.field_id,
-        "source": source_json(job.source),
+        # the fingerprint lets a later plot tell if the terrain behind this source has changed since
+        "source": source_json(job.source) | {"field_sha256": rover.field.fingerprint()},
         "controllers": {name: CONTROLLERS[name](job, rover) for name in job.controllers},
     }
 

@@ -162,6 +162,7 @@ def field_of_entry(
     """The field of one evaluation entry: from its recorded ``source`` (format /2: the CSV, as given or relative to
     ``base``, or the pattern, seed and field options exactly), else guessed from its id (:func:`field_from_id`).
     ``where`` (the JSON file) is named if the source is malformed."""
+    from planlearn.errors import InputError
     from planlearn.terrain.evaluate import source_from_json
     from planlearn.terrain.stepfield import read_csv
 
@@ -169,12 +170,16 @@ def field_of_entry(
     if "source" not in entry:
         return field_from_id(fid, base)
     source = source_from_json(fid, entry["source"], where)
-    if source.path is None:
-        return source.load()
-    for candidate in (Path(source.path), Path(base or ".") / source.path):
+    found = source.load() if source.path is None else None
+    for candidate in () if source.path is None else (Path(source.path), Path(base or ".") / source.path):
         if candidate.is_file():
-            return read_csv(candidate, source.post_width_m)
-    return None
+            found = read_csv(candidate, source.post_width_m)
+            break
+    logged = entry["source"].get("field_sha256")
+    if found is not None and logged and found.fingerprint() != logged:
+        why = "the generator or the CSV changed; its paths would be drawn on other terrain"
+        raise InputError(where, f"field {fid!r}: the terrain its source names now is not what was evaluated ({why})")
+    return found
 
 
 @dataclass(frozen=True)
