@@ -84,12 +84,13 @@ _FILM_SCRIPT = textwrap.dedent(
     """
     import json, sys
     from pathlib import Path
-    from planlearn.viz.video import RenderUnavailableError, VideoConfig, record_gait_trial, record_terrain_run
+    from planlearn.viz.video import RenderUnavailableError, VideoConfig
+    from planlearn.viz.filming import record_gait_trial, record_terrain_run
     from planlearn.gait.executor import PlanExecutor
     from planlearn.gait.experiment import GaitConfig, problem
     from planlearn.gait.robot import Biped
     from planlearn.terrain.stepfield import generate
-    from planlearn.viz.video import reference_assignment
+    from planlearn.viz.filming import reference_assignment
 
     out = Path(sys.argv[1])
     config = GaitConfig(time_limit_s=1.0)

@@ -47,7 +47,8 @@ def film_attempt(args: argparse.Namespace, record: AttemptRecord, config: GaitCo
     """After ``gait learn``: film the attempt's best parameters on its robot (the trial that scored best)."""
     if not getattr(args, "video", None):
         return None
-    from planlearn.viz.video import record_gait_trial, video_config
+    from planlearn.viz.filming import record_gait_trial
+    from planlearn.viz.video import video_config
 
     filmed = record_gait_trial(
         args.video, record.best_params, seed=record.seed, config=config, video=video_config(args)
@@ -63,7 +64,8 @@ def film_experiment(args: argparse.Namespace, result: Mapping[str, Any], config:
     longest walk)."""
     if not getattr(args, "video", None) or not result.get("attempts"):
         return None
-    from planlearn.viz.video import record_gait_trial, video_config
+    from planlearn.viz.filming import record_gait_trial
+    from planlearn.viz.video import video_config
 
     best = _pick_attempt(result["attempts"], None, "experiment")
     filmed = record_gait_trial(
@@ -78,7 +80,8 @@ def film_evaluation(args: argparse.Namespace, sources: Sequence[FieldSource], mo
     if not getattr(args, "video", None) or not sources:
         return []
     from planlearn.terrain.commands import instructor_config
-    from planlearn.viz.video import InstructorFailedError, record_terrain_run, video_config
+    from planlearn.viz.filming import InstructorFailedError, record_terrain_run
+    from planlearn.viz.video import video_config
 
     out = Path(args.video)
     source = sources[0]
@@ -167,7 +170,8 @@ def cmd_gait_video(args: argparse.Namespace, config: GaitConfig | None = None) -
 
     from planlearn.gait.experiment import GaitConfig
     from planlearn.io import read_json
-    from planlearn.viz.video import record_gait_trial, video_config
+    from planlearn.viz.filming import record_gait_trial
+    from planlearn.viz.video import video_config
 
     params: Mapping[str, float] | None = None
     seed = args.seed
@@ -212,7 +216,8 @@ def cmd_terrain_video(args: argparse.Namespace) -> int:
     from planlearn.terrain.commands import field_config, instructor_config
     from planlearn.terrain.dataset import sources_from_files, sources_from_seeds
     from planlearn.terrain.tree import load_model
-    from planlearn.viz.video import record_terrain_run, video_config
+    from planlearn.viz.filming import record_terrain_run
+    from planlearn.viz.video import video_config
 
     if args.field:
         (source,) = sources_from_files([args.field], args.post_width_m)

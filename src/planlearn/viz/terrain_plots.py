@@ -199,7 +199,7 @@ def trace_paths(
 ) -> TracedPaths:
     """Run each controller on the field (no video) and collect its poses; the tree is skipped without a model.
     ``run_options`` go to ``record_terrain_run`` (``instructor=``, ``rover_config=``, ``max_actions=`` …)."""
-    from planlearn.viz.video import InstructorFailedError, record_terrain_run
+    from planlearn.viz.filming import InstructorFailedError, record_terrain_run
 
     paths: dict[str, np.ndarray] = {}
     outcomes: dict[str, str] = {}
