@@ -186,6 +186,9 @@ def test_importing_the_video_module_first_chooses_egl_when_headless() -> None:
     script = "import os, planlearn.viz.video; print(os.environ.get('MUJOCO_GL'))"
     proc = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=60)
     assert proc.stdout.strip() == "egl", proc.stderr
+    filming = "import os, planlearn.viz.filming; print(os.environ.get('MUJOCO_GL'))"
+    proc = subprocess.run([sys.executable, "-c", filming], env=env, capture_output=True, text=True, timeout=60)
+    assert proc.stdout.strip() == "egl", "the filming module imports video.py before mujoco"
     late = "import os, mujoco, planlearn.viz.video; print(os.environ.get('MUJOCO_GL'))"
     proc = subprocess.run([sys.executable, "-c", late], env=env, capture_output=True, text=True, timeout=60)
     assert proc.stdout.strip() == "None", proc.stderr  # too late to change MuJoCo's choice: left alone
