@@ -86,7 +86,7 @@ _FILM_SCRIPT = textwrap.dedent(
     from pathlib import Path
     from planlearn.viz.video import RenderUnavailableError, VideoConfig
     from planlearn.viz.filming import record_gait_trial, record_terrain_run
-    from planlearn.gait.executor import PlanExecutor
+    from planlearn.gait.controller import PlanController
     from planlearn.gait.experiment import GaitConfig, problem
     from planlearn.gait.robot import Biped
     from planlearn.terrain.stepfield import generate
@@ -99,8 +99,8 @@ _FILM_SCRIPT = textwrap.dedent(
     except RenderUnavailableError as exc:
         print(exc)
         sys.exit(3)
-    _, plan, constraints = problem(config)
-    plain = PlanExecutor(Biped(), plan, constraints, time_limit_s=1.0).run(reference_assignment(config))
+    p = problem(config)
+    plain = PlanController(Biped(), p.plan, p.constraints, time_limit_s=1.0).run(reference_assignment(config))
     field = generate("random", 0)
     small = VideoConfig(width=160, height=120, fps=10, hold_end_s=0.0)
     rover = record_terrain_run(field, "always-forward", out / "rover.gif", max_actions=2, video=small)

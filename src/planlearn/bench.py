@@ -52,13 +52,14 @@ def sim_overhead(model: mujoco.MjModel, steps: int = 20_000, repeats: int = 7) -
 def executor_overhead(repeats: int = 3) -> dict[str, float]:
     """A whole reference-gait trial against raw ``mj_step`` for the same number of physics steps."""
     from planlearn.gait.analysis import reference_point
-    from planlearn.gait.executor import PlanExecutor
+    from planlearn.gait.controller import PlanController
     from planlearn.gait.experiment import GaitConfig, problem
     from planlearn.gait.robot import Biped
 
-    _, plan, constraints = problem(GaitConfig())
+    gait = problem(GaitConfig())
+    plan, constraints = gait.plan, gait.constraints
     biped = Biped()
-    runner = PlanExecutor(biped, plan, constraints)
+    runner = PlanController(biped, plan, constraints)
     assignment = constraints.space.to_assignment(reference_point(constraints.space.free))
     outcome = runner.run(assignment)
     steps = round(outcome.sim_time_s / biped.sim.timestep)
@@ -87,7 +88,7 @@ def bench_sim() -> str:
         "| what | µs/step or s | ratio to raw `mj_step` |\n|---|---|---|\n"
         f"| raw `mj_step` | {r['raw_us_per_step']:.2f} µs/step | 1 |\n"
         f"| `Sim.step` (the sim layer) | {r['sim_us_per_step']:.2f} µs/step | {r['ratio']:.3f} |\n"
-        f"| one reference-gait trial ({e['sim_s']:.1f} s simulated, {e['steps']} steps) through the plan executor"
+        f"| one reference-gait trial ({e['sim_s']:.1f} s simulated, {e['steps']} steps) through the plan controller"
         f" | {e['trial_s']:.3f} s (raw stepping {e['raw_s']:.3f} s) | {e['ratio']:.2f} |\n\n"
         "The executor's extra cost is the controller in Python at 100 Hz (servo ramps, force gates, fall checks)"
         " between the C physics steps.\n"

@@ -65,7 +65,8 @@ def cmd_gait_plan(args: argparse.Namespace) -> int:
         tie_prefix=not args.untied_prefix,
         symmetric=not args.asymmetric,
     )
-    _, plan, constraints = problem(config)
+    gait = problem(config)
+    plan, constraints = gait.plan, gait.constraints
     print(plan.format())
     print()
     print(constraints.format())

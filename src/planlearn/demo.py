@@ -13,7 +13,8 @@ DEMO_DIR = Path("runs") / "demo"
 def run_demo(quick: bool = True) -> int:
     t0 = time.perf_counter()
     config = GaitConfig()
-    _, plan, constraints = problem(config)
+    gait = problem(config)
+    plan, constraints = gait.plan, gait.constraints
     print("== Gait (paper §3–6): the planner's looping plan ==")
     print("\n".join(line for line in plan.format().splitlines() if not line.lstrip().startswith("s")))
     print(f"\n{len(constraints.space.lower)} learned parameters; bounds from the constraint solver:")

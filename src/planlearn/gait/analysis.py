@@ -69,7 +69,8 @@ def random_point_success(config: GaitConfig, samples: int, seed: int, workers: i
 def space_report(
     config: GaitConfig, samples: int = 100, seed: int = 0, volume_samples: int = 200_000, workers: int = 2
 ) -> dict[str, Any]:
-    _, plan, constraints = problem(config)
+    gait = problem(config)
+    plan, constraints = gait.plan, gait.constraints
     space = constraints.space
     fraction, stderr = space.volume_fraction(volume_samples, np.random.default_rng([seed, 3]))
     return {

@@ -15,71 +15,18 @@ become ``e >= margin``. An infeasible plan raises a :class:`PlanlearnError` list
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
-import numpy as np
-import z3
-from scipy.optimize import linprog
-
 from planlearn.errors import PlanlearnError
 from planlearn.gait.expr import LinearExpr, Literal, Term
+from planlearn.gait.parameter_space import ParameterSpace, build_space
+from planlearn.gait.solvers import PARAMETER_KINDS, BoundsPropagator, InfeasibleError, Interval, Variable, unsat_core
 
 if TYPE_CHECKING:
     from planlearn.gait.domain import Domain
-    from planlearn.gait.parameter_space import ParameterSpace
     from planlearn.gait.planner import GroundAction, LoopPlan
-
-PARAMETER_KINDS = ("global", "set", "rate")  # learned; "sensor" and "init" variables are existential
-
-
-def z3_expr(expr: LinearExpr, var: Callable[[Term], z3.ArithRef]) -> z3.ArithRef:
-    """The z3 real-arithmetic term for ``expr``; ``var`` gives each term's z3 variable."""
-    parts = [z3.Q(c.numerator, c.denominator) * var(t) for t, c in expr.terms]
-    return z3.Sum([*parts, z3.Q(expr.constant.numerator, expr.constant.denominator)])
-
-
-def z3_literal(lit: Literal, var: Callable[[Term], z3.ArithRef], margin: float | None = None) -> z3.BoolRef:
-    """``lit`` as a z3 constraint; with ``margin`` a strict ``e > 0`` becomes ``e >= margin`` (as in the LP)."""
-    e = z3_expr(lit.expr, var)
-    if lit.op == "=":
-        return e == 0
-    if lit.op == ">=":
-        return e >= 0
-    return e > 0 if margin is None else e >= z3.RealVal(repr(margin))
-
-
-def lp_row(lit: Literal, column: Mapping[str, int], n: int, margin: float) -> tuple[np.ndarray, float, bool]:
-    """``(a, b, is_equality)`` with ``a @ x <= b`` (or ``== b``) for a literal over variable terms."""
-    a = np.zeros(n)
-    for t, c in lit.expr.terms:
-        a[column[t.functor]] = float(c)
-    const = float(lit.expr.constant)
-    if lit.op == "=":
-        return a, -const, True
-    # e = a·x + const >= m  ⇔  -a·x <= const - m
-    return -a, const - (margin if lit.strict else 0.0), False
-
-
-@dataclass(frozen=True)
-class Interval:
-    lower: float
-    upper: float
-
-    def __str__(self) -> str:
-        return f"[{self.lower + 0.0:.6g}, {self.upper + 0.0:.6g}]"  # + 0.0: no "-0"
-
-
-@dataclass(frozen=True)
-class Variable:
-    """A solver variable; ``kind`` is global, set, rate (learned parameters), sensor or init."""
-
-    name: str
-    kind: str
-    lower: float
-    upper: float
-    origin: str
 
 
 @dataclass(frozen=True)
@@ -113,7 +60,7 @@ class StateConstraints:
 
 @dataclass(frozen=True)
 class StepInfo:
-    """What the executor needs for one action instance at one position of the unrolled plan.
+    """What the plan controller needs for one action instance at one position of the unrolled plan.
 
     ``precondition`` is the action's precondition rewritten over sensor terms (``Force(Right)``), global
     parameters (``eps``) and parameter variables (the value each quantity holds at that point), so it can
@@ -187,122 +134,38 @@ def solve_plan(
     e.g. LiftLeg(Left,Right) for LiftLeg(Right,Left)) comes earlier in the loop reuses its parameters:
     the robot is bilaterally symmetric, so a left step and a right step are one step shape.
     """
-    from planlearn.gait.parameter_space import build_space
-
     system = _System(domain, plan, tie_prefix, symmetric)
-    propagator = _Propagator(system.variables, margin, domain.path)
+    propagator = BoundsPropagator(system.variables, margin)
+    origin: dict[Literal, Constraint] = {}  # the first constraint behind each row, for an infeasibility report
     states = []
     for state, new_variables in zip(system.states, system.new_variables, strict=True):
-        states.append(replace(state, bounds=propagator.add(new_variables, state.constraints)))
+        for c in state.constraints:
+            if c.literal.truth is False:  # pragma: no cover - mappings never make a literal constant
+                raise PlanlearnError(f"{domain.path}: state {c.state} requires {c.source}, which is false")
+            origin.setdefault(c.literal, c)
+        try:
+            bounds = propagator.add(new_variables, [c.literal for c in state.constraints])
+        except InfeasibleError:
+            raise _infeasible(domain.path, propagator, origin, margin, state.index) from None
+        except PlanlearnError as exc:  # pragma: no cover - the LP is bounded by the global bounds
+            raise PlanlearnError(f"{domain.path}: {exc}") from None
+        states.append(replace(state, bounds=bounds))
     final = propagator.snapshot()
-    rows = [c.literal for c in propagator.rows]
-    space = build_space(system.variables, rows, margin, final, system.ties)
+    space = build_space(system.variables, propagator.rows, margin, final, system.ties)
     steps = system.steps(space.pinned_values())
     return PlanConstraints(domain.path, plan, margin, system.variables, tuple(states), final, space, steps)
 
 
-class _Propagator:
-    """Adds states one at a time and keeps exact LP bounds on every variable seen so far.
-
-    Variables that no constraint links are independent, so only the connected components a new state
-    touches are re-solved (over their own rows): the bounds are the same as re-solving everything.
-    """
-
-    def __init__(self, variables: tuple[Variable, ...], margin: float, path: str) -> None:
-        self.var = {v.name: v for v in variables}
-        self.margin, self.path = margin, path
-        self.rows: list[Constraint] = []
-        self._seen_rows: set[Literal] = set()
-        self.parent: dict[str, str] = {}
-        self.bounds: dict[str, Interval] = {}
-
-    def _find(self, name: str) -> str:
-        while self.parent[name] != name:
-            self.parent[name] = self.parent[self.parent[name]]
-            name = self.parent[name]
-        return name
-
-    def add(self, new_vars: tuple[str, ...], constraints: tuple[Constraint, ...]) -> Mapping[str, Interval]:
-        for name in new_vars:
-            v = self.var[name]
-            self.parent[name] = name
-            self.bounds[name] = Interval(v.lower, v.upper)
-        touched: set[str] = set()
-        for c in constraints:
-            if c.literal in self._seen_rows:
-                continue  # the same constraint over the same variables, already in force
-            self._seen_rows.add(c.literal)
-            if c.literal.truth is False:  # pragma: no cover - mappings never make a literal constant
-                raise PlanlearnError(f"{self.path}: state {c.state} requires {c.source}, which is false")
-            self.rows.append(c)
-            names = [t.functor for t in c.literal.symbols]
-            for other in names[1:]:
-                self.parent[self._find(other)] = self._find(names[0])
-            touched.add(names[0])
-        for root in {self._find(n) for n in touched}:
-            self._solve_component(root, constraints[0].state if constraints else 0)
-        return self.snapshot()
-
-    def snapshot(self) -> Mapping[str, Interval]:
-        return dict(self.bounds)  # a copy: later states must not change this one's bounds
-
-    def _solve_component(self, root: str, state: int) -> None:
-        names = [n for n in self.parent if self._find(n) == root]
-        column = {n: i for i, n in enumerate(names)}
-        rows = [c for c in self.rows if self._find(next(iter(c.literal.symbols)).functor) == root]
-        ub, eq = [], []
-        for c in rows:
-            a, b, is_eq = lp_row(c.literal, column, len(names), self.margin)
-            (eq if is_eq else ub).append((a, b))
-        problem = {
-            "A_ub": np.array([a for a, _ in ub]) if ub else None,
-            "b_ub": np.array([b for _, b in ub]) if ub else None,
-            "A_eq": np.array([a for a, _ in eq]) if eq else None,
-            "b_eq": np.array([b for _, b in eq]) if eq else None,
-            "bounds": [(self.var[n].lower, self.var[n].upper) for n in names],
-            "method": "highs",
-        }
-        for i, name in enumerate(names):
-            lo_hi = []
-            for sign in (1.0, -1.0):
-                cost = np.zeros(len(names))
-                cost[i] = sign
-                res = linprog(cost, **problem)
-                if res.status == 2:
-                    raise self._infeasible(state)
-                if res.status != 0:  # pragma: no cover - bounded by the global bounds
-                    raise PlanlearnError(f"{self.path}: the LP solver failed on {name}: {res.message}")
-                lo_hi.append(sign * res.fun)
-            self.bounds[name] = Interval(lo_hi[0], lo_hi[1])
-
-    def _infeasible(self, state: int) -> PlanlearnError:
-        core = unsat_core(self.rows, [self.var[n] for n in self.parent], self.margin)
-        listed = "\n".join(f"  state {c.state}: {c}" for c in core)
-        return PlanlearnError(
-            f"{self.path}: the plan's constraints become infeasible at state {state} "
-            f"(strict inequalities with margin {self.margin:g}); these conflict:\n{listed}"
-        )
-
-
-def unsat_core(rows: list[Constraint], variables: list[Variable], margin: float) -> list[Constraint]:
-    """A minimal set of ``rows`` that is infeasible together with every variable's global bounds."""
-    real = {v.name: z3.Real(v.name) for v in variables}
-    solver = z3.Solver()
-    for v in variables:
-        x = real[v.name]
-        solver.add(x >= z3.RealVal(repr(v.lower)), x <= z3.RealVal(repr(v.upper)))
-    flags = [z3.Bool(f"row{i}") for i in range(len(rows))]
-    for flag, c in zip(flags, rows, strict=True):
-        solver.add(z3.Implies(flag, z3_literal(c.literal, lambda t: real[t.functor], margin)))
-    if solver.check(*flags) != z3.unsat:  # pragma: no cover - the LP said infeasible
-        return rows
-    core = [f for f in flags if any(z3.eq(f, g) for g in solver.unsat_core())]
-    for f in list(core):  # deletion pass: z3's core need not be minimal
-        trial = [g for g in core if not z3.eq(g, f)]
-        if solver.check(*trial) == z3.unsat:
-            core = trial
-    index = {str(f): i for i, f in enumerate(flags)}
-    return [rows[index[str(f)]] for f in core]
+def _infeasible(
+    path: str, propagator: BoundsPropagator, origin: Mapping[Literal, Constraint], margin: float, state: int
+) -> PlanlearnError:
+    rows = propagator.rows
+    core = [origin[rows[i]] for i in unsat_core(rows, propagator.declared(), margin)]
+    listed = "\n".join(f"  state {c.state}: {c}" for c in core)
+    return PlanlearnError(
+        f"{path}: the plan's constraints become infeasible at state {state} "
+        f"(strict inequalities with margin {margin:g}); these conflict:\n{listed}"
+    )
 
 
 class _System:

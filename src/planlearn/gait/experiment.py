@@ -19,7 +19,14 @@ from typing import Any
 import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
+from planlearn.gait.constraints import PlanConstraints, solve_plan
+from planlearn.gait.controller import PlanController
+from planlearn.gait.domain import Domain
+from planlearn.gait.domain_parser import load_domain
 from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, hill_climb
+from planlearn.gait.parameter_space import ParameterSpace
+from planlearn.gait.planner import LoopPlan, find_loop_plan
+from planlearn.gait.robot import Biped, BipedConfig
 from planlearn.io import atomic_write_json, read_json
 from planlearn.parallel import make_executor
 
@@ -67,20 +74,28 @@ class AttemptRecord:
         return d
 
 
-def problem(config: GaitConfig):
-    """(domain, plan, constraints) for a configuration; cached per process."""
+@dataclass(frozen=True, eq=False)
+class GaitProblem:
+    """What learning needs before the first trial: the domain, its looping plan and the plan's constraints
+    (bounds and the learner's parameter space)."""
+
+    domain: Domain
+    plan: LoopPlan
+    constraints: PlanConstraints
+
+
+def problem(config: GaitConfig) -> GaitProblem:
+    """The problem of a configuration; cached per process (planning and solving take a few seconds)."""
     return _problem(config.domain_path, config.max_depth, config.margin, config.tie_prefix, config.symmetric)
 
 
 @lru_cache(maxsize=4)
-def _problem(domain_path: str, max_depth: int, margin: float, tie_prefix: bool, symmetric: bool):
-    from planlearn.gait.constraints import solve_plan
-    from planlearn.gait.domain_parser import load_domain
-    from planlearn.gait.planner import find_loop_plan
-
+def _problem(domain_path: str, max_depth: int, margin: float, tie_prefix: bool, symmetric: bool) -> GaitProblem:
     domain = load_domain(domain_path)
     plan = find_loop_plan(domain, max_depth=max_depth)
-    return domain, plan, solve_plan(domain, plan, margin=margin, tie_prefix=tie_prefix, symmetric=symmetric)
+    return GaitProblem(
+        domain, plan, solve_plan(domain, plan, margin=margin, tie_prefix=tie_prefix, symmetric=symmetric)
+    )
 
 
 def attempt_perturbation(seed: int, config: GaitConfig) -> tuple[float, float]:
@@ -91,20 +106,17 @@ def attempt_perturbation(seed: int, config: GaitConfig) -> tuple[float, float]:
 
 
 @lru_cache(maxsize=8)
-def _robot(mass_scale: float, friction_scale: float):
-    from planlearn.gait.robot import Biped, BipedConfig
-
+def _robot(mass_scale: float, friction_scale: float) -> Biped:
     return Biped(BipedConfig(mass_scale=mass_scale, friction_scale=friction_scale))
 
 
-def build_runner(config: GaitConfig, seed: int):
-    """The attempt's search space (constrained or the ablation box) and a plan executor on its robot."""
-    from planlearn.gait.executor import PlanExecutor
-
-    _, plan, constraints = problem(config)
+def build_runner(config: GaitConfig, seed: int) -> tuple[ParameterSpace, PlanController]:
+    """The attempt's search space (constrained or the ablation box) and a plan controller on its robot."""
+    p = problem(config)
+    plan, constraints = p.plan, p.constraints
     space = constraints.space if config.constrained else constraints.space.box_space()
     biped = _robot(*attempt_perturbation(seed, config))
-    runner = PlanExecutor(biped, plan, constraints, target_m=config.target_m, time_limit_s=config.time_limit_s)
+    runner = PlanController(biped, plan, constraints, target_m=config.target_m, time_limit_s=config.time_limit_s)
     return space, runner
 
 

@@ -14,16 +14,13 @@ from __future__ import annotations
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import linprog
 
 from planlearn.errors import PlanlearnError
 from planlearn.gait.expr import LinearExpr, Literal, Term
-
-if TYPE_CHECKING:
-    from planlearn.gait.constraints import Interval, Variable
+from planlearn.gait.solvers import PARAMETER_KINDS, Interval, Variable, lp_row
 
 MAX_PROJECTED_ROWS = 5000
 _TOL = 1e-9
@@ -184,8 +181,6 @@ class ParameterSpace:
 
 
 def _sorted_vars(variables: tuple[Variable, ...]) -> tuple[list[Variable], list[Variable]]:
-    from planlearn.gait.constraints import PARAMETER_KINDS
-
     params = [v for v in variables if v.kind in PARAMETER_KINDS]
     return params, [v for v in variables if v.kind not in PARAMETER_KINDS]
 
@@ -335,8 +330,6 @@ def _full_system(
     variables: tuple[Variable, ...], rows: list[Literal], columns: list[str], margin: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The whole system as dense LP matrices over ``columns``, global bounds appended as rows."""
-    from planlearn.gait.constraints import lp_row
-
     index = {n: i for i, n in enumerate(columns)}
     ub, eq = [], []
     for lit in rows:

@@ -17,9 +17,9 @@ from dataclasses import dataclass, field, replace
 import z3
 
 from planlearn.errors import InputError, PlanlearnError
-from planlearn.gait.constraints import z3_literal
 from planlearn.gait.domain import ActionSchema, Domain
 from planlearn.gait.expr import LinearExpr, Literal, Term, rate_of
+from planlearn.gait.solvers import z3_literal
 from planlearn.search import find_loop
 
 

@@ -1,7 +1,7 @@
 """Filming the robots: one plan-executor trial of the biped, or a controller driving the rover over a step field.
 
 Built on :mod:`planlearn.viz.video` (importing it first also picks the headless GL back-end before MuJoCo loads):
-:func:`record_gait_trial` films one trial of the plan executor on the biped; :func:`record_terrain_run` films a
+:func:`record_gait_trial` films one trial of the plan controller on the biped; :func:`record_terrain_run` films a
 controller driving the rover, frames within each one-second action.
 """
 
@@ -49,7 +49,7 @@ DEFAULT_VIDEO = VideoConfig()  # frozen: one shared default
 class _FilmedBiped(Biped):
     """A biped that calls ``on_tick()`` after every reset and control tick: how a recorder sees a plan trial.
 
-    ``PlanExecutor`` has no per-tick hook; the executor only calls ``reset()`` and ``tick()``, so overriding
+    ``PlanController`` has no per-tick hook; the controller only calls ``reset()`` and ``tick()``, so overriding
     those is enough and leaves the physics untouched (the hook only reads the state).
     """
 
@@ -79,7 +79,7 @@ def reference_assignment(config: GaitConfig | None = None) -> dict[str, float]:
     from planlearn.gait.analysis import reference_point
     from planlearn.gait.experiment import GaitConfig, problem
 
-    _, _, constraints = problem(config or GaitConfig())
+    constraints = problem(config or GaitConfig()).constraints
     space = constraints.space
     return space.to_assignment(reference_point(space.free))
 
@@ -99,16 +99,17 @@ def record_gait_trial(
     reference gait. The trial is the one learning would run: same plan, robot, target and time limit, and the
     same outcome (filming only reads the state).
     """
-    from planlearn.gait.executor import PlanExecutor
+    from planlearn.gait.controller import PlanController
     from planlearn.gait.experiment import GaitConfig, attempt_perturbation, problem
 
     config = config or GaitConfig()
-    _, plan, constraints = problem(config)
+    gait = problem(config)
+    plan, constraints = gait.plan, gait.constraints
     if assignment is None:
         assignment = reference_assignment(config)
     mass, friction = attempt_perturbation(seed, config)
     biped = _FilmedBiped(BipedConfig(mass_scale=mass, friction_scale=friction))
-    runner = PlanExecutor(biped, plan, constraints, target_m=config.target_m, time_limit_s=config.time_limit_s)
+    runner = PlanController(biped, plan, constraints, target_m=config.target_m, time_limit_s=config.time_limit_s)
 
     def caption(data: mujoco.MjData) -> str:
         action = runner.log[-1][0] if runner.log else "stand"

@@ -4,7 +4,7 @@ Each action instance becomes joint goals (its ``set`` commands through the robot
 moved at speed-limited rates: a ``rate`` parameter gives a joint its speed, so ordering constraints such
 as ``rate theta(Hip.x, x) > rate theta(Knee.x, x)`` are honoured; the action's other joints are
 coordinated to finish with its slowest rated joint (so a derived ankle keeps the foot level on the
-way), or move at ``default_speed`` when the action has no rate. Before an action starts, the executor
+way), or move at ``default_speed`` when the action has no rate. Before an action starts, the controller
 waits for the force-sensor part of its precondition (``Force(y) > Force(x) + eps``) — that is how the
 plan responds to the foot sensors — with a time-out after which it goes on regardless. The prefix runs
 once, then the loop repeats until the target, a fall, a physics failure or the time limit.
@@ -23,7 +23,7 @@ from planlearn.gait.robot import QUANTITY_JOINTS, Biped
 
 
 @dataclass(frozen=True)
-class ExecutorConfig:
+class ControllerConfig:
     target_m: float = 0.5
     time_limit_s: float = 60.0  # a trial that takes longer is walking on the spot: a failure
     gate_timeout_s: float = 2.0  # longest wait for an action's force precondition
@@ -49,7 +49,7 @@ def _literal_holds(lit: Literal, values: Mapping[str, float], tol: float) -> boo
     return abs(v) <= tol
 
 
-class PlanExecutor:
+class PlanController:
     """Runs a solved loop plan on one biped; ``run(assignment)`` is one trial."""
 
     def __init__(
@@ -57,12 +57,12 @@ class PlanExecutor:
         biped: Biped,
         plan: LoopPlan,
         constraints: PlanConstraints,
-        config: ExecutorConfig | None = None,
+        config: ControllerConfig | None = None,
         *,
         target_m: float | None = None,
         time_limit_s: float | None = None,
     ) -> None:
-        cfg = config or ExecutorConfig()
+        cfg = config or ControllerConfig()
         if target_m is not None:
             cfg = replace(cfg, target_m=target_m)
         if time_limit_s is not None:
