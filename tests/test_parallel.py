@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import secrets
@@ -22,12 +21,9 @@ from planlearn.parallel import (
     ProcessExecutor,
     RayExecutor,
     SerialExecutor,
-    add_executor_options,
-    executor_spec,
     make_executor,
     ray_available,
     use_executor,
-    with_executor,
 )
 
 
@@ -58,27 +54,7 @@ def test_serial_and_process_pool_agree() -> None:
     assert serial == pooled == {a: math.sqrt(a) for a in args}
 
 
-def test_executor_options_and_handler_wrapper() -> None:
-    parser = argparse.ArgumentParser()
-    add_executor_options(parser)
-    args = parser.parse_args(["--executor", "serial", "--workers", "3"])
-    assert executor_spec(args) == ExecutorSpec("serial") and args.workers == 3
-    seen: list[object] = []
-
-    def handler(a: argparse.Namespace) -> int:
-        seen.append(make_executor(a.workers))
-        return 0
-
-    assert with_executor(handler)(args) == 0 and isinstance(seen[0], SerialExecutor)
-    with pytest.raises(SystemExit, match="needs --executor ray"):
-        executor_spec(parser.parse_args(["--address", "auto"]))
-    # a parser that already has --workers (e.g. terrain instruct) takes the two executor options only
-    other = argparse.ArgumentParser()
-    other.add_argument("--workers", type=int, default=2)
-    add_executor_options(other, workers=False)
-    assert other.parse_args(["--executor", "ray"]).executor == "ray"
-
-
+@pytest.mark.slow
 @pytest.mark.skipif(not ray_available(), reason="ray is not installed (pip install 'planlearn[ray]')")
 def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_path) -> None:
     """One test, so that one local Ray instance serves every check (starting one costs a few seconds)."""
@@ -102,8 +78,9 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
         assert records(on_ray) == records(pooled)
         assert any(d > 0 for r in records(pooled) for d in r["distances_m"])  # not trivially equal zeros
         # dataset generation: the same example rows (appended in finishing order, so compared as sets of lines)
-        from planlearn.terrain.dataset import instruct, sources_from_seeds
-        from planlearn.terrain.instructor import InstructorConfig
+        from planlearn.terrain.cloning.instruct import instruct
+        from planlearn.terrain.control.instructor import InstructorConfig
+        from planlearn.terrain.world.sources import sources_from_seeds
 
         fields, search = sources_from_seeds(2, seed=0), InstructorConfig(budget=30)
         instruct(fields, tmp_path / "pool.csv", search, workers=2, progress=False)
@@ -170,8 +147,9 @@ def ray_head() -> Iterator[tuple[str, dict[str, str], Path]]:
         shutil.rmtree(temp, ignore_errors=True)
 
 
+@pytest.mark.slow
 def test_instruct_on_an_existing_cluster_equals_the_process_pool(ray_head, tmp_path) -> None:
-    from planlearn.cli import main
+    from planlearn.cli.main import main
 
     address, env, head_dir = ray_head
     argv = ["terrain", "instruct", "--count", "2", "--seed", "0", "--budget", "30", "--quiet"]
@@ -187,18 +165,3 @@ def test_instruct_on_an_existing_cluster_equals_the_process_pool(ray_head, tmp_p
     assert len(pool_rows) > 3 and sorted(pool_rows) == sorted(ray_rows)  # rows arrive in finishing order
     # the command joined this head (a private local instance would have logged its driver elsewhere)
     assert list(head_dir.glob("session_*/logs/python-core-driver-*.log")), "no driver joined the head"
-
-
-def test_terrain_fan_out_commands_take_the_executor_options() -> None:
-    from planlearn.cli import TERRAIN_FAN_OUT, build_parser
-
-    parser = build_parser()
-    needed = {"instruct": ["--out", "x.csv"], "dagger": ["--data", "x.csv", "--dagger-out", "y.csv", "--out", "z"]}
-    for name in TERRAIN_FAN_OUT:
-        base = ["terrain", name, *needed.get(name, [])]
-        args = parser.parse_args([*base, "--executor", "serial", "--workers", "3"])
-        assert executor_spec(args) == ExecutorSpec("serial") and args.workers == 3
-        # the handler runs under the chosen executor: a bad pair is refused before any work starts
-        bad = parser.parse_args([*base, "--address", "auto"])
-        with pytest.raises(SystemExit, match="needs --executor ray"):
-            bad.handler(bad)

@@ -1,5 +1,5 @@
-import sys
+"""``python -m planlearn``: the ``planlearn`` command."""
 
-from planlearn.cli import main
+from planlearn.cli.main import main
 
-sys.exit(main())
+raise SystemExit(main())

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from planlearn.envs._render import CameraConfig, TrackingRenderer
+from planlearn.envs.camera import CameraConfig, EnvCamera
 from planlearn.gait.robot import JOINTS, PAD_SENSORS, SIDES, Biped, BipedConfig
 from planlearn.sim import require_names
 
@@ -118,7 +118,7 @@ class BipedWalkEnv(gym.Env[np.ndarray, np.ndarray]):
             self.action_space = spaces.Box(-1.0, 1.0, shape=(len(JOINTS),), dtype=np.float32)
         self._obs_low, self._obs_high = low.astype(np.float64), high.astype(np.float64)
         self._scales = (cfg.robot.mass_scale, cfg.robot.friction_scale)
-        self._renderer: TrackingRenderer | None = None
+        self._camera = EnvCamera("torso", cfg.camera)
 
     @property
     def dt(self) -> float:
@@ -179,17 +179,10 @@ class BipedWalkEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._observe(), reward, terminated, False, info
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; make the env with render_mode='rgb_array'")
-            return None
-        if self._renderer is None:
-            self._renderer = TrackingRenderer("torso", self.config.camera)
-        return self._renderer.render(self.biped.model, self.biped.data)
+        return self._camera.render(self.render_mode, self.biped.sim)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._camera.close()
 
     # ---- helpers --------------------------------------------------------------------------------------------
     def _goals(self, action: np.ndarray) -> np.ndarray:

@@ -2,7 +2,7 @@
 
 One step is one of the paper's eight one-second actions (``Rover.apply``). The observation is what the cloned
 controller sees — the region plane-fit features of the range image plus pitch and roll
-(:mod:`planlearn.terrain.features`) — or, for the raw variant, the range image itself. The terrain is a seeded
+(:mod:`planlearn.terrain.learning.features`) — or, for the raw variant, the range image itself. The terrain is a seeded
 random step field drawn at every ``reset(seed=)``, or a fixed field given to the constructor.
 ``docs/envs.md`` has the tables.
 """
@@ -19,11 +19,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from planlearn.envs._render import CameraConfig, TrackingRenderer
-from planlearn.terrain.features import FeatureConfig, FeatureExtractor
-from planlearn.terrain.patterns import PATTERNS
-from planlearn.terrain.rover import ACTION_NAMES, Outcome, Pose, Rover, RoverConfig, Status
-from planlearn.terrain.stepfield import FieldConfig, StepField, generate, read_csv
+from planlearn.envs.camera import CameraConfig, EnvCamera
+from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
+from planlearn.terrain.world.patterns import PATTERNS
+from planlearn.terrain.world.rover import ACTION_NAMES, Outcome, Pose, Rover, RoverConfig, Status
+from planlearn.terrain.world.stepfield import FieldConfig, StepField, generate, read_csv
 
 OBSERVATIONS = ("features", "range_image")
 # Outcomes that end an episode, and those that cost the failure penalty. A physics failure ends the episode
@@ -37,7 +37,7 @@ class StepFieldConfig:
     """The environment's knobs; every field can be given to ``gymnasium.make`` as a keyword."""
 
     observation: str = "features"  # one of OBSERVATIONS
-    patterns: tuple[str, ...] = ("random",)  # a reset draws one of these (planlearn.terrain.patterns) uniformly
+    patterns: tuple[str, ...] = ("random",)  # a reset draws one of these (planlearn.terrain.world.patterns) uniformly
     field_config: FieldConfig = field(default_factory=FieldConfig)
     rover: RoverConfig = field(default_factory=RoverConfig)
     features: FeatureConfig = field(default_factory=FeatureConfig)
@@ -111,7 +111,7 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
         self._field_info: dict[str, Any] = {}
         self._progress_m = 0.0
         self._previous_pose: Pose | None = None  # the tracked pose before the last action (tracker features)
-        self._renderer: TrackingRenderer | None = None
+        self._camera = EnvCamera("chassis", cfg.camera)
 
     # ---- API ------------------------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
@@ -168,19 +168,10 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
         return self._observe(), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; make the env with render_mode='rgb_array'")
-            return None
-        if self.rover is None:
-            raise RuntimeError("call reset() before render()")
-        if self._renderer is None:
-            self._renderer = TrackingRenderer("chassis", self.config.camera)
-        return self._renderer.render(self.rover.sim.model, self.rover.sim.data)
+        return self._camera.render(self.render_mode, self.rover.sim if self.rover is not None else None)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._camera.close()
 
     # ---- helpers --------------------------------------------------------------------------------------------
     def _observe(self) -> np.ndarray:
@@ -190,7 +181,7 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
         if self._extractor is None:
             obs = np.where(image.valid, image.range_m, self.config.no_return_m)
         else:
-            # As planlearn.terrain.dataset.sense senses for the recorded training examples, so that a policy
+            # As planlearn.terrain.cloning.recording.sense senses for the recorded training examples, so that a policy
             # trained here sees what the cloned controller sees.
             values = self._extractor.extract(image, self.rover.attitude(), self.rover.pose(), self._previous_pose)
             present = np.isfinite(values)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from planlearn.terrain.stepfield import StepField
+from planlearn.terrain.world.stepfield import StepField
 
-# As planlearn.terrain.stepfield stores generated heights: 3 × 0.05 is written 0.15 and the CSV round-trips.
+# As planlearn.terrain.world.stepfield stores generated heights: 3 × 0.05 is written 0.15 and the CSV round-trips.
 _HEIGHT_DECIMALS = 9
 
 

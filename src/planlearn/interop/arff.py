@@ -20,7 +20,7 @@ from typing import Protocol
 import numpy as np
 
 from planlearn.io import atomic_write_text
-from planlearn.terrain.rover import ACTION_NAMES
+from planlearn.terrain.world.rover import ACTION_NAMES
 
 DEFAULT_RELATION = "planlearn-terrain-examples"
 # Characters that end an unquoted ARFF token (Weka's ArffLoader tokenizer) or start a comment.
@@ -28,7 +28,7 @@ _NEEDS_QUOTES = re.compile(r"[\s,{}%'\"\\]")
 
 
 class ExampleTable(Protocol):
-    """What ARFF export needs of a table: ``planlearn.terrain.examples.Examples`` is one."""
+    """What ARFF export needs of a table: ``planlearn.terrain.learning.examples.Examples`` is one."""
 
     @property
     def X(self) -> np.ndarray: ...
@@ -103,11 +103,12 @@ def write_arff(
 ) -> ArffSummary:
     """Write the examples of a CSV (as ``planlearn terrain instruct`` writes it) or of a loaded table as ARFF.
 
-    A CSV is read and validated by ``planlearn.terrain.examples.read_examples`` (its errors name line and column).
+    A CSV is read and validated by ``planlearn.terrain.learning.examples.read_examples`` (its errors name line and
+    column).
     The relation defaults to ``planlearn-terrain-examples``.
     """
     if isinstance(source, str | Path):
-        from planlearn.terrain.examples import read_examples
+        from planlearn.terrain.learning.examples import read_examples
 
         table: ExampleTable = read_examples(source)
         origin = f"converted from {Path(source).name} by planlearn"

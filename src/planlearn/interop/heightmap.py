@@ -22,7 +22,7 @@ import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
 from planlearn.interop._grid import to_field
-from planlearn.terrain.stepfield import DEFAULT_POST_WIDTH_M, StepField
+from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, StepField
 
 ORIENTATIONS = ("map", "rows")
 REDUCTIONS = ("median", "max", "mean")

@@ -1,7 +1,7 @@
 """Standalone MJCF directories of planlearn's scenes, for MuJoCo's own viewer and other MuJoCo tools.
 
 ``python -m mujoco.viewer --mjcf DIR/scene.xml`` opens what these write. The terrain scene (a generated step
-field) already has ``planlearn.terrain.scene.export_scene``; this adds the biped's arena.
+field) already has ``planlearn.terrain.world.scene.export_scene``; this adds the biped's arena.
 
 Without a config the biped's hand-written scene is copied as it is (``scene.xml`` including ``biped.xml``,
 Menagerie layout, comments kept). ``Biped`` applies its ``BipedConfig`` (servo gain and torque — the default
@@ -20,8 +20,8 @@ import mujoco
 
 from planlearn.gait.robot import SCENE_XML, BipedConfig
 from planlearn.io import atomic_write_text
-from planlearn.terrain.scene import SceneConfig, export_scene
-from planlearn.terrain.stepfield import StepField
+from planlearn.terrain.world.scene import SceneConfig, export_scene
+from planlearn.terrain.world.stepfield import StepField
 
 BIPED_FILES = ("scene.xml", "biped.xml")  # the scene <include>s the robot by this relative name
 

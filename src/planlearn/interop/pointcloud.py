@@ -33,7 +33,7 @@ import numpy as np
 
 from planlearn.interop._grid import to_field
 from planlearn.interop.ply import PointCloud
-from planlearn.terrain.stepfield import DEFAULT_POST_WIDTH_M, StepField
+from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, StepField
 
 FILL_RULES = ("nearest", "floor", "error")
 

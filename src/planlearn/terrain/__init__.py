@@ -1,61 +1,47 @@
-"""System 1 of the paper (§2): a rover crossing NIST-style step fields, its sensors and outcomes."""
+"""System 1 of the paper (§2): a rover crossing NIST-style step fields, an A* instructor, cloned situation-action
+rules. Four rooms, each importing only the ones before it:
 
-from planlearn.terrain.dataset import FieldSource, instruct, sources_from_files, sources_from_seeds
-from planlearn.terrain.evaluate import CONTROLLERS, TreePolicy, evaluate
-from planlearn.terrain.examples import Examples, read_examples
-from planlearn.terrain.features import REGIONS, FeatureConfig, FeatureExtractor, Region, feature_names
-from planlearn.terrain.instructor import Instructor, InstructorConfig, InstructorResult
-from planlearn.terrain.patterns import PATTERNS
-from planlearn.terrain.rover import ACTION_NAMES, ACTIONS, Action, Outcome, Pose, Rover, RoverConfig, Status
-from planlearn.terrain.scene import SceneConfig, build_model, export_scene, merge_posts
-from planlearn.terrain.sensors import Attitude, AttitudeSensor, RangeImage, RangeImager, RangeImagerConfig
-from planlearn.terrain.stepfield import FieldConfig, StepField, generate, read_csv, write_csv
-from planlearn.terrain.tree import LEARNERS, SklearnTreeLearner, TreeModel, format_rules, load_model, save_model
+* :mod:`~planlearn.terrain.world` — step fields and their topographies, the MuJoCo scene, the rover and its
+  eight actions, its sensors, and where a field comes from;
+* :mod:`~planlearn.terrain.learning` — Figure 2's features, sensing along a drive, examples CSVs, trees (JSON,
+  rules), the learners and cross-validation;
+* :mod:`~planlearn.terrain.control` — the A* instructor, the controller registry and the run loop, closed-loop
+  evaluation, difficulty calibration;
+* :mod:`~planlearn.terrain.cloning` — the instructor's paths into examples (resumable), DAgger, the whole
+  experiment.
+
+This package's face is the world: what every user of the rest starts from.
+"""
+
+from planlearn.terrain.world import (
+    ACTION_NAMES,
+    PATTERNS,
+    FieldConfig,
+    FieldSource,
+    Outcome,
+    Rover,
+    RoverConfig,
+    Status,
+    StepField,
+    generate,
+    read_csv,
+    sources_from_files,
+    sources_from_seeds,
+    write_csv,
+)
 
 __all__ = [
-    "ACTIONS",
     "ACTION_NAMES",
-    "CONTROLLERS",
-    "LEARNERS",
     "PATTERNS",
-    "REGIONS",
-    "Action",
-    "Attitude",
-    "AttitudeSensor",
-    "Examples",
-    "FeatureConfig",
-    "FeatureExtractor",
     "FieldConfig",
     "FieldSource",
-    "Instructor",
-    "InstructorConfig",
-    "InstructorResult",
     "Outcome",
-    "Pose",
-    "RangeImage",
-    "RangeImager",
-    "RangeImagerConfig",
-    "Region",
     "Rover",
     "RoverConfig",
-    "SceneConfig",
-    "SklearnTreeLearner",
     "Status",
     "StepField",
-    "TreeModel",
-    "TreePolicy",
-    "build_model",
-    "evaluate",
-    "export_scene",
-    "feature_names",
-    "format_rules",
     "generate",
-    "instruct",
-    "load_model",
-    "merge_posts",
     "read_csv",
-    "read_examples",
-    "save_model",
     "sources_from_files",
     "sources_from_seeds",
     "write_csv",

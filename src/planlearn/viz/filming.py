@@ -1,46 +1,36 @@
-"""Filming the robots: one plan-executor trial of the biped, or a controller driving the rover over a step field.
+"""Filming the robots: one plan-controller trial of the biped, or a controller driving the rover over a step field.
 
-Built on :mod:`planlearn.viz.video` (importing it first also picks the headless GL back-end before MuJoCo loads):
-:func:`record_gait_trial` films one trial of the plan controller on the biped; :func:`record_terrain_run` films a
-controller driving the rover, frames within each one-second action.
+Built on :mod:`planlearn.viz.video`: :func:`record_gait_trial` films one trial of the plan controller on the biped;
+:func:`record_terrain_run` films a controller of :mod:`planlearn.terrain.control.policies` driving the rover, through
+the same run loop as the evaluation (``drive_run``), frames within each one-second action.
 """
 
 from __future__ import annotations
 
-from planlearn.viz.video import prefer_headless_gl
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
-prefer_headless_gl()  # importing planlearn.viz.video already chose the GL back-end; this keeps it before mujoco
+import mujoco
+import numpy as np
 
-import zlib  # noqa: E402
-from collections.abc import Callable, Mapping, Sequence  # noqa: E402
-from dataclasses import dataclass  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import TYPE_CHECKING, Any  # noqa: E402
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from planlearn.errors import PlanlearnError  # noqa: E402
-from planlearn.gait.robot import Biped, BipedConfig  # noqa: E402
-from planlearn.sim import require_names  # noqa: E402
-from planlearn.viz.video import (  # noqa: E402
-    BIPED_CAMERA,
-    ROVER_CAMERA,
-    FollowCamera,
-    VideoConfig,
-    VideoInfo,
-    VideoRecorder,
-)
-
-if TYPE_CHECKING:
-    from planlearn.gait.experiment import GaitConfig
-    from planlearn.gait.hillclimb import TrialOutcome
-    from planlearn.terrain.features import FeatureConfig
-    from planlearn.terrain.instructor import InstructorConfig
-    from planlearn.terrain.rover import Outcome, Pose, Rover, RoverConfig
-    from planlearn.terrain.stepfield import StepField
-    from planlearn.terrain.tree import TreeModel
-
+from planlearn.gait.analysis import reference_point
+from planlearn.gait.controller import PlanController
+from planlearn.gait.experiment import GaitConfig, attempt_perturbation, problem
+from planlearn.gait.hillclimb import TrialOutcome
+from planlearn.gait.robot import Biped, BipedConfig
+from planlearn.sim import require_names
+from planlearn.sim.render import FollowCamera
+from planlearn.sim.simulation import STATE_SPEC
+from planlearn.terrain.control.evaluate import path_json
+from planlearn.terrain.control.instructor import InstructorConfig
+from planlearn.terrain.control.policies import ActionSequence, Policy, PolicyOptions, drive_run, make_controller
+from planlearn.terrain.learning.features import FeatureConfig
+from planlearn.terrain.learning.trees import TreeModel
+from planlearn.terrain.world.rover import Outcome, Pose, Rover, RoverConfig, RoverSnapshot
+from planlearn.terrain.world.stepfield import StepField
+from planlearn.viz.video import BIPED_CAMERA, ROVER_CAMERA, VideoConfig, VideoInfo, VideoRecorder
 
 DEFAULT_VIDEO = VideoConfig()  # frozen: one shared default
 
@@ -76,9 +66,6 @@ class GaitVideo:
 
 def reference_assignment(config: GaitConfig | None = None) -> dict[str, float]:
     """The hand-tuned reference gait as a full assignment of the plan's parameters."""
-    from planlearn.gait.analysis import reference_point
-    from planlearn.gait.experiment import GaitConfig, problem
-
     constraints = problem(config or GaitConfig()).constraints
     space = constraints.space
     return space.to_assignment(reference_point(space.free))
@@ -99,9 +86,6 @@ def record_gait_trial(
     reference gait. The trial is the one learning would run: same plan, robot, target and time limit, and the
     same outcome (filming only reads the state).
     """
-    from planlearn.gait.controller import PlanController
-    from planlearn.gait.experiment import GaitConfig, attempt_perturbation, problem
-
     config = config or GaitConfig()
     gait = problem(config)
     plan, constraints = gait.plan, gait.constraints
@@ -132,6 +116,8 @@ class TerrainRun:
     actions: tuple[str, ...]
     poses: tuple[Pose, ...]
     outcome: Outcome
+    start: Outcome
+    outcomes: tuple[Outcome, ...]
     video: VideoInfo | None = None
     replay_exact: bool = True  # the filmed replay of each action ended in the rover's own state, bit for bit
 
@@ -146,61 +132,20 @@ class TerrainRun:
             "outcome": "success" if self.outcome.success else "failure",
             "reason": self.outcome.status.value,
             "action_sequence": list(self.actions),
-            "path": [[round(p.x_m, 4), round(p.y_m, 4), round(p.yaw_rad, 4)] for p in self.poses],
+            "path": path_json(self.start, self.outcomes),
         }
 
 
-Controller = str | Sequence[str] | Callable[["Rover"], str]
+Controller = str | Sequence[str] | Callable[[Rover], str]
 
 
-class InstructorFailedError(PlanlearnError):
-    """The instructor's search found no path on the field, so there is no run to show."""
-
-
-def _policy(
-    controller: Controller,
-    rover: Rover,
-    model: TreeModel | None,
-    instructor: InstructorConfig | None,
-    features: FeatureConfig | None,
-    seed: int,
-    field_id: str,
-) -> tuple[str, Callable[[Rover], str]]:
-    """(name, policy) for a controller name of ``planlearn.terrain.evaluate.CONTROLLERS``, actions or a callable."""
-    from planlearn.terrain.rover import ACTION_NAMES
-
+def _policy(controller: Controller, rover: Rover, options: PolicyOptions) -> tuple[str, Policy]:
+    """(name, policy) for a controller name of the registry, a sequence of actions, or a callable."""
+    if isinstance(controller, str):
+        return controller, make_controller(controller, rover, options)
     if callable(controller):
         return getattr(controller, "__name__", "policy"), controller
-    if not isinstance(controller, str):
-        actions = list(controller)
-        unknown = sorted(set(actions) - set(ACTION_NAMES))
-        if unknown:
-            raise ValueError(f"unknown actions {unknown}; known: {', '.join(ACTION_NAMES)}")
-        queue = iter(actions)
-        return "actions", lambda _: next(queue)
-    if controller == "tree":
-        from planlearn.terrain.evaluate import TreePolicy
-
-        if model is None:
-            raise ValueError("the tree controller needs a model (--model MODEL.json)")
-        return "tree", TreePolicy(model, features)
-    if controller == "instructor":
-        from planlearn.terrain.instructor import Instructor, InstructorConfig
-
-        found = Instructor(instructor or InstructorConfig()).search(rover)
-        if not found.found:
-            raise InstructorFailedError(
-                f"the instructor found no path ({found.status} after {found.expanded} "
-                "expansions); raise --budget or choose another field"
-            )
-        return "instructor", _policy(found.actions, rover, model, instructor, features, seed, field_id)[1]
-    if controller == "always-forward":
-        return "always-forward", lambda _: "forward"
-    if controller == "random":
-        # evaluate's seeding, so the same field id and seed give the run it scored
-        rng = np.random.default_rng([seed, zlib.crc32(field_id.encode())])
-        return "random", lambda _: ACTION_NAMES[int(rng.integers(len(ACTION_NAMES)))]
-    raise ValueError(f"unknown controller {controller!r}; known: tree, instructor, always-forward, random")
+    return "actions", ActionSequence(list(controller))
 
 
 def record_terrain_run(
@@ -221,49 +166,54 @@ def record_terrain_run(
     """Drive ``controller`` on ``field`` until the run ends (or ``max_actions``); film it to ``out`` (``None``: only
     trace the poses, no GL needed).
 
-    ``controller``: ``"tree"`` (needs ``model``), ``"instructor"`` (searches first, then drives its path),
-    ``"always-forward"``, ``"random"`` (evaluate's seeding from ``seed`` and ``field_id``), a sequence of action
-    names, or a callable ``policy(rover) -> action``. The rover runs each one-second action in one call; to show
-    frames within it, the action is replayed from the snapshot taken before it on a second ``MjData`` of the same
-    model, step by step, which reproduces the rover's physics bit for bit (``replay_exact`` checks it).
+    ``controller``: a name of ``planlearn.terrain.control.policies.CONTROLLERS`` — ``"tree"`` (needs ``model``),
+    ``"instructor"`` (searches first, then drives its path; ``NoPathError`` when it finds none),
+    ``"always-forward"``, ``"random"`` (seeded from ``seed`` and ``field_id``, as evaluation seeds it) —, a sequence
+    of action names, or a callable ``policy(rover) -> action``. The rover runs each one-second action in one call;
+    to show frames within it, the action is replayed from the snapshot taken before it on a second ``MjData`` of
+    the same model, step by step, which reproduces the rover's physics bit for bit (``replay_exact`` checks it).
     """
-    from planlearn.sim.simulation import STATE_SPEC
-    from planlearn.terrain.rover import Rover, RoverConfig
-
     rover = Rover(field, rover_config or RoverConfig())
-    name, policy = _policy(controller, rover, model, instructor, features, seed, field_id)
-    outcome = rover.reset()
-    actions: list[str] = []
-    poses = [outcome.pose]
-    exact = True
-    sim_model = rover.sim.model
-    (chassis,) = require_names(sim_model, mujoco.mjtObj.mjOBJ_BODY, ["chassis"])
-
-    def caption(data: mujoco.MjData) -> str:
-        x = float(data.xpos[chassis, 0]) - rover.start_x_m
-        last = actions[-1] if actions else "start"
-        return f"{name}   t = {data.time:5.1f} s   advanced {x:+.2f} m\naction {len(actions)}: {last}"
-
-    rec = VideoRecorder(out, sim_model, camera, video, caption) if out is not None else None
-    shadow = mujoco.MjData(sim_model) if rec is not None else None
+    options = PolicyOptions(model, instructor or InstructorConfig(), features or FeatureConfig(), seed, field_id)
+    name, policy = _policy(controller, rover, options)
+    start = rover.reset()
+    if out is None:
+        run = drive_run(rover, policy, start, max_actions=max_actions)
+        return TerrainRun(name, run.actions, run.poses, run.final, run.start, run.outcomes)
+    film = _RunFilm(rover, name, out, video, camera)
     try:
-        if rec is not None:
-            rec.observe(rover.sim.data)
-        while not outcome.done and (max_actions is None or len(actions) < max_actions):
-            action = policy(rover)
-            before = rover.sim.snapshot()
-            outcome = rover.apply(action)
-            actions.append(action)
-            poses.append(outcome.pose)
-            if rec is not None and shadow is not None:
-                mujoco.mj_setState(sim_model, shadow, np.array(before.state), STATE_SPEC)
-                shadow.ctrl[:] = rover.sim.data.ctrl  # the action's wheel speeds (the state held the previous ones)
-                for _ in range(round((rover.sim.time - before.time) / rover.sim.timestep)):
-                    mujoco.mj_step(sim_model, shadow)
-                    rec.observe(shadow)
-                exact = exact and bool(np.array_equal(shadow.qpos, rover.sim.data.qpos))
-        info = rec.finish() if rec is not None else None
+        film.recorder.observe(rover.sim.data)
+        run = drive_run(rover, policy, start, on_action=film.on_action, max_actions=max_actions)
+        info = film.recorder.finish()
     finally:
-        if rec is not None:
-            rec.abort()
-    return TerrainRun(name, tuple(actions), tuple(poses), outcome, info, exact)
+        film.recorder.abort()
+    return TerrainRun(name, run.actions, run.poses, run.final, run.start, run.outcomes, info, film.exact)
+
+
+class _RunFilm:
+    """The frames of a terrain run: each action replayed step by step on a shadow ``MjData`` from the snapshot
+    taken before it (the rover applies a whole action in one call)."""
+
+    def __init__(self, rover: Rover, name: str, out: str | Path, video: VideoConfig, camera: FollowCamera) -> None:
+        self.rover, self.name = rover, name
+        self.actions: list[str] = []
+        self.exact = True
+        model = rover.sim.model
+        (self._chassis,) = require_names(model, mujoco.mjtObj.mjOBJ_BODY, ["chassis"])
+        self._shadow = mujoco.MjData(model)
+        self.recorder = VideoRecorder(out, model, camera, video, self._caption)
+
+    def _caption(self, data: mujoco.MjData) -> str:
+        x = float(data.xpos[self._chassis, 0]) - self.rover.start_x_m
+        last = self.actions[-1] if self.actions else "start"
+        return f"{self.name}   t = {data.time:5.1f} s   advanced {x:+.2f} m\naction {len(self.actions)}: {last}"
+
+    def on_action(self, before: RoverSnapshot, action: str, outcome: Outcome) -> None:
+        sim, shadow = self.rover.sim, self._shadow
+        self.actions.append(action)
+        mujoco.mj_setState(sim.model, shadow, np.array(before.sim.state), STATE_SPEC)
+        shadow.ctrl[:] = sim.data.ctrl  # the action's wheel speeds (the state held the previous ones)
+        for _ in range(round((sim.time - before.sim.time) / sim.timestep)):
+            mujoco.mj_step(sim.model, shadow)
+            self.recorder.observe(shadow)
+        self.exact = self.exact and bool(np.array_equal(shadow.qpos, sim.data.qpos))

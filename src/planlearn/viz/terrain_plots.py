@@ -1,16 +1,15 @@
 """Terrain figures (PNG): the height map with controllers' paths, the evaluation summary, the region layout.
 
 * :func:`plot_height_map` draws a step field from above (x along travel to the right, y left up, as in
-  ``planlearn.terrain.stepfield``) with any number of paths — the instructor's, the tree's … — each a sequence
+  ``planlearn.terrain.world.stepfield``) with any number of paths — the instructor's, the tree's … — each a sequence
   of tracked poses ``(x, y[, yaw])``, its start, its end (○ success, × failure) and the goal line.
 * :func:`paths_from_evaluation` reads paths from ``planlearn terrain evaluate --json`` where each controller's
   result has a ``"path"`` ([x, y, yaw] before the first and after each action); :func:`trace_paths` re-runs
   controllers on a field to get them when it does not (format /1 files; ``record_terrain_run`` without a video).
   :func:`field_of_entry` rebuilds a field from its recorded ``source`` (format /2) or its id.
-* :func:`plot_region_layout` is the terrain package's Figure 2 (``planlearn.terrain.figures.draw_regions``).
 * :func:`write_evaluation_plots` writes the figures beside the JSON they come from.
-* The learned tree's figure is in :mod:`planlearn.viz.tree_plots` (``plot_tree``, ``write_tree_plot``, also
-  importable from here).
+* Figure 2 (the feature regions) is :mod:`planlearn.viz.region_plot`; the learned tree is
+  :mod:`planlearn.viz.tree_plots`.
 """
 
 from __future__ import annotations
@@ -19,7 +18,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import matplotlib
 
@@ -27,11 +26,14 @@ matplotlib.use("Agg")  # headless: figures are files, never windows
 import matplotlib.pyplot as plt
 import numpy as np
 
-from planlearn.viz.tree_plots import plot_tree, write_tree_plot  # noqa: F401 - re-exported (their old home)
-
-if TYPE_CHECKING:
-    from planlearn.terrain.stepfield import StepField
-    from planlearn.terrain.tree import TreeModel
+from planlearn.errors import InputError
+from planlearn.terrain.control.policies import NoPathError
+from planlearn.terrain.learning.trees import TreeModel, load_model
+from planlearn.terrain.world.patterns import PATTERNS
+from planlearn.terrain.world.rover import RoverConfig
+from planlearn.terrain.world.sources import source_from_json
+from planlearn.terrain.world.stepfield import FieldConfig, StepField, generate, read_csv
+from planlearn.viz.filming import record_terrain_run
 
 PathLike = np.ndarray | Sequence[Sequence[float]]
 # Fixed colours per controller so every figure of a run agrees; others cycle through tab10.
@@ -41,7 +43,6 @@ CONTROLLER_STYLE: dict[str, dict[str, Any]] = {
     "always-forward": {"color": "0.25", "ls": ":", "lw": 1.6},
     "random": {"color": "tab:purple", "ls": "-.", "lw": 1.2},
 }
-GOAL_MARGIN_M = 0.30  # RoverConfig.goal_margin_m: success is the rover's centre this far past the last row
 
 
 def _style(name: str, index: int) -> dict[str, Any]:
@@ -61,12 +62,12 @@ def plot_height_map(
     """The field's post heights from above with each path drawn over it.
 
     ``paths`` maps a label to poses (n, 2 or 3): x, y and optionally yaw, m and rad; ``outcomes`` maps a label to
-    ``"success"`` or a failure reason for the end marker and the legend. ``goal_x_m`` defaults to the rover's goal
-    line, 0.30 m past the last row.
+    ``"success"`` or a failure reason for the end marker and the legend. ``goal_x_m`` defaults to the default
+    rover's goal line (``RoverConfig.goal_margin_m`` past the last row).
     """
     paths = {k: np.asarray(v, dtype=float).reshape(len(v), -1) for k, v in (paths or {}).items() if len(v)}
     outcomes = dict(outcomes or {})
-    goal = field.length_m + GOAL_MARGIN_M if goal_x_m is None else goal_x_m
+    goal = field.length_m + RoverConfig().goal_margin_m if goal_x_m is None else goal_x_m
     half = field.width_m / 2
     xs = [0.0, goal + 0.1] + [float(v) for p in paths.values() for v in p[:, 0]]
     x_lo, x_hi = min(xs) - 0.15, max(xs) + 0.15
@@ -144,9 +145,6 @@ _GENERATED_ID = re.compile(r"^(?P<pattern>[a-z][a-z-]*?)(?:x(?P<pallets>\d+))?-s
 def field_from_id(field_id: str, base: str | Path | None = None) -> StepField | None:
     """The field an evaluation or dataset names: a CSV path (as given, or relative to ``base``), or a generated id
     like ``random-s17`` / ``valleyx2-s3`` (default field options assumed: ids and format /1 do not record them)."""
-    from planlearn.terrain.patterns import PATTERNS
-    from planlearn.terrain.stepfield import FieldConfig, generate, read_csv
-
     for candidate in (Path(field_id), Path(base or ".") / field_id):
         if candidate.suffix.lower() == ".csv" and candidate.is_file():
             return read_csv(candidate)
@@ -162,10 +160,6 @@ def field_of_entry(
     """The field of one evaluation entry: from its recorded ``source`` (format /2: the CSV, as given or relative to
     ``base``, or the pattern, seed and field options exactly), else guessed from its id (:func:`field_from_id`).
     ``where`` (the JSON file) is named if the source is malformed."""
-    from planlearn.errors import InputError
-    from planlearn.terrain.evaluate import source_from_json
-    from planlearn.terrain.stepfield import read_csv
-
     fid = str(entry["field"])
     if "source" not in entry:
         return field_from_id(fid, base)
@@ -199,8 +193,6 @@ def trace_paths(
 ) -> TracedPaths:
     """Run each controller on the field (no video) and collect its poses; the tree is skipped without a model.
     ``run_options`` go to ``record_terrain_run`` (``instructor=``, ``rover_config=``, ``max_actions=`` …)."""
-    from planlearn.viz.filming import InstructorFailedError, record_terrain_run
-
     paths: dict[str, np.ndarray] = {}
     outcomes: dict[str, str] = {}
     for name in controllers:
@@ -208,7 +200,7 @@ def trace_paths(
             continue
         try:
             run = record_terrain_run(field, name, None, model=model, seed=seed, field_id=field_id, **run_options)
-        except InstructorFailedError:
+        except NoPathError:
             outcomes[name] = "no-path"
             continue
         paths[name] = np.array([(p.x_m, p.y_m, p.yaw_rad) for p in run.poses])
@@ -254,8 +246,6 @@ def write_evaluation_plots(
     recorded = paths_from_evaluation(result)
     model = None
     if trace and result.get("model"):
-        from planlearn.terrain.tree import load_model
-
         model = load_model(result["model"])
     for entry in result.get("fields", [])[:max_fields]:
         fid = str(entry["field"])
@@ -279,14 +269,6 @@ def map_png_path(json_path: str | Path, field_id: str) -> Path:
     base = Path(json_path)
     safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(field_id).stem if field_id.endswith(".csv") else field_id)
     return base.with_name(f"{base.stem}.{safe}.map.png")
-
-
-# ---- regions -----------------------------------------------------------------------------------------------
-def plot_region_layout(out: str | Path, seed: int = 3) -> Path:
-    """The feature regions over one range image (the terrain package's Figure 2, reused as it is)."""
-    from planlearn.terrain.figures import draw_regions
-
-    return draw_regions(out, seed)
 
 
 def _save(fig: Any, out: str | Path) -> Path:

@@ -1,4 +1,4 @@
-"""The learned tree as a figure (PNG), from ``planlearn.terrain.tree``'s JSON model form.
+"""The learned tree as a figure (PNG), from ``planlearn.terrain.learning.trees``'s JSON model form.
 
 :func:`plot_tree` draws tests in the internal nodes, the action and training weight at the leaves, and a subtree
 that decides one action throughout as one leaf (as ``format_rules`` prints it); :func:`write_tree_plot` writes it
@@ -19,7 +19,7 @@ matplotlib.use("Agg")  # headless: figures are files, never windows
 import matplotlib.pyplot as plt
 
 if TYPE_CHECKING:
-    from planlearn.terrain.tree import TreeModel
+    from planlearn.terrain.learning.trees import TreeModel
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,7 @@ def plot_tree(model: TreeModel | Mapping[str, Any] | str | Path, out: str | Path
     left is "yes" (``x <= threshold``), "or ?" marks the side missing values take; leaves show the action, the
     training examples and the share that agree. Deeper than ``max_depth`` a subtree is drawn as its majority leaf."""
     from planlearn.io import read_json
-    from planlearn.terrain.tree import TreeModel, model_to_json
+    from planlearn.terrain.learning.trees import TreeModel, model_to_json
 
     if isinstance(model, TreeModel):
         obj: Mapping[str, Any] = model_to_json(model)

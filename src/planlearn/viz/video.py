@@ -1,149 +1,38 @@
-"""Videos of what the robots did: MuJoCo's off-screen renderer, a camera that follows the robot, ``.mp4`` / ``.gif``.
+"""Videos of what the robots did: frames at a fixed rate of *simulated* time, captioned, to ``.mp4`` / ``.gif``.
 
-* :class:`FrameRenderer` draws ``(height, width, 3)`` uint8 frames of a model with a free camera whose look-at point
-  follows one body (by name), smoothed so that the biped's sway does not shake the picture.
-* :class:`VideoWriter` streams frames to the ``ffmpeg`` binary that the ``imageio-ffmpeg`` wheel ships: H.264 for
-  ``.mp4``, a per-frame palette for ``.gif``; the file appears only when complete (written beside, then renamed).
-* :class:`VideoRecorder` joins the two at a fixed rate of *simulated* time: call ``observe(data)`` after every
-  step or tick, and it writes every frame whose time has come, so a video lasts as long as the simulated run
-  (played at ``fps``) whatever the step size.
+* :class:`VideoRecorder` joins the renderer of :mod:`planlearn.sim.render` (which also chooses the GL back-end,
+  at the first frame) and :class:`~planlearn.viz.writer.VideoWriter`: call ``observe(data)`` after every step or
+  tick, and it writes every frame whose time has come, so a video lasts as long as the simulated run (played at
+  ``fps``) whatever the step size.
+* :data:`BIPED_CAMERA` and :data:`ROVER_CAMERA` follow each robot; :class:`VideoConfig` sets size, rate, quality.
 * Filming a gait trial or a terrain run on top of these is :mod:`planlearn.viz.filming`.
-
-GL back-end: MuJoCo chooses it when it is first imported, from ``MUJOCO_GL``. With no display the default (GLFW)
-cannot make a context; importing this module first sets ``MUJOCO_GL=egl`` when nothing chose one
-(:func:`prefer_headless_gl`), and a failure raises :class:`RenderUnavailableError` naming the variable and the
-system package to install. ``python -m planlearn.viz.video --check`` says which back-ends work here.
 
 Speed: under software GL (Mesa's llvmpipe) the shadow map dominates a frame: MuJoCo's default 4096² map costs
 about four times the rest of the frame at 640×480, so :class:`VideoConfig` renders shadows with a 1024² map
-(``shadow_size``); ``python -m planlearn.viz.video --bench`` measures frames per second.
+(``shadow_size``); ``python -m planlearn.bench --only video`` measures frames per second.
 """
 
 from __future__ import annotations
 
-import os
-import sys
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
 
+import mujoco
+import numpy as np
 
-def prefer_headless_gl(backend: str = "egl") -> str | None:
-    """Choose a headless GL back-end when none is chosen, there is no display and MuJoCo is not imported yet.
-
-    Returns the ``MUJOCO_GL`` in force (``None``: MuJoCo's default). Call it before anything imports ``mujoco``
-    (the CLI's ``main`` is the place); later it can no longer change MuJoCo's choice, so it does nothing.
-    """
-    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    if "MUJOCO_GL" not in os.environ and headless and "mujoco" not in sys.modules and sys.platform == "linux":
-        os.environ["MUJOCO_GL"] = backend
-    return os.environ.get("MUJOCO_GL")
-
-
-prefer_headless_gl()  # before the imports below bring in mujoco
-
-import argparse  # noqa: E402
-import math  # noqa: E402
-import subprocess  # noqa: E402
-import time  # noqa: E402
-from collections.abc import Callable, Sequence  # noqa: E402
-from dataclasses import dataclass, replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-from types import TracebackType  # noqa: E402
-from typing import TYPE_CHECKING, Any  # noqa: E402
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from planlearn.errors import RenderUnavailableError  # noqa: E402 - also importable from here
-from planlearn.gait.robot import Biped  # noqa: E402
-from planlearn.sim import require_names  # noqa: E402
-from planlearn.viz.writer import VIDEO_SUFFIXES, VideoDependencyError, VideoWriter  # noqa: E402, F401
-
-if TYPE_CHECKING:
-    pass
-
-# The system libraries each headless back-end loads (Debian/Ubuntu package names; PyOpenGL comes with mujoco).
-GL_PACKAGES: dict[str, str] = {
-    "egl": "libegl1 libgl1-mesa-dri",
-    "osmesa": "libosmesa6",
-}
-
-
-# ---- errors ------------------------------------------------------------------------------------------------
-def gl_help(exc: BaseException | str) -> str:
-    """What failed and exactly what to do about it, for the GL back-end in force."""
-    backend = (os.environ.get("MUJOCO_GL") or "").lower()
-    shown = backend or "unset, so GLFW, which needs a display"
-    egl = f"MUJOCO_GL=egl (needs libEGL and a Mesa driver: apt-get install {GL_PACKAGES['egl']})"
-    osmesa = f"MUJOCO_GL=osmesa (needs libOSMesa: apt-get install {GL_PACKAGES['osmesa']})"
-    if backend == "egl":
-        advice = f"EGL could not start: apt-get install {GL_PACKAGES['egl']}, or try {osmesa}."
-    elif backend == "osmesa":
-        advice = f"OSMesa could not start: apt-get install {GL_PACKAGES['osmesa']}, or try {egl}."
-    else:
-        advice = f"On a machine without a display, set {egl} or {osmesa}."
-    return (
-        f"cannot make an OpenGL context for off-screen rendering (MUJOCO_GL={shown}): {exc}. {advice} "
-        "MuJoCo reads MUJOCO_GL when it is first imported, so set it in the environment before Python starts; "
-        "`python -m planlearn.viz.video --check` tests each back-end."
-    )
-
-
-def probe_gl(backend: str, timeout_s: float = 60.0) -> str | None:
-    """Whether MuJoCo can render off-screen with ``MUJOCO_GL=backend``: ``None`` if it can, else the error.
-
-    Runs in a fresh interpreter, because MuJoCo fixes its back-end at import.
-    """
-    script = (
-        "import mujoco\n"
-        "m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=\".1\"/></worldbody></mujoco>')\n"
-        "r = mujoco.Renderer(m, 16, 16)\n"
-        "r.update_scene(mujoco.MjData(m))\n"
-        "r.render()\n"
-    )
-    env = {**os.environ, "MUJOCO_GL": backend}
-    env.pop("PYOPENGL_PLATFORM", None)  # mujoco sets the matching one itself
-    try:
-        proc = subprocess.run(
-            [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=timeout_s, check=False
-        )
-    except subprocess.TimeoutExpired:
-        return f"timed out after {timeout_s:.0f} s"
-    if proc.returncode == 0:
-        return None
-    lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
-    return lines[-1] if lines else f"exit code {proc.returncode}"
-
-
-def check_gl() -> str:
-    """One line per headless back-end: whether it works here, and what to install when not."""
-    out = []
-    for backend in ("egl", "osmesa"):
-        why = probe_gl(backend)
-        if why is None:
-            out.append(f"MUJOCO_GL={backend}: works")
-        else:
-            out.append(f"MUJOCO_GL={backend}: fails ({why}); apt-get install {GL_PACKAGES[backend]}")
-    out.append(f"this process: MUJOCO_GL={os.environ.get('MUJOCO_GL') or '(unset: GLFW)'}")
-    return "\n".join(out)
-
-
-# ---- configuration -----------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class FollowCamera:
-    """A free camera looking at one body (by name) from a fixed direction, so the robot stays in the picture."""
-
-    body: str
-    distance_m: float = 1.0
-    elevation_deg: float = -20.0
-    azimuth_deg: float = 120.0  # MuJoCo's convention: the viewing direction, 90 looks along +y (x to the right)
-    lookat_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)  # added to the body's position
-    smoothing_s: float = 0.25  # time constant of the look-at point's lag (simulated s); 0 locks it to the body
-
+from planlearn.sim.render import FollowCamera, FrameConfig, Renderer
+from planlearn.viz.writer import VIDEO_SUFFIXES, VideoWriter
 
 # From behind and to the right: the biped walks (+x) away to the right with both legs in view.
-BIPED_CAMERA = FollowCamera("torso", distance_m=0.9, elevation_deg=-12.0, azimuth_deg=65.0)
+BIPED_CAMERA = FollowCamera("torso", distance_m=0.9, elevation_deg=-12.0, azimuth_deg=65.0, smoothing_s=0.25)
 # Above and behind the rover's right shoulder, high enough to see the posts ahead of it.
 ROVER_CAMERA = FollowCamera(
-    "chassis", distance_m=3.0, elevation_deg=-32.0, azimuth_deg=25.0, lookat_offset_m=(0.4, 0.0, 0.0)
+    "chassis", distance_m=3.0, elevation_deg=-32.0, azimuth_deg=25.0, lookat_offset_m=(0.4, 0.0, 0.0), smoothing_s=0.25
 )
 
 
@@ -162,12 +51,16 @@ class VideoConfig:
     crf: int = 23  # H.264 quality (lower is better and larger; 18 is visually lossless)
 
     def __post_init__(self) -> None:
-        if self.width < 16 or self.height < 16 or self.width % 2 or self.height % 2:
-            raise ValueError(f"frame size must be even and at least 16×16, got {self.width}×{self.height}")
+        FrameConfig(self.width, self.height)  # validates the size
         if self.fps is not None and not (0 < self.fps <= 240):
             raise ValueError(f"fps must be in (0, 240], got {self.fps}")
         if self.hold_end_s < 0:
             raise ValueError(f"hold_end_s must be ≥ 0, got {self.hold_end_s}")
+
+    @property
+    def frame(self) -> FrameConfig:
+        """What the renderer needs of this: size, shadows, reflections."""
+        return FrameConfig(self.width, self.height, self.shadows, self.shadow_size, self.reflections)
 
     def frame_rate(self, path: str | Path) -> float:
         """The rate for this file: GIF frame delays are whole centiseconds, so its default is 20 (5 cs)."""
@@ -197,59 +90,6 @@ class VideoInfo:
     @property
     def duration_s(self) -> float:
         return self.frames / self.fps
-
-
-# ---- rendering ---------------------------------------------------------------------------------------------
-class FrameRenderer:
-    """Frames of one model, the camera following ``camera.body``. Rendering never changes the physics."""
-
-    def __init__(self, model: mujoco.MjModel, camera: FollowCamera, config: VideoConfig = VideoConfig()) -> None:
-        self.model, self.camera, self.config = model, camera, config
-        (self._body,) = require_names(model, mujoco.mjtObj.mjOBJ_BODY, [camera.body])
-        # Visual options only affect rendering, never the physics: size the off-screen buffer (read when the GL
-        # context is made) and the shadow map.
-        vis = model.vis
-        vis.global_.offwidth = max(int(vis.global_.offwidth), config.width)
-        vis.global_.offheight = max(int(vis.global_.offheight), config.height)
-        vis.quality.shadowsize = config.shadow_size
-        try:
-            self._renderer = mujoco.Renderer(model, config.height, config.width)
-        except Exception as exc:  # the GL back-ends fail with assorted types (FatalError, ImportError, OSError)
-            raise RenderUnavailableError(gl_help(exc)) from exc
-        flags = self._renderer.scene.flags
-        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = config.shadows
-        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = config.reflections
-        self._cam = mujoco.MjvCamera()
-        self._cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-        self._cam.distance = camera.distance_m
-        self._cam.elevation = camera.elevation_deg
-        self._cam.azimuth = camera.azimuth_deg
-        self._offset = np.array(camera.lookat_offset_m, dtype=np.float64)
-        self._lookat: np.ndarray | None = None
-        self._time = 0.0
-
-    def render(self, data: mujoco.MjData) -> np.ndarray:
-        target = data.xpos[self._body] + self._offset
-        t = float(data.time)
-        if self._lookat is None or t < self._time or self.camera.smoothing_s <= 0:
-            self._lookat = target.copy()
-        else:
-            # first-order lag in simulated time: the same video whatever the frame rate
-            a = 1.0 - math.exp(-(t - self._time) / self.camera.smoothing_s)
-            self._lookat += a * (target - self._lookat)
-        self._time = t
-        self._cam.lookat[:] = self._lookat
-        self._renderer.update_scene(data, camera=self._cam)
-        return self._renderer.render()
-
-    def close(self) -> None:
-        self._renderer.close()
-
-    def __enter__(self) -> FrameRenderer:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def _caption(frame: np.ndarray, text: str) -> np.ndarray:
@@ -290,7 +130,7 @@ class VideoRecorder:
         self.config = config
         self.fps = config.frame_rate(out)
         self.caption = caption if config.caption else None
-        self._renderer = FrameRenderer(model, camera, config)
+        self._renderer = Renderer(model, camera, config.frame)
         try:
             self._writer = VideoWriter(out, config.width, config.height, self.fps, config.crf)
         except BaseException:
@@ -366,127 +206,3 @@ class VideoRecorder:
     ) -> None:
         if self.info is None:
             self.abort()
-
-
-# ---- benchmark ---------------------------------------------------------------------------------------------
-def _render_rate(
-    model: mujoco.MjModel, data: mujoco.MjData, camera: FollowCamera, config: VideoConfig, frames: int
-) -> float:
-    """Frames/s of render + read-back alone, the state advancing a little between frames."""
-    with FrameRenderer(model, camera, config) as r:
-        r.render(data)  # the first frame compiles shaders and uploads meshes
-        t0 = time.perf_counter()
-        for _ in range(frames):
-            mujoco.mj_step(model, data, 2)
-            r.render(data)
-        return frames / (time.perf_counter() - t0)
-
-
-def bench_video(frames: int = 60, trial_s: float = 4.0, actions: int = 4) -> str:
-    """Markdown section: frames/s at 640×480 — MuJoCo's renderer alone per scene (against MuJoCo's default 4096²
-    shadow map and with shadows off), and whole filmed runs, physics, captions and H.264 encoding included."""
-    import tempfile
-
-    from planlearn.gait.experiment import GaitConfig, problem
-    from planlearn.terrain.rover import Rover
-    from planlearn.terrain.stepfield import generate
-    from planlearn.viz.filming import record_gait_trial, record_terrain_run
-
-    config = VideoConfig()
-    biped = Biped()
-    field = generate("random", 0)
-    rover = Rover(field)
-    scenes = {
-        "biped (scene.xml)": (biped.model, biped.data, BIPED_CAMERA),
-        "rover on a random step field": (rover.sim.model, rover.sim.data, ROVER_CAMERA),
-    }
-    variants = {
-        "default: shadows (1024² map), reflections": config,
-        "MuJoCo's default 4096² shadow map": replace(config, shadow_size=4096),
-        "no shadows": replace(config, shadows=False),
-    }
-    rows = []
-    for scene, (model, data, camera) in scenes.items():
-        for variant, cfg in variants.items():
-            rows.append(f"| {scene} | {variant} | {_render_rate(model, data, camera, cfg, frames):.1f} |")
-    gait = GaitConfig(time_limit_s=trial_s)
-    problem(gait)  # the plan and its bounds are cached per process: time the filming, not the planner
-    video = replace(config, hold_end_s=0.0)
-    runs = []
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        info = record_gait_trial(Path(tmp) / "trial.mp4", config=gait, video=video).video
-        runs.append((f"gait trial, reference gait, {trial_s:g} s simulated", info, time.perf_counter() - t0))
-        t0 = time.perf_counter()
-        run = record_terrain_run(field, "always-forward", Path(tmp) / "run.mp4", max_actions=actions, video=video)
-        assert run.video is not None
-        runs.append((f"terrain run, always-forward, {actions} actions", run.video, time.perf_counter() - t0))
-    whole = "\n".join(
-        f"| {what} | {i.frames} | {wall:.1f} | **{i.frames / wall:.1f}** | {i.render_fps:.1f} |"
-        for what, i, wall in runs
-    )
-    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
-    return (
-        "## Video rendering (640×480)\n\n"
-        "Command: `.venv/bin/python -m planlearn.viz.video --bench` "
-        "(headless: `MUJOCO_GL=egl`, which the module sets when nothing chose a back-end)\n\n"
-        f"GL: {os.environ.get('MUJOCO_GL') or 'default'} back-end, {_gl_renderer_name()} (software rendering on "
-        f"the CPU); load average during the run {load} on {os.cpu_count()} cores (a shared machine: the figures "
-        "move with the load).\n\n"
-        f"MuJoCo's renderer alone (scene update, draw, pixel read-back), {frames} frames after a warm-up frame:\n\n"
-        "| scene | rendering | frames/s |\n|---|---|---|\n" + "\n".join(rows) + "\n\n"
-        "Whole filmed runs (`record_gait_trial`, `record_terrain_run`): 30 frames per simulated second, captions "
-        "on, H.264 by ffmpeg in its own process; wall time from the robot's construction to the closed file:\n\n"
-        "| run | frames | wall (s) | frames/s end to end | frames/s rendering alone |\n|---|---|---|---|---|\n"
-        + whole
-        + "\n\nTarget: ≥ 10 frames/s at 640×480. Under software GL the shadow map is most of a frame's cost, so "
-        "`VideoConfig` renders shadows with a 1024² map instead of MuJoCo's default 4096² (`shadow_size`); "
-        "`--no-shadows` is faster still.\n"
-    )
-
-
-def _gl_renderer_name() -> str:
-    """The OpenGL renderer string (e.g. llvmpipe: software rendering on the CPU), or "unknown"."""
-    try:
-        from OpenGL import GL
-
-        model = mujoco.MjModel.from_xml_string("<mujoco/>")
-        with mujoco.Renderer(model, 16, 16):  # makes a context current
-            name = GL.glGetString(GL.GL_RENDERER)
-        return name.decode() if isinstance(name, bytes) else str(name)
-    except Exception:
-        return "unknown renderer"
-
-
-# ---- command line ------------------------------------------------------------------------------------------
-def add_video_config_options(p: argparse.ArgumentParser) -> None:
-    """``--video-size WxH``, ``--video-fps``, ``--no-shadows``, ``--no-caption``."""
-    p.add_argument("--video-size", default="640x480", metavar="WxH", help="frame size (default 640x480)")
-    p.add_argument("--video-fps", type=float, default=None, help="frames per simulated second (30 mp4, 20 gif)")
-    p.add_argument("--no-shadows", action="store_true", help="faster frames without shadows")
-    p.add_argument("--no-caption", action="store_true", help="no time/action caption on the frames")
-
-
-def video_config(args: argparse.Namespace) -> VideoConfig:
-    try:
-        w, h = (int(v) for v in str(args.video_size).lower().split("x"))
-    except ValueError:
-        raise SystemExit(f"--video-size must look like 640x480, got {args.video_size!r}") from None
-    return VideoConfig(width=w, height=h, fps=args.video_fps, shadows=not args.no_shadows, caption=not args.no_caption)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description="Video back-end check and frame-rate benchmark.")
-    p.add_argument("--check", action="store_true", help="test each headless GL back-end in a fresh process")
-    p.add_argument("--bench", action="store_true", help="print the frames/s section for docs/BENCHMARKS.md")
-    p.add_argument("--frames", type=int, default=60)
-    args = p.parse_args(argv)
-    if args.check or not args.bench:
-        print(check_gl())
-    if args.bench:
-        print(bench_video(args.frames))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -1,0 +1,61 @@
+"""The paper's gait experiment and its ablations (``--only gait``), and how much the planner does (``--only space``)."""
+
+from __future__ import annotations
+
+from planlearn.gait.analysis import format_space_report, space_report
+from planlearn.gait.experiment import PAPER_ROW, GaitConfig, format_table, run_experiment
+from planlearn.gait.hillclimb import HillClimbConfig
+
+
+def _trials_ratio(constrained: dict, unconstrained: dict, budget: int) -> str:
+    """How many times more trials the ablation needs; a lower bound when some ablation attempts failed."""
+    c_mean = constrained["mean"]
+    if c_mean is None:
+        return "n/a (no constrained attempt succeeded)"
+    if unconstrained["successes"] == unconstrained["attempts"]:
+        return f"{unconstrained['mean'] / c_mean:.1f}×"
+    # failed attempts count as the whole budget: the true mean is at least this
+    total = unconstrained["attempts"]
+    ok = unconstrained["successes"]
+    lower = ((unconstrained["mean"] or 0) * ok + budget * (total - ok)) / total
+    return f"> {lower / c_mean:.1f}× ({total - ok} of {total} ablation attempts used the whole budget of {budget})"
+
+
+def bench_gait(attempts: int = 15, seed: int = 0, ablation_budget: int = 1500) -> str:
+    runs = {
+        "plan-constrained": GaitConfig(),
+        "plan-constrained, restart after 25": GaitConfig(hill=HillClimbConfig(restart_after=25)),
+        "unconstrained, budget 150": GaitConfig(constrained=False),
+        f"unconstrained, budget {ablation_budget}": GaitConfig(
+            constrained=False, hill=HillClimbConfig(max_trials=ablation_budget)
+        ),
+    }
+    rows, times = {}, {}
+    for name, config in runs.items():
+        out = run_experiment(attempts, seed, config, workers=2, progress=False)
+        rows[f"planlearn ({name})"] = out["summary"]
+        times[name] = out["wall_time_s"]
+    rows["paper (Cycloid II, §6)"] = PAPER_ROW
+    c = rows["planlearn (plan-constrained)"]
+    u = rows[f"planlearn (unconstrained, budget {ablation_budget})"]
+    timing = ", ".join(f"{name} {t:.0f} s" for name, t in times.items())
+    return (
+        f"## Gait: the paper's experiment ({attempts} attempts)\n\n"
+        f"Commands (2 processes): `.venv/bin/planlearn gait experiment --attempts {attempts} --seed {seed}`;"
+        f" the ablation adds `--unconstrained` (and `--max-trials {ablation_budget}`); restarts against local"
+        " maxima (beyond the paper) add `--restart-after 25`.\n\n"
+        f"```\n{format_table(rows)}\n```\n\n"
+        "Trial statistics are over the successful attempts, as the paper reports them.\n\n"
+        f"- Wall time: {timing} (target for the 15-attempt experiment: ≤ 5 minutes).\n"
+        f"- Trials the unconstrained ablation needs relative to the plan-constrained learner:"
+        f" {_trials_ratio(c, u, ablation_budget)}.\n"
+    )
+
+
+def bench_space(samples: int = 200) -> str:
+    report = space_report(GaitConfig(), samples=samples)
+    return (
+        "## Gait: how much the planner does\n\n"
+        f"Command: `.venv/bin/planlearn gait space --samples {samples}`\n\n"
+        f"```\n{format_space_report(report)}\n```\n"
+    )

@@ -1,0 +1,81 @@
+"""Every benchmark section, by name, in the order ``make bench`` runs them.
+
+A section is ``section(settings) -> Markdown``. The settings say where long sections keep their resumable work
+directories (``runs_dir``) and how many processes they use; each section names the command that reproduces it.
+The terrain sections are ``terrain-<name>`` of :data:`planlearn.bench.terrain.SECTIONS`, the rubble diagnostics
+``terrain-diagnostics-<name>``; ``terrain-learning`` alone runs the whole terrain recipe (long; resumable).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+
+from planlearn.bench import gait, interop, scale_out, sim, terrain, terrain_diagnostics, terrain_scene, video
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    runs_dir: Path = Path("runs")  # work directories of the long, resumable sections go under this
+    workers: int = 2
+
+
+Section = Callable[[BenchSettings], str]
+
+
+def _terrain_sections() -> dict[str, Section]:
+    def learning(s: BenchSettings) -> str:
+        return terrain.bench_learning(s.runs_dir / "terrain-bench", workers=s.workers)
+
+    def heldout(s: BenchSettings) -> str:
+        return terrain.bench_heldout(s.runs_dir / "terrain-bench", workers=s.workers)
+
+    out: dict[str, Section] = {}
+    for name, fn in terrain.SECTIONS.items():
+        out[f"terrain-{name}"] = {"learning": learning, "heldout": heldout}.get(name, _plain(fn))
+    return out
+
+
+def _diagnostics_sections() -> dict[str, Section]:
+    out: dict[str, Section] = {}
+    for name, fn in terrain_diagnostics.SECTIONS.items():
+        if name in terrain_diagnostics.NEEDS_WORKDIR:
+            out[f"terrain-diagnostics-{name}"] = _with_workdir(fn, "terrain-rubble")
+        else:
+            out[f"terrain-diagnostics-{name}"] = _plain(fn)
+    return out
+
+
+def _plain(fn: Callable[[], str]) -> Section:
+    def run(settings: BenchSettings) -> str:
+        del settings  # the section has no work directory and runs on its default processes
+        return fn()
+
+    run.__doc__ = fn.__doc__
+    return run
+
+
+def _with_workdir(fn: Callable[..., str], name: str) -> Section:
+    def run(settings: BenchSettings) -> str:
+        return fn(settings.runs_dir / name, workers=settings.workers)
+
+    run.__doc__ = fn.__doc__
+    return run
+
+
+SECTIONS: Mapping[str, Section] = MappingProxyType(
+    {
+        "sim": _plain(sim.bench_sim),
+        "gait": _plain(gait.bench_gait),
+        "space": _plain(gait.bench_space),
+        "video": _plain(video.bench_video),
+        "ray": _plain(scale_out.bench_scale_out),
+        "interop-scan": _plain(interop.reconstruction_report),
+        "terrain-scene": _plain(terrain_scene.report),
+        **_terrain_sections(),
+        # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
+        **_diagnostics_sections(),
+    }
+)

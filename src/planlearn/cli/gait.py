@@ -1,0 +1,277 @@
+"""``planlearn gait …``: plan, learn, experiment, space, video and export-scene."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from planlearn.cli.options import (
+    add_executor_options,
+    add_video_config_options,
+    add_video_option,
+    video_config,
+    with_executor,
+)
+from planlearn.errors import InputError
+from planlearn.gait.analysis import format_space_report, space_report
+from planlearn.gait.experiment import (
+    DEFAULT_DOMAIN,
+    PAPER_ROW,
+    AttemptRecord,
+    GaitConfig,
+    format_table,
+    problem,
+    run_attempt,
+    run_experiment,
+)
+from planlearn.gait.hillclimb import HillClimbConfig, Trial
+from planlearn.io import atomic_write_json, read_json
+from planlearn.viz.filming import record_gait_trial
+from planlearn.viz.gait_plots import write_experiment_plots
+from planlearn.viz.video import VideoInfo
+
+
+# ---- options -------------------------------------------------------------------------------------------------
+def add_gait_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--domain", default=str(DEFAULT_DOMAIN), help="action-domain file (default: walking)")
+    p.add_argument("--max-depth", type=int, default=24, help="depth bound of the loop search")
+    p.add_argument("--margin", type=float, default=1e-3, help="margin that makes strict inequalities closed")
+    p.add_argument("--asymmetric", action="store_true", help="left and right steps get their own parameters")
+    p.add_argument("--untied-prefix", action="store_true", help="the run-up into the loop gets its own parameters")
+
+
+def add_learning_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--unconstrained", action="store_true", help="ablation: joint-limit box, no plan constraints")
+    p.add_argument("--max-trials", type=int, default=150, help="trial budget per attempt")
+    p.add_argument("--noise", type=float, default=0.1, help="Gaussian sd as a fraction of each bound width")
+    p.add_argument("--restart-after", type=int, default=None, help="restart after N trials without improvement")
+    p.add_argument("--target-m", type=float, default=0.5, help="distance that makes a trial a success")
+    p.add_argument("--time-limit-s", type=float, default=60.0, help="simulated seconds before a trial fails")
+    p.add_argument("--mass-scale", type=float, default=1.0, help="scale every body mass of the robot")
+    p.add_argument("--friction-scale", type=float, default=1.0, help="scale every friction coefficient")
+    p.add_argument("--perturb-sd", type=float, default=0.0, help="per-attempt random mass/friction sd (relative)")
+
+
+def plan_config(args: argparse.Namespace) -> GaitConfig:
+    """The configuration of the gait options alone (planning, no learning)."""
+    return GaitConfig(
+        domain_path=args.domain,
+        max_depth=args.max_depth,
+        margin=args.margin,
+        tie_prefix=not args.untied_prefix,
+        symmetric=not args.asymmetric,
+    )
+
+
+def gait_config(args: argparse.Namespace) -> GaitConfig:
+    """The configuration of the gait and learning options."""
+    return dataclasses.replace(
+        plan_config(args),
+        constrained=not args.unconstrained,
+        target_m=args.target_m,
+        time_limit_s=args.time_limit_s,
+        mass_scale=args.mass_scale,
+        friction_scale=args.friction_scale,
+        perturb_sd=args.perturb_sd,
+        hill=HillClimbConfig(max_trials=args.max_trials, noise_frac=args.noise, restart_after=args.restart_after),
+    )
+
+
+# ---- handlers ------------------------------------------------------------------------------------------------
+def cmd_plan(args: argparse.Namespace) -> int:
+    gait = problem(plan_config(args))
+    print(gait.plan.format())
+    print()
+    print(gait.constraints.format())
+    return 0
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    def show(trial: Trial) -> None:
+        o = trial.outcome
+        best = trial.best_distance_m
+        print(f"trial {trial.index:4d}  distance {o.distance_m:6.3f} m  best {best:6.3f} m  {o.reason}")
+
+    config = gait_config(args)
+    rec = run_attempt(args.seed, config, on_trial=show)
+    verdict = "reached the target" if rec.success else "did not reach the target"
+    print(f"seed {rec.seed}: {verdict} after {rec.trials} trials; best distance {rec.best_distance_m:.3f} m")
+    for name, value in rec.best_params.items():
+        print(f"  {name:60s} {value: .4f}")
+    if args.json:
+        atomic_write_json(args.json, rec.to_json())
+    if args.video:
+        film_attempt(args, rec, config)
+    return 0
+
+
+def cmd_experiment(args: argparse.Namespace) -> int:
+    config = gait_config(args)
+    out = run_experiment(args.attempts, args.seed, config, workers=args.workers, json_path=args.json)
+    if args.json:
+        figures = write_experiment_plots(args.json, out)
+        print("figures: " + ", ".join(str(f) for f in figures))
+    if args.video and out.get("attempts"):
+        best = pick_attempt(out["attempts"], None, "experiment")
+        filmed = record_gait_trial(
+            args.video, best["best_params"], seed=int(best["seed"]), config=config, video=video_config(args)
+        )
+        say_video(filmed.video, f"best attempt, seed {best['seed']}: {filmed.outcome.distance_m:.3f} m")
+    name = "planlearn (unconstrained)" if args.unconstrained else "planlearn (plan-constrained)"
+    print(format_table({name: out["summary"], "paper (Cycloid II, §6)": PAPER_ROW}))
+    print(f"trials statistics are over successful attempts; wall time {out['wall_time_s']:.1f} s")
+    return 0
+
+
+def cmd_space(args: argparse.Namespace) -> int:
+    report = space_report(
+        gait_config(args), samples=args.samples, seed=args.seed, volume_samples=args.volume_samples,
+        workers=args.workers,
+    )  # fmt: skip
+    print(format_space_report(report))
+    return 0
+
+
+def cmd_video(args: argparse.Namespace) -> int:
+    """One filmed trial: the reference gait, or the learned one an experiment or attempt JSON records (with
+    the experiment's own configuration, so its trial is replayed as run)."""
+    params: Mapping[str, float] | None = None
+    seed = args.seed
+    config = None
+    if args.source:
+        obj = read_json(args.source)
+        if isinstance(obj, dict) and isinstance(obj.get("attempts"), list):
+            config = gait_config_from_json(obj.get("config", {}), args.source)
+            attempt = pick_attempt(obj["attempts"], seed, args.source)
+        elif isinstance(obj, dict) and "best_params" in obj:
+            attempt = obj
+        else:
+            raise InputError(args.source, "is neither a gait experiment JSON nor a `gait learn --json` record")
+        params, seed = attempt["best_params"], int(attempt["seed"])
+    config = config or GaitConfig()
+    if args.time_limit_s is not None:
+        config = dataclasses.replace(config, time_limit_s=args.time_limit_s)
+    filmed = record_gait_trial(args.out, params, seed=seed or 0, config=config, video=video_config(args))
+    what = "reference gait" if params is None else f"learned gait of seed {seed}"
+    o = filmed.outcome
+    say_video(filmed.video, f"{what}: {o.distance_m:.3f} m in {o.sim_time_s:.1f} s, {o.reason}")
+    return 0
+
+
+def cmd_export_scene(args: argparse.Namespace) -> int:
+    from planlearn.gait.robot import BipedConfig
+    from planlearn.interop.mjcf import export_biped_scene
+
+    config = None
+    if args.as_simulated or args.mass_scale is not None or args.friction_scale is not None:
+        try:
+            config = BipedConfig(mass_scale=args.mass_scale or 1.0, friction_scale=args.friction_scale or 1.0)
+        except ValueError as exc:
+            raise SystemExit(f"planlearn gait export-scene: {exc}") from None
+    path = export_biped_scene(args.out, config)
+    print(f"{path}: open with `python -m mujoco.viewer --mjcf {path}` (load its keyframe 'stand' for the start pose)")
+    return 0
+
+
+# ---- videos --------------------------------------------------------------------------------------------------
+def film_attempt(args: argparse.Namespace, record: AttemptRecord, config: GaitConfig) -> Path:
+    """After ``gait learn``: film the attempt's best parameters on its robot (the trial that scored best)."""
+    filmed = record_gait_trial(args.video, record.best_params, seed=record.seed, config=config,
+                               video=video_config(args))  # fmt: skip
+    o = filmed.outcome
+    say_video(filmed.video, f"best trial of seed {record.seed}: {o.distance_m:.3f} m, {o.reason}")
+    return filmed.video.path
+
+
+def say_video(info: VideoInfo, what: str) -> None:
+    print(
+        f"video {info.path}: {what}; {info.frames} frames {info.width}×{info.height} at {info.fps:g} fps "
+        f"({info.duration_s:.1f} s), rendered at {info.render_fps:.0f} frames/s"
+    )
+
+
+def gait_config_from_json(obj: Mapping[str, Any], where: str = "experiment JSON") -> GaitConfig:
+    """The ``GaitConfig`` an experiment JSON records (``"config"``), so its trials are replayed as run."""
+    known = {f.name for f in dataclasses.fields(GaitConfig)}
+    values = {k: v for k, v in obj.items() if k in known}
+    try:
+        if isinstance(values.get("hill"), Mapping):
+            values["hill"] = HillClimbConfig(**values["hill"])
+        return GaitConfig(**values)
+    except (TypeError, ValueError) as exc:
+        raise InputError(where, f"config: {exc}") from None
+
+
+def pick_attempt(attempts: Sequence[Mapping[str, Any]], seed: int | None, where: str) -> Mapping[str, Any]:
+    """The attempt of ``seed``, or the best: a success in the fewest trials, else the longest walk."""
+    if not attempts:
+        raise InputError(where, "holds no attempts")
+    if seed is not None:
+        for a in attempts:
+            if int(a["seed"]) == seed:
+                return a
+        raise InputError(where, f"has no attempt with seed {seed}; seeds: {[a['seed'] for a in attempts]}")
+    return min(attempts, key=lambda a: (not a["success"], a["trials"] if a["success"] else -a["best_distance_m"]))
+
+
+# ---- the parsers ---------------------------------------------------------------------------------------------
+def add_gait_parser(sub: argparse._SubParsersAction) -> None:
+    gait = sub.add_parser("gait", help="biped gait learning (paper §3–6)").add_subparsers(dest="gait", required=True)
+
+    p = gait.add_parser("plan", help="print the looping plan, each state's constraints and the parameter bounds")
+    add_gait_options(p)
+    p.set_defaults(handler=cmd_plan)
+
+    p = gait.add_parser("learn", help="one learning attempt; prints each trial's distance")
+    add_gait_options(p)
+    add_learning_options(p)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", default=None, help="write the attempt's record here")
+    add_video_option(p)
+    p.set_defaults(handler=cmd_learn)
+
+    p = gait.add_parser("experiment", help="the paper's experiment: attempts in parallel, the paper's table")
+    add_gait_options(p)
+    add_learning_options(p)
+    p.add_argument("--attempts", type=int, default=15)
+    p.add_argument("--seed", type=int, default=0, help="attempt i uses seed SEED+i")
+    p.add_argument("--workers", type=int, default=2, help="parallel processes (or Ray CPUs)")
+    p.add_argument("--json", default=None, help="results file; an existing one with the same config is resumed")
+    add_executor_options(p, workers=False)
+    add_video_option(p)
+    p.set_defaults(handler=with_executor(cmd_experiment))
+
+    p = gait.add_parser("space", help="how much the planner does: parameters, region volume, random success")
+    add_gait_options(p)
+    add_learning_options(p)
+    p.add_argument("--samples", type=int, default=100, help="random feasible points to run on the robot")
+    p.add_argument("--volume-samples", type=int, default=200_000, help="Monte Carlo samples for the volume")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=2)
+    add_executor_options(p, workers=False)
+    p.set_defaults(handler=with_executor(cmd_space))
+
+    p = gait.add_parser("video", help="film one gait trial (the reference gait, or a learned one) to mp4/gif")
+    p.add_argument("--out", required=True, help="video file (.mp4 or .gif)")
+    p.add_argument(
+        "--from", dest="source", default=None, metavar="JSON",
+        help="an experiment JSON (films the best attempt, or --seed's) or a `gait learn --json` record; "
+        "without it, the hand-tuned reference gait",
+    )  # fmt: skip
+    p.add_argument("--seed", type=int, default=None, help="the attempt (robot perturbation) to film")
+    p.add_argument("--time-limit-s", type=float, default=None, help="stop the trial after this many seconds")
+    add_video_config_options(p)
+    p.set_defaults(handler=cmd_video)
+
+    p = gait.add_parser("export-scene", help="write the biped's scene as MJCF for MuJoCo's viewer")
+    p.add_argument("--out", required=True, help="directory to write scene.xml (+ biped.xml) into")
+    p.add_argument("--mass-scale", type=float, default=None, help="the robot as perturbed: masses × this")
+    p.add_argument("--friction-scale", type=float, default=None, help="the robot as perturbed: friction × this")
+    p.add_argument(
+        "--as-simulated", action="store_true",
+        help="write the model exactly as planlearn simulates it (servo settings applied): one flat file",
+    )  # fmt: skip
+    p.set_defaults(handler=cmd_export_scene)

@@ -1,0 +1,204 @@
+"""``planlearn terrain import-png|export-png|import-ply|scan-ply|export-arff``: fields and examples to and from the
+formats other tools use (docs/interop.md). Handlers return an exit code; user-file problems raise ``InputError``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+
+from planlearn.errors import InputError, SourceLocation
+from planlearn.interop.arff import write_arff
+from planlearn.interop.heightmap import HeightMapConfig, read_heightmap, write_heightmap
+from planlearn.interop.ply import read_ply, write_ply
+from planlearn.interop.pointcloud import (
+    FILL_RULES,
+    PostGrid,
+    ReconstructConfig,
+    ReconstructionError,
+    compare,
+    reconstruct,
+)
+from planlearn.interop.scan import FULL_RESOLUTION, ring_poses, scan_field
+from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, StepField, read_csv, write_csv
+
+
+def _add_unit_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--unit-m", type=float, default=None, help="snap heights to the nearest multiple of this")
+    g.add_argument(
+        "--cubic", choices=sorted(CUBIC_UNITS), default=None,
+        help="snap heights to the NIST height unit: the post width × 1 (full) or × ½ (half)",
+    )  # fmt: skip
+
+
+def _unit(args: argparse.Namespace) -> float | None:
+    if args.cubic is not None:
+        return CUBIC_UNITS[args.cubic] * args.post_width_m
+    return args.unit_m
+
+
+def _describe(field: StepField) -> str:
+    return (
+        f"{field.rows} × {field.cols} posts of {field.post_width_m:g} m, heights "
+        f"{field.heights_m.min():.3f}–{field.heights_m.max():.3f} m"
+    )
+
+
+# ---- terrain import-png -------------------------------------------------------------------------------------
+def add_import_png_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("image", help="greyscale height map (PNG, 8 or 16 bits per pixel)")
+    p.add_argument("--out", required=True, help="step-field CSV to write")
+    scale = p.add_mutually_exclusive_group(required=True)
+    scale.add_argument("--height-scale-m", type=float, help="metres per grey level")
+    scale.add_argument("--max-height-m", type=float, help="height of the brightest level (255 or 65535)")
+    p.add_argument("--min-height-m", type=float, default=0.0, help="height of grey level 0 (default 0: the floor)")
+    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
+    p.add_argument("--pixels-per-post", type=int, default=1, help="each post is a square of N × N pixels")
+    p.add_argument("--reduce", choices=("median", "max", "mean"), default="median", help="pixels → one post height")
+    p.add_argument(
+        "--orientation", choices=("map", "rows"), default="map",
+        help="map: travel to the right, the robot's left up (as planlearn draws fields); rows: image row = CSV row",
+    )  # fmt: skip
+    _add_unit_options(p)
+
+
+def cmd_import_png(args: argparse.Namespace) -> int:
+    try:
+        config = HeightMapConfig(
+            post_width_m=args.post_width_m, pixels_per_post=args.pixels_per_post, height_scale_m=args.height_scale_m,
+            min_height_m=args.min_height_m, max_height_m=args.max_height_m, unit_m=_unit(args), reduce=args.reduce,
+            orientation=args.orientation,
+        )  # fmt: skip
+    except ValueError as exc:
+        raise SystemExit(f"planlearn terrain import-png: {exc}") from None
+    field = read_heightmap(args.image, config)
+    write_csv(field, args.out)
+    print(f"{args.out}: {_describe(field)}")
+    return 0
+
+
+# ---- terrain export-png -------------------------------------------------------------------------------------
+def add_export_png_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("field", help="step-field CSV")
+    p.add_argument("--out", required=True, help="PNG to write (16-bit greyscale)")
+    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--height-scale-m", type=float, default=0.001, help="metres per grey level (default 1 mm)")
+    p.add_argument("--pixels-per-post", type=int, default=1)
+    p.add_argument("--orientation", choices=("map", "rows"), default="map")
+
+
+def cmd_export_png(args: argparse.Namespace) -> int:
+    field = read_csv(args.field, args.post_width_m)
+    try:
+        write_heightmap(field, args.out, args.height_scale_m, args.orientation, 16, args.pixels_per_post)
+    except ValueError as exc:
+        raise SystemExit(f"planlearn terrain export-png: {exc}") from None
+    back = f"planlearn terrain import-png {args.out} --height-scale-m {args.height_scale_m:g} --out FIELD.csv"
+    print(f"{args.out}: 16-bit height map, {args.height_scale_m:g} m per grey level; read it back with `{back}`")
+    return 0
+
+
+# ---- terrain import-ply -------------------------------------------------------------------------------------
+def add_import_ply_options(p: argparse.ArgumentParser) -> None:
+    d = ReconstructConfig()
+    p.add_argument("cloud", help="point cloud (PLY, ASCII or binary), e.g. a range scan of the field")
+    p.add_argument("--out", required=True, help="step-field CSV to write")
+    p.add_argument("--rows", type=int, required=True, help="rows of posts (along the direction of travel)")
+    p.add_argument("--cols", type=int, required=True, help="columns of posts (across)")
+    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
+    p.add_argument(
+        "--origin", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
+        help="the field's origin in the cloud's frame: row 0's leading edge, on the centre line, at floor level",
+    )  # fmt: skip
+    p.add_argument("--yaw-deg", type=float, default=0.0, help="heading of the field's rows (+x) in the cloud's frame")
+    p.add_argument("--percentile", type=float, default=d.percentile, help="of the points' heights in a post")
+    p.add_argument("--inner-fraction", type=float, default=d.inner_fraction,
+                   help="only points in this central part of a post's square count")  # fmt: skip
+    p.add_argument("--min-points", type=int, default=d.min_points, help="fewer points than this: the post is unseen")
+    p.add_argument("--fill", choices=FILL_RULES, default=d.fill, help="height of unseen posts (docs/interop.md)")
+    p.add_argument("--truth", default=None, metavar="CSV", help="a field to compare the reconstruction with")
+    _add_unit_options(p)
+
+
+def cmd_import_ply(args: argparse.Namespace) -> int:
+    try:
+        grid = PostGrid(args.rows, args.cols, args.post_width_m, tuple(args.origin), math.radians(args.yaw_deg))
+        config = ReconstructConfig(args.percentile, args.inner_fraction, args.min_points, args.fill, _unit(args))
+    except ValueError as exc:
+        raise SystemExit(f"planlearn terrain import-ply: {exc}") from None
+    cloud = read_ply(args.cloud)
+    try:
+        result = reconstruct(cloud, grid, config)
+    except ReconstructionError as exc:
+        raise InputError(SourceLocation(args.cloud), str(exc)) from None
+    write_csv(result.field, args.out)
+    unseen = int((~result.seen).sum())
+    print(f"{args.out}: {_describe(result.field)} from {len(cloud)} points; {unseen} of {result.seen.size} posts "
+          f"unseen" + (f" (filled: {args.fill})" if unseen else ""))  # fmt: skip
+    if args.truth:
+        truth = read_csv(args.truth, args.post_width_m)
+        if truth.heights_m.shape != result.field.heights_m.shape:
+            raise InputError(SourceLocation(args.truth), f"is {truth.rows} × {truth.cols} posts, not {args.rows} × "
+                             f"{args.cols}")  # fmt: skip
+        unit = _unit(args) or CUBIC_UNITS["half"] * args.post_width_m
+        print(f"\ncompared with {args.truth} (height unit {unit:g} m):\n")
+        print(compare(result, truth, unit).markdown())
+    return 0
+
+
+# ---- terrain scan-ply ---------------------------------------------------------------------------------------
+def add_scan_ply_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("field", help="step-field CSV to scan")
+    p.add_argument("--out", required=True, help="PLY to write (world frame: the field's own)")
+    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--per-side", type=int, default=3, help="rover poses along each of the field's four sides")
+    p.add_argument("--standoff-m", type=float, default=0.45, help="how far outside the field the rover stands")
+    p.add_argument("--noise-sd-m", type=float, default=0.01, help="range noise of the imager (SR-3000: ~1 cm)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the range noise")
+    p.add_argument("--ascii", action="store_true", help="ASCII PLY instead of binary little-endian")
+
+
+def cmd_scan_ply(args: argparse.Namespace) -> int:
+    field = read_csv(args.field, args.post_width_m)
+    poses = ring_poses(field, args.per_side, args.standoff_m)
+    imager = dataclasses.replace(FULL_RESOLUTION, noise_sd_m=args.noise_sd_m)
+    points = scan_field(field, poses, imager, seed=args.seed)
+    comments = [f"planlearn simulated range scan of {args.field}: {len(poses)} rover poses, noise {args.noise_sd_m} m"]
+    write_ply(args.out, points, binary=not args.ascii, comments=comments)
+    print(f"{args.out}: {len(points)} points from {len(poses)} poses; reconstruct with `planlearn terrain import-ply "
+          f"{args.out} --rows {field.rows} --cols {field.cols} --out FIELD.csv`")  # fmt: skip
+    return 0
+
+
+# ---- terrain export-arff ------------------------------------------------------------------------------------
+def add_export_arff_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--data", required=True, help="examples CSV from `terrain instruct`")
+    p.add_argument("--out", required=True, help="ARFF file to write")
+    p.add_argument("--relation", default=None, help="the @RELATION name (default planlearn-terrain-examples)")
+    p.add_argument(
+        "--include-ids", action="store_true",
+        help="also write the field (STRING) and step columns; remove them in Weka before training",
+    )  # fmt: skip
+
+
+def cmd_export_arff(args: argparse.Namespace) -> int:
+    s = write_arff(args.data, args.out, args.relation, args.include_ids)
+    print(f"{s.path}: {s.rows} examples, {s.attributes} attributes (class: action), {s.missing} missing values as ?")
+    return 0
+
+
+# ---- wiring -------------------------------------------------------------------------------------------------
+def add_terrain_interop_parsers(terrain: argparse._SubParsersAction) -> None:
+    """Register the interop commands under ``planlearn terrain``."""
+    for name, help_text, add, handler in (
+        ("import-png", "a step field from a greyscale height-map PNG", add_import_png_options, cmd_import_png),
+        ("export-png", "a step field as a 16-bit height-map PNG", add_export_png_options, cmd_export_png),
+        ("import-ply", "a step field reconstructed from a point cloud (PLY)", add_import_ply_options, cmd_import_ply),
+        ("scan-ply", "simulated range scan of a field, as a PLY point cloud", add_scan_ply_options, cmd_scan_ply),
+        ("export-arff", "training examples as Weka's ARFF", add_export_arff_options, cmd_export_arff),
+    ):
+        p = terrain.add_parser(name, help=help_text)
+        add(p)
+        p.set_defaults(handler=handler)

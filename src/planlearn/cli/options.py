@@ -1,0 +1,155 @@
+"""Options several commands share, each with the function that turns parsed arguments into the library's config.
+
+Executors (``--executor/--address/--workers``), generated fields (``--pattern``, ``--pallets``, …), field sources
+(``--fields`` or ``--count/--seed``), the instructor's search (``--budget/--weight``), tree learners (``--learner``
+and its hyperparameters) and videos (``--video``, ``--video-size`` …). A bad combination exits with one line.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import Any
+
+from planlearn.parallel import EXECUTOR_KINDS, RAY_MISSING, ExecutorSpec, ray_available, use_executor
+from planlearn.terrain.control.instructor import InstructorConfig
+from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
+from planlearn.terrain.world.patterns import PATTERNS
+from planlearn.terrain.world.sources import FieldSource, sources_from_files, sources_from_seeds
+from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, FieldConfig
+from planlearn.viz.video import VideoConfig
+
+Handler = Callable[[argparse.Namespace], int]
+
+
+# ---- executors -------------------------------------------------------------------------------------------------
+def add_executor_options(parser: argparse.ArgumentParser, workers: bool = True, default_workers: int = 2) -> None:
+    """``--executor {process,ray,serial} --address ADDR`` and (unless the parser has its own) ``--workers N``."""
+    parser.add_argument(
+        "--executor", choices=EXECUTOR_KINDS, default="process",
+        help="where jobs run: local processes (default), a Ray cluster, or in this process",
+    )  # fmt: skip
+    parser.add_argument(
+        "--address", default=None, metavar="ADDR",
+        help="Ray cluster to join: 'auto' (this machine is a node), 'ray://HEAD:10001' (Ray Client) or HEAD:6379; "
+        "without it --executor ray starts a local instance of --workers CPUs",
+    )  # fmt: skip
+    if workers:
+        parser.add_argument(
+            "--workers", type=int, default=default_workers, help="parallel workers (local processes or Ray CPUs)"
+        )
+
+
+def executor_spec(args: argparse.Namespace) -> ExecutorSpec:
+    """The spec of parsed ``add_executor_options`` arguments; a bad combination exits with a usage message."""
+    try:
+        spec = ExecutorSpec(args.executor, args.address)
+    except ValueError as exc:
+        raise SystemExit(f"planlearn: {exc}") from None
+    if spec.kind == "ray" and not ray_available():
+        raise SystemExit(f"planlearn: {RAY_MISSING}")
+    return spec
+
+
+def with_executor(handler: Handler) -> Handler:
+    """A handler that runs ``handler`` under the executor its ``add_executor_options`` arguments name."""
+
+    def run(args: argparse.Namespace) -> int:
+        with use_executor(executor_spec(args)):
+            return handler(args)
+
+    run.__name__ = run.__qualname__ = getattr(handler, "__name__", "handler")
+    run.__doc__ = handler.__doc__
+    return run
+
+
+# ---- fields ----------------------------------------------------------------------------------------------------
+def add_field_options(p: argparse.ArgumentParser) -> None:
+    """Options shared by every command that generates fields."""
+    known = ", ".join(PATTERNS)
+    p.add_argument(
+        "--pattern", nargs="+", default=["random"], choices=sorted(PATTERNS), metavar="PATTERN",
+        help=f"topography, one per pallet in turn (default random; known: {known})",
+    )  # fmt: skip
+    p.add_argument("--pallets", type=int, default=1, help="pallets in a row along the course")
+    p.add_argument("--cubic", choices=sorted(CUBIC_UNITS), default="half", help="height unit: post width × 1 or ½")
+    p.add_argument("--max-units", type=int, default=FieldConfig.max_units, help="tallest post, in height units")
+    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
+
+
+def field_config(args: argparse.Namespace) -> FieldConfig:
+    return FieldConfig(pallets=args.pallets, cubic=args.cubic, max_units=args.max_units, post_width_m=args.post_width_m)
+
+
+def add_source_options(p: argparse.ArgumentParser) -> None:
+    """Fields from CSV files (``--fields``) or generated on the fly (``--count N --seed S`` + field options)."""
+    p.add_argument("--fields", nargs="+", metavar="CSV", help="step-field CSVs")
+    p.add_argument("--count", type=int, help="generate this many fields instead, seeds SEED … SEED+COUNT-1")
+    p.add_argument("--seed", type=int, default=0, help="first seed of generated fields")
+    add_field_options(p)
+
+
+def sources(args: argparse.Namespace) -> list[FieldSource]:
+    if bool(args.fields) == (args.count is not None):
+        raise SystemExit("give either --fields F1.csv ... or --count N [--seed S]")
+    if args.fields:
+        return sources_from_files(args.fields, args.post_width_m)
+    return sources_from_seeds(args.count, args.seed, args.pattern[0], field_config(args))
+
+
+# ---- the instructor's search -----------------------------------------------------------------------------------
+def add_instructor_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--budget", type=int, default=InstructorConfig.budget, help="A* node expansions per field")
+    p.add_argument("--weight", type=float, default=InstructorConfig.weight, help="heuristic weight (1: plain A*)")
+    p.add_argument("--workers", type=int, default=2, help="parallel processes (fields run in parallel)")
+
+
+def instructor_config(args: argparse.Namespace) -> InstructorConfig:
+    return InstructorConfig(budget=args.budget, weight=args.weight)
+
+
+# ---- tree learners ---------------------------------------------------------------------------------------------
+def add_learner_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--learner", choices=list(LEARNERS), default="sklearn", help="scikit-learn tree or Weka's J48")
+    p.add_argument("--min-samples-leaf", type=int, default=SklearnTreeLearner.min_samples_leaf,
+                   help="sklearn: examples per leaf at least (J48: -M)")  # fmt: skip
+    p.add_argument("--ccp-alpha", type=float, default=SklearnTreeLearner.ccp_alpha,
+                   help="sklearn: cost-complexity pruning strength")  # fmt: skip
+    p.add_argument("--confidence", type=float, default=0.25, help="J48: pruning confidence (-C)")
+
+
+def learner_params(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
+    """The learner's name and hyperparameters (``LEARNERS[name](**params)`` builds it)."""
+    if args.learner == "j48":
+        return "j48", {"confidence": args.confidence, "min_instances": args.min_samples_leaf}
+    return "sklearn", {"min_samples_leaf": args.min_samples_leaf, "ccp_alpha": args.ccp_alpha}
+
+
+# ---- videos ----------------------------------------------------------------------------------------------------
+_VIDEO_HELP = "write a video of the run here (.mp4 or .gif; headless machines render with EGL or OSMesa)"
+
+
+def add_video_config_options(p: argparse.ArgumentParser) -> None:
+    """``--video-size WxH``, ``--video-fps``, ``--no-shadows``, ``--no-caption``."""
+    p.add_argument("--video-size", default="640x480", metavar="WxH", help="frame size (default 640x480)")
+    p.add_argument("--video-fps", type=float, default=None, help="frames per simulated second (30 mp4, 20 gif)")
+    p.add_argument("--no-shadows", action="store_true", help="faster frames without shadows")
+    p.add_argument("--no-caption", action="store_true", help="no time/action caption on the frames")
+
+
+def add_video_option(p: argparse.ArgumentParser) -> None:
+    """``--video PATH`` and the frame options, for ``gait learn``, ``gait experiment`` and ``terrain evaluate``."""
+    p.add_argument("--video", default=None, metavar="PATH", help=_VIDEO_HELP)
+    add_video_config_options(p)
+
+
+def video_config(args: argparse.Namespace) -> VideoConfig:
+    try:
+        w, h = (int(v) for v in str(args.video_size).lower().split("x"))
+    except ValueError:
+        raise SystemExit(f"--video-size must look like 640x480, got {args.video_size!r}") from None
+    try:
+        return VideoConfig(width=w, height=h, fps=args.video_fps, shadows=not args.no_shadows,
+                           caption=not args.no_caption)  # fmt: skip
+    except ValueError as exc:
+        raise SystemExit(f"planlearn: {exc}") from None

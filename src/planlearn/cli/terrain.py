@@ -1,0 +1,274 @@
+"""``planlearn terrain …``: generate, calibrate, export-scene, instruct, train, dagger, evaluate and video.
+
+The commands that fan fields out (calibrate, instruct, dagger, evaluate) take ``--executor/--address`` too.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from planlearn.cli.gait import say_video
+from planlearn.cli.options import (
+    add_executor_options,
+    add_field_options,
+    add_instructor_options,
+    add_learner_options,
+    add_source_options,
+    add_video_config_options,
+    add_video_option,
+    field_config,
+    instructor_config,
+    learner_params,
+    sources,
+    video_config,
+    with_executor,
+)
+from planlearn.io import atomic_write_json
+from planlearn.terrain.cloning.collect import log_path
+from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
+from planlearn.terrain.cloning.instruct import instruct
+from planlearn.terrain.control.calibration import calibrate, jobs_from_seeds, summarize
+from planlearn.terrain.control.evaluate import evaluate, format_table
+from planlearn.terrain.control.instructor import InstructorConfig
+from planlearn.terrain.control.policies import CONTROLLERS, NoPathError
+from planlearn.terrain.learning.examples import read_examples
+from planlearn.terrain.learning.learners import LEARNERS
+from planlearn.terrain.learning.trees import TreeModel, format_rules, load_model, save_model
+from planlearn.terrain.learning.validation import cross_validate, train_summary
+from planlearn.terrain.world.scene import export_scene
+from planlearn.terrain.world.sources import FieldSource, sources_from_files, sources_from_seeds
+from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, generate, read_csv, write_csv
+from planlearn.viz.filming import record_terrain_run
+from planlearn.viz.terrain_plots import write_evaluation_plots
+from planlearn.viz.tree_plots import write_tree_plot
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    field = generate(args.pattern, args.seed, field_config(args))
+    write_csv(field, args.out)
+    print(f"{args.out}: {field.rows} × {field.cols} posts, {field.length_m:.2f} m × {field.width_m:.2f} m, "
+          f"heights {field.heights_m.min():.2f}–{field.heights_m.max():.2f} m")  # fmt: skip
+    return 0
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    jobs = jobs_from_seeds(args.count, args.seed, args.pattern[0], field_config(args), args.budget)
+    print(summarize(calibrate(jobs, args.workers)))
+    return 0
+
+
+def cmd_export_scene(args: argparse.Namespace) -> int:
+    path = export_scene(read_csv(args.field, args.post_width_m), args.out)
+    print(f"{path}: open with `python -m mujoco.viewer --mjcf {path}`")
+    return 0
+
+
+def cmd_instruct(args: argparse.Namespace) -> int:
+    todo = sources(args)
+    try:
+        s = instruct(todo, args.out, instructor_config(args), workers=args.workers, progress=not args.quiet,
+                     max_fields=args.max_fields)  # fmt: skip
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: finished fields are in {args.out}; run the same command again to resume")
+        return 130
+    print(f"{args.out}: {s.ran} fields searched ({s.skipped} of {s.fields} already done), paths found on {s.found}, "
+          f"{s.examples} examples written; per-field log {log_path(args.out)}")  # fmt: skip
+    if s.not_exact:
+        print(f"warning: the replay differed from the search on {', '.join(s.not_exact)}")
+        return 1
+    return 0
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    data = read_examples(args.data)
+    name, params = learner_params(args)
+    model = LEARNERS[name](**params).fit(data.X, data.y, data.feature_names).model_
+    save_model(model, args.out)
+    if not args.quiet:
+        print(format_rules(model))
+        print()
+    cv = cross_validate(data, lambda: LEARNERS[name](**params), folds=args.cv) if args.cv > 1 else None
+    print(train_summary(model, data, cv))
+    print(f"model written to {args.out}")
+    return 0
+
+
+def cmd_dagger(args: argparse.Namespace) -> int:
+    config = DaggerConfig(rounds=args.rounds, states_per_run=args.states, path_labels=args.labels,
+                          query=InstructorConfig(budget=args.budget, weight=args.weight),
+                          seed=args.state_seed)  # fmt: skip
+    fields = field_config(args)
+    rounds = [sources_from_seeds(args.count, args.seed + r * args.count, args.pattern[0], fields)
+              for r in range(args.rounds)]  # fmt: skip
+    learner, params = learner_params(args)
+    try:
+        model, history = dagger(args.data, args.dagger_out, rounds, learner, params, config, workers=args.workers,
+                                progress=not args.quiet)  # fmt: skip
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: labelled fields are in {args.dagger_out}; run the same command again to resume")
+        return 130
+    save_model(model, args.out)
+    if not args.quiet:
+        print(format_rules(model))
+    for h in history:
+        print(f"round {h.round}: the tree of {h.model_leaves} leaves drove {args.count} fields; "
+              f"{h.added} labelled examples added, {h.examples} in all")  # fmt: skip
+    print(f"final tree: {model.n_leaves} leaves, depth {model.depth}; written to {args.out}")
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    model = load_model(args.model) if args.model else None
+    controllers = args.controllers if model is not None else [c for c in args.controllers if c != "tree"]
+    todo = sources(args)
+    result = evaluate(todo, model, controllers, instructor_config(args), workers=args.workers,
+                      seed=args.random_seed, progress=not args.quiet)  # fmt: skip
+    result["model"] = args.model
+    print(format_table(result["summary"]))
+    if args.json:
+        atomic_write_json(args.json, result)
+        print(f"per-field results in {args.json}")
+        if not args.no_plots:
+            # the paths recorded in the JSON are drawn as they are: nothing is re-run for the figures
+            figures = write_evaluation_plots(args.json, result, max_fields=args.plot_fields or len(todo))
+            if model is not None and "tree" in controllers:
+                figures.append(write_tree_plot(args.json, model))  # results.json → results.tree.png
+            print("figures: " + ", ".join(str(f) for f in figures))
+    if args.video:
+        film_evaluation(args, todo, model)  # last: without GL the results and figures are written before the error
+    return 0
+
+
+def film_evaluation(args: argparse.Namespace, todo: list[FieldSource], model: TreeModel | None) -> list[Path]:
+    """After ``terrain evaluate``: film each controller on the first field, ``run.mp4`` → ``run.<controller>.mp4``."""
+    if not todo:
+        return []
+    out, source = Path(args.video), todo[0]
+    written = []
+    for controller in args.controllers:
+        if controller == "tree" and model is None:
+            continue
+        path = out.with_name(f"{out.stem}.{controller}{out.suffix}")
+        try:
+            run = record_terrain_run(
+                source.load(), controller, path, model=model, instructor=instructor_config(args),
+                seed=args.random_seed, field_id=source.field_id, video=video_config(args),
+            )  # fmt: skip
+        except NoPathError as exc:
+            print(f"{path}: not written: {exc}")
+            continue
+        assert run.video is not None
+        say_video(
+            run.video, f"{controller} on {source.field_id}: {run.outcome.status.value}, {len(run.actions)} actions"
+        )
+        written.append(run.video.path)
+    return written
+
+
+def cmd_video(args: argparse.Namespace) -> int:
+    if args.field:
+        (source,) = sources_from_files([args.field], args.post_width_m)
+    else:
+        (source,) = sources_from_seeds(1, args.seed, args.pattern[0], field_config(args))
+    model = load_model(args.model) if args.model else None
+    run = record_terrain_run(source.load(), args.controller, args.out, model=model, instructor=instructor_config(args),
+                             seed=args.random_seed, field_id=source.field_id, max_actions=args.max_actions,
+                             video=video_config(args))  # fmt: skip
+    assert run.video is not None
+    say_video(run.video, f"{run.controller} on {source.field_id}: {run.outcome.status.value} after "
+                         f"{len(run.actions)} actions, advanced {run.outcome.progress_m:.2f} m")  # fmt: skip
+    if not run.replay_exact:
+        print("warning: the filmed replay drifted from the rover's own run (the video may differ slightly)")
+    return 0
+
+
+def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
+    """Add the ``terrain`` commands to the top-level sub-parsers; returns terrain's own (interop adds more)."""
+    terrain = sub.add_parser("terrain", help="rover on step fields (paper §2)").add_subparsers(
+        dest="terrain", required=True
+    )
+    p = terrain.add_parser("generate", help="write a seeded NIST-style step field as CSV (heights in metres)")
+    add_field_options(p)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="CSV file to write")
+    p.set_defaults(handler=cmd_generate)
+
+    p = terrain.add_parser("calibrate", help="always-forward failure rate (and a search's) on seeded fields")
+    add_field_options(p)
+    p.add_argument("--count", type=int, default=30, help="fields, seeds SEED … SEED+COUNT-1")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--budget", type=int, default=0, help="search expansions per field (0: forward only)")
+    p.add_argument("--workers", type=int, default=2)
+    add_executor_options(p, workers=False)
+    p.set_defaults(handler=with_executor(cmd_calibrate))
+
+    p = terrain.add_parser("export-scene", help="write scene.xml + rover.xml of a field for MuJoCo's viewer")
+    p.add_argument("field", help="step-field CSV")
+    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--out", required=True, help="directory to write")
+    p.set_defaults(handler=cmd_export_scene)
+
+    p = terrain.add_parser("instruct", help="A* instructor on fields, replayed into an examples CSV (resumable)")
+    add_source_options(p)
+    add_instructor_options(p)
+    p.add_argument("--out", required=True, help="examples CSV (appended to; rerun to resume)")
+    p.add_argument("--max-fields", type=int, default=None, help="stop after this many new fields")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_executor_options(p, workers=False)
+    p.set_defaults(handler=with_executor(cmd_instruct))
+
+    p = terrain.add_parser("train", help="learn a decision tree from examples; print its rules; save it as JSON")
+    p.add_argument("--data", required=True, help="examples CSV from `terrain instruct`")
+    p.add_argument("--out", required=True, help="model JSON to write")
+    add_learner_options(p)
+    p.add_argument("--cv", type=int, default=5, help="folds of field-grouped cross-validation (0: none)")
+    p.add_argument("--quiet", action="store_true", help="do not print the rules")
+    p.set_defaults(handler=cmd_train)
+
+    p = terrain.add_parser("dagger", help="DAgger rounds: the tree drives, the instructor labels its states")
+    p.add_argument("--data", required=True, help="examples CSV from `terrain instruct` (the first round's data)")
+    p.add_argument("--dagger-out", required=True, help="CSV collecting the labelled examples (resumable)")
+    p.add_argument("--out", required=True, help="model JSON trained on everything")
+    p.add_argument("--rounds", type=int, default=2)
+    p.add_argument("--count", type=int, default=60, help="fresh fields per round")
+    p.add_argument("--seed", type=int, default=20000, help="first seed; round r uses SEED + r·COUNT onwards")
+    add_field_options(p)
+    p.add_argument("--states", type=int, default=6, help="states of each run the instructor labels")
+    p.add_argument("--labels", type=int, default=3, help="actions of the instructor's path recorded per state")
+    p.add_argument("--state-seed", type=int, default=0, help="seeds the choice of the states labelled at random")
+    p.add_argument("--budget", type=int, default=150, help="A* expansions per labelling search")
+    p.add_argument("--weight", type=float, default=2.0, help="heuristic weight of the labelling searches")
+    p.add_argument("--workers", type=int, default=2)
+    add_learner_options(p)
+    p.add_argument("--quiet", action="store_true")
+    add_executor_options(p, workers=False)
+    p.set_defaults(handler=with_executor(cmd_dagger))
+
+    p = terrain.add_parser("evaluate", help="drive the tree closed loop beside the instructor, forward and random")
+    p.add_argument("--model", help="model JSON from `terrain train` (without it the tree is left out)")
+    add_source_options(p)
+    add_instructor_options(p)
+    p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=list(CONTROLLERS))
+    p.add_argument("--random-seed", type=int, default=0, help="seed of the random controller")
+    p.add_argument("--json", help="write per-field results (each run's path and actions too) here")
+    p.add_argument("--no-plots", action="store_true", help="no figures beside --json (summary, height maps, tree)")
+    p.add_argument("--plot-fields", type=int, default=0, metavar="N", help="height maps of the first N fields only")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_video_option(p)  # --video run.mp4: each controller on the first field, as run.<controller>.mp4
+    add_executor_options(p, workers=False)
+    p.set_defaults(handler=with_executor(cmd_evaluate))
+
+    p = terrain.add_parser("video", help="film a controller driving the rover over a field to mp4/gif")
+    p.add_argument("--out", required=True, help="video file (.mp4 or .gif)")
+    p.add_argument("--field", default=None, metavar="CSV", help="step-field CSV (else generated: --pattern, --seed)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the generated field")
+    add_field_options(p)
+    p.add_argument("--controller", default="instructor", choices=list(CONTROLLERS))
+    p.add_argument("--model", default=None, help="tree model JSON (for --controller tree)")
+    p.add_argument("--random-seed", type=int, default=0, help="seed of the random controller")
+    p.add_argument("--max-actions", type=int, default=None, help="stop after this many actions")
+    add_instructor_options(p)
+    add_video_config_options(p)
+    p.set_defaults(handler=cmd_video)
+    return terrain

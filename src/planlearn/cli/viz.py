@@ -1,0 +1,103 @@
+"""``planlearn plot …``, ``planlearn report`` and ``planlearn check-gl``: figures, the HTML report, the GL check."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from planlearn.io import read_json
+from planlearn.sim.render import check_gl
+from planlearn.terrain.control.policies import CONTROLLERS
+from planlearn.terrain.learning.trees import load_model
+from planlearn.terrain.world.stepfield import read_csv
+from planlearn.viz.gait_plots import write_experiment_plots
+from planlearn.viz.region_plot import DEFAULT_OUT, plot_region_layout
+from planlearn.viz.report import REPORT_NAME, write_report
+from planlearn.viz.terrain_plots import plot_height_map, trace_paths, write_evaluation_plots
+from planlearn.viz.tree_plots import plot_tree
+
+
+def cmd_plot_gait(args: argparse.Namespace) -> int:
+    for p in write_experiment_plots(args.json, read_json(args.json)):
+        print(p)
+    return 0
+
+
+def cmd_plot_evaluation(args: argparse.Namespace) -> int:
+    for p in write_evaluation_plots(args.json, read_json(args.json), args.max_fields, trace=args.trace):
+        print(p)
+    return 0
+
+
+def cmd_plot_tree(args: argparse.Namespace) -> int:
+    depth = args.max_depth or None
+    out = args.out or Path(args.model).with_suffix("").with_suffix(".tree.png")
+    print(plot_tree(args.model, out, depth))
+    return 0
+
+
+def cmd_plot_field(args: argparse.Namespace) -> int:
+    field = read_csv(args.field)
+    model = load_model(args.model) if args.model else None
+    traced = trace_paths(field, args.controllers, model=model, field_id=args.field)
+    out = args.out or str(Path(args.field).with_suffix(".map.png"))
+    print(plot_height_map(field, out, traced.paths, outcomes=traced.outcomes, title=f"{args.field}: paths"))
+    return 0
+
+
+def cmd_plot_regions(args: argparse.Namespace) -> int:
+    print(plot_region_layout(args.out, args.seed))
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    path = write_report(args.run_dir, args.out, title=args.title, max_fields=args.max_fields)
+    print(f"report: {path} ({path.stat().st_size / 1e3:.0f} kB, self-contained)")
+    return 0
+
+
+def cmd_check_gl(args: argparse.Namespace) -> int:
+    print(check_gl())
+    return 0
+
+
+def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
+    """``plot gait|evaluation|tree|field|regions``, ``report`` and ``check-gl``."""
+    plot = sub.add_parser("plot", help="figures (PNG) from results").add_subparsers(dest="plot", required=True)
+    p = plot.add_parser("gait", help="learning curves and trials histogram beside an experiment JSON")
+    p.add_argument("json", help="`gait experiment --json` file")
+    p.set_defaults(handler=cmd_plot_gait)
+
+    p = plot.add_parser("evaluation", help="summary and height maps with paths beside an evaluate JSON")
+    p.add_argument("json", help="`terrain evaluate --json` file")
+    p.add_argument("--max-fields", type=int, default=4, help="height maps for at most this many fields")
+    p.add_argument("--trace", action="store_true", help="re-run the controllers when the JSON has no paths")
+    p.set_defaults(handler=cmd_plot_evaluation)
+
+    p = plot.add_parser("tree", help="the learned tree as a figure (model.json → model.tree.png)")
+    p.add_argument("model", help="`terrain train --out` model JSON")
+    p.add_argument("--out", default=None, help="PNG to write")
+    p.add_argument("--max-depth", type=int, default=5, help="draw deeper subtrees as their majority leaf (0: all)")
+    p.set_defaults(handler=cmd_plot_tree)
+
+    p = plot.add_parser("field", help="a field's height map with the controllers' paths (runs them)")
+    p.add_argument("field", help="step-field CSV")
+    p.add_argument("--controllers", nargs="+", default=["instructor", "tree"], choices=list(CONTROLLERS))
+    p.add_argument("--model", default=None, help="tree model JSON (the tree is left out without it)")
+    p.add_argument("--out", default=None, help="PNG to write (default FIELD.map.png)")
+    p.set_defaults(handler=cmd_plot_field)
+
+    p = plot.add_parser("regions", help="the feature regions over one range image (Figure 2)")
+    p.add_argument("--out", default=str(DEFAULT_OUT))
+    p.add_argument("--seed", type=int, default=3, help="random field seen in the range image")
+    p.set_defaults(handler=cmd_plot_regions)
+
+    p = sub.add_parser("report", help="one self-contained HTML page of a run directory's tables and figures")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="directory a run wrote its results to")
+    p.add_argument("--out", default=None, help=f"HTML file to write (default RUN_DIR/{REPORT_NAME})")
+    p.add_argument("--title", default=None, help="page title")
+    p.add_argument("--max-fields", type=int, default=4, help="height maps with paths per evaluation")
+    p.set_defaults(handler=cmd_report)
+
+    p = sub.add_parser("check-gl", help="which headless GL back-ends render here (each in a fresh process)")
+    p.set_defaults(handler=cmd_check_gl)

@@ -1,0 +1,232 @@
+"""The autonomous instructor (§2.1): A* over the eight actions in the simulator, from a snapshot per node.
+
+Each node holds a bit-exact snapshot of the simulation (physics and run bookkeeping); expanding it restores the
+snapshot and simulates each of the eight one-second actions. g counts actions; the heuristic is the remaining
+distance to the goal line over the farthest any action can advance in one second, so it never overestimates the
+actions still needed (admissible). Children that fail — flipped, stuck, off the field's side, bad physics — are
+pruned; children whose poses fall in one cell of a discretised (x, y, yaw) grid are merged (the cheaper is kept);
+a node budget caps the search. The instructor never looks at sensor data: its only knowledge is what the
+simulator does (NOTES, System 1). ``weight`` > 1 turns it into weighted A* (bounded-suboptimal, cost ≤ weight ×
+optimal) for large searches; the default is plain A*.
+
+The generic search is ``planlearn.search.astar``; this module supplies the problem (successors, heuristic, goal,
+key) and keeps the statistics the benchmarks report, including every physics step it simulated.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from planlearn.search import astar
+from planlearn.sim import require_names
+from planlearn.terrain.world.rover import Outcome, Rover, RoverSnapshot
+
+# The order children are generated in, which decides ties in f and h (astar then takes the first pushed): forward
+# first, so that when several actions are equally good — typically the last one, when any forward-going action
+# crosses the line — the recorded label is the plain one rather than whichever comes first in the paper's list.
+SEARCH_ORDER: tuple[str, ...] = (
+    "forward", "forward-left", "forward-right", "spin-left", "spin-right", "back", "back-left", "back-right",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class InstructorConfig:
+    """Search budget, heuristic and duplicate cells."""
+
+    budget: int = 400  # node expansions
+    weight: float = 2.0  # heuristic weight: 1 = plain A* (fewest actions); 2 = weighted A* (docs/terrain.md)
+    cell_m: float = 0.05  # poses within one cell of x, y and yaw are one node
+    cell_yaw_deg: float = 15.0
+    # The farthest one action can advance, as a multiple of full wheel speed × wheel radius × action time. A little
+    # over 1: dropping off a post, the rover lurches, and the tracker on the chassis top swings forward when it
+    # pitches nose down. The largest advance any child made is reported (``max_advance_m``) and tested to be below.
+    advance_margin: float = 1.6
+    # Round the heuristic up to whole actions: still admissible (a whole number of actions remains) and consistent,
+    # and f becomes an integer, so plain A* takes the deepest of the many nodes tied on f first. Off by default:
+    # with weight 2 the exact remaining distance breaks ties towards the action that advances most, instead of
+    # towards whichever action comes first in the list (which biased the labels to forward-left).
+    whole_actions: bool = False
+
+
+@dataclass(frozen=True)
+class _Node:
+    snap: RoverSnapshot
+    outcome: Outcome
+
+
+@dataclass(frozen=True)
+class PhysicsRecord:
+    """What one simulated child ran: the state it started from, its action and physics steps (for the bench)."""
+
+    state: np.ndarray
+    action: str
+    steps: int
+
+
+@dataclass(frozen=True)
+class InstructorResult:
+    """The path found (empty unless ``found``), its outcomes, and what it cost."""
+
+    status: str  # astar's: "found", "exhausted" (every branch failed) or "budget"
+    actions: tuple[str, ...]
+    outcomes: tuple[Outcome, ...]  # after each action of the path (bit-exact: a replay gives the same)
+    start: Outcome
+    expanded: int  # nodes expanded
+    simulated_actions: int  # children simulated (8 per expansion)
+    simulated_steps: int  # physics steps of those children
+    wall_s: float
+    pruned: dict[str, int]  # failed children by status
+    merged: int  # surviving children that fell in a cell already reached (astar keeps the cheaper copy)
+    max_advance_m: float  # the largest x gain of any one simulated action
+    physics: tuple[PhysicsRecord, ...] = field(default=(), repr=False)
+
+    @property
+    def found(self) -> bool:
+        return self.status == "found"
+
+    @property
+    def final(self) -> Outcome:
+        return self.outcomes[-1] if self.outcomes else self.start
+
+
+def advance_bound_m(rover: Rover, config: InstructorConfig = InstructorConfig()) -> float:
+    """The farthest any action can advance in one action time (the heuristic's divisor)."""
+    model = rover.sim.model
+    (wheel,) = require_names(model, mujoco.mjtObj.mjOBJ_GEOM, ["wheel_fl"])
+    radius = float(model.geom_size[wheel][0])
+    return config.advance_margin * rover.config.wheel_speed_rad_s * radius * rover.config.action_s
+
+
+def heuristic_actions(outcome: Outcome, goal_x_m: float, advance_m: float, whole: bool = True) -> float:
+    """Admissible: at least this many actions remain, since none advances more than ``advance_m``."""
+    h = max(0.0, goal_x_m - outcome.pose.x_m) / advance_m
+    return float(math.ceil(h - 1e-9)) if whole else h
+
+
+class Instructor:
+    """A* over action sequences on one rover's field. ``search()`` starts at the rover's start or a snapshot."""
+
+    def __init__(self, config: InstructorConfig = InstructorConfig()) -> None:
+        self.config = config
+
+    def search(
+        self,
+        rover: Rover,
+        start: RoverSnapshot | None = None,
+        record_physics: bool = False,
+        goal_x_m: float | None = None,
+    ) -> InstructorResult:
+        """A* to the field's goal line, or to ``goal_x_m`` if nearer (a receding-horizon search: it then knows the
+        terrain only as far as its paths reach, about ``goal_x_m`` + one action)."""
+        cfg = self.config
+        t0 = time.perf_counter()
+        if start is None:
+            rover.reset()
+        else:
+            rover.restore(start)
+        root = _Node(rover.snapshot(), rover.observe())
+        advance = advance_bound_m(rover, cfg)
+        goal_x = rover.goal_x_m if goal_x_m is None else min(goal_x_m, rover.goal_x_m)
+        dt = rover.sim.timestep
+        yaw_cell = math.radians(cfg.cell_yaw_deg)
+        stats = {"actions": 0, "steps": 0, "max_adv": 0.0, "merged": 0}
+        cells: set[tuple[int, int, int]] = set()
+        pruned: Counter[str] = Counter()
+        physics: list[PhysicsRecord] = []
+
+        def key(node: _Node) -> tuple[int, int, int]:
+            p = node.outcome.pose
+            return round(p.x_m / cfg.cell_m), round(p.y_m / cfg.cell_m), round(p.yaw_rad / yaw_cell)
+
+        def successors(node: _Node) -> Iterator[tuple[str, _Node, float]]:
+            x0 = node.outcome.pose.x_m
+            for name in SEARCH_ORDER:
+                rover.restore(node.snap)
+                before = rover.sim.time
+                outcome = rover.apply(name)
+                steps = round((rover.sim.time - before) / dt)
+                stats["actions"] += 1
+                stats["steps"] += steps
+                stats["max_adv"] = max(stats["max_adv"], outcome.pose.x_m - x0)
+                if record_physics:
+                    physics.append(PhysicsRecord(node.snap.sim.state, name, steps))
+                if outcome.failed:
+                    pruned[outcome.status.value] += 1
+                    continue
+                child = _Node(rover.snapshot(), outcome)
+                cell = key(child)
+                if cell in cells:
+                    stats["merged"] += 1  # astar keeps whichever copy is cheaper
+                cells.add(cell)
+                yield name, child, 1.0
+
+        def goal(node: _Node) -> bool:
+            # The field's goal line only counts when the run succeeded: the rover's checks within an action read
+            # the pose one physics step late, so a child can end a hair past the line and still be running.
+            # A nearer local goal (a receding-horizon search) is reached by position; the field's line never is.
+            local = goal_x_m is not None and goal_x_m < rover.goal_x_m
+            reached = local and node.outcome.pose.x_m >= goal_x and not node.outcome.done
+            return node.outcome.success or reached
+
+        cells.add(key(root))
+        result = astar(
+            root,
+            successors,
+            lambda n: cfg.weight * heuristic_actions(n.outcome, goal_x, advance, cfg.whole_actions),
+            goal,
+            key=key,
+            budget=cfg.budget,
+        )
+        actions, outcomes = tuple(result.actions), tuple(n.outcome for n in result.path[1:])
+        return InstructorResult(
+            status=result.status,
+            actions=actions,
+            outcomes=outcomes,
+            start=root.outcome,
+            expanded=result.expanded,
+            simulated_actions=stats["actions"],
+            simulated_steps=stats["steps"],
+            wall_s=time.perf_counter() - t0,
+            pruned=dict(pruned),
+            merged=stats["merged"],
+            max_advance_m=stats["max_adv"],
+            physics=tuple(physics),
+        )
+
+
+def replay(rover: Rover, actions: tuple[str, ...] | list[str], start: RoverSnapshot | None = None) -> list[Outcome]:
+    """Apply ``actions`` from the rover's start (or a snapshot); the outcomes after each."""
+    if start is None:
+        rover.reset()
+    else:
+        rover.restore(start)
+    return [rover.apply(a) for a in actions]
+
+
+def raw_physics_s(rover: Rover, records: tuple[PhysicsRecord, ...] | list[PhysicsRecord]) -> float:
+    """Wall time of bare ``mj_step`` over the same children the search simulated: set the parent's state, the
+    action's wheel speeds, then step the same number of steps in one C call. The overhead figure's denominator."""
+    from planlearn.sim.simulation import STATE_SPEC
+    from planlearn.terrain.world.rover import ACTIONS, LEFT_DRIVES, RIGHT_DRIVES
+
+    model, data = rover.sim.model, rover.sim.data
+    left, right = rover.sim.actuator_index(LEFT_DRIVES), rover.sim.actuator_index(RIGHT_DRIVES)
+    speed = rover.config.wheel_speed_rad_s
+    ctrl = {name: (a.left * speed, a.right * speed) for name, a in ACTIONS.items()}
+    scratch = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+    total = 0.0
+    for rec in records:
+        scratch[:] = rec.state
+        mujoco.mj_setState(model, data, scratch, STATE_SPEC)
+        data.ctrl[left], data.ctrl[right] = ctrl[rec.action]
+        t0 = time.perf_counter()
+        mujoco.mj_step(model, data, rec.steps)
+        total += time.perf_counter() - t0
+    return total

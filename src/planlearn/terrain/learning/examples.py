@@ -1,0 +1,111 @@
+"""Examples CSVs: reading and validating them (every problem names its line), and combining example sets.
+
+Columns: ``field``, ``step``, the feature names, ``action``. Missing feature values are empty cells (``nan`` and
+``?`` are read as missing too).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from planlearn.errors import InputError, SourceLocation
+from planlearn.terrain.world.rover import ACTION_NAMES
+
+ID_COLUMNS = ("field", "step")
+LABEL_COLUMN = "action"
+MISSING = ("", "nan", "NaN", "?")  # read as NaN; written as ""
+
+
+@dataclass(frozen=True, eq=False)
+class Examples:
+    """A loaded examples CSV: features (NaN = missing), action labels, and the field and step of each row."""
+
+    X: np.ndarray
+    y: np.ndarray  # action names (str)
+    feature_names: tuple[str, ...]
+    fields: tuple[str, ...]
+    steps: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.y)
+
+
+def read_examples(path: str | Path) -> Examples:
+    """Read and validate an examples CSV; every problem is an ``InputError`` naming the line (and column)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise InputError(SourceLocation(str(path)), "no such examples file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(SourceLocation(str(path)), f"cannot read the examples: {exc}") from None
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows or not any(cell.strip() for cell in rows[0]):
+        raise InputError(SourceLocation(str(path), 1), "empty examples file: expected a header line")
+    head = [h.strip() for h in rows[0]]
+    for col in (*ID_COLUMNS, LABEL_COLUMN):
+        if col not in head:
+            raise InputError(SourceLocation(str(path), 1), f"header has no {col!r} column")
+    names = tuple(h for h in head if h not in (*ID_COLUMNS, LABEL_COLUMN))
+    if not names:
+        raise InputError(SourceLocation(str(path), 1), "header names no feature columns")
+    index = {h: i for i, h in enumerate(head)}
+    feat_idx = [index[n] for n in names]
+    X, y, fields, steps = [], [], [], []
+    for lineno, row in enumerate(rows[1:], start=2):
+        if not row or not any(cell.strip() for cell in row):
+            continue
+        if len(row) != len(head):
+            raise InputError(SourceLocation(str(path), lineno), f"{len(row)} values, but the header has {len(head)}")
+        values = []
+        for i in feat_idx:
+            cell = row[i].strip()
+            if cell in MISSING:
+                values.append(math.nan)
+                continue
+            try:
+                values.append(float(cell))
+            except ValueError:
+                raise InputError(
+                    SourceLocation(str(path), lineno, i + 1), f"{head[i]}: {cell!r} is not a number"
+                ) from None
+        action = row[index[LABEL_COLUMN]].strip()
+        if action not in ACTION_NAMES:
+            raise InputError(
+                SourceLocation(str(path), lineno, index[LABEL_COLUMN] + 1),
+                f"unknown action {action!r}; known: {', '.join(ACTION_NAMES)}",
+            )
+        try:
+            step = int(row[index["step"]])
+        except ValueError:
+            raise InputError(
+                SourceLocation(str(path), lineno, index["step"] + 1), f"step {row[index['step']]!r} is not an integer"
+            ) from None
+        X.append(values)
+        y.append(action)
+        fields.append(row[index["field"]])
+        steps.append(step)
+    if not y:
+        raise InputError(SourceLocation(str(path)), "no examples: the file has a header only")
+    return Examples(np.array(X, dtype=np.float64), np.array(y), names, tuple(fields), np.array(steps))
+
+
+def concat_examples(*parts: Examples) -> Examples:
+    """Rows of several example sets with the same columns, in order."""
+    names = parts[0].feature_names
+    for p in parts[1:]:
+        if p.feature_names != names:
+            raise ValueError("example sets with different feature columns cannot be combined")
+    return Examples(
+        np.vstack([p.X for p in parts]),
+        np.concatenate([p.y for p in parts]),
+        names,
+        tuple(f for p in parts for f in p.fields),
+        np.concatenate([p.steps for p in parts]),
+    )

@@ -1,0 +1,70 @@
+"""The tree learners, in one registry: name → an unfitted learner taking keyword hyperparameters.
+
+Each learner stores its hyperparameters only; ``fit(X, y, feature_names)`` returns the learner with ``model_`` (a
+:class:`~planlearn.terrain.learning.trees.TreeModel`) set, as scikit-learn's estimators do.
+
+* ``sklearn`` (default): ``DecisionTreeClassifier`` with the entropy criterion (C4.5's information gain) and
+  C4.5-like pruning through ``min_samples_leaf`` (J48's ``-M``) and cost-complexity pruning ``ccp_alpha``.
+* ``j48``: Weka's real J48 (:mod:`planlearn.terrain.learning.j48`; optional extra ``weka``, needs a JDK).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Protocol
+
+import numpy as np
+
+from planlearn.terrain.learning.j48 import J48Learner
+from planlearn.terrain.learning.trees import TreeModel, from_sklearn
+
+
+class TreeLearner(Protocol):
+    model_: TreeModel
+
+    def fit(self, X: np.ndarray, y: np.ndarray, feature_names: Sequence[str]) -> TreeLearner: ...
+
+
+@dataclass
+class SklearnTreeLearner:
+    """Entropy-criterion CART with C4.5-like pruning; ``fit`` returns self with ``model_`` set."""
+
+    min_samples_leaf: int = 3
+    ccp_alpha: float = 0.0
+    max_depth: int | None = None
+    class_weight: str | None = None
+    random_state: int = 0
+
+    def fit(self, X: np.ndarray, y: np.ndarray, feature_names: Sequence[str]) -> SklearnTreeLearner:
+        from sklearn.tree import DecisionTreeClassifier
+
+        clf = DecisionTreeClassifier(
+            criterion="entropy",
+            min_samples_leaf=self.min_samples_leaf,
+            ccp_alpha=self.ccp_alpha,
+            max_depth=self.max_depth,
+            class_weight=self.class_weight,
+            random_state=self.random_state,
+        )
+        clf.fit(X, y)
+        self.estimator_ = clf
+        params = {"min_samples_leaf": self.min_samples_leaf, "ccp_alpha": self.ccp_alpha,
+                  "max_depth": self.max_depth, "class_weight": self.class_weight}  # fmt: skip
+        self.model_ = from_sklearn(clf, feature_names, params)
+        return self
+
+
+# name → factory of an unfitted learner (keyword hyperparameters); each has fit(X, y, names) -> self, .model_
+LEARNERS: Mapping[str, Callable[..., TreeLearner]] = MappingProxyType(
+    {"sklearn": SklearnTreeLearner, "j48": J48Learner}
+)
+
+
+def fit_tree(X: np.ndarray, y: np.ndarray, feature_names: Sequence[str], learner: str = "sklearn",
+             params: Mapping[str, Any] | None = None) -> TreeModel:  # fmt: skip
+    """The tree ``learner`` (a name of :data:`LEARNERS`) fits to the rows."""
+    if learner not in LEARNERS:
+        raise ValueError(f"unknown learner {learner!r}; known: {', '.join(LEARNERS)}")
+    return LEARNERS[learner](**dict(params or {})).fit(X, y, feature_names).model_

@@ -1,0 +1,315 @@
+"""The rover on a step field: the paper's eight one-second actions, its tracked pose and attitude, and outcomes.
+
+``Rover(field, config)`` compiles the scene once; ``reset()`` and ``restore()`` are cheap (a state copy), so a
+search can branch from a snapshot per node. An action never raises on bad physics: MuJoCo warnings or a
+non-finite state end the run with ``Status.PHYSICS``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from enum import StrEnum
+
+import mujoco
+import numpy as np
+
+from planlearn.sim import Sim, Snapshot, require_names
+from planlearn.terrain.world.scene import SceneConfig, build_model
+from planlearn.terrain.world.sensors import (
+    Attitude,
+    AttitudeSensor,
+    RangeImage,
+    RangeImager,
+    RangeImagerConfig,
+    euler_zyx,
+)
+from planlearn.terrain.world.stepfield import StepField
+
+
+@dataclass(frozen=True)
+class Action:
+    """Wheel speeds on each side as fractions of the full wheel speed (positive drives forward)."""
+
+    name: str
+    left: float
+    right: float
+
+
+# The paper's eight actions, in its order (§2). On flat ground: the forward turns keep the inner side at 30 %
+# speed; spins counter-rotate the sides; the backward turns reverse along the same arcs, so "back-left" ends up
+# behind and to the left (the tail swings left, the nose turns right, like a car reversing with the wheel left).
+ACTIONS: dict[str, Action] = {
+    a.name: a
+    for a in (
+        Action("forward-left", 0.0, 1.0),
+        Action("forward", 1.0, 1.0),
+        Action("forward-right", 1.0, 0.0),
+        Action("spin-left", -1.0, 1.0),
+        Action("spin-right", 1.0, -1.0),
+        Action("back-left", 0.0, -1.0),
+        Action("back", -1.0, -1.0),
+        Action("back-right", -1.0, 0.0),
+    )
+}
+ACTION_NAMES: tuple[str, ...] = tuple(ACTIONS)
+LEFT_DRIVES = ("drive_fl", "drive_rl")
+RIGHT_DRIVES = ("drive_fr", "drive_rr")
+
+
+class Status(StrEnum):
+    RUNNING = "running"
+    SUCCESS = "success"
+    FLIPPED = "flipped"
+    STUCK = "stuck"
+    LEFT_FIELD = "left-field"
+    TIMEOUT = "timeout"
+    PHYSICS = "physics"
+
+
+@dataclass(frozen=True)
+class RoverConfig:
+    """Action timing, the start pose and the outcome limits."""
+
+    wheel_speed_rad_s: float = 3.0  # full speed: 0.3 m/s on flat ground with 0.1 m wheels
+    action_s: float = 1.0
+    check_every_s: float = 0.1  # flips and side exits are checked this often within an action
+    start_gap_m: float = 0.35  # from the front of the front tyres to row 0 at the start
+    settle_s: float = 0.5  # the rover drops onto the floor and settles before the first action
+    goal_margin_m: float = 0.30  # success: the rover's centre this far past the last row (its tail is off)
+    flip_limit_rad: float = math.radians(55)  # |roll| or |pitch| past this: flipped
+    side_margin_m: float = 0.0  # the centre this far beyond a side of the field: left it
+    stuck_after_s: float = 5.0  # no progress for this long: stuck
+    stuck_progress_m: float = 0.05  # what counts as progress along the field
+    time_limit_s: float = 120.0
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    imager: RangeImagerConfig = field(default_factory=RangeImagerConfig)
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Tracked position on the ground plane and heading (the paper's laser tracker)."""
+
+    x_m: float
+    y_m: float
+    yaw_rad: float
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Where an action left the rover and whether the run is over."""
+
+    pose: Pose
+    attitude: Attitude
+    progress_m: float  # x gained since the start
+    time_s: float  # simulated time since the start (settling excluded)
+    actions: int
+    status: Status
+    detail: str = ""
+
+    @property
+    def done(self) -> bool:
+        return self.status is not Status.RUNNING
+
+    @property
+    def success(self) -> bool:
+        return self.status is Status.SUCCESS
+
+    @property
+    def failed(self) -> bool:
+        return self.done and not self.success
+
+
+@dataclass(frozen=True)
+class _Tracker:
+    """Run bookkeeping beside the physics: restored with it so that a replay decides outcomes identically."""
+
+    actions: int = 0
+    best_x_m: float = -math.inf  # the x that last counted as progress, and when
+    best_time_s: float = 0.0
+    outcome: Outcome | None = None
+
+
+@dataclass(frozen=True)
+class RoverSnapshot:
+    sim: Snapshot
+    tracker: _Tracker
+
+
+def _mul_quat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, a, b)
+    return out
+
+
+def _axis_quat(axis: tuple[float, float, float], angle_rad: float) -> np.ndarray:
+    out = np.empty(4)
+    mujoco.mju_axisAngle2Quat(out, np.array(axis, dtype=np.float64), angle_rad)
+    return out
+
+
+class Rover:
+    """One rover on one field. Not thread-safe; one per process."""
+
+    def __init__(self, field: StepField, config: RoverConfig = RoverConfig()) -> None:
+        self.field = field
+        self.config = config
+        self.sim = Sim(build_model(field, config.scene))
+        model = self.sim.model
+        self._left = self.sim.actuator_index(LEFT_DRIVES)
+        self._right = self.sim.actuator_index(RIGHT_DRIVES)
+        (root,) = require_names(model, mujoco.mjtObj.mjOBJ_JOINT, ["root"])
+        self._root_qpos = int(model.jnt_qposadr[root])
+        self._tracker_pos = self.sim.sensor("tracker_pos")
+        self._tracker_quat = self.sim.sensor("tracker_quat")
+        self._attitude = AttitudeSensor(self.sim)
+        self._imager: RangeImager | None = None  # built on first use: searches never look
+        self._steps_per_check = max(1, round(config.check_every_s / self.sim.timestep))
+        self._checks_per_action = max(1, round(config.action_s / (self._steps_per_check * self.sim.timestep)))
+        self.start_x_m = -config.start_gap_m - self._front_reach_m()
+        self.goal_x_m = field.length_m + config.goal_margin_m
+        self._start = self._settled_start()
+        self._tracker = _Tracker()
+        self.reset()
+
+    # ---- set-up ---------------------------------------------------------------------------------------------
+    def _front_reach_m(self) -> float:
+        """How far the front tyres reach ahead of the chassis origin (from the model, not a constant)."""
+        m = self.sim.model
+        (wheel,) = require_names(m, mujoco.mjtObj.mjOBJ_GEOM, ["wheel_fl"])
+        return float(m.body_pos[m.geom_bodyid[wheel]][0] + m.geom_size[wheel][0])
+
+    def _settled_start(self) -> Snapshot:
+        """Place the rover before row 0, a little above the floor, and let it settle with the drives holding.
+
+        The start pose also becomes the model's default configuration (``qpos0``), so that ``mj_resetData`` and
+        any tool that steps the bare model (``step_clean``, the viewer) start there rather than inside the posts.
+        """
+        q = self._root_qpos
+        model = self.sim.model
+        self._rest_z_m = float(model.qpos0[q + 2])  # the chassis height in rover.xml: wheels just on the floor
+        model.qpos0[q : q + 3] = (self.start_x_m, 0.0, self._rest_z_m + 0.005)
+        self.sim.reset()
+        self.sim.step(max(1, round(self.config.settle_s / self.sim.timestep)))
+        self.sim.data.time = 0.0
+        mujoco.mj_forward(model, self.sim.data)
+        return self.sim.snapshot()
+
+    def place(
+        self, x_m: float, y_m: float, yaw_rad: float = 0.0, pitch_rad: float = 0.0, roll_rad: float = 0.0
+    ) -> Outcome:
+        """Put the rover at rest at a pose (just above the tallest post under its footprint) and restart the run
+        bookkeeping there. For tests and for starting runs elsewhere than the start area."""
+        half = 0.3  # about half the rover's length and width
+        ground = max(self.field.height_at(x_m + dx, y_m + dy) for dx in (-half, 0, half) for dy in (-half, 0, half))
+        quat = _mul_quat(_mul_quat(_axis_quat((0, 0, 1), yaw_rad), _axis_quat((0, 1, 0), pitch_rad)),
+                         _axis_quat((1, 0, 0), roll_rad))  # fmt: skip
+        data = self.sim.data
+        q = self._root_qpos
+        data.qpos[q : q + 3] = (x_m, y_m, ground + self._rest_z_m + 0.005)
+        data.qpos[q + 3 : q + 7] = quat
+        data.qvel[:] = 0.0
+        data.ctrl[:] = 0.0
+        mujoco.mj_forward(self.sim.model, data)
+        self._tracker = _Tracker(best_x_m=self.pose().x_m, best_time_s=self.sim.time)
+        return self.observe()
+
+    @property
+    def root_qpos_address(self) -> int:
+        """Index in ``qpos`` of the chassis' free joint (x, y, z, then the quaternion w, x, y, z)."""
+        return self._root_qpos
+
+    # ---- state ----------------------------------------------------------------------------------------------
+    def reset(self) -> Outcome:
+        self.sim.restore(self._start)
+        self._tracker = _Tracker(best_x_m=self.pose().x_m, best_time_s=0.0)
+        return self.observe()
+
+    def snapshot(self) -> RoverSnapshot:
+        return RoverSnapshot(self.sim.snapshot(), self._tracker)
+
+    def restore(self, snap: RoverSnapshot) -> None:
+        self.sim.restore(snap.sim)
+        self._tracker = snap.tracker
+
+    def pose(self) -> Pose:
+        yaw, _, _ = euler_zyx(self._tracker_quat)
+        return Pose(float(self._tracker_pos[0]), float(self._tracker_pos[1]), yaw)
+
+    def attitude(self) -> Attitude:
+        return self._attitude.read()
+
+    def range_image(self, rng: np.random.Generator | None = None) -> RangeImage:
+        """A frame of the range imager in the current state (points in the chassis frame)."""
+        if self._imager is None:
+            self._imager = RangeImager(self.sim, self.config.imager)
+        return self._imager.capture(rng)
+
+    def observe(self) -> Outcome:
+        """The current outcome record (the terminal one once the run is over)."""
+        return self._tracker.outcome or self._outcome(Status.RUNNING, "")
+
+    def _outcome(self, status: Status, detail: str) -> Outcome:
+        pose = self.pose()
+        return Outcome(
+            pose, self.attitude(), pose.x_m - self.start_x_m, self.sim.time, self._tracker.actions, status, detail
+        )
+
+    @property
+    def done(self) -> bool:
+        return self._tracker.outcome is not None
+
+    # ---- acting ---------------------------------------------------------------------------------------------
+    def apply(self, action: int | str) -> Outcome:
+        """Drive one action for ``action_s`` seconds; after the run is over this returns the final outcome."""
+        if self._tracker.outcome is not None:
+            return self._tracker.outcome
+        act = ACTIONS[action] if isinstance(action, str) else ACTIONS[ACTION_NAMES[action]]
+        speed = self.config.wheel_speed_rad_s
+        data = self.sim.data
+        data.ctrl[self._left] = act.left * speed
+        data.ctrl[self._right] = act.right * speed
+        status, detail = Status.RUNNING, ""
+        for _ in range(self._checks_per_action):
+            self.sim.step(self._steps_per_check)
+            status, detail = self._check_within_action()
+            if status is not Status.RUNNING:
+                break
+        mujoco.mj_forward(self.sim.model, data)  # sensors and poses of the state we stopped in, not a step behind
+        t = self._tracker
+        x = self.pose().x_m
+        if x > t.best_x_m + self.config.stuck_progress_m:
+            self._tracker = _Tracker(t.actions + 1, x, self.sim.time)
+        else:
+            self._tracker = _Tracker(t.actions + 1, t.best_x_m, t.best_time_s)
+        if status is Status.RUNNING:
+            status, detail = self._check_after_action()
+        outcome = self._outcome(status, detail)
+        if outcome.done:
+            self._tracker = replace(self._tracker, outcome=outcome)
+        return outcome
+
+    def _check_within_action(self) -> tuple[Status, str]:
+        why = self.sim.failure()
+        if why is not None:
+            return Status.PHYSICS, why
+        # sensordata is computed at the start of mj_step, so this sees the state one step (5 ms) back: harmless here
+        attitude = self.attitude()
+        pitch, roll = attitude.pitch_rad, attitude.roll_rad
+        limit = self.config.flip_limit_rad
+        if abs(roll) > limit or abs(pitch) > limit:
+            return Status.FLIPPED, f"pitch {math.degrees(pitch):.0f}°, roll {math.degrees(roll):.0f}°"
+        pose = self.pose()
+        if abs(pose.y_m) > self.field.width_m / 2 + self.config.side_margin_m:
+            return Status.LEFT_FIELD, f"y = {pose.y_m:+.2f} m"
+        if pose.x_m >= self.goal_x_m:
+            return Status.SUCCESS, ""
+        return Status.RUNNING, ""
+
+    def _check_after_action(self) -> tuple[Status, str]:
+        t = self.sim.time
+        if t - self._tracker.best_time_s >= self.config.stuck_after_s:
+            return Status.STUCK, f"no progress for {t - self._tracker.best_time_s:.0f} s"
+        if t >= self.config.time_limit_s:
+            return Status.TIMEOUT, f"{t:.0f} s"
+        return Status.RUNNING, ""

@@ -1,0 +1,148 @@
+"""The MuJoCo scene of a step field: floor, merged post boxes and the rover, in Menagerie layout.
+
+The scene file is generated and ``<include>``s ``models/rover.xml``, so the robot stays one hand-written file.
+Posts of equal height that touch are merged into one box (greedy maximal rectangles): fewer geoms means a cheaper
+broad phase and fewer contacts, and no seams between coplanar boxes for a wheel to catch on. ``merge_posts=False``
+builds one box per post, the baseline that ``planlearn.bench.terrain_scene`` compares against.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from planlearn.sim import compose_scene
+from planlearn.terrain.world.stepfield import StepField
+
+ROVER_XML_PATH = Path(__file__).resolve().parent / "models" / "rover.xml"
+ROVER_FILE = "rover.xml"
+TERRAIN_GROUP = 0  # geom group of everything the range imager can see (the rover is in group 1)
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """Physics options and the floor around the field."""
+
+    timestep_s: float = 0.005  # contact time constant 20 ms = 4 steps; 10 ms would sit at MuJoCo's limit of 2
+    # Newton converges in a few iterations on this small model; the cap only bounds the worst case.
+    solver_iterations: int = 20
+    ls_iterations: int = 8
+    # Skid steering drags every tyre sideways as it rolls; the pyramidal cone (condim 3) is the diamond inscribed
+    # in the friction circle and under-grips diagonally. Elliptic costs ~15 % more per step (docs/terrain.md).
+    cone: str = "elliptic"
+    impratio: float = 1.0
+    start_area_m: float = 1.5  # flat floor shown before row 0
+    runout_m: float = 1.5  # flat floor shown after the last row
+    terrain_friction: float = 0.5  # wood; the tyre's 1.0 wins in a wheel contact (MuJoCo takes the larger)
+    merge_posts: bool = True
+
+
+@dataclass(frozen=True)
+class PostBox:
+    """A block of posts of one height: rows ``[row, row+rows)``, columns ``[col, col+cols)``."""
+
+    row: int
+    col: int
+    rows: int
+    cols: int
+    height_m: float
+
+
+def merge_posts(heights_m: np.ndarray) -> list[PostBox]:
+    """Cover every post taller than the floor with rectangles of equal height, greedily taking the larger of
+    the across-first and along-first maximal rectangle at each uncovered post (row-major order)."""
+    n_rows, n_cols = heights_m.shape
+    covered = heights_m <= 0  # floor-level posts need no box
+    boxes = []
+    for r in range(n_rows):
+        for c in range(n_cols):
+            if covered[r, c]:
+                continue
+            same = (heights_m == heights_m[r, c]) & ~covered
+            rows, cols = max(_grow(same, r, c), _grow(same.T, c, r)[::-1], key=lambda rc: rc[0] * rc[1])
+            covered[r : r + rows, c : c + cols] = True
+            boxes.append(PostBox(r, c, rows, cols, float(heights_m[r, c])))
+    return boxes
+
+
+def _grow(same: np.ndarray, r: int, c: int) -> tuple[int, int]:
+    """Rectangle at (r, c) within ``same``: widest run along the row first, then as many rows as keep it."""
+    cols = 1
+    while c + cols < same.shape[1] and same[r, c + cols]:
+        cols += 1
+    rows = 1
+    while r + rows < same.shape[0] and same[r + rows, c : c + cols].all():
+        rows += 1
+    return rows, cols
+
+
+def post_boxes(field: StepField, merge: bool = True) -> list[PostBox]:
+    """The boxes the scene is built from: merged, or one per post."""
+    if merge:
+        return merge_posts(field.heights_m)
+    rows, cols = np.nonzero(field.heights_m > 0)
+    return [PostBox(int(r), int(c), 1, 1, float(field.heights_m[r, c])) for r, c in zip(rows, cols, strict=True)]
+
+
+def _box_geom(field: StepField, box: PostBox, index: int, max_height_m: float) -> str:
+    w = field.post_width_m
+    x = (box.row + box.rows / 2) * w
+    y = (box.col + box.cols / 2) * w - field.width_m / 2
+    shade = 0.35 + 0.5 * box.height_m / max_height_m  # taller posts lighter, so the viewer shows the relief
+    return (
+        f'    <geom name="post{index}" class="terrain" type="box" pos="{x:.6g} {y:.6g} {box.height_m / 2:.6g}"'
+        f' size="{box.rows * w / 2:.6g} {box.cols * w / 2:.6g} {box.height_m / 2:.6g}"'
+        f' rgba="{shade:.3f} {shade * 0.85:.3f} {shade * 0.6:.3f} 1"/>'
+    )
+
+
+def scene_xml(field: StepField, config: SceneConfig = SceneConfig(), robot_file: str = ROVER_FILE) -> str:
+    """MJCF text of the scene; it includes the rover as ``robot_file``."""
+    boxes = post_boxes(field, config.merge_posts)
+    tallest = max((b.height_m for b in boxes), default=1.0)
+    floor_x0, floor_x1 = -config.start_area_m, field.length_m + config.runout_m
+    geoms = "\n".join(_box_geom(field, box, i, tallest) for i, box in enumerate(boxes))
+    mu = config.terrain_friction
+    return f"""<mujoco model="stepfield">
+  <include file="{robot_file}"/>
+  <option timestep="{config.timestep_s}" integrator="implicitfast" cone="{config.cone}" solver="Newton"
+          impratio="{config.impratio}"
+          iterations="{config.solver_iterations}" ls_iterations="{config.ls_iterations}"/>
+  <visual><global offwidth="640" offheight="480"/></visual>
+  <default>
+    <default class="terrain">
+      <geom group="{TERRAIN_GROUP}" contype="1" conaffinity="0" condim="3" friction="{mu} 0.005 0.0001"/>
+    </default>
+  </default>
+  <worldbody>
+    <light name="sun" pos="{field.length_m / 2:.3f} 0 4" dir="0 0 -1" directional="true"/>
+    <geom name="floor" class="terrain" type="plane" pos="{(floor_x0 + floor_x1) / 2:.6g} 0 0"
+          size="{(floor_x1 - floor_x0) / 2 + 2:.6g} {field.width_m / 2 + 2:.6g} 0.05" rgba="0.45 0.5 0.45 1"/>
+{geoms}
+    <site name="field_end" pos="{field.length_m:.6g} 0 0.001" size="0.005 {field.width_m / 2:.6g} 0.001"
+          type="box" rgba="0.9 0.1 0.1 0.6" group="2"/>
+  </worldbody>
+</mujoco>
+"""
+
+
+def rover_xml() -> str:
+    return ROVER_XML_PATH.read_text(encoding="utf-8")
+
+
+def build_model(field: StepField, config: SceneConfig = SceneConfig()) -> mujoco.MjModel:
+    """Compile the scene of ``field`` with the rover in it."""
+    return compose_scene(rover_xml(), scene_xml(field, config), robot_file=ROVER_FILE)
+
+
+def export_scene(field: StepField, directory: str | Path, config: SceneConfig = SceneConfig()) -> Path:
+    """Write ``scene.xml`` and ``rover.xml`` side by side (opens in ``python -m mujoco.viewer``); returns the scene."""
+    from planlearn.io import atomic_write_text
+
+    directory = Path(directory)
+    atomic_write_text(directory / ROVER_FILE, rover_xml())
+    atomic_write_text(directory / "scene.xml", scene_xml(field, config))
+    return directory / "scene.xml"

@@ -1,0 +1,137 @@
+"""The rover's sensors as the paper has them: a 3D range imager on a mast and an attitude sensor (§2).
+
+The range imager is simulated by ray casting (``mujoco.mj_multiRay``, no GL), modelled on a SwissRanger SR-3000
+time-of-flight camera (176 × 144 pixels, 47.5° × 39.6° field of view, 7.5 m unambiguous range; see docs/terrain.md).
+Rays that first meet the rover's own body are dropped — the real camera sees its robot's nose and the software
+masks it — so the rover never appears among the terrain points, and the terrain it hides is not seen either.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from planlearn.sim import Sim
+from planlearn.terrain.world.scene import TERRAIN_GROUP
+
+ROBOT_GROUP = 1  # geom group of the rover's geoms (models/rover.xml)
+
+
+@dataclass(frozen=True)
+class RangeImagerConfig:
+    """Resolution, field of view and range; the default is the SR-3000 at a quarter of its resolution per axis."""
+
+    width_px: int = 44
+    height_px: int = 36
+    hfov_deg: float = 47.5
+    vfov_deg: float = 39.6
+    min_range_m: float = 0.3
+    max_range_m: float = 7.5
+    noise_sd_m: float = 0.0  # Gaussian range noise (the SR-3000's is about 1 cm at 1 m); 0: exact
+    site: str = "range_imager"  # optical axis = the site's +x, image rows run down, columns to the right
+    # Re-aims the imager on its mount: the optical axis is pitched this much up from the site's axis (45° down in
+    # models/rover.xml). A site carries no mass, so the physics are unchanged and recorded paths replay exactly.
+    tilt_up_deg: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class RangeImage:
+    """One frame: radial range per pixel (NaN: no return) and the returns as points in the robot frame."""
+
+    range_m: np.ndarray  # (height_px, width_px)
+    points_m: np.ndarray  # (n, 3) robot-frame x forward, y left, z up, row-major order of the valid pixels
+    valid: np.ndarray  # (height_px, width_px) bool
+
+    def __post_init__(self) -> None:
+        for array in (self.range_m, self.points_m, self.valid):
+            array.setflags(write=False)
+
+
+def pixel_directions(config: RangeImagerConfig) -> np.ndarray:
+    """Unit ray directions in the sensor frame, (height·width, 3), for a pinhole camera (uniform in tan angle)."""
+    u = (np.arange(config.width_px) + 0.5) / config.width_px * 2 - 1  # -1 … 1, left to right
+    v = (np.arange(config.height_px) + 0.5) / config.height_px * 2 - 1  # -1 … 1, top to bottom
+    tu = math.tan(math.radians(config.hfov_deg) / 2) * u
+    tv = math.tan(math.radians(config.vfov_deg) / 2) * v
+    tv_grid, tu_grid = np.meshgrid(tv, tu, indexing="ij")
+    dirs = np.stack([np.ones_like(tu_grid), -tu_grid, -tv_grid], axis=-1).reshape(-1, 3)
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    if config.tilt_up_deg:
+        a = math.radians(config.tilt_up_deg)  # a rotation about the sensor's y (left) axis by -a lifts +x to +z
+        rot = np.array([[math.cos(a), 0.0, -math.sin(a)], [0.0, 1.0, 0.0], [math.sin(a), 0.0, math.cos(a)]])
+        dirs = dirs @ rot.T
+    return dirs
+
+
+class RangeImager:
+    """Casts one ray per pixel from the mast's sensor site; points come back in the frame of ``frame_body``."""
+
+    def __init__(self, sim: Sim, config: RangeImagerConfig = RangeImagerConfig(), frame_body: str = "chassis") -> None:
+        self.sim = sim
+        self.config = config
+        model = sim.model
+        self._site = sim.site_id(config.site)
+        self._frame_body = sim.body_id(frame_body)
+        self._dirs_sensor = pixel_directions(config)
+        n = len(self._dirs_sensor)
+        robot_root = model.body_rootid[self._frame_body]
+        self._is_robot = model.body_rootid[model.geom_bodyid] == robot_root  # per geom: part of the rover?
+        self._groups = np.zeros(mujoco.mjNGROUP, dtype=np.uint8)
+        self._groups[[TERRAIN_GROUP, ROBOT_GROUP]] = 1  # the rover is cast against so that it occludes
+        self._vec = np.empty((n, 3))
+        self._dist = np.empty(n)
+        self._geomid = np.empty(n, dtype=np.int32)
+
+    def capture(self, rng: np.random.Generator | None = None) -> RangeImage:
+        """A frame of the current state (``mj_forward`` must have run, as after ``Rover.apply``)."""
+        cfg, data = self.config, self.sim.data
+        origin = data.site_xpos[self._site].copy()
+        np.matmul(self._dirs_sensor, data.site_xmat[self._site].reshape(3, 3).T, out=self._vec)
+        mujoco.mj_multiRay(
+            self.sim.model, data, origin, self._vec.reshape(-1), self._groups, 1, -1,
+            self._geomid, self._dist, None, len(self._dist), cfg.max_range_m,
+        )  # fmt: skip
+        dist = self._dist.copy()
+        if cfg.noise_sd_m > 0:
+            dist += (rng or np.random.default_rng()).normal(0.0, cfg.noise_sd_m, size=dist.shape)
+        hit = self._geomid >= 0
+        valid = hit & ~self._is_robot[np.where(hit, self._geomid, 0)]
+        valid &= (dist >= cfg.min_range_m) & (dist <= cfg.max_range_m)
+        world = origin + dist[valid, None] * self._vec[valid]
+        body_pos = data.xpos[self._frame_body]
+        body_rot = data.xmat[self._frame_body].reshape(3, 3)
+        points = (world - body_pos) @ body_rot  # row vectors: R^T (p - x)
+        shape = (cfg.height_px, cfg.width_px)
+        return RangeImage(np.where(valid, dist, np.nan).reshape(shape), points, valid.reshape(shape))
+
+
+# ---- attitude ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Attitude:
+    """REP 103 angles of the chassis: pitch > 0 is nose down, roll > 0 is left side up."""
+
+    pitch_rad: float
+    roll_rad: float
+
+
+def euler_zyx(quat: np.ndarray) -> tuple[float, float, float]:
+    """(yaw, pitch, roll), ZYX Euler angles of a unit quaternion (w, x, y, z)."""
+    mat = np.empty(9)
+    mujoco.mju_quat2Mat(mat, np.asarray(quat, dtype=np.float64))
+    r = mat.reshape(3, 3)
+    pitch = -math.asin(max(-1.0, min(1.0, r[2, 0])))
+    return math.atan2(r[1, 0], r[0, 0]), pitch, math.atan2(r[2, 1], r[2, 2])
+
+
+class AttitudeSensor:
+    """Pitch and roll from the IMU's orientation sensor (``framequat`` on the ``imu`` site)."""
+
+    def __init__(self, sim: Sim, sensor: str = "imu_quat") -> None:
+        self._quat = sim.sensor(sensor)
+
+    def read(self) -> Attitude:
+        _, pitch, roll = euler_zyx(self._quat)
+        return Attitude(pitch, roll)

@@ -1,0 +1,306 @@
+"""The report's sections, one per kind of result file planlearn writes (recognised by content, not by name):
+gait experiments and attempts, terrain evaluations, learned trees, and examples CSVs with their search logs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from collections import Counter
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from planlearn.gait.experiment import PAPER_ROW
+from planlearn.terrain.control.evaluate import FORMATS as EVAL_FORMATS
+from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN
+from planlearn.terrain.learning.trees import FORMAT as TREE_FORMAT
+from planlearn.terrain.learning.trees import format_rules, model_from_json
+from planlearn.viz.gait_plots import plot_learning_curves, plot_trials_histogram
+from planlearn.viz.html import Raw, drawn_png, esc, figure, num, outcome_cell, table
+from planlearn.viz.terrain_plots import (
+    field_of_entry,
+    map_png_path,
+    paths_from_evaluation,
+    plot_evaluation_summary,
+    plot_height_map,
+)
+from planlearn.viz.tree_plots import plot_tree
+
+MIME = {".png": "image/png", ".gif": "image/gif", ".mp4": "video/mp4"}
+
+
+@dataclass
+class ReportRun:
+    root: Path
+    out: Path
+    embed_video_bytes: int
+    max_fields: int
+    used: set[Path] = field(default_factory=set)  # files already shown, so the leftovers section skips them
+    sections: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    def rel(self, p: Path) -> str:
+        try:
+            return str(p.relative_to(self.root))
+        except ValueError:
+            return str(p)
+
+    def file_figure(self, p: Path, caption: str | None = None) -> str:
+        self.used.add(p)
+        mime = MIME[p.suffix.lower()]
+        size = p.stat().st_size
+        caption = caption or self.rel(p)
+        if mime.startswith("video/") and size > self.embed_video_bytes:
+            href = Path(os.path.relpath(p, self.out.parent)).as_posix()
+            return f'<p>Video <a href="{esc(href)}">{esc(self.rel(p))}</a> ({size / 1e6:.1f} MB, linked)</p>'
+        return figure(p.read_bytes(), mime, caption)
+
+    def drawn_figure(self, draw: Callable[[Path], object], caption: str) -> str:
+        data = drawn_png(draw)
+        if data is None:
+            self.notes.append(f"could not draw: {caption}")
+            return f'<p class="muted">(figure could not be drawn: {esc(caption)})</p>'
+        return figure(data, "image/png", caption + " (drawn for this report)")
+
+    def beside(self, json_path: Path, suffix: str) -> Path | None:
+        """A figure the command wrote next to its JSON (``x.json`` → ``x<suffix>``), if there."""
+        p = json_path.with_suffix("").with_name(json_path.stem + suffix)
+        return p if p.is_file() else None
+
+
+def kind_of(obj: Any) -> str:
+
+    if not isinstance(obj, dict):
+        return "other"
+    if obj.get("format") in EVAL_FORMATS:  # /1 files (no recorded paths) are still read
+        return "evaluation"
+    if obj.get("format") == TREE_FORMAT:
+        return "tree"
+    if isinstance(obj.get("attempts"), list) and "summary" in obj and "config" in obj:
+        return "gait-experiment"
+    if {"seed", "success", "trials", "distances_m", "best_params"} <= obj.keys():
+        return "gait-attempt"
+    return "other"
+
+
+def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
+
+    s = obj["summary"]
+    cfg = obj.get("config", {})
+    target = float(cfg.get("target_m", 0.5))
+    kind = "unconstrained ablation" if cfg.get("constrained") is False else "plan-constrained"
+    keys = ("attempts", "successes", "min", "max", "mean", "median")
+    parts = [
+        f"<h3>{esc(run.rel(path))}: gait experiment ({kind})</h3>",
+        table(
+            ["", *keys],
+            [
+                [f"planlearn ({kind})", *(s.get(k) for k in keys)],
+                ["paper (Cycloid II, §6)", *(PAPER_ROW.get(k) for k in keys)],
+            ],
+            digits=1,
+        ),
+        '<p class="muted">Trials statistics are over the successful attempts, as the paper reports them. '
+        f"Target {target:g} m; trial budget {num(cfg.get('hill', {}).get('max_trials'))}; "
+        f"time limit {num(cfg.get('time_limit_s'), 0)} s per trial.</p>",
+    ]
+    attempts = obj["attempts"]
+    rows = [
+        [
+            r["seed"],
+            outcome_cell(r["success"], "success" if r["success"] else "failure"),
+            r["trials"],
+            r["best_distance_m"],
+            r.get("mass_scale"),
+            r.get("friction_scale"),
+            r.get("restarts", 0),
+            r.get("wall_time_s"),
+        ]
+        for r in attempts
+    ]
+    parts.append(
+        table(
+            ["seed", "outcome", "trials", "best distance (m)", "mass scale", "friction scale", "restarts", "wall (s)"],
+            rows,
+        )
+    )
+    for suffix, draw, caption in (
+        (".curves.png", lambda out: plot_learning_curves(attempts, out, target), "distance per trial"),
+        (".trials.png", lambda out: plot_trials_histogram(attempts, out), "trials needed"),
+    ):
+        png = run.beside(path, suffix)
+        parts.append(run.file_figure(png, caption) if png else run.drawn_figure(draw, caption))
+    return "\n".join(parts)
+
+
+def gait_attempt(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
+
+    verdict = "reached the target" if obj["success"] else "did not reach the target"
+    parts = [
+        f"<h3>{esc(run.rel(path))}: gait learning attempt, seed {esc(obj['seed'])}</h3>",
+        f"<p>{verdict} after {num(obj['trials'])} trials; best distance {num(obj['best_distance_m'])} m.</p>",
+        run.drawn_figure(lambda out: plot_learning_curves([obj], out), "distance per trial"),
+        "<details><summary>learned parameters</summary>",
+        table(["parameter", "value"], [[k, float(v)] for k, v in obj["best_params"].items()], digits=4),
+        "</details>",
+    ]
+    return "\n".join(parts)
+
+
+def evaluation(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
+    summary: Mapping[str, Mapping[str, Any]] = obj.get("summary", {})
+    rows = []
+    for name, s in summary.items():
+        fails = ", ".join(f"{k} {v}" for k, v in s.get("failures", {}).items()) or "—"
+        rows.append(
+            [
+                name,
+                s["successes"],
+                s["fields"],
+                s["success_rate"],
+                Raw(esc(fails)),
+                s["mean_actions"],
+                s.get("mean_actions_success"),
+                s.get("mean_distance_m"),
+            ]
+        )
+    model = obj.get("model")
+    parts = [
+        f"<h3>{esc(run.rel(path))}: closed-loop terrain evaluation</h3>",
+        f"<p>{len(obj.get('fields', []))} fields; model {esc(model) if model else '(none: tree left out)'}; "
+        f"wall time {num(obj.get('wall_time_s'), 1)} s.</p>",
+        table(
+            [
+                "controller",
+                "successes",
+                "fields",
+                "success rate",
+                "failures",
+                "mean actions",
+                "mean actions (successes)",
+                "mean distance (m)",
+            ],
+            rows,
+        ),
+    ]
+    png = run.beside(path, ".summary.png")
+    if png:
+        parts.append(run.file_figure(png, "outcome per controller"))
+    else:
+        parts.append(run.drawn_figure(lambda out: plot_evaluation_summary(obj, out), "outcome per controller"))
+    controllers = list(obj.get("controllers", summary))
+    field_rows = []
+    for entry in obj.get("fields", []):
+        cells: list[object] = [entry["field"]]
+        for c in controllers:
+            r = entry["controllers"].get(c)
+            if r is None:
+                cells += ["–", None, None]
+                continue
+            ok = r["outcome"] == "success"
+            cells += [outcome_cell(ok, "success" if ok else r["reason"]), r["actions"], r["distance_m"]]
+        field_rows.append(cells)
+    header = ["field"] + [f"{c} {what}" for c in controllers for what in ("outcome", "actions", "distance (m)")]
+    parts += ["<details><summary>per field</summary>", table(header, field_rows), "</details>"]
+    recorded = paths_from_evaluation(obj)
+    shown = 0
+    for entry in obj.get("fields", []):
+        fid = str(entry["field"])
+        caption = f"{fid}: paths from above"
+        png = map_png_path(path, fid)
+        if shown >= run.max_fields:
+            break
+        if png.is_file():  # written beside the JSON (by `plot evaluation`, possibly re-traced)
+            parts.append(run.file_figure(png, caption))
+        elif fid in recorded and (fld := field_of_entry(entry, path.parent, str(path))) is not None:
+            paths, outcomes = recorded[fid]
+
+            def draw(out: Path, f: Any = fld, p: Any = paths, o: Any = outcomes, c: str = caption) -> Path:
+                return plot_height_map(f, out, p, outcomes=o, title=c)
+
+            parts.append(run.drawn_figure(draw, caption))
+        else:
+            continue
+        shown += 1
+    if not shown:
+        parts.append(
+            '<p class="muted">No height maps with paths: this evaluation JSON records no paths and none were drawn '
+            "beside it (`planlearn plot evaluation EVAL.json --trace` re-runs the controllers to draw them).</p>"
+        )
+    return "\n".join(parts)
+
+
+def tree(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
+
+    params = ", ".join(f"{k}={v}" for k, v in (obj.get("params") or {}).items()) or "—"
+    parts = [
+        f"<h3>{esc(run.rel(path))}: learned tree</h3>",
+        table(
+            ["learner", "parameters", "leaves", "depth", "features", "classes"],
+            [
+                [
+                    obj.get("learner"),
+                    params,
+                    obj.get("leaves"),
+                    obj.get("depth"),
+                    len(obj.get("feature_names", [])),
+                    ", ".join(obj.get("classes", [])),
+                ]
+            ],
+            left=2,
+        ),
+    ]
+    png = run.beside(path, ".tree.png")
+    parts.append(run.file_figure(png, "the tree") if png else run.drawn_figure(lambda o: plot_tree(obj, o), "tree"))
+    try:
+        rules = format_rules(model_from_json(obj, str(path)))
+        parts.append(f"<details><summary>rules</summary><pre>{esc(rules)}</pre></details>")
+    except Exception as exc:  # a malformed model still gets its table
+        parts.append(f'<p class="bad">cannot read the rules: {esc(exc)}</p>')
+    return "\n".join(parts)
+
+
+def examples(run: ReportRun, path: Path) -> str | None:
+    """An examples CSV from ``terrain instruct`` (header ``field, step, …, action``); None for other CSVs."""
+
+    try:
+        with path.open(newline="", encoding="utf-8") as f:
+            reader = csv.reader(f)
+            header = next(reader, [])
+            if tuple(header[:2]) != ID_COLUMNS or header[-1:] != [LABEL_COLUMN]:
+                return None
+            actions: Counter[str] = Counter()
+            fields: set[str] = set()
+            for row in reader:
+                if row:
+                    actions[row[-1]] += 1
+                    fields.add(row[0])
+    except (UnicodeDecodeError, csv.Error):  # not a CSV planlearn wrote
+        return None
+    run.used.add(path)
+    total = sum(actions.values())
+    parts = [
+        f"<h3>{esc(run.rel(path))}: training examples</h3>",
+        f"<p>{total} examples from {len(fields)} fields, {len(header) - 3} features.</p>",
+        table(["action", "examples", "share"], [[a, n, n / total] for a, n in actions.most_common()]),
+    ]
+    log = path.with_name(path.stem + ".fields.jsonl")
+    if log.is_file():
+        run.used.add(log)
+        entries = [json.loads(line) for line in log.read_text(encoding="utf-8").splitlines() if line.strip()]
+        status = Counter(str(e.get("status")) for e in entries)
+        parts.append(f"<p>search log {esc(run.rel(log))}: " + ", ".join(f"{k} {v}" for k, v in status.items()) + "</p>")
+        parts.append(
+            "<details><summary>per field</summary>"
+            + table(
+                ["field", "status", "examples", "expanded", "search (s)"],
+                [
+                    [e.get("field"), e.get("status"), e.get("examples"), e.get("expanded"), e.get("search_s")]
+                    for e in entries
+                ],
+            )
+            + "</details>"
+        )
+    return "\n".join(parts)

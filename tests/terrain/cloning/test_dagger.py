@@ -1,0 +1,56 @@
+"""DAgger: the tree drives, the instructor labels the states it reached; rounds aggregate through the resumable CSV."""
+
+import numpy as np
+
+from planlearn.terrain.cloning.dagger import (
+    DaggerConfig,
+    DaggerJob,
+    choose_states,
+    dagger,
+    failure_onset,
+    run_dagger_job,
+)
+from planlearn.terrain.cloning.instruct import instruct
+from planlearn.terrain.control.instructor import InstructorConfig
+from planlearn.terrain.learning.examples import read_examples
+from planlearn.terrain.learning.sensing import FieldSetup
+from planlearn.terrain.learning.trees import model_to_json
+from planlearn.terrain.world.sources import sources_from_files
+
+FAST = InstructorConfig(budget=40)
+
+
+def test_choose_states() -> None:
+    rng = np.random.default_rng(0)
+    assert choose_states(4, 6, rng) == [0, 1, 2, 3]
+    picked = choose_states(20, 6, rng)
+    assert len(picked) == len(set(picked)) == 6, "a successful run: states at random"
+    picked = choose_states(20, 6, rng, onset=10, before=2, after=2)
+    assert len(picked) == 6 and set(range(8, 13)) <= set(picked), "a failed run: the onset window, then one more"
+    assert choose_states(20, 6, rng, onset=19, before=2, after=2)[-3:] == [17, 18, 19], "the window is clipped"
+    assert choose_states(20, 3, rng, onset=10, before=2, after=2) == [9, 10, 11], "k keeps the states nearest the onset"
+
+
+def test_failure_onset_is_after_the_last_progress() -> None:
+    assert failure_onset([True, True, True, False, False, False]) == 2
+    assert failure_onset([True, True, True]) == 2, "progress to the end: a flip or side exit in the last action"
+    assert failure_onset([True, False, False]) == 0
+
+
+def test_dagger_rounds_label_the_trees_states(tmp_path, toy_fields) -> None:
+    fields = toy_fields(tmp_path, 4)
+    base = tmp_path / "examples.csv"
+    instruct(sources_from_files(fields[:2]), base, FAST, workers=1, progress=False)
+    config = DaggerConfig(rounds=1, states_per_run=3, path_labels=2, query=FAST)
+    out = tmp_path / "dagger.csv"
+    model, history = dagger(base, out, [sources_from_files(fields[2:])], config=config, workers=1, progress=False)
+    labelled = read_examples(out)
+    assert history[0].added == len(labelled) > 0
+    assert {f.split("/")[0] for f in labelled.fields} == {"dagger1"}
+    assert model.n_leaves >= 1
+    again, _ = dagger(base, out, [sources_from_files(fields[2:])], config=config, workers=1, progress=False)
+    assert len(read_examples(out)) == len(labelled), "a rerun resumes: nothing labelled twice"
+    assert again.n_leaves == model.n_leaves, "retrained on the same rows"
+    job = DaggerJob(FieldSetup(sources_from_files(fields[3:])[0]), 1, model_to_json(model), config)
+    result = run_dagger_job(job)
+    assert result.field_id.startswith("dagger1/") and result.features.shape[0] == len(result.actions)

@@ -1,0 +1,80 @@
+"""The A* instructor: finds paths on toy fields, respects its budget, its heuristic is admissible, replays exactly."""
+
+import numpy as np
+import pytest
+
+from planlearn.terrain.control.instructor import (
+    SEARCH_ORDER,
+    Instructor,
+    InstructorConfig,
+    advance_bound_m,
+    heuristic_actions,
+    raw_physics_s,
+    replay,
+)
+from planlearn.terrain.world.rover import ACTION_NAMES, Rover
+from planlearn.terrain.world.stepfield import StepField, generate
+
+
+@pytest.fixture(scope="module")
+def short_flat() -> Rover:
+    return Rover(StepField(np.zeros((2, 12))))  # 0.2 m of field: four forward actions cross it
+
+
+def test_search_order_covers_the_eight_actions() -> None:
+    assert sorted(SEARCH_ORDER) == sorted(ACTION_NAMES) and SEARCH_ORDER[0] == "forward"
+
+
+def test_plain_astar_on_a_flat_toy_field_and_an_admissible_heuristic(short_flat: Rover) -> None:
+    found = Instructor(InstructorConfig(weight=1.0, budget=200)).search(short_flat, record_physics=True)
+    assert found.found and found.final.success
+    assert found.actions == ("forward",) * 4, "the fewest actions on flat ground: straight ahead"
+    bound = advance_bound_m(short_flat)
+    assert found.max_advance_m <= bound, "no simulated action advanced farther than the heuristic assumes"
+    # Admissible: from every node on the optimal path, h is at most the actions that remain on it (= optimal).
+    states = (found.start, *found.outcomes)
+    for i, o in enumerate(states):
+        assert heuristic_actions(o, short_flat.goal_x_m, bound) <= len(found.actions) - i
+        assert heuristic_actions(o, short_flat.goal_x_m, bound, whole=True) <= len(found.actions) - i
+    assert found.simulated_actions == 8 * found.expanded
+    assert found.simulated_steps == sum(r.steps for r in found.physics) > 0
+    assert raw_physics_s(short_flat, found.physics) > 0
+
+
+def test_the_budget_caps_expansions(short_flat: Rover) -> None:
+    capped = Instructor(InstructorConfig(weight=1.0, budget=2)).search(short_flat)
+    assert capped.status == "budget" and capped.expanded == 2 and capped.actions == ()
+    assert capped.final == capped.start
+
+
+def test_failed_children_are_pruned_and_duplicates_merged() -> None:
+    heights = np.full((12, 12), 0.05)
+    heights[5, 3:5] = 0.15  # pillars in the right wheels' path: forward gets stuck there
+    rover = Rover(StepField(heights))
+    found = Instructor(InstructorConfig(budget=100)).search(rover)
+    assert found.found and found.final.success
+    assert found.merged > 0
+    assert all(o.status.value == "running" for o in found.outcomes[:-1])
+
+
+def test_replay_reproduces_the_search_bit_exactly() -> None:
+    rover = Rover(StepField(np.full((4, 12), 0.05)))
+    found = Instructor(InstructorConfig(budget=50)).search(rover)
+    assert found.found
+    rover.apply("back")  # disturb the state; replay starts from the rover's start again
+    assert replay(rover, found.actions) == list(found.outcomes)  # frozen dataclasses of floats: bit-exact
+    mid = rover.reset()
+    rover.apply(found.actions[0])
+    snap = rover.snapshot()
+    assert replay(rover, found.actions[1:], start=snap) == list(found.outcomes[1:])
+    assert mid.actions == 0
+
+
+def test_a_found_path_ends_in_success_not_a_hair_past_the_line() -> None:
+    # On this field the last action of a path ends 2.1 m in with the rover still running: its checks within the
+    # action read the pose a physics step late. Such a node is past the line but not a crossing.
+    rover = Rover(generate("random", 1046))
+    found = Instructor().search(rover)
+    assert found.found and found.final.success, f"the path ends {found.final.status.value}"
+    beyond = Instructor().search(rover, goal_x_m=rover.goal_x_m + 0.5)  # a receding horizon past the field's end
+    assert beyond.found and beyond.final.success, f"with a local goal past the line: {beyond.final.status.value}"
