@@ -1,10 +1,11 @@
 # The two commands: `make demo` and `make test`. Both create .venv and install the project when missing.
+# `make test` = lint (ruff, mypy) + the whole suite; `make test-fast` leaves out the @slow tests.
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: setup demo test lint bench clean
+.PHONY: setup demo test test-fast lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -20,12 +21,16 @@ demo: setup
 lint: setup
 	$(BIN)/ruff check src tests
 	$(BIN)/ruff format --check src tests
+	$(BIN)/mypy
 
 test: setup lint
 	$(BIN)/python -m pytest -q -n 2
+
+test-fast: setup lint  # the suite without the few physics-heavy @slow tests
+	$(BIN)/python -m pytest -q -n 2 -m "not slow"
 
 bench: setup
 	$(BIN)/python -m planlearn.bench --out docs/BENCHMARKS.md
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .ruff_cache .mypy_cache

@@ -28,7 +28,7 @@ WeightedSuccessors = Callable[[S], Iterable[tuple[A, S, float]]]  # with a step 
 
 
 def _identity(state: object) -> Hashable:
-    return state  # type: ignore[return-value]
+    return state
 
 
 @dataclass(frozen=True)

@@ -45,3 +45,18 @@ def test_an_infeasible_plan_names_the_conflicting_constraints_and_their_lines(tm
     err = capsys.readouterr().err
     assert "infeasible" in err and f"added by 3:LiftFwd(Right,Left) (line {line})" in err
     assert "theta(Hip.x, Right) > 0.6" in err and "PlaceLeg" in err
+
+
+def test_check_gl_reports_each_headless_back_end(capsys) -> None:
+    assert main(["check-gl"]) == 0
+    out = capsys.readouterr().out
+    assert "MUJOCO_GL=egl: " in out and "MUJOCO_GL=osmesa: " in out and "this process: " in out
+    assert "works" in out or "apt-get install" in out
+
+
+def test_bad_video_options_are_one_line_errors(tmp_path) -> None:
+    import pytest
+
+    for bad in (["--video-size", "640"], ["--video-size", "641x480"]):
+        with pytest.raises(SystemExit, match=r"video-size|even"):
+            main(["gait", "video", "--out", str(tmp_path / "x.mp4"), *bad])

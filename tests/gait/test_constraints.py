@@ -153,6 +153,7 @@ def test_walking_free_parameters(walking):
     assert free_kinds.count("rate") == 8 and free_kinds.count("global") == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("tie_prefix", "symmetric", "free"),
     [
@@ -417,7 +418,7 @@ def test_volume_fraction_matches_direct_sampling_of_the_joint_box(toy):
     assert abs(fraction - p) < 4 * (stderr + np.sqrt(p * (1 - p) / len(direct)))
 
 
-def test_executor_steps_rewrite_preconditions(walking):
+def test_controller_steps_rewrite_preconditions(walking):
     steps = walking.steps
     assert [s.phase for s in steps] == ["prefix"] * 6 + ["loop"] * 8 + ["repeat"] * 8
     lift = walking.steps_for("prefix")[1]

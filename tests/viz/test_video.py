@@ -105,6 +105,7 @@ def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     }
 
 
+@pytest.mark.slow
 def test_gait_trial_video_is_640x480_at_30_fps_of_simulated_time(filmed: tuple[Path, dict]) -> None:
     out, info = filmed
     frames, width, height, fps, sim_s = info["gait"]
@@ -115,12 +116,14 @@ def test_gait_trial_video_is_640x480_at_30_fps_of_simulated_time(filmed: tuple[P
     assert _mp4_frames_and_size(out / "gait.mp4") == (frames, (640, 480))
 
 
+@pytest.mark.slow
 def test_filming_does_not_change_the_trial(filmed: tuple[Path, dict]) -> None:
     _, info = filmed
     assert info["gait_same"]
     assert info["rover_exact"] and info["rover_same"] and info["rover_json"]
 
 
+@pytest.mark.slow
 def test_terrain_run_gif_has_frames_within_each_action(filmed: tuple[Path, dict]) -> None:
     out, info = filmed
     frames, sim_s, poses = info["rover"]

@@ -72,6 +72,6 @@ def bench_sim() -> str:
         f"| `Sim.step` (the sim layer) | {r['sim_us_per_step']:.2f} µs/step | {r['ratio']:.3f} |\n"
         f"| one reference-gait trial ({e['sim_s']:.1f} s simulated, {e['steps']} steps) through the plan controller"
         f" | {e['trial_s']:.3f} s (raw stepping {e['raw_s']:.3f} s) | {e['ratio']:.2f} |\n\n"
-        "The executor's extra cost is the controller in Python at 100 Hz (servo ramps, force gates, fall checks)"
+        "The plan controller's extra cost is the controller in Python at 100 Hz (servo ramps, force gates, fall checks)"
         " between the C physics steps.\n"
     )

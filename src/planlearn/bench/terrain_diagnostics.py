@@ -201,8 +201,8 @@ def section_privileged(workdir: Path, n_tests: int = 50, workers: int = 2) -> st
             model, outcomes = clone_and_drive(paths, kind, tests, leaf, workers)
             rows.append(f"| {kind} | {leaf} | {model.n_leaves} | {_rate(outcomes)} |")
     return (
-        f"## Terrain diagnostics: cloning the instructor from privileged features\n\nCommand: `{PY} --only "
-        f"privileged`\n\nThe instructor's {len(paths)} logged training paths, recorded with features the robot "
+        f"## Terrain diagnostics: cloning the instructor from privileged features\n\nCommand: `{PY}privileged`"
+        f"\n\nThe instructor's {len(paths)} logged training paths, recorded with features the robot "
         f"cannot sense (plus pitch, roll and the tracker's three), tree driven closed loop on {n_tests} held-out "
         "fields:\n\n| privileged features | min samples per leaf | leaves | tree crosses |\n"
         "|---|---|---|---|\n" + "\n".join(rows) + "\n"

@@ -178,7 +178,7 @@ class BipedWalkEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         return self._observe(), reward, terminated, False, info
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
+    def render(self) -> np.ndarray | None:
         return self._camera.render(self.render_mode, self.biped.sim)
 
     def close(self) -> None:

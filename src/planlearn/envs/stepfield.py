@@ -21,6 +21,7 @@ from gymnasium import spaces
 
 from planlearn.envs.camera import CameraConfig, EnvCamera
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
+from planlearn.terrain.learning.sensing import sense
 from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.rover import ACTION_NAMES, Outcome, Pose, Rover, RoverConfig, Status
 from planlearn.terrain.world.stepfield import FieldConfig, StepField, generate, read_csv
@@ -87,7 +88,7 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
         unknown = [name for name in cfg.patterns if name not in PATTERNS]
         if unknown:  # fail at construction, not at the first reset
             raise ValueError(f"unknown step-field patterns {unknown}; known: {', '.join(PATTERNS)}")
-        self.action_space = spaces.Discrete(len(ACTION_NAMES))
+        self.action_space: spaces.Discrete = spaces.Discrete(len(ACTION_NAMES))
         self.action_names = ACTION_NAMES
         imager = cfg.rover.imager
         if cfg.observation == "features":
@@ -167,7 +168,7 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
         info = {**terms, **self._field_info, **_outcome_info(outcome), "action": ACTION_NAMES[int(action)]}
         return self._observe(), reward, terminated, truncated, info
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
+    def render(self) -> np.ndarray | None:
         return self._camera.render(self.render_mode, self.rover.sim if self.rover is not None else None)
 
     def close(self) -> None:
@@ -177,13 +178,13 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
     def _observe(self) -> np.ndarray:
         assert self.rover is not None
         # The imager's noise (off by default) is drawn from the env's RNG, so seeded episodes stay reproducible.
-        image = self.rover.range_image(self.np_random)
         if self._extractor is None:
+            image = self.rover.range_image(self.np_random)
             obs = np.where(image.valid, image.range_m, self.config.no_return_m)
         else:
-            # As planlearn.terrain.cloning.recording.sense senses for the recorded training examples, so that a policy
-            # trained here sees what the cloned controller sees.
-            values = self._extractor.extract(image, self.rover.attitude(), self.rover.pose(), self._previous_pose)
+            # sensed exactly as the training examples and the cloned controller sense, so that a policy trained
+            # here sees what the tree sees
+            values = sense(self.rover, self._extractor, self._previous_pose, self.np_random)
             present = np.isfinite(values)
             obs = np.concatenate([np.where(present, values, self.config.missing_fill), present])
         return np.clip(np.nan_to_num(obs, nan=0.0), self._low, self._high).astype(np.float32)

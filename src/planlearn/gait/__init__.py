@@ -1,0 +1,48 @@
+"""System 2 of the paper (§3–6): a looping plan over STRIPS-style actions with numeric constraints, bounds on its
+parameters from a constraint solver, and trial and error within them on a simulated biped.
+
+The pipeline: :func:`load_domain` → :func:`find_loop_plan` → :func:`solve_plan` → :func:`run_attempt` (hill
+climbing, each trial a :class:`PlanController` run on the :class:`Biped`); :func:`problem` is the first three,
+cached; :func:`run_experiment` is the paper's experiment of many attempts.
+"""
+
+from planlearn.gait.constraints import PlanConstraints, solve_plan
+from planlearn.gait.controller import PlanController
+from planlearn.gait.domain import Domain
+from planlearn.gait.domain_parser import load_domain, parse_domain
+from planlearn.gait.experiment import (
+    DEFAULT_DOMAIN,
+    AttemptRecord,
+    GaitConfig,
+    GaitProblem,
+    problem,
+    run_attempt,
+    run_experiment,
+)
+from planlearn.gait.hillclimb import HillClimbConfig, hill_climb
+from planlearn.gait.parameter_space import ParameterSpace
+from planlearn.gait.planner import LoopPlan, find_loop_plan
+from planlearn.gait.robot import Biped, BipedConfig
+
+__all__ = [
+    "DEFAULT_DOMAIN",
+    "AttemptRecord",
+    "Biped",
+    "BipedConfig",
+    "Domain",
+    "GaitConfig",
+    "GaitProblem",
+    "HillClimbConfig",
+    "LoopPlan",
+    "ParameterSpace",
+    "PlanConstraints",
+    "PlanController",
+    "find_loop_plan",
+    "hill_climb",
+    "load_domain",
+    "parse_domain",
+    "problem",
+    "run_attempt",
+    "run_experiment",
+    "solve_plan",
+]

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from fractions import Fraction
 from typing import TYPE_CHECKING
 
 from planlearn.errors import PlanlearnError
@@ -175,6 +176,8 @@ class _System:
         self.domain, self.plan = domain, plan
         self._vars: dict[str, Variable] = {}
         self._new: list[str] = []
+        self.twins: dict[int, GroundAction]
+        self.ties: set[Literal]
         self.twins, self.ties = self._twins(plan) if tie_prefix else {}, set()
         self.mirrors = self._mirrors(domain, plan) if symmetric else {}
         self.unrolled = [(a, "prefix") for a in plan.prefix] + [(a, "loop") for a in plan.loop]
@@ -192,7 +195,7 @@ class _System:
     def variables(self) -> tuple[Variable, ...]:
         return tuple(self._vars.values())
 
-    def _variable(self, name: str, kind: str, bounds: tuple[float, float], origin: str) -> Term:
+    def _variable(self, name: str, kind: str, bounds: tuple[Fraction | float, Fraction | float], origin: str) -> Term:
         if name not in self._vars:
             self._vars[name] = Variable(name, kind, float(bounds[0]), float(bounds[1]), origin)
             self._new.append(name)
@@ -312,7 +315,7 @@ class _System:
         out = []
         for j, (action, phase) in enumerate(self.unrolled, start=1):
             known = {Term(k): v for k, v in pinned.items()}
-            pre = (self.rewrite(lit, self.mappings[j - 1], None).substitute(known) for lit in action.pre)
-            pre = tuple(lit for lit in pre if lit.truth is not True)  # e.g. init.theta >= 0 with init = 0
+            rewritten = (self.rewrite(lit, self.mappings[j - 1], None).substitute(known) for lit in action.pre)
+            pre = tuple(lit for lit in rewritten if lit.truth is not True)  # e.g. init.theta >= 0 with init = 0
             out.append(StepInfo(j, phase, action, pre, sensors))
         return tuple(out)

@@ -12,7 +12,7 @@ once, then the loop repeats until the target, a fall, a physics failure or the t
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
 from planlearn.gait.constraints import PlanConstraints, StepInfo
@@ -144,7 +144,7 @@ class PlanController:
                 speeds[j] = min(max(speeds[j], 1e-3), b.config.max_speed)
         return targets, speeds
 
-    def _wait(self, done, timeout_s: float) -> None:
+    def _wait(self, done: Callable[[], bool], timeout_s: float) -> None:
         b, _cfg = self.biped, self.config
         start = b.time
         while True:

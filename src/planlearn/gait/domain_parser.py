@@ -275,7 +275,7 @@ class DomainBuilder:
         declared = {p for q in self.quantities for p in q.params} | set(self.constants)
         for a in args:
             if str(a) not in ctx.type_of and str(a) not in declared:
-                what = "undeclared action parameter" if ctx.in_action and "." not in a else "unknown constant"
+                what = "undeclared action parameter" if ctx.in_action and "." not in str(a) else "unknown constant"
                 raise self.error(a, f"{what} {str(a)!r} in {ctx.where}")
         term = Term(str(name), tuple(map(str, args)))
         self._decl(term, ctx, tree)

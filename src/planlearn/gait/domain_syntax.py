@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 from functools import cache
+from typing import cast
 
 import lark
 from lark import Lark, Tree
@@ -95,7 +96,8 @@ def parse_tree(text: str, path: str) -> Tree:
         return _parser().parse(text if text.endswith("\n") else text + "\n")
     except lark.UnexpectedCharacters as exc:
         where = SourceLocation(path, exc.line, exc.column)
-        word = _word_at(text, exc.pos_in_stream)[1]
+        # lark's class attribute ``pos_in_stream = None`` types it None; UnexpectedCharacters sets the int position
+        word = _word_at(text, cast(int, exc.pos_in_stream))[1]
         what = f"{word!r}" if word[0].isalnum() or word[0] == "_" else f"character {word!r}"
         raise InputError(where, f"syntax error: unexpected {what}") from None
     except lark.UnexpectedToken as exc:

@@ -23,7 +23,7 @@ from planlearn.gait.constraints import PlanConstraints, solve_plan
 from planlearn.gait.controller import PlanController
 from planlearn.gait.domain import Domain
 from planlearn.gait.domain_parser import load_domain
-from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, hill_climb
+from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome, hill_climb
 from planlearn.gait.parameter_space import ParameterSpace
 from planlearn.gait.planner import LoopPlan, find_loop_plan
 from planlearn.gait.robot import Biped, BipedConfig
@@ -125,7 +125,7 @@ def run_attempt(seed: int, config: GaitConfig, on_trial: Callable[[Trial], None]
     space, runner = build_runner(config, seed)
     mass, friction = attempt_perturbation(seed, config)
 
-    def evaluate(x: np.ndarray):
+    def evaluate(x: np.ndarray) -> TrialOutcome:
         return runner.run(space.to_assignment(x))
 
     result: ClimbResult = hill_climb(space, evaluate, np.random.default_rng([seed, 0]), config.hill, on_trial)

@@ -331,7 +331,8 @@ def _full_system(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The whole system as dense LP matrices over ``columns``, global bounds appended as rows."""
     index = {n: i for i, n in enumerate(columns)}
-    ub, eq = [], []
+    ub: list[tuple[np.ndarray, float]] = []
+    eq: list[tuple[np.ndarray, float]] = []
     for lit in rows:
         a, b, is_eq = lp_row(lit, index, len(columns), margin)
         (eq if is_eq else ub).append((a, b))

@@ -11,10 +11,11 @@ joints an action does not set keep their literals (frame axiom). The search is :
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
 
 import z3
+from z3 import ArithRef  # in Reasoner's body, the name z3 is its method
 
 from planlearn.errors import InputError, PlanlearnError
 from planlearn.gait.domain import ActionSchema, Domain
@@ -190,7 +191,7 @@ class Reasoner:
     def z3(self, lit: Literal) -> z3.BoolRef:
         return z3_literal(lit, self._var)
 
-    def _var(self, term: Term) -> z3.ArithRef:
+    def _var(self, term: Term) -> ArithRef:
         if term not in self._vars:
             self._vars[term] = z3.Real(str(term))
         return self._vars[term]
@@ -251,7 +252,7 @@ class Reasoner:
         self.solver.pop(len(kept) + 1)
         return State((*reversed(kept), *add))
 
-    def successors(self, actions: tuple[GroundAction, ...]):
+    def successors(self, actions: tuple[GroundAction, ...]) -> Callable[[State], Iterator[tuple[GroundAction, State]]]:
         def successors(state: State) -> Iterator[tuple[GroundAction, State]]:
             for action in actions:
                 nxt = self.apply(state, action)

@@ -153,7 +153,8 @@ class BoundsPropagator:
         names = [n for n in self.parent if self._find(n) == root]
         column = {n: i for i, n in enumerate(names)}
         rows = [lit for lit in self.rows if self._find(next(iter(lit.symbols)).functor) == root]
-        ub, eq = [], []
+        ub: list[tuple[np.ndarray, float]] = []
+        eq: list[tuple[np.ndarray, float]] = []
         for lit in rows:
             a, b, is_eq = lp_row(lit, column, len(names), self.margin)
             (eq if is_eq else ub).append((a, b))

@@ -6,5 +6,31 @@
 - ``pointcloud``: a step field reconstructed from a point cloud (a range scan), and how well it matches.
 - ``scan``: the simulated range imager driven around a field, as a point cloud (the reconstruction's test bed).
 - ``mjcf``: standalone MJCF directories of the scenes, for MuJoCo's own viewer.
-- ``commands``: the CLI handlers (``add_*_options`` + ``cmd_*``) for the lead to wire into ``planlearn``.
+
+The command line for them is :mod:`planlearn.cli.interop`.
 """
+
+from planlearn.interop.arff import write_arff
+from planlearn.interop.heightmap import HeightMapConfig, read_heightmap, write_heightmap
+from planlearn.interop.mjcf import export_biped_scene, export_terrain_scene
+from planlearn.interop.ply import PointCloud, read_ply, write_ply
+from planlearn.interop.pointcloud import PostGrid, ReconstructConfig, compare, reconstruct
+from planlearn.interop.scan import ring_poses, scan_field
+
+__all__ = [
+    "HeightMapConfig",
+    "PointCloud",
+    "PostGrid",
+    "ReconstructConfig",
+    "compare",
+    "export_biped_scene",
+    "export_terrain_scene",
+    "read_heightmap",
+    "read_ply",
+    "reconstruct",
+    "ring_poses",
+    "scan_field",
+    "write_arff",
+    "write_heightmap",
+    "write_ply",
+]

@@ -15,6 +15,7 @@ is laid out: image row i is post row i, image column j is post column j.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,6 +67,7 @@ def read_grey_levels(path: str | Path) -> tuple[np.ndarray, int]:
     where = SourceLocation(str(path))
     if not path.is_file():
         raise InputError(where, "no such image file" if not path.exists() else "is not a file")
+    img: Image.Image  # the opened file, or its RGB(A) conversion
     try:
         with Image.open(path) as img:
             img.load()
@@ -109,7 +111,8 @@ def levels_to_heights(levels: np.ndarray, bits: int, config: HeightMapConfig) ->
 def _blocks(pixels: np.ndarray, k: int, reduce: str) -> np.ndarray:
     h, w = pixels.shape
     blocks = pixels.reshape(h // k, k, w // k, k).transpose(0, 2, 1, 3).reshape(h // k, w // k, k * k)
-    return {"median": np.median, "max": np.max, "mean": np.mean}[reduce](blocks, axis=-1)
+    reducers: dict[str, Callable[..., np.ndarray]] = {"median": np.median, "max": np.max, "mean": np.mean}
+    return reducers[reduce](blocks, axis=-1)
 
 
 def read_heightmap(path: str | Path, config: HeightMapConfig) -> StepField:

@@ -110,8 +110,8 @@ def parse_header(raw: bytes, name: str) -> PlyHeader:
     try:
         text = raw[:newline].decode("ascii")
     except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise InputError(SourceLocation(name, line), "the PLY header is not ASCII text") from None
+        bad_line = raw[: exc.start].count(b"\n") + 1
+        raise InputError(SourceLocation(name, bad_line), "the PLY header is not ASCII text") from None
     lines = text.split("\n")
     fmt: str | None = None
     comments: list[str] = []
@@ -247,6 +247,7 @@ def _ascii_list_row(words: list[str], element: PlyElement, where: SourceLocation
 
 def _read_binary(raw: bytes, header: PlyHeader, name: str) -> dict[str, np.ndarray]:
     order = BYTE_ORDER[header.format]
+    assert order is not None, "read_ply sends only binary formats here"
     offset = header.data_offset
     for element in header.elements:
         if element.scalar:

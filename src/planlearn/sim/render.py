@@ -68,20 +68,20 @@ def _context_class(backend: str) -> Callable[[int, int], Any]:
     if backend == "egl":
         from mujoco.egl import GLContext as EGLContext  # sets PYOPENGL_PLATFORM=egl unless it is set otherwise
 
-        return EGLContext  # type: ignore[no-any-return]
+        return EGLContext
     if backend == "osmesa":
         from mujoco.osmesa import GLContext as OSMesaContext
 
-        return OSMesaContext  # type: ignore[no-any-return]
+        return OSMesaContext
     if sys.platform == "linux" and not has_display():
         raise RuntimeError("GLFW needs a display, and there is none (DISPLAY and WAYLAND_DISPLAY are unset)")
     if backend == "glfw":
         from mujoco.glfw import GLContext as GLFWContext
 
-        return GLFWContext  # type: ignore[no-any-return]
+        return GLFWContext
     from mujoco.rendering.classic import gl_context
 
-    return gl_context.GLContext  # type: ignore[no-any-return]
+    return gl_context.GLContext
 
 
 _LIBRARIES = {"egl": "EGL", "osmesa": "OSMesa"}
@@ -99,7 +99,7 @@ def _candidates() -> tuple[str, ...]:
     if sys.platform != "linux" or has_display():
         return ("default",)
     installed = [b for b in HEADLESS_BACKENDS if ctypes.util.find_library(_LIBRARIES[b])]
-    return (installed or list(HEADLESS_BACKENDS))[:1]
+    return tuple((installed or list(HEADLESS_BACKENDS))[:1])
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,7 @@ class _FilmedBiped(Biped):
     """
 
     def __init__(self, config: BipedConfig | None = None) -> None:
-        self.on_tick: Callable[[], None] | None = None  # before Biped.__init__, which calls reset()
+        self.on_tick: Callable[[], object] | None = None  # before Biped.__init__, which calls reset()
         super().__init__(config)
 
     def reset(self) -> None:

@@ -65,11 +65,11 @@ def plot_height_map(
     ``"success"`` or a failure reason for the end marker and the legend. ``goal_x_m`` defaults to the default
     rover's goal line (``RoverConfig.goal_margin_m`` past the last row).
     """
-    paths = {k: np.asarray(v, dtype=float).reshape(len(v), -1) for k, v in (paths or {}).items() if len(v)}
+    tracks = {k: np.asarray(v, dtype=float).reshape(len(v), -1) for k, v in (paths or {}).items() if len(v)}
     outcomes = dict(outcomes or {})
     goal = field.length_m + RoverConfig().goal_margin_m if goal_x_m is None else goal_x_m
     half = field.width_m / 2
-    xs = [0.0, goal + 0.1] + [float(v) for p in paths.values() for v in p[:, 0]]
+    xs = [0.0, goal + 0.1] + [float(v) for p in tracks.values() for v in p[:, 0]]
     x_lo, x_hi = min(xs) - 0.15, max(xs) + 0.15
     aspect = (half * 2 + 0.3) / (x_hi - x_lo)
     fig, ax = plt.subplots(figsize=(9, max(3.5, 9 * aspect + 1.2)), dpi=110)
@@ -87,7 +87,7 @@ def plot_height_map(
     fig.colorbar(im, ax=ax, shrink=0.8, pad=0.02, label="post height (m)")
     ax.axvline(goal, color="k", ls="--", lw=1, alpha=0.7)
     ax.text(goal, half + 0.04, "goal", ha="center", va="bottom", fontsize=8)
-    for i, (label, pts) in enumerate(paths.items()):
+    for i, (label, pts) in enumerate(tracks.items()):
         st = _style(label, i)
         result = outcomes.get(label)
         shown = label if result is None else f"{label} ({result}, {len(pts) - 1} actions)"
@@ -119,8 +119,8 @@ def plot_height_map(
     ax.set_xlabel("x along the course (m)")
     ax.set_ylabel("y, left + (m)")
     ax.set_title(title or f"Step field {field.rows} × {field.cols} posts, paths from above", fontsize=10)
-    if paths:
-        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=min(2, len(paths)))
+    if tracks:
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=min(2, len(tracks)))
     fig.tight_layout()
     return _save(fig, out)
 
@@ -216,7 +216,9 @@ def plot_evaluation_summary(result: Mapping[str, Any], out: str | Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 0.6 * len(names) + 1.8), dpi=110)
     left = np.zeros(len(names))
     fields = np.array([max(1, s["fields"]) for s in summary.values()], dtype=float)
-    parts = [("success", [s["successes"] for s in summary.values()], "tab:green")]
+    parts: list[tuple[str, list[Any], str | tuple[float, float, float, float]]] = [
+        ("success", [s["successes"] for s in summary.values()], "tab:green")
+    ]
     cmap = plt.get_cmap("Set2")
     parts += [(r, [s["failures"].get(r, 0) for s in summary.values()], cmap(i % 8)) for i, r in enumerate(reasons)]
     for label, counts, colour in parts:

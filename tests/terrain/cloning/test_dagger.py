@@ -1,6 +1,7 @@
 """DAgger: the tree drives, the instructor labels the states it reached; rounds aggregate through the resumable CSV."""
 
 import numpy as np
+import pytest
 
 from planlearn.terrain.cloning.dagger import (
     DaggerConfig,
@@ -37,6 +38,7 @@ def test_failure_onset_is_after_the_last_progress() -> None:
     assert failure_onset([True, False, False]) == 0
 
 
+@pytest.mark.slow
 def test_dagger_rounds_label_the_trees_states(tmp_path, toy_fields) -> None:
     fields = toy_fields(tmp_path, 4)
     base = tmp_path / "examples.csv"

@@ -128,6 +128,7 @@ def test_evaluate_writes_figures_beside_the_json_unless_told_not_to(trained, eva
     assert sorted(p.name for p in d.glob("capped.*.png")) == ["capped.summary.png", "capped.toy0.map.png"]
 
 
+@pytest.mark.slow
 def test_evaluate_films_each_controller_on_the_first_field(trained, tmp_path) -> None:
     pytest.importorskip("imageio_ffmpeg", reason="video writing needs imageio-ffmpeg (pip install imageio-ffmpeg)")
     from PIL import Image

@@ -50,7 +50,7 @@ def test_json_round_trip_predicts_exactly_like_sklearn(fitted: SklearnTreeLearne
     save_model(fitted.model_, tmp_path / "model.json")
     text = (tmp_path / "model.json").read_text()
     assert "pickle" not in text and "Infinity" not in text and "NaN" not in text, "strict JSON"
-    assert json.loads(text)["format"].startswith("planlearn.terrain.learning.trees")
+    assert json.loads(text)["format"] == "planlearn.terrain.tree/1", "model files written before stay readable"
     loaded = load_model(tmp_path / "model.json")
     np.testing.assert_array_equal(loaded.predict(X), expected)
     assert [loaded.predict_one(x) for x in X[:200]] == list(expected[:200])

@@ -75,7 +75,9 @@ def choose_states(
     window = [] if onset is None else list(range(max(0, onset - before), min(n, onset + after + 1)))
     window = sorted(sorted(window, key=lambda i: (abs(i - (onset or 0)), i))[:k])  # k too small: nearest the onset
     rest = [i for i in range(n) if i not in window]
-    extra = rng.choice(len(rest), size=k - len(window), replace=False) if k > len(window) else []
+    extra: np.ndarray | list[int] = (
+        rng.choice(len(rest), size=k - len(window), replace=False) if k > len(window) else []
+    )
     return sorted([*window, *(rest[int(j)] for j in extra)])
 
 
@@ -90,7 +92,8 @@ def run_dagger_job(job: DaggerJob) -> FieldExamples:
     previous: list[Pose | None] = [None, *run.poses[:-2]]  # the tracker's previous pose at each decision
     rng = np.random.default_rng([job.config.seed, job.round, zlib.crc32(job.setup.field_id.encode())])
     instructor = Instructor(job.config.query)
-    rows, actions = [], []
+    rows: list[np.ndarray] = []
+    actions: list[str] = []
     expanded = steps = 0
     search_s = 0.0
     cfg = job.config

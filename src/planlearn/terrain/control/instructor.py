@@ -20,6 +20,7 @@ import time
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import TypedDict
 
 import mujoco
 import numpy as np
@@ -68,6 +69,15 @@ class PhysicsRecord:
     state: np.ndarray
     action: str
     steps: int
+
+
+class _SearchStats(TypedDict):
+    """The counters one search keeps while it runs (the plain dict's types)."""
+
+    actions: int
+    steps: int
+    max_adv: float
+    merged: int
 
 
 @dataclass(frozen=True)
@@ -136,7 +146,7 @@ class Instructor:
         goal_x = rover.goal_x_m if goal_x_m is None else min(goal_x_m, rover.goal_x_m)
         dt = rover.sim.timestep
         yaw_cell = math.radians(cfg.cell_yaw_deg)
-        stats = {"actions": 0, "steps": 0, "max_adv": 0.0, "merged": 0}
+        stats: _SearchStats = {"actions": 0, "steps": 0, "max_adv": 0.0, "merged": 0}
         cells: set[tuple[int, int, int]] = set()
         pruned: Counter[str] = Counter()
         physics: list[PhysicsRecord] = []

@@ -176,7 +176,7 @@ class FeatureExtractor:
         out = np.full((n_regions, len(REGION_FEATURES) + self.config.deviation), np.nan)
         if len(pts):
             self._fit(pts, self.membership(pts), out)
-        parts = [out.reshape(-1), [attitude.pitch_rad, attitude.roll_rad]]
+        parts: list[np.ndarray | list[float]] = [out.reshape(-1), [attitude.pitch_rad, attitude.roll_rad]]
         if self.config.tracker:
             if pose is None:
                 raise ValueError("tracker features need the tracked pose")

@@ -29,7 +29,7 @@ import numpy as np
 from planlearn.errors import InputError, SourceLocation
 from planlearn.io import atomic_write_json, read_json
 
-FORMAT = "planlearn.terrain.learning.trees/1"
+FORMAT = "planlearn.terrain.tree/1"  # the model files' format since the first release (the module has moved since)
 
 
 @dataclass(frozen=True, eq=False)
