@@ -253,7 +253,11 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=2)
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_space))
+    _add_film_and_export_commands(gait)
 
+
+def _add_film_and_export_commands(gait: argparse._SubParsersAction) -> None:
+    """video, export-scene."""
     p = gait.add_parser("video", help="film one gait trial (the reference gait, or a learned one) to mp4/gif")
     p.add_argument("--out", required=True, help="video file (.mp4 or .gif)")
     p.add_argument(

@@ -188,6 +188,14 @@ def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersA
     terrain = sub.add_parser("terrain", help="rover on step fields (paper §2)").add_subparsers(
         dest="terrain", required=True
     )
+    _add_field_commands(terrain)
+    _add_learning_commands(terrain)
+    _add_evaluation_commands(terrain)
+    return terrain
+
+
+def _add_field_commands(terrain: argparse._SubParsersAction) -> None:
+    """generate, calibrate, export-scene."""
     p = terrain.add_parser("generate", help="write a seeded NIST-style step field as CSV (heights in metres)")
     add_field_options(p)
     p.add_argument("--seed", type=int, default=0)
@@ -209,6 +217,9 @@ def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersA
     p.add_argument("--out", required=True, help="directory to write")
     p.set_defaults(handler=cmd_export_scene)
 
+
+def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
+    """instruct, train, dagger."""
     p = terrain.add_parser("instruct", help="A* instructor on fields, replayed into an examples CSV (resumable)")
     add_source_options(p)
     add_instructor_options(p)
@@ -245,6 +256,9 @@ def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersA
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_dagger))
 
+
+def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
+    """evaluate, video."""
     p = terrain.add_parser("evaluate", help="drive the tree closed loop beside the instructor, forward and random")
     p.add_argument("--model", help="model JSON from `terrain train` (without it the tree is left out)")
     add_source_options(p)
@@ -271,4 +285,3 @@ def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersA
     add_instructor_options(p)
     add_video_config_options(p)
     p.set_defaults(handler=cmd_video)
-    return terrain

@@ -60,6 +60,14 @@ def _files(root: Path, out: Path) -> list[Path]:
     )
 
 
+_BUILDERS: tuple[tuple[str, str, Callable[[ReportRun, Path, Any], str]], ...] = (
+    ("gait-experiment", "Gait: learning experiments", gait_experiment),
+    ("gait-attempt", "Gait: single attempts", gait_attempt),
+    ("evaluation", "Terrain: closed-loop evaluation", evaluation),
+    ("tree", "Terrain: learned trees", tree),
+)
+
+
 def write_report(
     run_dir: str | Path,
     out: str | Path | None = None,
@@ -75,32 +83,9 @@ def write_report(
     out_path = Path(out) if out else root / REPORT_NAME
     run = ReportRun(root.resolve(), out_path.resolve(), int(embed_video_mb * 1e6), max_fields)
     files = _files(run.root, run.out)
-    by_kind: dict[str, list[tuple[Path, Any]]] = {}
-    for p in files:
-        if p.suffix.lower() == ".json":
-            try:
-                obj = json.loads(p.read_text(encoding="utf-8"))
-            except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-                run.notes.append(f"{run.rel(p)}: not readable JSON ({exc})")
-                continue
-            by_kind.setdefault(kind_of(obj), []).append((p, obj))
-    builders: list[tuple[str, str, Callable[[ReportRun, Path, Any], str]]] = [
-        ("gait-experiment", "Gait: learning experiments", gait_experiment),
-        ("gait-attempt", "Gait: single attempts", gait_attempt),
-        ("evaluation", "Terrain: closed-loop evaluation", evaluation),
-        ("tree", "Terrain: learned trees", tree),
-    ]
-    for kind, heading, build in builders:
-        items = by_kind.get(kind, [])
-        if items:
-            body = []
-            for p, obj in items:
-                run.used.add(p)
-                try:
-                    body.append(build(run, p, obj))
-                except (KeyError, TypeError, ValueError) as exc:  # a file of the right kind but unexpected shape
-                    run.notes.append(f"{run.rel(p)}: skipped ({type(exc).__name__}: {exc})")
-            run.sections.append(f"<h2>{heading}</h2>\n" + "\n".join(body))
+    by_kind = _results_by_kind(run, files)
+    for kind, heading, build in _BUILDERS:
+        _add_section(run, heading, build, by_kind.get(kind, []))
     tables = [s for p in files if p.suffix.lower() == ".csv" and (s := examples(run, p))]
     if tables:
         run.sections.append("<h2>Terrain: training examples</h2>\n" + "\n".join(tables))
@@ -117,11 +102,45 @@ def write_report(
         run.sections.append("<h2>Other results</h2>\n" + "\n".join(blocks))
     if not run.sections:
         run.sections.append('<p class="muted">Nothing planlearn wrote was found in this directory.</p>')
+    heading = title or f"planlearn run: {root.name or root.resolve().name}"
+    atomic_write_text(out_path, _page(run, files, heading))
+    return out_path
+
+
+def _results_by_kind(run: ReportRun, files: list[Path]) -> dict[str, list[tuple[Path, Any]]]:
+    """The run's JSON files by what they hold (``kind_of``); unreadable ones become notes."""
+    by_kind: dict[str, list[tuple[Path, Any]]] = {}
+    for p in files:
+        if p.suffix.lower() == ".json":
+            try:
+                obj = json.loads(p.read_text(encoding="utf-8"))
+            except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+                run.notes.append(f"{run.rel(p)}: not readable JSON ({exc})")
+                continue
+            by_kind.setdefault(kind_of(obj), []).append((p, obj))
+    return by_kind
+
+
+def _add_section(
+    run: ReportRun, heading: str, build: Callable[[ReportRun, Path, Any], str], items: list[tuple[Path, Any]]
+) -> None:
+    if not items:
+        return
+    body = []
+    for p, obj in items:
+        run.used.add(p)
+        try:
+            body.append(build(run, p, obj))
+        except (KeyError, TypeError, ValueError) as exc:  # a file of the right kind but unexpected shape
+            run.notes.append(f"{run.rel(p)}: skipped ({type(exc).__name__}: {exc})")
+    run.sections.append(f"<h2>{heading}</h2>\n" + "\n".join(body))
+
+
+def _page(run: ReportRun, files: list[Path], heading: str) -> str:
     listing = "".join(f"<li><code>{esc(run.rel(p))}</code></li>" for p in files)
     notes = "".join(f"<li>{esc(n)}</li>" for n in run.notes)
-    heading = title or f"planlearn run: {root.name or root.resolve().name}"
     now = dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
-    page = (
+    return (
         f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{esc(heading)}</title>'
         f"<style>{_CSS}</style></head><body>\n<h1>{esc(heading)}</h1>\n"
         f'<p class="muted">{esc(run.root)} — report written {now} by <code>planlearn report</code>.</p>\n'
@@ -129,5 +148,3 @@ def write_report(
         + (f"\n<h2>Notes</h2><ul>{notes}</ul>" if notes else "")
         + f"\n<h2>Files in the run</h2><ul>{listing}</ul>\n</body></html>\n"
     )
-    atomic_write_text(out_path, page)
-    return out_path

@@ -149,48 +149,38 @@ def gait_attempt(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
     return "\n".join(parts)
 
 
+_SUMMARY_HEADER = [
+    "controller", "successes", "fields", "success rate", "failures", "mean actions", "mean actions (successes)",
+    "mean distance (m)",
+]  # fmt: skip
+
+
 def evaluation(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
+    """An evaluation JSON: the summary per controller, its figure, the outcome per field, height maps with paths."""
     summary: Mapping[str, Mapping[str, Any]] = obj.get("summary", {})
     rows = []
     for name, s in summary.items():
         fails = ", ".join(f"{k} {v}" for k, v in s.get("failures", {}).items()) or "—"
-        rows.append(
-            [
-                name,
-                s["successes"],
-                s["fields"],
-                s["success_rate"],
-                Raw(esc(fails)),
-                s["mean_actions"],
-                s.get("mean_actions_success"),
-                s.get("mean_distance_m"),
-            ]
-        )
+        rows.append([name, s["successes"], s["fields"], s["success_rate"], Raw(esc(fails)), s["mean_actions"],
+                     s.get("mean_actions_success"), s.get("mean_distance_m")])  # fmt: skip
     model = obj.get("model")
     parts = [
         f"<h3>{esc(run.rel(path))}: closed-loop terrain evaluation</h3>",
         f"<p>{len(obj.get('fields', []))} fields; model {esc(model) if model else '(none: tree left out)'}; "
         f"wall time {num(obj.get('wall_time_s'), 1)} s.</p>",
-        table(
-            [
-                "controller",
-                "successes",
-                "fields",
-                "success rate",
-                "failures",
-                "mean actions",
-                "mean actions (successes)",
-                "mean distance (m)",
-            ],
-            rows,
-        ),
+        table(_SUMMARY_HEADER, rows),
     ]
     png = run.beside(path, ".summary.png")
     if png:
         parts.append(run.file_figure(png, "outcome per controller"))
     else:
         parts.append(run.drawn_figure(lambda out: plot_evaluation_summary(obj, out), "outcome per controller"))
-    controllers = list(obj.get("controllers", summary))
+    parts += _per_field(obj, list(obj.get("controllers", summary)))
+    parts += _height_maps(run, path, obj)
+    return "\n".join(parts)
+
+
+def _per_field(obj: Mapping[str, Any], controllers: list[str]) -> list[str]:
     field_rows = []
     for entry in obj.get("fields", []):
         cells: list[object] = [entry["field"]]
@@ -203,7 +193,12 @@ def evaluation(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
             cells += [outcome_cell(ok, "success" if ok else r["reason"]), r["actions"], r["distance_m"]]
         field_rows.append(cells)
     header = ["field"] + [f"{c} {what}" for c in controllers for what in ("outcome", "actions", "distance (m)")]
-    parts += ["<details><summary>per field</summary>", table(header, field_rows), "</details>"]
+    return ["<details><summary>per field</summary>", table(header, field_rows), "</details>"]
+
+
+def _height_maps(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> list[str]:
+    """The maps beside the JSON, else drawn from the paths it records, for the first ``run.max_fields`` fields."""
+    parts: list[str] = []
     recorded = paths_from_evaluation(obj)
     shown = 0
     for entry in obj.get("fields", []):
@@ -229,11 +224,10 @@ def evaluation(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
             '<p class="muted">No height maps with paths: this evaluation JSON records no paths and none were drawn '
             "beside it (`planlearn plot evaluation EVAL.json --trace` re-runs the controllers to draw them).</p>"
         )
-    return "\n".join(parts)
+    return parts
 
 
 def tree(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
-
     params = ", ".join(f"{k}={v}" for k, v in (obj.get("params") or {}).items()) or "—"
     parts = [
         f"<h3>{esc(run.rel(path))}: learned tree</h3>",
