@@ -119,9 +119,10 @@ def _room(name: str) -> str:
 
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
-GROUND = {"errors", "io", "search", "parallel", "sim"}
+GROUND = {"errors", "io", "search", "parallel", "sim", "_lazy"}
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
 ALLOWED: dict[str, set[str]] = {
+    "_lazy": set(),
     "errors": set(),
     "io": {"errors"},
     "search": set(),

@@ -13,8 +13,6 @@ import shutil
 import time
 from pathlib import Path
 
-from planlearn.gait.experiment import PAPER_ROW, GaitConfig, format_table, problem, run_experiment
-from planlearn.terrain.cloning.experiment import QUICK, Recipe, run_recipe
 from planlearn.terrain.learning.trees import format_rules, load_model
 
 GAIT_DIR = Path("runs") / "demo"
@@ -22,6 +20,8 @@ TERRAIN_DIR = Path("runs") / "terrain-demo"
 
 
 def gait_demo(attempts: int, workers: int = 2) -> None:
+    from planlearn.gait.experiment import PAPER_ROW, GaitConfig, format_table, problem, run_experiment
+
     config = GaitConfig()
     gait = problem(config)
     print("== Gait (paper §3–6): the planner's looping plan ==")
@@ -45,6 +45,8 @@ def gait_demo(attempts: int, workers: int = 2) -> None:
 
 def terrain_demo(quick: bool = True, workdir: Path = TERRAIN_DIR, workers: int = 2, rule_lines: int = 30) -> str:
     """The terrain report (tables and the head of the tree's rules); ``quick=False`` runs the full recipe."""
+    from planlearn.terrain.cloning.experiment import QUICK, Recipe, run_recipe
+
     t0 = time.perf_counter()
     shutil.rmtree(workdir, ignore_errors=True)  # a demo runs afresh; the benchmark's work directory resumes
     recipe = QUICK if quick else Recipe()

@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from planlearn.cli.options import (
     add_executor_options,
@@ -16,22 +16,15 @@ from planlearn.cli.options import (
     with_executor,
 )
 from planlearn.errors import InputError
-from planlearn.gait.analysis import format_space_report, space_report
-from planlearn.gait.experiment import (
-    DEFAULT_DOMAIN,
-    PAPER_ROW,
-    AttemptRecord,
-    GaitConfig,
-    format_table,
-    problem,
-    run_attempt,
-    run_experiment,
-)
-from planlearn.gait.hillclimb import HillClimbConfig, Trial
+from planlearn.gait.domain import DEFAULT_DOMAIN
+from planlearn.gait.hillclimb import HillClimbConfig
 from planlearn.io import atomic_write_json, read_json
-from planlearn.viz.filming import record_gait_trial
-from planlearn.viz.gait_plots import write_experiment_plots
-from planlearn.viz.video import VideoInfo
+
+# The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
+if TYPE_CHECKING:
+    from planlearn.gait.experiment import AttemptRecord, GaitConfig
+    from planlearn.gait.hillclimb import Trial
+    from planlearn.viz.video import VideoInfo
 
 
 # ---- options -------------------------------------------------------------------------------------------------
@@ -57,6 +50,8 @@ def add_learning_options(p: argparse.ArgumentParser) -> None:
 
 def plan_config(args: argparse.Namespace) -> GaitConfig:
     """The configuration of the gait options alone (planning, no learning)."""
+    from planlearn.gait.experiment import GaitConfig
+
     return GaitConfig(
         domain_path=args.domain,
         max_depth=args.max_depth,
@@ -82,6 +77,8 @@ def gait_config(args: argparse.Namespace) -> GaitConfig:
 
 # ---- handlers ------------------------------------------------------------------------------------------------
 def cmd_plan(args: argparse.Namespace) -> int:
+    from planlearn.gait.experiment import problem
+
     gait = problem(plan_config(args))
     print(gait.plan.format())
     print()
@@ -90,6 +87,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
+    from planlearn.gait.experiment import run_attempt
+
     def show(trial: Trial) -> None:
         o = trial.outcome
         best = trial.best_distance_m
@@ -109,6 +108,10 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
+    from planlearn.gait.experiment import PAPER_ROW, format_table, run_experiment
+    from planlearn.viz.filming import record_gait_trial
+    from planlearn.viz.gait_plots import write_experiment_plots
+
     config = gait_config(args)
     out = run_experiment(args.attempts, args.seed, config, workers=args.workers, json_path=args.json)
     if args.json:
@@ -127,6 +130,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def cmd_space(args: argparse.Namespace) -> int:
+    from planlearn.gait.analysis import format_space_report, space_report
+
     report = space_report(
         gait_config(args), samples=args.samples, seed=args.seed, volume_samples=args.volume_samples,
         workers=args.workers,
@@ -138,6 +143,9 @@ def cmd_space(args: argparse.Namespace) -> int:
 def cmd_video(args: argparse.Namespace) -> int:
     """One filmed trial: the reference gait, or the learned one an experiment or attempt JSON records (with
     the experiment's own configuration, so its trial is replayed as run)."""
+    from planlearn.gait.experiment import GaitConfig
+    from planlearn.viz.filming import record_gait_trial
+
     params: Mapping[str, float] | None = None
     seed = args.seed
     config = None
@@ -179,6 +187,8 @@ def cmd_export_scene(args: argparse.Namespace) -> int:
 # ---- videos --------------------------------------------------------------------------------------------------
 def film_attempt(args: argparse.Namespace, record: AttemptRecord, config: GaitConfig) -> Path:
     """After ``gait learn``: film the attempt's best parameters on its robot (the trial that scored best)."""
+    from planlearn.viz.filming import record_gait_trial
+
     filmed = record_gait_trial(args.video, record.best_params, seed=record.seed, config=config,
                                video=video_config(args))  # fmt: skip
     o = filmed.outcome
@@ -195,6 +205,8 @@ def say_video(info: VideoInfo, what: str) -> None:
 
 def gait_config_from_json(obj: Mapping[str, Any], where: str = "experiment JSON") -> GaitConfig:
     """The ``GaitConfig`` an experiment JSON records (``"config"``), so its trials are replayed as run."""
+    from planlearn.gait.experiment import GaitConfig
+
     known = {f.name for f in dataclasses.fields(GaitConfig)}
     values = {k: v for k, v in obj.items() if k in known}
     try:

@@ -26,10 +26,6 @@ from planlearn.cli.options import (
 )
 from planlearn.io import atomic_write_json
 from planlearn.terrain.cloning.collect import log_path
-from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
-from planlearn.terrain.cloning.instruct import instruct
-from planlearn.terrain.control.calibration import calibrate, jobs_from_seeds, summarize
-from planlearn.terrain.control.evaluate import evaluate, format_table
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import CONTROLLERS, NoPathError
 from planlearn.terrain.learning.examples import read_examples
@@ -39,9 +35,9 @@ from planlearn.terrain.learning.validation import cross_validate, train_summary
 from planlearn.terrain.world.scene import export_scene
 from planlearn.terrain.world.sources import FieldSource, sources_from_files, sources_from_seeds
 from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, generate, read_csv, write_csv
-from planlearn.viz.filming import record_terrain_run
-from planlearn.viz.terrain_plots import write_evaluation_plots
-from planlearn.viz.tree_plots import write_tree_plot
+
+# The pipeline (search, DAgger, evaluation) and the figures and films load in the handlers that use them, so
+# `planlearn --help` stays quick.
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
@@ -53,6 +49,8 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
+    from planlearn.terrain.control.calibration import calibrate, jobs_from_seeds, summarize
+
     jobs = jobs_from_seeds(args.count, args.seed, args.pattern[0], field_config(args), args.budget)
     print(summarize(calibrate(jobs, args.workers)))
     return 0
@@ -65,6 +63,8 @@ def cmd_export_scene(args: argparse.Namespace) -> int:
 
 
 def cmd_instruct(args: argparse.Namespace) -> int:
+    from planlearn.terrain.cloning.instruct import instruct
+
     todo = sources(args)
     try:
         s = instruct(todo, args.out, instructor_config(args), workers=args.workers, progress=not args.quiet,
@@ -95,6 +95,8 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_dagger(args: argparse.Namespace) -> int:
+    from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
+
     config = DaggerConfig(rounds=args.rounds, states_per_run=args.states, path_labels=args.labels,
                           query=InstructorConfig(budget=args.budget, weight=args.weight),
                           seed=args.state_seed)  # fmt: skip
@@ -119,6 +121,10 @@ def cmd_dagger(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from planlearn.terrain.control.evaluate import evaluate, format_table
+    from planlearn.viz.terrain_plots import write_evaluation_plots
+    from planlearn.viz.tree_plots import write_tree_plot
+
     model = load_model(args.model) if args.model else None
     controllers = args.controllers if model is not None else [c for c in args.controllers if c != "tree"]
     todo = sources(args)
@@ -142,6 +148,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def film_evaluation(args: argparse.Namespace, todo: list[FieldSource], model: TreeModel | None) -> list[Path]:
     """After ``terrain evaluate``: film each controller on the first field, ``run.mp4`` → ``run.<controller>.mp4``."""
+    from planlearn.viz.filming import record_terrain_run
+
     if not todo:
         return []
     out, source = Path(args.video), todo[0]
@@ -167,6 +175,8 @@ def film_evaluation(args: argparse.Namespace, todo: list[FieldSource], model: Tr
 
 
 def cmd_video(args: argparse.Namespace) -> int:
+    from planlearn.viz.filming import record_terrain_run
+
     if args.field:
         (source,) = sources_from_files([args.field], args.post_width_m)
     else:

@@ -10,26 +10,31 @@ from planlearn.sim.render import check_gl
 from planlearn.terrain.control.policies import CONTROLLERS
 from planlearn.terrain.learning.trees import load_model
 from planlearn.terrain.world.stepfield import read_csv
-from planlearn.viz.gait_plots import write_experiment_plots
-from planlearn.viz.region_plot import DEFAULT_OUT, plot_region_layout
-from planlearn.viz.report import REPORT_NAME, write_report
-from planlearn.viz.terrain_plots import plot_height_map, trace_paths, write_evaluation_plots
-from planlearn.viz.tree_plots import plot_tree
+from planlearn.viz.html import REPORT_NAME
+from planlearn.viz.region_plot import DEFAULT_OUT
+
+# matplotlib and the figure modules load in the handlers that draw, so `planlearn --help` stays quick.
 
 
 def cmd_plot_gait(args: argparse.Namespace) -> int:
+    from planlearn.viz.gait_plots import write_experiment_plots
+
     for p in write_experiment_plots(args.json, read_json(args.json)):
         print(p)
     return 0
 
 
 def cmd_plot_evaluation(args: argparse.Namespace) -> int:
+    from planlearn.viz.terrain_plots import write_evaluation_plots
+
     for p in write_evaluation_plots(args.json, read_json(args.json), args.max_fields, trace=args.trace):
         print(p)
     return 0
 
 
 def cmd_plot_tree(args: argparse.Namespace) -> int:
+    from planlearn.viz.tree_plots import plot_tree
+
     depth = args.max_depth or None
     out = args.out or Path(args.model).with_suffix("").with_suffix(".tree.png")
     print(plot_tree(args.model, out, depth))
@@ -37,6 +42,8 @@ def cmd_plot_tree(args: argparse.Namespace) -> int:
 
 
 def cmd_plot_field(args: argparse.Namespace) -> int:
+    from planlearn.viz.terrain_plots import plot_height_map, trace_paths
+
     field = read_csv(args.field)
     model = load_model(args.model) if args.model else None
     traced = trace_paths(field, args.controllers, model=model, field_id=args.field)
@@ -46,11 +53,15 @@ def cmd_plot_field(args: argparse.Namespace) -> int:
 
 
 def cmd_plot_regions(args: argparse.Namespace) -> int:
+    from planlearn.viz.region_plot import plot_region_layout
+
     print(plot_region_layout(args.out, args.seed))
     return 0
 
 
 def cmd_report(args: argparse.Namespace) -> int:
+    from planlearn.viz.report import write_report
+
     path = write_report(args.run_dir, args.out, title=args.title, max_fields=args.max_fields)
     print(f"report: {path} ({path.stat().st_size / 1e3:.0f} kB, self-contained)")
     return 0
@@ -88,7 +99,7 @@ def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_plot_field)
 
     p = plot.add_parser("regions", help="the feature regions over one range image (Figure 2)")
-    p.add_argument("--out", default=str(DEFAULT_OUT))
+    p.add_argument("--out", default=str(DEFAULT_OUT), help=f"PNG to write (default {DEFAULT_OUT})")
     p.add_argument("--seed", type=int, default=3, help="random field seen in the range image")
     p.set_defaults(handler=cmd_plot_regions)
 

@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium
 
+from planlearn._lazy import lazy_face
+
 if TYPE_CHECKING:
     from planlearn.envs.biped import BipedWalkConfig, BipedWalkEnv
     from planlearn.envs.stepfield import StepFieldConfig, StepFieldEnv
@@ -83,20 +85,13 @@ def register_envs() -> tuple[str, ...]:
 
 register_envs()
 
-_LAZY = {
+_EXPORTS = {
     "BipedWalkEnv": "planlearn.envs.biped",
     "BipedWalkConfig": "planlearn.envs.biped",
     "StepFieldEnv": "planlearn.envs.stepfield",
     "StepFieldConfig": "planlearn.envs.stepfield",
 }
-
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
 
 
 __all__ = [

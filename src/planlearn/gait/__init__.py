@@ -3,27 +3,49 @@ parameters from a constraint solver, and trial and error within them on a simula
 
 The pipeline: :func:`load_domain` → :func:`find_loop_plan` → :func:`solve_plan` → :func:`run_attempt` (hill
 climbing, each trial a :class:`PlanController` run on the :class:`Biped`); :func:`problem` is the first three,
-cached; :func:`run_experiment` is the paper's experiment of many attempts.
+cached; :func:`run_experiment` is the paper's experiment of many attempts. The names load on first use.
 """
 
-from planlearn.gait.constraints import PlanConstraints, solve_plan
-from planlearn.gait.controller import PlanController
-from planlearn.gait.domain import Domain
-from planlearn.gait.domain_parser import load_domain, parse_domain
-from planlearn.gait.experiment import (
-    DEFAULT_DOMAIN,
-    AttemptRecord,
-    GaitConfig,
-    GaitProblem,
-    problem,
-    run_attempt,
-    run_experiment,
-)
-from planlearn.gait.hillclimb import HillClimbConfig, hill_climb
-from planlearn.gait.parameter_space import ParameterSpace
-from planlearn.gait.planner import LoopPlan, find_loop_plan
-from planlearn.gait.robot import Biped, BipedConfig
+from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+from planlearn._lazy import lazy_face
+
+if TYPE_CHECKING:
+    from planlearn.gait.constraints import PlanConstraints, solve_plan
+    from planlearn.gait.controller import PlanController
+    from planlearn.gait.domain import DEFAULT_DOMAIN, Domain
+    from planlearn.gait.domain_parser import load_domain, parse_domain
+    from planlearn.gait.experiment import AttemptRecord, GaitConfig, GaitProblem, problem, run_attempt, run_experiment
+    from planlearn.gait.hillclimb import HillClimbConfig, hill_climb
+    from planlearn.gait.parameter_space import ParameterSpace
+    from planlearn.gait.planner import LoopPlan, find_loop_plan
+    from planlearn.gait.robot import Biped, BipedConfig
+
+_EXPORTS = {
+    "PlanConstraints": "planlearn.gait.constraints",
+    "solve_plan": "planlearn.gait.constraints",
+    "PlanController": "planlearn.gait.controller",
+    "DEFAULT_DOMAIN": "planlearn.gait.domain",
+    "Domain": "planlearn.gait.domain",
+    "load_domain": "planlearn.gait.domain_parser",
+    "parse_domain": "planlearn.gait.domain_parser",
+    "AttemptRecord": "planlearn.gait.experiment",
+    "GaitConfig": "planlearn.gait.experiment",
+    "GaitProblem": "planlearn.gait.experiment",
+    "problem": "planlearn.gait.experiment",
+    "run_attempt": "planlearn.gait.experiment",
+    "run_experiment": "planlearn.gait.experiment",
+    "HillClimbConfig": "planlearn.gait.hillclimb",
+    "hill_climb": "planlearn.gait.hillclimb",
+    "ParameterSpace": "planlearn.gait.parameter_space",
+    "LoopPlan": "planlearn.gait.planner",
+    "find_loop_plan": "planlearn.gait.planner",
+    "Biped": "planlearn.gait.robot",
+    "BipedConfig": "planlearn.gait.robot",
+}
+__getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
 __all__ = [
     "DEFAULT_DOMAIN",
     "AttemptRecord",

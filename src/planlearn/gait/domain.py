@@ -12,10 +12,13 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cached_property
+from pathlib import Path
 from typing import Literal as TypingLiteral
 
 from planlearn.errors import SourceLocation
 from planlearn.gait.expr import LinearExpr, Literal, Term, format_number
+
+DEFAULT_DOMAIN = Path(__file__).resolve().parent / "domains" / "walking.domain"  # the paper's walking gait
 
 Kind = TypingLiteral["quantity", "sensor", "parameter"]
 

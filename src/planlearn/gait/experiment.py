@@ -21,7 +21,7 @@ import numpy as np
 from planlearn.errors import InputError, SourceLocation
 from planlearn.gait.constraints import PlanConstraints, solve_plan
 from planlearn.gait.controller import PlanController
-from planlearn.gait.domain import Domain
+from planlearn.gait.domain import DEFAULT_DOMAIN, Domain
 from planlearn.gait.domain_parser import load_domain
 from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome, hill_climb
 from planlearn.gait.parameter_space import ParameterSpace
@@ -30,7 +30,6 @@ from planlearn.gait.robot import Biped, BipedConfig
 from planlearn.io import atomic_write_json, read_json
 from planlearn.parallel import make_executor
 
-DEFAULT_DOMAIN = Path(__file__).resolve().parent / "domains" / "walking.domain"
 PAPER_ROW = {"attempts": 15, "successes": 14, "min": 9, "max": 92, "mean": 42.0, "median": None}
 
 

@@ -8,6 +8,8 @@ import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
+REPORT_NAME = "report.html"  # the page `planlearn report RUN_DIR` writes into RUN_DIR
+
 
 def esc(v: object) -> str:
     return html.escape(str(v))

@@ -25,7 +25,7 @@ from typing import Any
 
 from planlearn.errors import InputError
 from planlearn.io import atomic_write_text
-from planlearn.viz.html import esc
+from planlearn.viz.html import REPORT_NAME, esc
 from planlearn.viz.report_sections import (
     MIME,
     ReportRun,
@@ -37,7 +37,6 @@ from planlearn.viz.report_sections import (
     tree,
 )
 
-REPORT_NAME = "report.html"
 _CSS = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }
 h1 { font-size: 1.6em; } h2 { border-bottom: 2px solid #ddd; padding-bottom: .2em; margin-top: 2em; }
