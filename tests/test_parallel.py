@@ -70,7 +70,8 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
         return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in out["attempts"]]
 
     pooled = run_experiment(2, seed=4, config=config, workers=2, progress=False)
-    with RayExecutor(None, workers=2) as rex:  # held open: the experiment below joins this session
+    # One Ray CPU: each Ray worker plans the gait for itself (seconds), so one worker plans once for both attempts.
+    with RayExecutor(None, workers=1) as rex:  # held open: the experiment below joins this session
         assert ray.is_initialized()
         with use_executor(ExecutorSpec("ray")):
             on_ray = run_experiment(2, seed=4, config=config, workers=2, progress=False)

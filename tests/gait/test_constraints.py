@@ -9,7 +9,7 @@ from scipy.optimize import linprog
 from planlearn.errors import PlanlearnError
 from planlearn.gait.constraints import solve_plan
 from planlearn.gait.domain_parser import load_domain
-from planlearn.gait.experiment import GaitConfig
+from planlearn.gait.experiment import GaitConfig, problem
 from planlearn.gait.expr import Term
 from planlearn.gait.planner import find_loop_plan
 
@@ -26,6 +26,9 @@ def _solve(path: Path, margin: float = M, **ties):
 
 @cache
 def _walking(tie_prefix: bool, symmetric: bool):  # call positionally: the cache keys keywords apart
+    default = GaitConfig()
+    if (tie_prefix, symmetric, M) == (default.tie_prefix, default.symmetric, default.margin):
+        return problem(default).constraints  # the experiment's own, solved once per process for every test
     return _solve(WALKING, tie_prefix=tie_prefix, symmetric=symmetric)  # a few seconds each: solve once
 
 
