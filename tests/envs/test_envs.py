@@ -14,7 +14,6 @@ from gymnasium.utils.env_checker import check_env
 from planlearn.envs import REGISTRY, register_envs
 from planlearn.envs.biped import BipedWalkEnv
 from planlearn.envs.stepfield import StepFieldEnv
-from planlearn.errors import RenderUnavailableError
 from planlearn.gait.robot import JOINTS
 from planlearn.terrain.world.stepfield import FieldConfig, generate
 
@@ -276,19 +275,7 @@ def test_bad_configuration_is_refused() -> None:
         env.step(np.full(12, np.nan, dtype=np.float32))
 
 
-# ---- rendering (headless without MUJOCO_GL, and without any back-end: tests/sim/test_render.py) ----------------
-@pytest.mark.parametrize("env_id", IDS)
-def test_render_rgb_array(env_id: str) -> None:
-    env = gym.make(env_id, render_mode="rgb_array", camera={"width": 160, "height": 120})
-    env.reset(seed=0)
-    try:
-        frame = env.render()
-    except RenderUnavailableError as exc:
-        pytest.skip(f"no off-screen OpenGL here: {exc}")
-    assert frame.shape == (120, 160, 3) and frame.dtype.name == "uint8", (frame.shape, frame.dtype)
-    assert frame.std() > 1.0, "blank frame"
-    check_env(env.unwrapped)  # with its render checks, which make the env again through its spec
-    env.close()
+# ---- rendering: tests/sim/test_render.py renders every id headless (with no MUJOCO_GL set) and runs check_env ----
 
 
 # ---- a standard RL library -------------------------------------------------------------------------------------

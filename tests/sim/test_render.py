@@ -37,7 +37,7 @@ _TWO_ENVS = """
         print(exc)
         sys.exit(3)
     for attempt in range(2):  # a second env of each kind, and a second round, after the first were closed
-        for env_id in ("planlearn/BipedWalk-v0", "planlearn/StepField-v0"):
+        for env_id in planlearn.envs.REGISTRY:
             env = gym.make(env_id, render_mode="rgb_array", camera={"width": 160, "height": 120})
             env.reset(seed=attempt)
             frame = env.render()
