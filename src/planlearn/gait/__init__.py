@@ -46,4 +46,25 @@ _EXPORTS = {
     "BipedConfig": "planlearn.gait.robot",
 }
 __getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
-__all__ = sorted(_EXPORTS)  # the public names are the table's
+__all__ = [
+    "DEFAULT_DOMAIN",
+    "AttemptRecord",
+    "Biped",
+    "BipedConfig",
+    "Domain",
+    "GaitConfig",
+    "GaitProblem",
+    "HillClimbConfig",
+    "LoopPlan",
+    "ParameterSpace",
+    "PlanConstraints",
+    "PlanController",
+    "find_loop_plan",
+    "hill_climb",
+    "load_domain",
+    "parse_domain",
+    "problem",
+    "run_attempt",
+    "run_experiment",
+    "solve_plan",
+]

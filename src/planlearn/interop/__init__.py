@@ -42,4 +42,20 @@ _EXPORTS = {
     "scan_field": "planlearn.interop.scan",
 }
 __getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
-__all__ = sorted(_EXPORTS)  # the public names are the table's
+__all__ = [
+    "HeightMapConfig",
+    "PointCloud",
+    "PostGrid",
+    "ReconstructConfig",
+    "compare",
+    "export_biped_scene",
+    "export_terrain_scene",
+    "read_heightmap",
+    "read_ply",
+    "reconstruct",
+    "ring_poses",
+    "scan_field",
+    "write_arff",
+    "write_heightmap",
+    "write_ply",
+]

@@ -44,4 +44,23 @@ _EXPORTS = {
     "VideoRecorder": "planlearn.viz.video",
 }
 __getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
-__all__ = sorted(_EXPORTS)  # the public names are the table's
+__all__ = [
+    "BIPED_CAMERA",
+    "ROVER_CAMERA",
+    "VideoConfig",
+    "VideoInfo",
+    "VideoRecorder",
+    "plot_evaluation_summary",
+    "plot_height_map",
+    "plot_learning_curves",
+    "plot_region_layout",
+    "plot_tree",
+    "plot_trials_histogram",
+    "record_gait_trial",
+    "record_terrain_run",
+    "trace_paths",
+    "write_evaluation_plots",
+    "write_experiment_plots",
+    "write_report",
+    "write_tree_plot",
+]
