@@ -17,18 +17,21 @@ import mujoco
 
 from planlearn.bench.registry import SECTIONS, BenchSettings
 from planlearn.bench.terrain_scene import drive_once
+from planlearn.cli.argtypes import output_dir, output_file, positive_int
 from planlearn.io import atomic_write_text
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m planlearn.bench", description=__doc__.splitlines()[0])
     p.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated of {', '.join(SECTIONS)}")
-    p.add_argument("--out", default=None, help="write the Markdown here (default: print it)")
+    p.add_argument("--out", default=None, type=output_file, help="write the Markdown here (default: print it)")
     p.add_argument("--list", action="store_true", help="print the section names and stop")
-    p.add_argument("--runs-dir", default="runs", help="where long sections keep their resumable work directories")
-    p.add_argument("--workers", type=int, default=2, help="processes of the sections that fan out")
+    p.add_argument(
+        "--runs-dir", default="runs", type=output_dir, help="where long sections keep their resumable work directories"
+    )
+    p.add_argument("--workers", type=positive_int, default=2, help="processes of the sections that fan out")
     p.add_argument("--drive", choices=("merged", "per-post"), help="only run the scene benchmark's fixed drive")
-    p.add_argument("--pallets", type=int, default=1, help="with --drive: pallets of the rubble field")
+    p.add_argument("--pallets", type=positive_int, default=1, help="with --drive: pallets of the rubble field")
     return p
 
 

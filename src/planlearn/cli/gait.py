@@ -8,6 +8,14 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from planlearn.cli.argtypes import (
+    non_negative_float,
+    non_negative_int,
+    output_dir,
+    output_file,
+    positive_float,
+    positive_int,
+)
 from planlearn.cli.options import (
     add_executor_options,
     add_video_config_options,
@@ -30,22 +38,26 @@ if TYPE_CHECKING:
 # ---- options -------------------------------------------------------------------------------------------------
 def add_gait_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--domain", default=str(DEFAULT_DOMAIN), help="action-domain file (default: walking)")
-    p.add_argument("--max-depth", type=int, default=24, help="depth bound of the loop search")
-    p.add_argument("--margin", type=float, default=1e-3, help="margin that makes strict inequalities closed")
+    p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
+    p.add_argument("--margin", type=positive_float, default=1e-3, help="margin that makes strict inequalities closed")
     p.add_argument("--asymmetric", action="store_true", help="left and right steps get their own parameters")
     p.add_argument("--untied-prefix", action="store_true", help="the run-up into the loop gets its own parameters")
 
 
 def add_learning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--unconstrained", action="store_true", help="ablation: joint-limit box, no plan constraints")
-    p.add_argument("--max-trials", type=int, default=150, help="trial budget per attempt")
-    p.add_argument("--noise", type=float, default=0.1, help="Gaussian sd as a fraction of each bound width")
-    p.add_argument("--restart-after", type=int, default=None, help="restart after N trials without improvement")
-    p.add_argument("--target-m", type=float, default=0.5, help="distance that makes a trial a success")
-    p.add_argument("--time-limit-s", type=float, default=60.0, help="simulated seconds before a trial fails")
-    p.add_argument("--mass-scale", type=float, default=1.0, help="scale every body mass of the robot")
-    p.add_argument("--friction-scale", type=float, default=1.0, help="scale every friction coefficient")
-    p.add_argument("--perturb-sd", type=float, default=0.0, help="per-attempt random mass/friction sd (relative)")
+    p.add_argument("--max-trials", type=positive_int, default=150, help="trial budget per attempt")
+    p.add_argument("--noise", type=positive_float, default=0.1, help="Gaussian sd as a fraction of each bound width")
+    p.add_argument(
+        "--restart-after", type=positive_int, default=None, help="restart after N trials without improvement"
+    )
+    p.add_argument("--target-m", type=positive_float, default=0.5, help="distance that makes a trial a success")
+    p.add_argument("--time-limit-s", type=positive_float, default=60.0, help="simulated seconds before a trial fails")
+    p.add_argument("--mass-scale", type=positive_float, default=1.0, help="scale every body mass of the robot")
+    p.add_argument("--friction-scale", type=positive_float, default=1.0, help="scale every friction coefficient")
+    p.add_argument(
+        "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
+    )
 
 
 def plan_config(args: argparse.Namespace) -> GaitConfig:
@@ -240,18 +252,20 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p = gait.add_parser("learn", help="one learning attempt; prints each trial's distance")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--json", default=None, help="write the attempt's record here")
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--json", default=None, type=output_file, help="write the attempt's record here")
     add_video_option(p)
     p.set_defaults(handler=cmd_learn)
 
     p = gait.add_parser("experiment", help="the paper's experiment: attempts in parallel, the paper's table")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--attempts", type=int, default=15)
-    p.add_argument("--seed", type=int, default=0, help="attempt i uses seed SEED+i")
-    p.add_argument("--workers", type=int, default=2, help="parallel processes (or Ray CPUs)")
-    p.add_argument("--json", default=None, help="results file; an existing one with the same config is resumed")
+    p.add_argument("--attempts", type=positive_int, default=15)
+    p.add_argument("--seed", type=non_negative_int, default=0, help="attempt i uses seed SEED+i")
+    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
+    p.add_argument(
+        "--json", default=None, type=output_file, help="results file; an existing one with the same config is resumed"
+    )
     add_executor_options(p, workers=False)
     add_video_option(p)
     p.set_defaults(handler=with_executor(cmd_experiment))
@@ -259,10 +273,10 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p = gait.add_parser("space", help="how much the planner does: parameters, region volume, random success")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--samples", type=int, default=100, help="random feasible points to run on the robot")
-    p.add_argument("--volume-samples", type=int, default=200_000, help="Monte Carlo samples for the volume")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--samples", type=positive_int, default=100, help="random feasible points to run on the robot")
+    p.add_argument("--volume-samples", type=positive_int, default=200_000, help="Monte Carlo samples for the volume")
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--workers", type=positive_int, default=2)
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_space))
     _add_film_and_export_commands(gait)
@@ -271,21 +285,23 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
 def _add_film_and_export_commands(gait: argparse._SubParsersAction) -> None:
     """video, export-scene."""
     p = gait.add_parser("video", help="film one gait trial (the reference gait, or a learned one) to mp4/gif")
-    p.add_argument("--out", required=True, help="video file (.mp4 or .gif)")
+    p.add_argument("--out", required=True, type=output_file, help="video file (.mp4 or .gif)")
     p.add_argument(
         "--from", dest="source", default=None, metavar="JSON",
         help="an experiment JSON (films the best attempt, or --seed's) or a `gait learn --json` record; "
         "without it, the hand-tuned reference gait",
     )  # fmt: skip
-    p.add_argument("--seed", type=int, default=None, help="the attempt (robot perturbation) to film")
-    p.add_argument("--time-limit-s", type=float, default=None, help="stop the trial after this many seconds")
+    p.add_argument("--seed", type=non_negative_int, default=None, help="the attempt (robot perturbation) to film")
+    p.add_argument("--time-limit-s", type=positive_float, default=None, help="stop the trial after this many seconds")
     add_video_config_options(p)
     p.set_defaults(handler=cmd_video)
 
     p = gait.add_parser("export-scene", help="write the biped's scene as MJCF for MuJoCo's viewer")
-    p.add_argument("--out", required=True, help="directory to write scene.xml (+ biped.xml) into")
-    p.add_argument("--mass-scale", type=float, default=None, help="the robot as perturbed: masses × this")
-    p.add_argument("--friction-scale", type=float, default=None, help="the robot as perturbed: friction × this")
+    p.add_argument("--out", required=True, type=output_dir, help="directory to write scene.xml (+ biped.xml) into")
+    p.add_argument("--mass-scale", type=positive_float, default=None, help="the robot as perturbed: masses × this")
+    p.add_argument(
+        "--friction-scale", type=positive_float, default=None, help="the robot as perturbed: friction × this"
+    )
     p.add_argument(
         "--as-simulated", action="store_true",
         help="write the model exactly as planlearn simulates it (servo settings applied): one flat file",

@@ -8,6 +8,16 @@ import argparse
 import dataclasses
 import math
 
+from planlearn.cli.argtypes import (
+    finite_float,
+    non_negative_float,
+    non_negative_int,
+    output_file,
+    percentile,
+    positive_float,
+    positive_fraction,
+    positive_int,
+)
 from planlearn.errors import InputError, SourceLocation
 from planlearn.interop.arff import write_arff
 from planlearn.interop.heightmap import HeightMapConfig, read_heightmap, write_heightmap
@@ -26,7 +36,7 @@ from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M,
 
 def _add_unit_options(p: argparse.ArgumentParser) -> None:
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--unit-m", type=float, default=None, help="snap heights to the nearest multiple of this")
+    g.add_argument("--unit-m", type=positive_float, default=None, help="snap heights to the nearest multiple of this")
     g.add_argument(
         "--cubic", choices=sorted(CUBIC_UNITS), default=None,
         help="snap heights to the NIST height unit: the post width × 1 (full) or × ½ (half)",
@@ -49,13 +59,17 @@ def _describe(field: StepField) -> str:
 # ---- terrain import-png -------------------------------------------------------------------------------------
 def add_import_png_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("image", help="greyscale height map (PNG, 8 or 16 bits per pixel)")
-    p.add_argument("--out", required=True, help="step-field CSV to write")
+    p.add_argument("--out", required=True, type=output_file, help="step-field CSV to write")
     scale = p.add_mutually_exclusive_group(required=True)
-    scale.add_argument("--height-scale-m", type=float, help="metres per grey level")
-    scale.add_argument("--max-height-m", type=float, help="height of the brightest level (255 or 65535)")
-    p.add_argument("--min-height-m", type=float, default=0.0, help="height of grey level 0 (default 0: the floor)")
-    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
-    p.add_argument("--pixels-per-post", type=int, default=1, help="each post is a square of N × N pixels")
+    scale.add_argument("--height-scale-m", type=positive_float, help="metres per grey level")
+    scale.add_argument("--max-height-m", type=positive_float, help="height of the brightest level (255 or 65535)")
+    p.add_argument(
+        "--min-height-m", type=non_negative_float, default=0.0, help="height of grey level 0 (default 0: the floor)"
+    )
+    p.add_argument(
+        "--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres"
+    )
+    p.add_argument("--pixels-per-post", type=positive_int, default=1, help="each post is a square of N × N pixels")
     p.add_argument("--reduce", choices=("median", "max", "mean"), default="median", help="pixels → one post height")
     p.add_argument(
         "--orientation", choices=("map", "rows"), default="map",
@@ -82,10 +96,10 @@ def cmd_import_png(args: argparse.Namespace) -> int:
 # ---- terrain export-png -------------------------------------------------------------------------------------
 def add_export_png_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV")
-    p.add_argument("--out", required=True, help="PNG to write (16-bit greyscale)")
-    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M)
-    p.add_argument("--height-scale-m", type=float, default=0.001, help="metres per grey level (default 1 mm)")
-    p.add_argument("--pixels-per-post", type=int, default=1)
+    p.add_argument("--out", required=True, type=output_file, help="PNG to write (16-bit greyscale)")
+    p.add_argument("--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--height-scale-m", type=positive_float, default=0.001, help="metres per grey level (default 1 mm)")
+    p.add_argument("--pixels-per-post", type=positive_int, default=1)
     p.add_argument("--orientation", choices=("map", "rows"), default="map")
 
 
@@ -104,19 +118,25 @@ def cmd_export_png(args: argparse.Namespace) -> int:
 def add_import_ply_options(p: argparse.ArgumentParser) -> None:
     d = ReconstructConfig()
     p.add_argument("cloud", help="point cloud (PLY, ASCII or binary), e.g. a range scan of the field")
-    p.add_argument("--out", required=True, help="step-field CSV to write")
-    p.add_argument("--rows", type=int, required=True, help="rows of posts (along the direction of travel)")
-    p.add_argument("--cols", type=int, required=True, help="columns of posts (across)")
-    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
+    p.add_argument("--out", required=True, type=output_file, help="step-field CSV to write")
+    p.add_argument("--rows", type=positive_int, required=True, help="rows of posts (along the direction of travel)")
+    p.add_argument("--cols", type=positive_int, required=True, help="columns of posts (across)")
     p.add_argument(
-        "--origin", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
+        "--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres"
+    )
+    p.add_argument(
+        "--origin", type=finite_float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
         help="the field's origin in the cloud's frame: row 0's leading edge, on the centre line, at floor level",
     )  # fmt: skip
-    p.add_argument("--yaw-deg", type=float, default=0.0, help="heading of the field's rows (+x) in the cloud's frame")
-    p.add_argument("--percentile", type=float, default=d.percentile, help="of the points' heights in a post")
-    p.add_argument("--inner-fraction", type=float, default=d.inner_fraction,
+    p.add_argument(
+        "--yaw-deg", type=finite_float, default=0.0, help="heading of the field's rows (+x) in the cloud's frame"
+    )
+    p.add_argument("--percentile", type=percentile, default=d.percentile, help="of the points' heights in a post")
+    p.add_argument("--inner-fraction", type=positive_fraction, default=d.inner_fraction,
                    help="only points in this central part of a post's square count")  # fmt: skip
-    p.add_argument("--min-points", type=int, default=d.min_points, help="fewer points than this: the post is unseen")
+    p.add_argument(
+        "--min-points", type=positive_int, default=d.min_points, help="fewer points than this: the post is unseen"
+    )
     p.add_argument("--fill", choices=FILL_RULES, default=d.fill, help="height of unseen posts (docs/interop.md)")
     p.add_argument("--truth", default=None, metavar="CSV", help="a field to compare the reconstruction with")
     _add_unit_options(p)
@@ -151,12 +171,14 @@ def cmd_import_ply(args: argparse.Namespace) -> int:
 # ---- terrain scan-ply ---------------------------------------------------------------------------------------
 def add_scan_ply_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV to scan")
-    p.add_argument("--out", required=True, help="PLY to write (world frame: the field's own)")
-    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M)
-    p.add_argument("--per-side", type=int, default=3, help="rover poses along each of the field's four sides")
-    p.add_argument("--standoff-m", type=float, default=0.45, help="how far outside the field the rover stands")
-    p.add_argument("--noise-sd-m", type=float, default=0.01, help="range noise of the imager (SR-3000: ~1 cm)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the range noise")
+    p.add_argument("--out", required=True, type=output_file, help="PLY to write (world frame: the field's own)")
+    p.add_argument("--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--per-side", type=positive_int, default=3, help="rover poses along each of the field's four sides")
+    p.add_argument("--standoff-m", type=positive_float, default=0.45, help="how far outside the field the rover stands")
+    p.add_argument(
+        "--noise-sd-m", type=non_negative_float, default=0.01, help="range noise of the imager (SR-3000: ~1 cm)"
+    )
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the range noise")
     p.add_argument("--ascii", action="store_true", help="ASCII PLY instead of binary little-endian")
 
 
@@ -175,7 +197,7 @@ def cmd_scan_ply(args: argparse.Namespace) -> int:
 # ---- terrain export-arff ------------------------------------------------------------------------------------
 def add_export_arff_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--data", required=True, help="examples CSV from `terrain instruct`")
-    p.add_argument("--out", required=True, help="ARFF file to write")
+    p.add_argument("--out", required=True, type=output_file, help="ARFF file to write")
     p.add_argument("--relation", default=None, help="the @RELATION name (default planlearn-terrain-examples)")
     p.add_argument(
         "--include-ids", action="store_true",

@@ -1,14 +1,17 @@
 """The ``planlearn`` command: ``gait …``, ``terrain …``, ``plot …``, ``report``, ``check-gl`` and ``demo``.
 
-Every handler returns an exit code; a :class:`~planlearn.errors.PlanlearnError` (bad input, an infeasible plan,
-no GL) is printed as one line and exits 2, an interruption exits 130 (what was written so far is complete and a
-rerun resumes it).
+Every handler returns an exit code. Expected failures — a :class:`~planlearn.errors.PlanlearnError` (bad input, an
+infeasible plan, no GL, an output another run holds) or a file-system ``OSError`` — are printed as one line naming
+the input and the cause, exit status 2; bad option values are refused by argparse before any work (exit 2); an
+interruption exits 130 (what was written so far is complete and a rerun resumes it). Only a bug prints a traceback,
+and says it is one (exit 1).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 from collections.abc import Sequence
 
 from planlearn.cli.demo import add_demo_parser
@@ -34,8 +37,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args))
-    except PlanlearnError as exc:
+    except PlanlearnError as exc:  # bad input, an infeasible plan, no GL, a locked output: the user can act
         print(f"planlearn: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # the file system refused: a full disk, a permission, a path that went away
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"planlearn: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(
@@ -43,3 +50,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 130
+    except Exception:  # anything else is planlearn's fault: say so, with the traceback to report
+        traceback.print_exc()
+        print("planlearn: this is a bug in planlearn (the traceback above says where); please report it",
+              file=sys.stderr)  # fmt: skip
+        return 1

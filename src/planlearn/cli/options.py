@@ -11,6 +11,14 @@ import argparse
 from collections.abc import Callable
 from typing import Any
 
+from planlearn.cli.argtypes import (
+    non_negative_float,
+    non_negative_int,
+    open_fraction,
+    output_file,
+    positive_float,
+    positive_int,
+)
 from planlearn.parallel import EXECUTOR_KINDS, RAY_MISSING, ExecutorSpec, ray_available, use_executor
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
@@ -36,7 +44,10 @@ def add_executor_options(parser: argparse.ArgumentParser, workers: bool = True, 
     )  # fmt: skip
     if workers:
         parser.add_argument(
-            "--workers", type=int, default=default_workers, help="parallel workers (local processes or Ray CPUs)"
+            "--workers",
+            type=positive_int,
+            default=default_workers,
+            help="parallel workers (local processes or Ray CPUs)",
         )
 
 
@@ -71,10 +82,14 @@ def add_field_options(p: argparse.ArgumentParser) -> None:
         "--pattern", nargs="+", default=["random"], choices=sorted(PATTERNS), metavar="PATTERN",
         help=f"topography, one per pallet in turn (default random; known: {known})",
     )  # fmt: skip
-    p.add_argument("--pallets", type=int, default=1, help="pallets in a row along the course")
+    p.add_argument("--pallets", type=positive_int, default=1, help="pallets in a row along the course")
     p.add_argument("--cubic", choices=sorted(CUBIC_UNITS), default="half", help="height unit: post width × 1 or ½")
-    p.add_argument("--max-units", type=int, default=FieldConfig.max_units, help="tallest post, in height units")
-    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
+    p.add_argument(
+        "--max-units", type=positive_int, default=FieldConfig.max_units, help="tallest post, in height units"
+    )
+    p.add_argument(
+        "--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres"
+    )
 
 
 def field_config(args: argparse.Namespace) -> FieldConfig:
@@ -84,8 +99,8 @@ def field_config(args: argparse.Namespace) -> FieldConfig:
 def add_source_options(p: argparse.ArgumentParser) -> None:
     """Fields from CSV files (``--fields``) or generated on the fly (``--count N --seed S`` + field options)."""
     p.add_argument("--fields", nargs="+", metavar="CSV", help="step-field CSVs")
-    p.add_argument("--count", type=int, help="generate this many fields instead, seeds SEED … SEED+COUNT-1")
-    p.add_argument("--seed", type=int, default=0, help="first seed of generated fields")
+    p.add_argument("--count", type=positive_int, help="generate this many fields instead, seeds SEED … SEED+COUNT-1")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="first seed of generated fields")
     add_field_options(p)
 
 
@@ -99,9 +114,11 @@ def sources(args: argparse.Namespace) -> list[FieldSource]:
 
 # ---- the instructor's search -----------------------------------------------------------------------------------
 def add_instructor_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--budget", type=int, default=InstructorConfig.budget, help="A* node expansions per field")
-    p.add_argument("--weight", type=float, default=InstructorConfig.weight, help="heuristic weight (1: plain A*)")
-    p.add_argument("--workers", type=int, default=2, help="parallel processes (fields run in parallel)")
+    p.add_argument("--budget", type=positive_int, default=InstructorConfig.budget, help="A* node expansions per field")
+    p.add_argument(
+        "--weight", type=non_negative_float, default=InstructorConfig.weight, help="heuristic weight (1: plain A*)"
+    )
+    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
 
 
 def instructor_config(args: argparse.Namespace) -> InstructorConfig:
@@ -111,11 +128,11 @@ def instructor_config(args: argparse.Namespace) -> InstructorConfig:
 # ---- tree learners ---------------------------------------------------------------------------------------------
 def add_learner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--learner", choices=list(LEARNERS), default="sklearn", help="scikit-learn tree or Weka's J48")
-    p.add_argument("--min-samples-leaf", type=int, default=SklearnTreeLearner.min_samples_leaf,
+    p.add_argument("--min-samples-leaf", type=positive_int, default=SklearnTreeLearner.min_samples_leaf,
                    help="sklearn: examples per leaf at least (J48: -M)")  # fmt: skip
-    p.add_argument("--ccp-alpha", type=float, default=SklearnTreeLearner.ccp_alpha,
+    p.add_argument("--ccp-alpha", type=non_negative_float, default=SklearnTreeLearner.ccp_alpha,
                    help="sklearn: cost-complexity pruning strength")  # fmt: skip
-    p.add_argument("--confidence", type=float, default=0.25, help="J48: pruning confidence (-C)")
+    p.add_argument("--confidence", type=open_fraction, default=0.25, help="J48: pruning confidence (-C)")
 
 
 def learner_params(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
@@ -132,14 +149,16 @@ _VIDEO_HELP = "write a video of the run here (.mp4 or .gif; headless machines re
 def add_video_config_options(p: argparse.ArgumentParser) -> None:
     """``--video-size WxH``, ``--video-fps``, ``--no-shadows``, ``--no-caption``."""
     p.add_argument("--video-size", default="640x480", metavar="WxH", help="frame size (default 640x480)")
-    p.add_argument("--video-fps", type=float, default=None, help="frames per simulated second (30 mp4, 20 gif)")
+    p.add_argument(
+        "--video-fps", type=positive_float, default=None, help="frames per simulated second (30 mp4, 20 gif)"
+    )
     p.add_argument("--no-shadows", action="store_true", help="faster frames without shadows")
     p.add_argument("--no-caption", action="store_true", help="no time/action caption on the frames")
 
 
 def add_video_option(p: argparse.ArgumentParser) -> None:
     """``--video PATH`` and the frame options, for ``gait learn``, ``gait experiment`` and ``terrain evaluate``."""
-    p.add_argument("--video", default=None, metavar="PATH", help=_VIDEO_HELP)
+    p.add_argument("--video", default=None, metavar="PATH", type=output_file, help=_VIDEO_HELP)
     add_video_config_options(p)
 
 

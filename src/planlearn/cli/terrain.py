@@ -8,6 +8,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from planlearn.cli.argtypes import (
+    non_negative_float,
+    non_negative_int,
+    output_dir,
+    output_file,
+    positive_float,
+    positive_int,
+)
 from planlearn.cli.gait import say_video
 from planlearn.cli.options import (
     add_executor_options,
@@ -208,23 +216,23 @@ def _add_field_commands(terrain: argparse._SubParsersAction) -> None:
     """generate, calibrate, export-scene."""
     p = terrain.add_parser("generate", help="write a seeded NIST-style step field as CSV (heights in metres)")
     add_field_options(p)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", required=True, help="CSV file to write")
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--out", required=True, type=output_file, help="CSV file to write")
     p.set_defaults(handler=cmd_generate)
 
     p = terrain.add_parser("calibrate", help="always-forward failure rate (and a search's) on seeded fields")
     add_field_options(p)
-    p.add_argument("--count", type=int, default=30, help="fields, seeds SEED … SEED+COUNT-1")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--budget", type=int, default=0, help="search expansions per field (0: forward only)")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--count", type=positive_int, default=30, help="fields, seeds SEED … SEED+COUNT-1")
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--budget", type=non_negative_int, default=0, help="search expansions per field (0: forward only)")
+    p.add_argument("--workers", type=positive_int, default=2)
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_calibrate))
 
     p = terrain.add_parser("export-scene", help="write scene.xml + rover.xml of a field for MuJoCo's viewer")
     p.add_argument("field", help="step-field CSV")
-    p.add_argument("--post-width-m", type=float, default=DEFAULT_POST_WIDTH_M)
-    p.add_argument("--out", required=True, help="directory to write")
+    p.add_argument("--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--out", required=True, type=output_dir, help="directory to write")
     p.set_defaults(handler=cmd_export_scene)
 
 
@@ -233,34 +241,40 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     p = terrain.add_parser("instruct", help="A* instructor on fields, replayed into an examples CSV (resumable)")
     add_source_options(p)
     add_instructor_options(p)
-    p.add_argument("--out", required=True, help="examples CSV (appended to; rerun to resume)")
-    p.add_argument("--max-fields", type=int, default=None, help="stop after this many new fields")
+    p.add_argument("--out", required=True, type=output_file, help="examples CSV (appended to; rerun to resume)")
+    p.add_argument("--max-fields", type=positive_int, default=None, help="stop after this many new fields")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_instruct))
 
     p = terrain.add_parser("train", help="learn a decision tree from examples; print its rules; save it as JSON")
     p.add_argument("--data", required=True, help="examples CSV from `terrain instruct`")
-    p.add_argument("--out", required=True, help="model JSON to write")
+    p.add_argument("--out", required=True, type=output_file, help="model JSON to write")
     add_learner_options(p)
-    p.add_argument("--cv", type=int, default=5, help="folds of field-grouped cross-validation (0: none)")
+    p.add_argument("--cv", type=non_negative_int, default=5, help="folds of field-grouped cross-validation (0: none)")
     p.add_argument("--quiet", action="store_true", help="do not print the rules")
     p.set_defaults(handler=cmd_train)
 
     p = terrain.add_parser("dagger", help="DAgger rounds: the tree drives, the instructor labels its states")
     p.add_argument("--data", required=True, help="examples CSV from `terrain instruct` (the first round's data)")
-    p.add_argument("--dagger-out", required=True, help="CSV collecting the labelled examples (resumable)")
-    p.add_argument("--out", required=True, help="model JSON trained on everything")
-    p.add_argument("--rounds", type=int, default=2)
-    p.add_argument("--count", type=int, default=60, help="fresh fields per round")
-    p.add_argument("--seed", type=int, default=20000, help="first seed; round r uses SEED + r·COUNT onwards")
+    p.add_argument(
+        "--dagger-out", required=True, type=output_file, help="CSV collecting the labelled examples (resumable)"
+    )
+    p.add_argument("--out", required=True, type=output_file, help="model JSON trained on everything")
+    p.add_argument("--rounds", type=positive_int, default=2)
+    p.add_argument("--count", type=positive_int, default=60, help="fresh fields per round")
+    p.add_argument(
+        "--seed", type=non_negative_int, default=20000, help="first seed; round r uses SEED + r·COUNT onwards"
+    )
     add_field_options(p)
-    p.add_argument("--states", type=int, default=6, help="states of each run the instructor labels")
-    p.add_argument("--labels", type=int, default=3, help="actions of the instructor's path recorded per state")
-    p.add_argument("--state-seed", type=int, default=0, help="seeds the choice of the states labelled at random")
-    p.add_argument("--budget", type=int, default=150, help="A* expansions per labelling search")
-    p.add_argument("--weight", type=float, default=2.0, help="heuristic weight of the labelling searches")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--states", type=positive_int, default=6, help="states of each run the instructor labels")
+    p.add_argument("--labels", type=positive_int, default=3, help="actions of the instructor's path recorded per state")
+    p.add_argument(
+        "--state-seed", type=non_negative_int, default=0, help="seeds the choice of the states labelled at random"
+    )
+    p.add_argument("--budget", type=positive_int, default=150, help="A* expansions per labelling search")
+    p.add_argument("--weight", type=non_negative_float, default=2.0, help="heuristic weight of the labelling searches")
+    p.add_argument("--workers", type=positive_int, default=2)
     add_learner_options(p)
     p.add_argument("--quiet", action="store_true")
     add_executor_options(p, workers=False)
@@ -274,24 +288,26 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     add_source_options(p)
     add_instructor_options(p)
     p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=list(CONTROLLERS))
-    p.add_argument("--random-seed", type=int, default=0, help="seed of the random controller")
-    p.add_argument("--json", help="write per-field results (each run's path and actions too) here")
+    p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
+    p.add_argument("--json", type=output_file, help="write per-field results (each run's path and actions too) here")
     p.add_argument("--no-plots", action="store_true", help="no figures beside --json (summary, height maps, tree)")
-    p.add_argument("--plot-fields", type=int, default=0, metavar="N", help="height maps of the first N fields only")
+    p.add_argument(
+        "--plot-fields", type=non_negative_int, default=0, metavar="N", help="height maps of the first N fields only"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_video_option(p)  # --video run.mp4: each controller on the first field, as run.<controller>.mp4
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_evaluate))
 
     p = terrain.add_parser("video", help="film a controller driving the rover over a field to mp4/gif")
-    p.add_argument("--out", required=True, help="video file (.mp4 or .gif)")
+    p.add_argument("--out", required=True, type=output_file, help="video file (.mp4 or .gif)")
     p.add_argument("--field", default=None, metavar="CSV", help="step-field CSV (else generated: --pattern, --seed)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the generated field")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the generated field")
     add_field_options(p)
     p.add_argument("--controller", default="instructor", choices=list(CONTROLLERS))
     p.add_argument("--model", default=None, help="tree model JSON (for --controller tree)")
-    p.add_argument("--random-seed", type=int, default=0, help="seed of the random controller")
-    p.add_argument("--max-actions", type=int, default=None, help="stop after this many actions")
+    p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
+    p.add_argument("--max-actions", type=positive_int, default=None, help="stop after this many actions")
     add_instructor_options(p)
     add_video_config_options(p)
     p.set_defaults(handler=cmd_video)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from planlearn.cli.argtypes import non_negative_int, output_file
 from planlearn.io import read_json
 from planlearn.sim.render import check_gl
 from planlearn.terrain.control.policies import CONTROLLERS
@@ -81,33 +82,35 @@ def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
 
     p = plot.add_parser("evaluation", help="summary and height maps with paths beside an evaluate JSON")
     p.add_argument("json", help="`terrain evaluate --json` file")
-    p.add_argument("--max-fields", type=int, default=4, help="height maps for at most this many fields")
+    p.add_argument("--max-fields", type=non_negative_int, default=4, help="height maps for at most this many fields")
     p.add_argument("--trace", action="store_true", help="re-run the controllers when the JSON has no paths")
     p.set_defaults(handler=cmd_plot_evaluation)
 
     p = plot.add_parser("tree", help="the learned tree as a figure (model.json → model.tree.png)")
     p.add_argument("model", help="`terrain train --out` model JSON")
-    p.add_argument("--out", default=None, help="PNG to write")
-    p.add_argument("--max-depth", type=int, default=5, help="draw deeper subtrees as their majority leaf (0: all)")
+    p.add_argument("--out", default=None, type=output_file, help="PNG to write")
+    p.add_argument(
+        "--max-depth", type=non_negative_int, default=5, help="draw deeper subtrees as their majority leaf (0: all)"
+    )
     p.set_defaults(handler=cmd_plot_tree)
 
     p = plot.add_parser("field", help="a field's height map with the controllers' paths (runs them)")
     p.add_argument("field", help="step-field CSV")
     p.add_argument("--controllers", nargs="+", default=["instructor", "tree"], choices=list(CONTROLLERS))
     p.add_argument("--model", default=None, help="tree model JSON (the tree is left out without it)")
-    p.add_argument("--out", default=None, help="PNG to write (default FIELD.map.png)")
+    p.add_argument("--out", default=None, type=output_file, help="PNG to write (default FIELD.map.png)")
     p.set_defaults(handler=cmd_plot_field)
 
     p = plot.add_parser("regions", help="the feature regions over one range image (Figure 2)")
-    p.add_argument("--out", default=str(DEFAULT_OUT), help=f"PNG to write (default {DEFAULT_OUT})")
-    p.add_argument("--seed", type=int, default=3, help="random field seen in the range image")
+    p.add_argument("--out", default=str(DEFAULT_OUT), type=output_file, help=f"PNG to write (default {DEFAULT_OUT})")
+    p.add_argument("--seed", type=non_negative_int, default=3, help="random field seen in the range image")
     p.set_defaults(handler=cmd_plot_regions)
 
     p = sub.add_parser("report", help="one self-contained HTML page of a run directory's tables and figures")
     p.add_argument("run_dir", metavar="RUN_DIR", help="directory a run wrote its results to")
-    p.add_argument("--out", default=None, help=f"HTML file to write (default RUN_DIR/{REPORT_NAME})")
+    p.add_argument("--out", default=None, type=output_file, help=f"HTML file to write (default RUN_DIR/{REPORT_NAME})")
     p.add_argument("--title", default=None, help="page title")
-    p.add_argument("--max-fields", type=int, default=4, help="height maps with paths per evaluation")
+    p.add_argument("--max-fields", type=non_negative_int, default=4, help="height maps with paths per evaluation")
     p.set_defaults(handler=cmd_report)
 
     p = sub.add_parser("check-gl", help="which headless GL back-ends render here (each in a fresh process)")
