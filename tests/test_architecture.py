@@ -119,12 +119,13 @@ def _room(name: str) -> str:
 
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
-GROUND = {"errors", "io", "search", "parallel", "sim", "_lazy"}
+GROUND = {"errors", "io", "locks", "search", "parallel", "sim", "_lazy"}
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
 ALLOWED: dict[str, set[str]] = {
     "_lazy": set(),
     "errors": set(),
     "io": {"errors"},
+    "locks": {"errors"},
     "search": set(),
     "parallel": set(),
     "sim": {"errors"},

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from planlearn.cli import main
+from planlearn.cli.main import main
 
 
 def test_gait_plan_prints_the_loop_constraints_and_bounds(capsys) -> None:

@@ -46,7 +46,7 @@ def test_resuming_with_another_configuration_is_refused(tmp_path) -> None:
     out = tmp_path / "out.json"
     run_experiment(1, seed=0, config=QUICK, workers=1, json_path=out, progress=False)
     other = GaitConfig(time_limit_s=4.0, constrained=False, hill=HillClimbConfig(max_trials=3))
-    with pytest.raises(InputError, match="different configuration"):
+    with pytest.raises(InputError, match=r"other settings \(constrained: True in the file, False now\)"):
         run_experiment(1, seed=0, config=other, workers=1, json_path=out, progress=False)
     out.write_text("{ not json")
     with pytest.raises(InputError, match=r"out\.json:1:3"):
@@ -59,3 +59,52 @@ def test_summary_is_over_successful_attempts() -> None:
     assert s == {"attempts": 3, "successes": 2, "min": 9, "max": 92, "mean": 50.5, "median": 50.5}
     table = format_table({"ours": s})
     assert "ours" in table and "50.5" in table
+
+
+def test_a_rerun_with_fewer_or_other_seeds_keeps_every_finished_attempt(tmp_path) -> None:
+    out = tmp_path / "out.json"
+    run_experiment(3, seed=0, config=QUICK, workers=2, json_path=out, progress=False)
+    fewer = run_experiment(1, seed=0, config=QUICK, workers=1, json_path=out, progress=False)
+    assert [r["seed"] for r in fewer["attempts"]] == [0], "the run reports what it was asked for"
+    other = run_experiment(1, seed=7, config=QUICK, workers=1, json_path=out, progress=False)
+    assert [r["seed"] for r in other["attempts"]] == [7]
+    saved = json.loads(out.read_text())
+    assert [r["seed"] for r in saved["attempts"]] == [0, 1, 2, 7], "nothing finished is ever dropped"
+    assert saved["summary"]["attempts"] == 4
+
+
+def test_the_domain_is_compared_by_its_contents_not_its_path(tmp_path, monkeypatch) -> None:
+    import dataclasses
+    import shutil
+
+    from planlearn.gait.domain import DEFAULT_DOMAIN
+
+    copy = tmp_path / "walking.domain"
+    shutil.copy(DEFAULT_DOMAIN, copy)
+    out = tmp_path / "out.json"
+    config = dataclasses.replace(QUICK, domain_path=str(copy))
+    run_experiment(1, seed=0, config=config, workers=1, json_path=out, progress=False)
+    monkeypatch.chdir(tmp_path)  # the same file spelled ./walking.domain is the same domain
+    same = dataclasses.replace(QUICK, domain_path="./walking.domain")
+    resumed = run_experiment(1, seed=0, config=same, workers=1, json_path=out, progress=False)
+    assert resumed["attempts"][0]["trials"] >= 1
+    copy.write_text(copy.read_text().replace("# ", "#  ", 1) + "\n# edited\n")  # edited in place
+    with pytest.raises(InputError, match="domain file contents"):
+        run_experiment(1, seed=0, config=same, workers=1, json_path=out, progress=False)
+
+
+def test_a_second_writer_of_the_same_file_is_refused(tmp_path) -> None:
+    from planlearn.locks import OutputLockedError, exclusive
+
+    out = tmp_path / "out.json"
+    with exclusive(out), pytest.raises(OutputLockedError, match="another planlearn process is writing it"):
+        # the lock is per process and re-entrant only there: a fork stands for the second process
+        import multiprocessing as mp
+
+        ctx = mp.get_context("fork")
+        with ctx.Pool(1) as pool:
+            pool.apply(_run_one, (str(out),))
+
+
+def _run_one(out: str) -> None:
+    run_experiment(1, seed=0, config=QUICK, workers=1, json_path=out, progress=False)

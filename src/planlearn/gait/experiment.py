@@ -7,10 +7,10 @@ experiment resumes from the attempts it already has (same configuration required
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-import statistics
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -18,7 +18,6 @@ from typing import Any
 
 import numpy as np
 
-from planlearn.errors import InputError, SourceLocation
 from planlearn.gait.constraints import PlanConstraints, solve_plan
 from planlearn.gait.controller import PlanController
 from planlearn.gait.domain import DEFAULT_DOMAIN, Domain
@@ -26,8 +25,9 @@ from planlearn.gait.domain_parser import load_domain
 from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome, hill_climb
 from planlearn.gait.parameter_space import ParameterSpace
 from planlearn.gait.planner import LoopPlan, find_loop_plan
+from planlearn.gait.results import load_attempts, save_attempts, summarise
 from planlearn.gait.robot import Biped, BipedConfig
-from planlearn.io import atomic_write_json, read_json
+from planlearn.locks import exclusive
 from planlearn.parallel import make_executor
 
 PAPER_ROW = {"attempts": 15, "successes": 14, "min": 9, "max": 92, "mean": 42.0, "median": None}
@@ -147,20 +147,6 @@ def _attempt_job(job: tuple[int, GaitConfig]) -> dict[str, Any]:
     return run_attempt(seed, config).to_json()
 
 
-def summarise(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
-    """The paper's row: trials statistics are over the successful attempts, as the paper reports them."""
-    records = list(records)
-    trials = [r["trials"] for r in records if r["success"]]
-    return {
-        "attempts": len(records),
-        "successes": len(trials),
-        "min": min(trials) if trials else None,
-        "max": max(trials) if trials else None,
-        "mean": statistics.fmean(trials) if trials else None,
-        "median": statistics.median(trials) if trials else None,
-    }
-
-
 def format_table(rows: dict[str, dict[str, Any]]) -> str:
     width = max(28, *(len(name) for name in rows))
     head = f"{'':{width}s} {'attempts':>8s} {'successes':>9s} {'min':>5s} {'max':>5s} {'mean':>6s} {'median':>6s}"
@@ -178,18 +164,6 @@ def format_table(rows: dict[str, dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _load_resume(path: Path, config: GaitConfig) -> dict[int, dict[str, Any]]:
-    if not path.exists():
-        return {}
-    saved = read_json(path)
-    if not isinstance(saved, dict) or saved.get("config") != config.to_json():
-        raise InputError(
-            SourceLocation(str(path)),
-            "holds an experiment with a different configuration; choose another --json path or delete it",
-        )
-    return {int(r["seed"]): r for r in saved.get("attempts", [])}
-
-
 def run_experiment(
     attempts: int,
     seed: int,
@@ -198,28 +172,25 @@ def run_experiment(
     json_path: str | Path | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Attempt i uses seed ``seed + i`` (so ``gait learn --seed`` reproduces it alone)."""
+    """Attempt i uses seed ``seed + i`` (so ``gait learn --seed`` reproduces it alone). With ``json_path`` the
+    finished attempts are kept in that file (:mod:`planlearn.gait.results`): a rerun resumes them, and keeps every
+    attempt the file has even when it asks for fewer or other seeds. The result holds the attempts asked for."""
     from tqdm import tqdm
 
     path = Path(json_path) if json_path else None
-    done = _load_resume(path, config) if path else {}
-    seeds = [seed + i for i in range(attempts)]
-    todo = [(s, config) for s in seeds if s not in done]
-    t0 = time.perf_counter()
-
-    def save() -> dict[str, Any]:
-        recs = [done[s] for s in seeds if s in done]
-        out = {"config": config.to_json(), "seed": seed, "attempts": recs, "summary": summarise(recs)}
-        if path:
-            atomic_write_json(path, out)
-        return out
-
-    bar = tqdm(total=attempts, initial=attempts - len(todo), desc="attempts", disable=not progress, unit="att")
-    with bar:
-        for (s, _), rec in make_executor(workers).map_unordered(_attempt_job, todo):
-            done[s] = rec
-            save()
-            bar.update(1)
-    out = save()
+    with exclusive(path) if path else contextlib.nullcontext():  # one writer per file
+        done = load_attempts(path, config.to_json()) if path else {}
+        seeds = [seed + i for i in range(attempts)]
+        todo = [(s, config) for s in seeds if s not in done]
+        t0 = time.perf_counter()
+        bar = tqdm(total=attempts, initial=attempts - len(todo), desc="attempts", disable=not progress, unit="att")
+        with bar:
+            for (s, _), rec in make_executor(workers).map_unordered(_attempt_job, todo):
+                done[s] = rec
+                if path:
+                    save_attempts(path, config.to_json(), done)  # after each attempt: an interruption keeps it
+                bar.update(1)
+    records = [done[s] for s in seeds]
+    out = {"config": config.to_json(), "seed": seed, "attempts": records, "summary": summarise(records)}
     out["wall_time_s"] = time.perf_counter() - t0
     return out

@@ -14,16 +14,18 @@ import io
 import json
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol, TypeVar
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
-from planlearn.io import atomic_write_text
+from planlearn.io import atomic_write_json, atomic_write_text, read_json
+from planlearn.locks import exclusive
 from planlearn.parallel import make_executor
+from planlearn.records import differences, listed, plain
 from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN
 from planlearn.terrain.learning.features import FeatureConfig, feature_names
 from planlearn.terrain.learning.sensing import FieldSetup
@@ -58,6 +60,34 @@ class FieldExamples:
 
 def header(config: FeatureConfig | None = None) -> list[str]:
     return [*ID_COLUMNS, *feature_names(config or FeatureConfig()), LABEL_COLUMN]
+
+
+def settings_path(out: str | Path) -> Path:
+    """Where the settings an examples CSV was made with are recorded: ``examples.csv`` → ``examples.settings.json``."""
+    out = Path(out)
+    return out.with_name(out.stem + ".settings.json")
+
+
+def _check_settings(out: Path, log: Path, settings: Mapping[str, Any]) -> None:
+    """Record the run's settings beside a new output, or refuse to resume one made with other settings."""
+    record = settings_path(out)
+    if record.exists():
+        recorded = read_json(record)
+        diffs = differences(recorded, settings) if isinstance(recorded, dict) else ["the record is not an object"]
+        if diffs:
+            raise InputError(
+                SourceLocation(str(out)),
+                f"was made with other settings ({listed(diffs)}; recorded in {record.name}); write to another "
+                f"--out, or delete it with its {log.name} and {record.name}",
+            )
+        return
+    if read_log(log):
+        raise InputError(
+            SourceLocation(str(log)),
+            f"holds fields of a run that recorded no settings (an earlier planlearn), so a resume could mix two "
+            f"settings; delete it and {out.name}, or write to another --out",
+        )
+    atomic_write_json(record, plain(settings))
 
 
 def log_path(out: str | Path) -> Path:
@@ -173,13 +203,35 @@ def collect(
     progress: bool = True,
     max_fields: int | None = None,
     desc: str = "fields",
+    *,
+    settings: Mapping[str, Any],
 ) -> InstructSummary:
-    """Run the jobs whose ids are not yet in ``out`` (in parallel) and append each one's rows as it finishes."""
+    """Run the jobs whose ids are not yet in ``out`` (in parallel) and append each one's rows as it finishes.
+
+    ``settings`` are everything besides the fields that changes the rows (search budget, rover, features, …): they
+    are recorded beside a new ``out`` and a resume under other settings is refused, naming the differences. One
+    process writes ``out`` at a time (a second one is refused)."""
+    out = Path(out)
+    with exclusive(out):
+        return _collect(jobs, run, out, features, workers, progress, max_fields, desc, settings)
+
+
+def _collect(
+    jobs: Sequence[J],
+    run: Callable[[J], FieldExamples],
+    out: Path,
+    features: FeatureConfig,
+    workers: int,
+    progress: bool,
+    max_fields: int | None,
+    desc: str,
+    settings: Mapping[str, Any],
+) -> InstructSummary:
     from tqdm import tqdm
 
-    out = Path(out)
     log = log_path(out)
     jobs = list({j.field_id: j for j in jobs}.values())
+    _check_settings(out, log, settings)
     done = _reconcile(out, log, header(features))
     _check_fingerprints(log, done, jobs)
     todo = [j for j in jobs if j.field_id not in done]

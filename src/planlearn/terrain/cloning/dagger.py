@@ -16,9 +16,10 @@ resumable writer as ``terrain instruct`` (ids ``dagger<round>/<field>``), so an 
 
 from __future__ import annotations
 
+import hashlib
 import zlib
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -144,12 +145,19 @@ def dagger(
     config, rover, features = config or DaggerConfig(), rover or RoverConfig(), features or FeatureConfig()
     params = params or {}
     base_data = read_examples(base)
+    # What the labelled rows depend on, besides the fields: later rounds may be added to a file (they build on the
+    # earlier ones), so the number of rounds is not among them; the base examples are, by their bytes.
+    settings = {
+        "made_by": "dagger", "dagger": asdict(replace(config, rounds=0)), "learner": learner, "params": params,
+        "rover": asdict(rover), "features": asdict(features),
+        "base_sha256": hashlib.sha256(Path(base).read_bytes()).hexdigest()[:16],
+    }  # fmt: skip
     history = []
     for r, sources in enumerate(rounds_sources[: config.rounds], start=1):
         data = _aggregate(base_data, out, before_round=r)  # on a resumed run too: only the earlier rounds' rows
         model = train(data, learner, params)
         jobs = [DaggerJob(FieldSetup(s, rover, features), r, model_to_json(model), config) for s in sources]
-        collect(jobs, run_dagger_job, out, features, workers, progress, desc=f"dagger round {r}")
+        collect(jobs, run_dagger_job, out, features, workers, progress, desc=f"dagger round {r}", settings=settings)
         added = len(_aggregate(base_data, out, before_round=r + 1)) - len(data)
         history.append(DaggerRound(r, len(data) + added, added, model.n_leaves))
     return train(_aggregate(base_data, out, before_round=len(history) + 1), learner, params), history
