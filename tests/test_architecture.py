@@ -127,7 +127,7 @@ ALLOWED: dict[str, set[str]] = {
     "io": {"errors"},
     "locks": {"errors"},
     "search": set(),
-    "parallel": set(),
+    "parallel": {"errors"},
     "sim": {"errors"},
     "gait": GROUND,
     **{room: GROUND | {"terrain"} | set(TERRAIN_ROOMS[:i]) for i, room in enumerate(TERRAIN_ROOMS)},

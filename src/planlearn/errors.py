@@ -48,3 +48,7 @@ class RenderUnavailableError(PlanlearnError, RuntimeError):
     A ``RuntimeError`` as well, since that is what ``planlearn.envs`` raised before the error moved here, and a
     ``PlanlearnError`` so that the CLI prints it as one line saying what to set or install.
     """
+
+
+class MissingDependencyError(PlanlearnError, RuntimeError):
+    """An optional part needs a package (an extra) or a program that is not installed; the message says which."""

@@ -15,11 +15,14 @@ from __future__ import annotations
 import contextlib
 import multiprocessing as mp
 import os
+import socket
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextvars import ContextVar
 from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar
+
+from planlearn.errors import MissingDependencyError, PlanlearnError
 
 A = TypeVar("A")
 R = TypeVar("R")
@@ -108,7 +111,7 @@ class RayExecutor:
         try:
             import ray
         except ImportError:
-            raise RuntimeError(RAY_MISSING) from None
+            raise MissingDependencyError(RAY_MISSING) from None
         if self._depth == 0 and not ray.is_initialized():
             import logging
 
@@ -122,10 +125,13 @@ class RayExecutor:
                     log_to_driver=False,  # job functions print nothing; workers' warnings stay in Ray's logs
                     **kwargs,
                 )
-            elif self.address.startswith("ray://"):
-                ray.init(address=self.address, **kwargs)  # Ray Client forwards other options to the server
             else:
-                ray.init(address=self.address, logging_level=logging.WARNING, log_to_driver=False, **kwargs)
+                if self.address != "auto":
+                    check_reachable(self.address)  # ray.init would retry an unreachable address for minutes
+                if self.address.startswith("ray://"):
+                    ray.init(address=self.address, **kwargs)  # Ray Client forwards other options to the server
+                else:
+                    ray.init(address=self.address, logging_level=logging.WARNING, log_to_driver=False, **kwargs)
             self._started = True
         self._depth += 1
         return ray
@@ -166,6 +172,19 @@ class RayExecutor:
                     ray.cancel(ref, force=True)
         finally:
             self._close()
+
+
+def check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """Refuse a Ray address (``HOST:PORT`` or ``ray://HOST:PORT``) that does not accept a TCP connection."""
+    hostport = address.removeprefix("ray://")
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():
+        raise PlanlearnError(f"--address {address!r}: expected HOST:PORT, ray://HOST:PORT or auto")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise PlanlearnError(f"cannot reach the Ray cluster at {address}: {exc.strerror or exc}") from None
 
 
 # ---- choosing an executor ----------------------------------------------------------------------------------

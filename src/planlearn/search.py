@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import math
+import time
 from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 from typing import Generic, Literal, TypeVar
@@ -130,6 +132,7 @@ class LoopSearchResult(Generic[S, A]):
     rejected: int
     budget_exhausted: bool
     max_depth: int
+    timed_out: bool = False  # the search's wall-clock limit ran out first
 
 
 @dataclass(frozen=True)
@@ -144,13 +147,23 @@ class _BudgetExhausted(Exception):
     pass
 
 
+class _TimedOut(Exception):
+    pass
+
+
 class _LoopDFS(Generic[S, A]):
     """One depth-first search with the current path held explicitly, so backtracking restores it."""
 
     def __init__(
-        self, successors: Successors[S, A], is_forward: Callable[[A], bool], key: Callable[[S], Hashable], budget: int
+        self,
+        successors: Successors[S, A],
+        is_forward: Callable[[A], bool],
+        key: Callable[[S], Hashable],
+        budget: int,
+        deadline: float = math.inf,  # time.monotonic() after which the search gives up
     ) -> None:
         self.successors, self.is_forward, self.key, self.budget = successors, is_forward, key, budget
+        self.deadline = deadline
         self.states: list[S] = []
         self.actions: list[A] = []
         self.index: dict[Hashable, int] = {}
@@ -171,6 +184,8 @@ class _LoopDFS(Generic[S, A]):
         """
         if self.expanded >= self.budget:
             raise _BudgetExhausted
+        if self.expanded % 64 == 0 and time.monotonic() > self.deadline:  # a clock read per 64 expansions is free
+            raise _TimedOut
         self.expanded += 1
         here = len(self.states) - 1
         low, visited = here, {self.key(state)}
@@ -217,6 +232,7 @@ def find_loop(
     key: Callable[[S], Hashable] = _identity,
     iterative: bool = True,
     budget: int = 2_000_000,
+    time_limit_s: float | None = None,
 ) -> LoopSearchResult[S, A]:
     """Find prefix + loop with at most ``max_depth`` actions whose loop contains a forward action.
 
@@ -224,9 +240,11 @@ def find_loop(
     1 to ``max_depth`` (iterative deepening), so the first loop found is a shortest one; without it this is
     a single depth-first search, which returns the first loop in successor order. Failed subtrees that never
     returned to the path above them are remembered (with the states they visited) so that they are not
-    searched again from another path; this prunes without losing loops.
+    searched again from another path; this prunes without losing loops. ``budget`` caps the expansions and
+    ``time_limit_s`` the wall time (an explosive domain can take minutes within a depth bound).
     """
-    dfs: _LoopDFS[S, A] = _LoopDFS(successors, is_forward, key, budget)
+    deadline = math.inf if time_limit_s is None else time.monotonic() + time_limit_s
+    dfs: _LoopDFS[S, A] = _LoopDFS(successors, is_forward, key, budget, deadline)
     bounds = range(1, max_depth + 1) if iterative else range(max_depth, max_depth + 1)
     try:
         for bound in bounds:
@@ -235,4 +253,6 @@ def find_loop(
                 return LoopSearchResult(found, dfs.expanded, dfs.rejected, False, max_depth)
     except _BudgetExhausted:
         return LoopSearchResult(None, dfs.expanded, dfs.rejected, True, max_depth)
+    except _TimedOut:
+        return LoopSearchResult(None, dfs.expanded, dfs.rejected, False, max_depth, timed_out=True)
     return LoopSearchResult(None, dfs.expanded, dfs.rejected, False, max_depth)

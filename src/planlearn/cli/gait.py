@@ -30,7 +30,7 @@ from planlearn.io import atomic_write_json, read_json
 
 # The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
 if TYPE_CHECKING:
-    from planlearn.gait.experiment import AttemptRecord, GaitConfig
+    from planlearn.gait.experiment import AttemptRecord, GaitConfig, GaitProblem
     from planlearn.gait.hillclimb import Trial
     from planlearn.viz.video import VideoInfo
 
@@ -40,6 +40,10 @@ def add_gait_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--domain", default=str(DEFAULT_DOMAIN), help="action-domain file (default: walking)")
     p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
     p.add_argument("--margin", type=positive_float, default=1e-3, help="margin that makes strict inequalities closed")
+    p.add_argument(
+        "--plan-time-limit-s", type=positive_float, default=120.0,
+        help="give up the loop search after this many seconds (an explosive domain can take minutes)",
+    )  # fmt: skip
     p.add_argument("--asymmetric", action="store_true", help="left and right steps get their own parameters")
     p.add_argument("--untied-prefix", action="store_true", help="the run-up into the loop gets its own parameters")
 
@@ -88,10 +92,15 @@ def gait_config(args: argparse.Namespace) -> GaitConfig:
 
 
 # ---- handlers ------------------------------------------------------------------------------------------------
-def cmd_plan(args: argparse.Namespace) -> int:
+def planned(args: argparse.Namespace) -> GaitProblem:
+    """Plan and solve first, within the time limit (workers forked after this reuse the result)."""
     from planlearn.gait.experiment import problem
 
-    gait = problem(plan_config(args))
+    return problem(plan_config(args), args.plan_time_limit_s)
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    gait = planned(args)
     print(gait.plan.format())
     print()
     print(gait.constraints.format())
@@ -107,6 +116,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         print(f"trial {trial.index:4d}  distance {o.distance_m:6.3f} m  best {best:6.3f} m  {o.reason}")
 
     config = gait_config(args)
+    planned(args)
     rec = run_attempt(args.seed, config, on_trial=show)
     verdict = "reached the target" if rec.success else "did not reach the target"
     print(f"seed {rec.seed}: {verdict} after {rec.trials} trials; best distance {rec.best_distance_m:.3f} m")
@@ -125,6 +135,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     from planlearn.viz.gait_plots import write_experiment_plots
 
     config = gait_config(args)
+    planned(args)
     out = run_experiment(args.attempts, args.seed, config, workers=args.workers, json_path=args.json)
     if args.json:
         figures = write_experiment_plots(args.json, out)
@@ -144,6 +155,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def cmd_space(args: argparse.Namespace) -> int:
     from planlearn.gait.analysis import format_space_report, space_report
 
+    planned(args)
     report = space_report(
         gait_config(args), samples=args.samples, seed=args.seed, volume_samples=args.volume_samples,
         workers=args.workers,

@@ -36,6 +36,9 @@ def load_domain(path: str | Path) -> Domain:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(SourceLocation(str(p)), f"cannot read domain file: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        line = p.read_bytes()[: exc.start].count(b"\n") + 1
+        raise InputError(SourceLocation(str(p), line), "not UTF-8 text: a domain file is text") from None
     return parse_domain(text, str(p))
 
 

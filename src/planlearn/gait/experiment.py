@@ -83,18 +83,23 @@ class GaitProblem:
     constraints: PlanConstraints
 
 
-def problem(config: GaitConfig) -> GaitProblem:
-    """The problem of a configuration; cached per process (planning and solving take a few seconds)."""
-    return _problem(config.domain_path, config.max_depth, config.margin, config.tie_prefix, config.symmetric)
+_PROBLEMS: dict[tuple[str, int, float, bool, bool], GaitProblem] = {}  # per process, a few configurations
 
 
-@lru_cache(maxsize=4)
-def _problem(domain_path: str, max_depth: int, margin: float, tie_prefix: bool, symmetric: bool) -> GaitProblem:
-    domain = load_domain(domain_path)
-    plan = find_loop_plan(domain, max_depth=max_depth)
-    return GaitProblem(
-        domain, plan, solve_plan(domain, plan, margin=margin, tie_prefix=tie_prefix, symmetric=symmetric)
-    )
+def problem(config: GaitConfig, plan_time_limit_s: float | None = None) -> GaitProblem:
+    """The problem of a configuration; cached per process (planning and solving take a few seconds). The loop
+    search gives up after ``plan_time_limit_s`` (an error saying so); a problem found is the same whatever the
+    limit, so the limit is not part of the cache's key."""
+    key = (config.domain_path, config.max_depth, config.margin, config.tie_prefix, config.symmetric)
+    if key not in _PROBLEMS:
+        domain = load_domain(config.domain_path)
+        plan = find_loop_plan(domain, max_depth=config.max_depth, time_limit_s=plan_time_limit_s)
+        constraints = solve_plan(domain, plan, margin=config.margin, tie_prefix=config.tie_prefix,
+                                 symmetric=config.symmetric)  # fmt: skip
+        if len(_PROBLEMS) >= 4:
+            _PROBLEMS.pop(next(iter(_PROBLEMS)))  # the oldest
+        _PROBLEMS[key] = GaitProblem(domain, plan, constraints)
+    return _PROBLEMS[key]
 
 
 def attempt_perturbation(seed: int, config: GaitConfig) -> tuple[float, float]:

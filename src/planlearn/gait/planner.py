@@ -292,20 +292,33 @@ def _why_not(reasoner: Reasoner, state: State, action: GroundAction) -> str:
     return f"the initial state does not entail {' and '.join(missing)}"
 
 
-def find_loop_plan(domain: Domain, max_depth: int = 24, iterative: bool = True, budget: int = 2_000_000) -> LoopPlan:
-    """The first loop (shortest, with ``iterative``) whose loop segment contains a forward action."""
+def find_loop_plan(
+    domain: Domain,
+    max_depth: int = 24,
+    iterative: bool = True,
+    budget: int = 2_000_000,
+    time_limit_s: float | None = None,
+) -> LoopPlan:
+    """The first loop (shortest, with ``iterative``) whose loop segment contains a forward action; the search gives
+    up after ``budget`` expanded states or ``time_limit_s`` seconds, with a :class:`PlanlearnError` saying which."""
     actions = ground_actions(domain)
     reasoner = Reasoner(domain)
     start = initial_state(domain)
     successors = reasoner.successors(actions)
-    result = find_loop(start, successors, lambda a: a.forward, max_depth, lambda s: s.key, iterative, budget)
+    result = find_loop(
+        start, successors, lambda a: a.forward, max_depth, lambda s: s.key, iterative, budget, time_limit_s
+    )
     if result.found is None:
         if not any(True for _ in successors(start)):
             reasons = "; ".join(f"{a.signature}: {_why_not(reasoner, start, a)}" for a in actions)
             raise PlanlearnError(f"{domain.path}: no action applies in the initial state ({reasons})")
         if not any(a.forward for a in actions):
             raise PlanlearnError(f"{domain.path}: no action is flagged 'forward', so no loop can be accepted")
-        why = "the search budget ran out" if result.budget_exhausted else "none exists"
+        why = "none exists"
+        if result.budget_exhausted:
+            why = f"the search budget of {budget} states ran out"
+        elif result.timed_out:
+            why = f"the time limit of {time_limit_s:g} s ran out: raise --plan-time-limit-s or lower --max-depth"
         raise PlanlearnError(
             f"{domain.path}: no loop containing a forward action within depth {max_depth} ({why}; "
             f"{result.expanded} states expanded, {result.rejected} loops rejected without a forward action)"

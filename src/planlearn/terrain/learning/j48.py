@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.errors import MissingDependencyError
 from planlearn.terrain.learning.trees import TreeModel, tree_from_nodes
 
 _J48_LINE = re.compile(r"^(?P<bars>(?:\|\s+)*)(?P<attr>.+?) (?P<op><=|>) (?P<value>\S+)(?:: (?P<leaf>.+))?$")
@@ -147,7 +148,7 @@ class J48Learner:
     ) -> tuple[list[str], str, list[int]]:
         why = weka_available()
         if why is not None:
-            raise RuntimeError(why)
+            raise MissingDependencyError(f"the J48 learner: {why}")
         classes = sorted(set(map(str, y)))
         labels = [float(classes.index(str(c))) for c in y]
         options = ["-C", str(self.confidence), "-M", str(self.min_instances)]

@@ -1,0 +1,122 @@
+"""One error path: every bad option value, unwritable output and expected failure is one line and exit status 2,
+before any work; only a bug prints a traceback, and says it is one (exit 1)."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+from planlearn.cli.main import main
+
+
+def _refused(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
+    """Run a command that argparse must refuse; its one-line message."""
+    with pytest.raises(SystemExit) as exited:
+        main(argv)
+    assert exited.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return err.strip().splitlines()[-1]
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["terrain", "instruct", "--count", "-1", "--out", "x.csv"], "--count: expected a positive integer, got '-1'"),
+        (["terrain", "instruct", "--count", "2", "--weight", "nan", "--out", "x.csv"], "--weight: expected a finite"),
+        (
+            ["terrain", "generate", "--post-width-m", "0", "--out", "f.csv"],
+            "--post-width-m: expected a finite number > 0",
+        ),
+        (["terrain", "generate", "--pallets", "0", "--out", "f.csv"], "--pallets: expected a positive integer"),
+        (["terrain", "generate", "--max-units", "0", "--out", "f.csv"], "--max-units: expected a positive integer"),
+        (["terrain", "generate", "--seed", "1_000", "--out", "f.csv"], "--seed: expected an integer ≥ 0, got '1_000'"),
+        (["terrain", "import-png", "m.png", "--height-scale-m", "inf", "--out", "f.csv"], "--height-scale-m: expected"),
+        (["terrain", "import-png", "m.png", "--height-scale-m", "1", "--unit-m", "0", "--out", "f.csv"], "--unit-m"),
+        (["gait", "learn", "--max-trials", "0"], "--max-trials: expected a positive integer"),
+        (["gait", "experiment", "--noise", "-0.1"], "--noise: expected a finite number > 0"),
+        (["gait", "video", "--out", "x.mp4", "--video-fps", "inf"], "--video-fps: expected a finite number > 0"),
+    ],
+)
+def test_bad_option_values_are_refused_naming_the_option(argv, expected, capsys, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert expected in _refused(argv, capsys)
+    assert not list(tmp_path.iterdir()), "refused before anything was written"
+
+
+def test_outputs_are_checked_before_any_work(tmp_path: Path, capsys) -> None:
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("x")
+    under_a_file = str(a_file / "out.csv")
+    msg = _refused(["terrain", "instruct", "--count", "2", "--out", under_a_file], capsys)
+    assert "is a file, not a directory" in msg
+    msg = _refused(["terrain", "evaluate", "--count", "2", "--json", str(tmp_path)], capsys)
+    assert "is a directory; expected a file to write" in msg
+    msg = _refused(["terrain", "export-scene", "field.csv", "--out", str(a_file)], capsys)
+    assert "is a file; expected a directory" in msg
+    if os.geteuid() != 0:  # root writes anywhere
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        assert "not writable" in _refused(["gait", "learn", "--json", str(locked / "r.json")], capsys)
+
+
+def test_a_domain_that_is_not_utf8_names_its_line(tmp_path: Path, capsys) -> None:
+    bad = tmp_path / "latin1.domain"
+    bad.write_bytes(b"domain d\n# caf\xe9\n")
+    assert main(["gait", "plan", "--domain", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}:2: not UTF-8 text" in err and "Traceback" not in err
+
+
+def test_planning_gives_up_at_its_time_limit(capsys) -> None:
+    assert main(["gait", "plan", "--plan-time-limit-s", "1e-9"]) == 2
+    err = capsys.readouterr().err
+    assert "the time limit of 1e-09 s ran out" in err and "--plan-time-limit-s" in err
+
+
+def test_an_unreachable_ray_cluster_is_refused_quickly(tmp_path: Path, capsys) -> None:
+    pytest.importorskip("ray", reason="ray is not installed (pip install 'planlearn[ray]')")
+    t0 = time.monotonic()
+    argv = ["terrain", "instruct", "--count", "1", "--executor", "ray", "--address", "127.0.0.1:1", "--quiet"]
+    assert main([*argv, "--out", str(tmp_path / "x.csv")]) == 2
+    assert "cannot reach the Ray cluster at 127.0.0.1:1" in capsys.readouterr().err
+    assert time.monotonic() - t0 < 60, "not the minutes ray.init would retry"  # a bound, not a timing target
+
+
+def test_the_j48_learner_without_its_extra_is_one_line(tmp_path: Path, capsys, toy_fields) -> None:
+    from planlearn.terrain.cloning.instruct import instruct
+    from planlearn.terrain.control.instructor import InstructorConfig
+    from planlearn.terrain.learning.j48 import weka_available
+    from planlearn.terrain.world.sources import sources_from_files
+
+    if weka_available() is None:
+        pytest.skip("python-weka-wrapper3 is installed here: J48 runs")
+    data = tmp_path / "examples.csv"
+    instruct(sources_from_files(toy_fields(tmp_path, 1)), data, InstructorConfig(budget=40), workers=1, progress=False)
+    assert main(["terrain", "train", "--data", str(data), "--out", str(tmp_path / "m.json"), "--learner", "j48"]) == 2
+    err = capsys.readouterr().err
+    assert "the J48 learner: python-weka-wrapper3 is not installed" in err and "Traceback" not in err
+
+
+def test_an_os_error_is_one_line_and_a_bug_says_it_is_one(monkeypatch, capsys) -> None:
+    import errno
+
+    import planlearn.cli.terrain as terrain
+
+    def full_disk(args: object) -> int:
+        raise OSError(errno.ENOSPC, "No space left on device", "/data/field.csv")
+
+    monkeypatch.setattr(terrain, "cmd_generate", full_disk)
+    assert main(["terrain", "generate", "--out", "field.csv"]) == 2
+    assert capsys.readouterr().err.strip() == "planlearn: error: /data/field.csv: No space left on device"
+
+    def broken(args: object) -> int:
+        raise ZeroDivisionError("a slip")
+
+    monkeypatch.setattr(terrain, "cmd_generate", broken)
+    assert main(["terrain", "generate", "--out", "field.csv"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "ZeroDivisionError: a slip" in err and "this is a bug in planlearn" in err
