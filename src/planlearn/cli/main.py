@@ -14,15 +14,20 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from planlearn.cli.demo import add_demo_parser
-from planlearn.cli.gait import add_gait_parser
-from planlearn.cli.interop import add_terrain_interop_parsers
-from planlearn.cli.terrain import add_terrain_parser
-from planlearn.cli.viz import add_viz_parsers
+from planlearn.cli.interrupts import Interrupts
 from planlearn.errors import PlanlearnError
+
+INTERRUPTED = "planlearn: interrupted; files written so far are complete and a rerun resumes them"
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # The command modules load here, inside main's error handling (an interrupt during imports is handled too).
+    from planlearn.cli.demo import add_demo_parser
+    from planlearn.cli.gait import add_gait_parser
+    from planlearn.cli.interop import add_terrain_interop_parsers
+    from planlearn.cli.terrain import add_terrain_parser
+    from planlearn.cli.viz import add_viz_parsers
+
     parser = argparse.ArgumentParser(prog="planlearn", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     add_gait_parser(sub)
@@ -34,9 +39,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    with Interrupts() as interrupts:
+        try:
+            args = build_parser().parse_args(argv)
+            return _run(args, interrupts)
+        except KeyboardInterrupt:
+            interrupts.seen()
+            print(INTERRUPTED, file=sys.stderr)
+            return 130
+
+
+def _run(args: argparse.Namespace, interrupts: Interrupts) -> int:
     try:
-        return int(args.handler(args))
+        code = int(args.handler(args))
     except PlanlearnError as exc:  # bad input, an infeasible plan, no GL, a locked output: the user can act
         print(f"planlearn: error: {exc}", file=sys.stderr)
         return 2
@@ -44,14 +59,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"planlearn: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(
-            "planlearn: interrupted; files written so far are complete and a rerun resumes them",
-            file=sys.stderr,
-        )
-        return 130
-    except Exception:  # anything else is planlearn's fault: say so, with the traceback to report
-        traceback.print_exc()
+    except Exception:
+        if interrupts.pending:  # a Ctrl-C that a library turned into another error (ctypes does)
+            raise KeyboardInterrupt from None
+        traceback.print_exc()  # anything else is planlearn's fault: say so, with the traceback to report
         print("planlearn: this is a bug in planlearn (the traceback above says where); please report it",
               file=sys.stderr)  # fmt: skip
         return 1
+    if interrupts.pending:  # the interrupt was lost (in a destructor) and the command finished anyway
+        raise KeyboardInterrupt
+    return code

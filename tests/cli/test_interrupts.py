@@ -1,0 +1,63 @@
+"""Ctrl-C always ends a command: an interrupt that a destructor swallows is raised again, and one that ctypes turns
+into another error still counts as an interrupt."""
+
+from __future__ import annotations
+
+import gc
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from planlearn.cli.interrupts import Interrupts
+
+pytestmark = pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="POSIX signals and interval timers")
+
+
+class _InterruptedWhileFreed:
+    """Sends SIGINT to this process from its destructor, as a Ctrl-C landing in z3's ``__del__`` would."""
+
+    def __del__(self) -> None:
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):  # bytecodes run here, so the handler's KeyboardInterrupt is raised (and lost) here
+            pass
+
+
+def test_an_interrupt_lost_in_a_destructor_is_raised_again(monkeypatch: pytest.MonkeyPatch) -> None:
+    lost: list[object] = []
+    monkeypatch.setattr(sys, "unraisablehook", lost.append)  # where Python reports what a destructor raised
+    with Interrupts() as interrupts, pytest.raises(KeyboardInterrupt):
+        obj = _InterruptedWhileFreed()
+        del obj  # the interrupt is "ignored" inside __del__ ...
+        gc.collect()
+        assert interrupts.pending and lost, "the first KeyboardInterrupt was lost in the destructor"
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:  # ... and raised again by the repeat within 0.1 s
+            pass
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, "the previous handler is back"
+
+
+def test_the_repeat_stops_once_the_command_has_seen_the_interrupt() -> None:
+    with Interrupts() as interrupts:
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1)
+        except KeyboardInterrupt:
+            interrupts.seen()
+        time.sleep(0.3)  # no second KeyboardInterrupt arrives
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_planning_exits_130() -> None:
+    for delay_s in (1.5, 2.5):  # during imports, the loop search or the solving, whichever it is here
+        proc = subprocess.Popen([sys.executable, "-m", "planlearn", "gait", "plan"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)  # fmt: skip
+        time.sleep(delay_s)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode in (130, 0), err  # 0: it had finished before the interrupt
+        if proc.returncode == 130:
+            assert "planlearn: interrupted" in err and "this is a bug" not in err, err
