@@ -119,13 +119,14 @@ def _room(name: str) -> str:
 
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
-GROUND = {"errors", "io", "locks", "search", "parallel", "sim", "_lazy"}
+GROUND = {"errors", "io", "locks", "records", "search", "parallel", "sim", "_lazy"}
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
 ALLOWED: dict[str, set[str]] = {
     "_lazy": set(),
     "errors": set(),
     "io": {"errors"},
     "locks": {"errors"},
+    "records": set(),
     "search": set(),
     "parallel": {"errors"},
     "sim": {"errors"},
