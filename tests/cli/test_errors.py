@@ -120,3 +120,20 @@ def test_an_os_error_is_one_line_and_a_bug_says_it_is_one(monkeypatch, capsys) -
     assert main(["terrain", "generate", "--out", "field.csv"]) == 1
     err = capsys.readouterr().err
     assert "Traceback" in err and "ZeroDivisionError: a slip" in err and "this is a bug in planlearn" in err
+
+
+def test_a_model_of_other_features_is_refused_before_any_work(tmp_path: Path, capsys) -> None:
+    import numpy as np
+
+    from planlearn.terrain.learning.learners import SklearnTreeLearner
+    from planlearn.terrain.learning.trees import save_model
+
+    rng = np.random.default_rng(0)
+    model = SklearnTreeLearner().fit(rng.normal(size=(40, 2)), np.array(["forward", "back"] * 20), ["a_m", "b_m"])
+    path = tmp_path / "other.json"
+    save_model(model.model_, path)
+    t0 = time.monotonic()
+    assert main(["terrain", "evaluate", "--model", str(path), "--count", "3", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"planlearn: error: {path}:") and "Traceback" not in err
+    assert time.monotonic() - t0 < 30, "refused before the fields were driven"  # a bound, not a timing target

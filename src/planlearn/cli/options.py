@@ -21,7 +21,9 @@ from planlearn.cli.argtypes import (
 )
 from planlearn.parallel import EXECUTOR_KINDS, RAY_MISSING, ExecutorSpec, ray_available, use_executor
 from planlearn.terrain.control.instructor import InstructorConfig
+from planlearn.terrain.learning.features import FeatureConfig, feature_names
 from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
+from planlearn.terrain.learning.trees import TreeModel, load_model
 from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.sources import FieldSource, sources_from_files, sources_from_seeds
 from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, FieldConfig
@@ -140,6 +142,16 @@ def learner_params(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if args.learner == "j48":
         return "j48", {"confidence": args.confidence, "min_instances": args.min_samples_leaf}
     return "sklearn", {"min_samples_leaf": args.min_samples_leaf, "ccp_alpha": args.ccp_alpha}
+
+
+def load_tree(path: str | None) -> TreeModel | None:
+    """The ``--model`` a command drives (``None`` without one), checked against the features the rover senses —
+    before any work, instead of failing in every worker."""
+    if path is None:
+        return None
+    model = load_model(path)
+    model.require_features(feature_names(FeatureConfig()), path)
+    return model
 
 
 # ---- videos ----------------------------------------------------------------------------------------------------

@@ -28,6 +28,7 @@ from planlearn.cli.options import (
     field_config,
     instructor_config,
     learner_params,
+    load_tree,
     sources,
     video_config,
     with_executor,
@@ -38,7 +39,7 @@ from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import CONTROLLERS, NoPathError
 from planlearn.terrain.learning.examples import read_examples
 from planlearn.terrain.learning.learners import LEARNERS
-from planlearn.terrain.learning.trees import TreeModel, format_rules, load_model, save_model
+from planlearn.terrain.learning.trees import TreeModel, format_rules, save_model
 from planlearn.terrain.learning.validation import cross_validate, train_summary
 from planlearn.terrain.world.scene import export_scene
 from planlearn.terrain.world.sources import FieldSource, sources_from_files, sources_from_seeds
@@ -133,7 +134,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from planlearn.viz.terrain_plots import write_evaluation_plots
     from planlearn.viz.tree_plots import write_tree_plot
 
-    model = load_model(args.model) if args.model else None
+    model = load_tree(args.model)
     controllers = args.controllers if model is not None else [c for c in args.controllers if c != "tree"]
     todo = sources(args)
     result = evaluate(todo, model, controllers, instructor_config(args), workers=args.workers,
@@ -189,7 +190,7 @@ def cmd_video(args: argparse.Namespace) -> int:
         (source,) = sources_from_files([args.field], args.post_width_m)
     else:
         (source,) = sources_from_seeds(1, args.seed, args.pattern[0], field_config(args))
-    model = load_model(args.model) if args.model else None
+    model = load_tree(args.model)
     run = record_terrain_run(source.load(), args.controller, args.out, model=model, instructor=instructor_config(args),
                              seed=args.random_seed, field_id=source.field_id, max_actions=args.max_actions,
                              video=video_config(args))  # fmt: skip

@@ -6,10 +6,10 @@ import argparse
 from pathlib import Path
 
 from planlearn.cli.argtypes import non_negative_int, output_file
+from planlearn.cli.options import load_tree
 from planlearn.io import read_json
 from planlearn.sim.render import check_gl
 from planlearn.terrain.control.policies import CONTROLLERS
-from planlearn.terrain.learning.trees import load_model
 from planlearn.terrain.world.stepfield import read_csv
 from planlearn.viz.html import REPORT_NAME
 from planlearn.viz.region_plot import DEFAULT_OUT
@@ -46,7 +46,7 @@ def cmd_plot_field(args: argparse.Namespace) -> int:
     from planlearn.viz.terrain_plots import plot_height_map, trace_paths
 
     field = read_csv(args.field)
-    model = load_model(args.model) if args.model else None
+    model = load_tree(args.model)
     traced = trace_paths(field, args.controllers, model=model, field_id=args.field)
     out = args.out or str(Path(args.field).with_suffix(".map.png"))
     print(plot_height_map(field, out, traced.paths, outcomes=traced.outcomes, title=f"{args.field}: paths"))
