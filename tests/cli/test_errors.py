@@ -72,7 +72,8 @@ def test_a_domain_that_is_not_utf8_names_its_line(tmp_path: Path, capsys) -> Non
 
 
 def test_planning_gives_up_at_its_time_limit(capsys) -> None:
-    assert main(["gait", "plan", "--plan-time-limit-s", "1e-9"]) == 2
+    # a depth no other test plans with: a problem this process has solved already is not planned again
+    assert main(["gait", "plan", "--max-depth", "23", "--plan-time-limit-s", "1e-9"]) == 2
     err = capsys.readouterr().err
     assert "the time limit of 1e-09 s ran out" in err and "--plan-time-limit-s" in err
 
