@@ -13,6 +13,11 @@ Everything in RUN_DIR (recursively, hidden files skipped) that planlearn writes 
 
 Images are base64 ``data:`` URIs, so the page is one file that opens anywhere. Videos larger than
 ``embed_video_mb`` are linked (relative path) instead of embedded.
+
+The page is safe to open whatever the directory holds. Every value from a file (names, numbers, keys, captions)
+is escaped by :func:`planlearn.viz.html.esc`, the single choke point (see :mod:`planlearn.viz.html`); only files
+of the run are read (a link to outside it is listed, not followed); links are percent-quoted relative paths to
+files inside the run; and a file of the wrong shape, or a torn log line, becomes a note instead of a traceback.
 """
 
 from __future__ import annotations
@@ -25,10 +30,9 @@ from typing import Any
 
 from planlearn.errors import InputError
 from planlearn.io import atomic_write_text
-from planlearn.viz.html import REPORT_NAME, esc
+from planlearn.viz.html import MIME, REPORT_NAME, ReportRun, esc, within
 from planlearn.viz.report_sections import (
-    MIME,
-    ReportRun,
+    CONTENT_ERRORS,
     evaluation,
     examples,
     gait_attempt,
@@ -51,12 +55,15 @@ figcaption { font-size: .85em; color: #555; } .ok { color: #17702f; } .bad { col
 """
 
 
-def _files(root: Path, out: Path) -> list[Path]:
-    return sorted(
+def _files(root: Path, out: Path) -> tuple[list[Path], list[Path]]:
+    """The run's files (hidden ones and the page itself skipped), and those of them that are links to outside the
+    run directory: listed in the page, never read into it."""
+    files = sorted(
         p
-        for p in root.rglob("*")
+        for p in root.rglob("*")  # `**` does not descend into linked directories
         if p.is_file() and p != out and not any(part.startswith(".") for part in p.relative_to(root).parts)
     )
+    return files, [p for p in files if not within(p, root)]
 
 
 _BUILDERS: tuple[tuple[str, str, Callable[[ReportRun, Path, Any], str]], ...] = (
@@ -81,29 +88,50 @@ def write_report(
         raise InputError(str(root), "not a directory (give the directory a run wrote its results to)")
     out_path = Path(out) if out else root / REPORT_NAME
     run = ReportRun(root.resolve(), out_path.resolve(), int(embed_video_mb * 1e6), max_fields)
-    files = _files(run.root, run.out)
-    by_kind = _results_by_kind(run, files)
+    files, outside = _files(run.root, run.out)
+    for p in outside:
+        run.note(f"{run.rel(p)}: links to a file outside the run directory; not read")
+    readable = [p for p in files if p not in outside]
+    by_kind = _results_by_kind(run, readable)
     for kind, heading, build in _BUILDERS:
         _add_section(run, heading, build, by_kind.get(kind, []))
-    tables = [s for p in files if p.suffix.lower() == ".csv" and (s := examples(run, p))]
+    csvs = [p for p in readable if p.suffix.lower() == ".csv"]
+    tables = [s for p in csvs if (s := _guarded(run, p, examples))]
     if tables:
         run.sections.append("<h2>Terrain: training examples</h2>\n" + "\n".join(tables))
-    media = [p for p in files if p.suffix.lower() in MIME and p not in run.used]
-    if media:
-        run.sections.append("<h2>Figures and videos</h2>\n" + "\n".join(run.file_figure(p) for p in media))
+    media = [p for p in readable if p.suffix.lower() in MIME and p not in run.used]
+    shown = [s for p in media if (s := _guarded(run, p, ReportRun.file_figure))]
+    if shown:
+        run.sections.append("<h2>Figures and videos</h2>\n" + "\n".join(shown))
     others = by_kind.get("other", [])
     if others:
-        blocks = []
-        for p, obj in others:
-            text = json.dumps(obj, indent=2)
-            cut = text[:4000] + ("\n…" if len(text) > 4000 else "")
-            blocks.append(f"<details><summary>{esc(run.rel(p))}</summary><pre>{esc(cut)}</pre></details>")
-        run.sections.append("<h2>Other results</h2>\n" + "\n".join(blocks))
+        run.sections.append("<h2>Other results</h2>\n" + "\n".join(_folded(run, p, obj) for p, obj in others))
     if not run.sections:
         run.sections.append('<p class="muted">Nothing planlearn wrote was found in this directory.</p>')
     heading = title or f"planlearn run: {root.name or root.resolve().name}"
     atomic_write_text(out_path, _page(run, files, heading))
     return out_path
+
+
+def _guarded(run: ReportRun, p: Path, show: Callable[[ReportRun, Path], str | None]) -> str | None:
+    """``show(run, p)``, or None and a note if the file's content makes it fail."""
+    try:
+        return show(run, p)
+    except CONTENT_ERRORS as exc:
+        run.note(f"{run.rel(p)}: skipped ({type(exc).__name__}: {exc})")
+        return None
+
+
+_FOLDED_CHARS = 4000  # of a leftover JSON shown folded: enough to see what it is
+
+
+def _folded(run: ReportRun, p: Path, obj: Any) -> str:
+    try:
+        text = json.dumps(obj, indent=2)
+    except (RecursionError, ValueError):  # nested deeper than the encoder recurses (the parser allows more)
+        text = "(nested too deeply to show)"
+    cut = text[:_FOLDED_CHARS] + ("\n…" if len(text) > _FOLDED_CHARS else "")
+    return f"<details><summary>{esc(run.rel(p))}</summary><pre>{esc(cut)}</pre></details>"
 
 
 def _results_by_kind(run: ReportRun, files: list[Path]) -> dict[str, list[tuple[Path, Any]]]:
@@ -113,8 +141,9 @@ def _results_by_kind(run: ReportRun, files: list[Path]) -> dict[str, list[tuple[
         if p.suffix.lower() == ".json":
             try:
                 obj = json.loads(p.read_text(encoding="utf-8"))
-            except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-                run.notes.append(f"{run.rel(p)}: not readable JSON ({exc})")
+            # ValueError: also undecodable bytes and ints over Python's digit limit; RecursionError: deep nesting
+            except (ValueError, RecursionError, OSError) as exc:
+                run.note(f"{run.rel(p)}: not readable JSON ({exc})")
                 continue
             by_kind.setdefault(kind_of(obj), []).append((p, obj))
     return by_kind
@@ -130,8 +159,8 @@ def _add_section(
         run.used.add(p)
         try:
             body.append(build(run, p, obj))
-        except (KeyError, TypeError, ValueError) as exc:  # a file of the right kind but unexpected shape
-            run.notes.append(f"{run.rel(p)}: skipped ({type(exc).__name__}: {exc})")
+        except CONTENT_ERRORS as exc:  # a file of the right kind but unexpected shape
+            run.note(f"{run.rel(p)}: skipped ({type(exc).__name__}: {exc})")
     run.sections.append(f"<h2>{heading}</h2>\n" + "\n".join(body))
 
 

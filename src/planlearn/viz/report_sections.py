@@ -1,24 +1,31 @@
 """The report's sections, one per kind of result file planlearn writes (recognised by content, not by name):
-gait experiments and attempts, terrain evaluations, learned trees, and examples CSVs with their search logs."""
+gait experiments and attempts, terrain evaluations, learned trees, and examples CSVs with their search logs.
+
+Every value read from a file reaches the page through :func:`planlearn.viz.html.esc` or a helper of that module
+that calls it; a file of the right kind but the wrong shape raises one of :data:`CONTENT_ERRORS`, which the
+report turns into a note; a torn or malformed line of a search log is skipped with a note.
+"""
 
 from __future__ import annotations
 
 import csv
 import json
-import os
+import re
 from collections import Counter
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from planlearn.errors import PlanlearnError
 from planlearn.gait.experiment import PAPER_ROW
 from planlearn.terrain.control.evaluate import FORMATS as EVAL_FORMATS
 from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN
 from planlearn.terrain.learning.trees import FORMAT as TREE_FORMAT
 from planlearn.terrain.learning.trees import format_rules, model_from_json
+from planlearn.terrain.world.stepfield import FieldConfig
 from planlearn.viz.gait_plots import plot_learning_curves, plot_trials_histogram
-from planlearn.viz.html import Raw, drawn_png, esc, figure, num, outcome_cell, table
+from planlearn.viz.html import Raw, ReportRun, clip, esc, num, outcome_cell, table
+from planlearn.viz.html import text_of as _text
 from planlearn.viz.terrain_plots import (
     field_of_entry,
     map_png_path,
@@ -28,50 +35,15 @@ from planlearn.viz.terrain_plots import (
 )
 from planlearn.viz.tree_plots import plot_tree
 
-MIME = {".png": "image/png", ".gif": "image/gif", ".mp4": "video/mp4"}
-
-
-@dataclass
-class ReportRun:
-    root: Path
-    out: Path
-    embed_video_bytes: int
-    max_fields: int
-    used: set[Path] = field(default_factory=set)  # files already shown, so the leftovers section skips them
-    sections: list[str] = field(default_factory=list)
-    notes: list[str] = field(default_factory=list)
-
-    def rel(self, p: Path) -> str:
-        try:
-            return str(p.relative_to(self.root))
-        except ValueError:
-            return str(p)
-
-    def file_figure(self, p: Path, caption: str | None = None) -> str:
-        self.used.add(p)
-        mime = MIME[p.suffix.lower()]
-        size = p.stat().st_size
-        caption = caption or self.rel(p)
-        if mime.startswith("video/") and size > self.embed_video_bytes:
-            href = Path(os.path.relpath(p, self.out.parent)).as_posix()
-            return f'<p>Video <a href="{esc(href)}">{esc(self.rel(p))}</a> ({size / 1e6:.1f} MB, linked)</p>'
-        return figure(p.read_bytes(), mime, caption)
-
-    def drawn_figure(self, draw: Callable[[Path], object], caption: str) -> str:
-        data = drawn_png(draw)
-        if data is None:
-            self.notes.append(f"could not draw: {caption}")
-            return f'<p class="muted">(figure could not be drawn: {esc(caption)})</p>'
-        return figure(data, "image/png", caption + " (drawn for this report)")
-
-    def beside(self, json_path: Path, suffix: str) -> Path | None:
-        """A figure the command wrote next to its JSON (``x.json`` → ``x<suffix>``), if there."""
-        p = json_path.with_suffix("").with_name(json_path.stem + suffix)
-        return p if p.is_file() else None
+# What hostile or damaged content can raise in a section: wrong types and shapes (a list where a mapping was
+# expected, text where a number was), nesting too deep for Python, a file that cannot be read, and planlearn's own
+# InputError from the readers the sections reuse. Each becomes a note in the page, never a traceback.
+CONTENT_ERRORS: tuple[type[BaseException], ...] = (
+    LookupError, TypeError, ValueError, AttributeError, ArithmeticError, RecursionError, OSError, PlanlearnError,
+)  # fmt: skip
 
 
 def kind_of(obj: Any) -> str:
-
     if not isinstance(obj, dict):
         return "other"
     if obj.get("format") in EVAL_FORMATS:  # /1 files (no recorded paths) are still read
@@ -86,7 +58,6 @@ def kind_of(obj: Any) -> str:
 
 
 def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
-
     s = obj["summary"]
     cfg = obj.get("config", {})
     target = float(cfg.get("target_m", 0.5))
@@ -103,7 +74,7 @@ def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
             digits=1,
         ),
         '<p class="muted">Trials statistics are over the successful attempts, as the paper reports them. '
-        f"Target {target:g} m; trial budget {num(cfg.get('hill', {}).get('max_trials'))}; "
+        f"Target {esc(f'{target:g}')} m; trial budget {num(cfg.get('hill', {}).get('max_trials'))}; "
         f"time limit {num(cfg.get('time_limit_s'), 0)} s per trial.</p>",
     ]
     attempts = obj["attempts"]
@@ -136,10 +107,9 @@ def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
 
 
 def gait_attempt(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
-
     verdict = "reached the target" if obj["success"] else "did not reach the target"
     parts = [
-        f"<h3>{esc(run.rel(path))}: gait learning attempt, seed {esc(obj['seed'])}</h3>",
+        f"<h3>{esc(run.rel(path))}: gait learning attempt, seed {esc(clip(obj['seed']))}</h3>",
         f"<p>{verdict} after {num(obj['trials'])} trials; best distance {num(obj['best_distance_m'])} m.</p>",
         run.drawn_figure(lambda out: plot_learning_curves([obj], out), "distance per trial"),
         "<details><summary>learned parameters</summary>",
@@ -161,12 +131,12 @@ def evaluation(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
     rows = []
     for name, s in summary.items():
         fails = ", ".join(f"{k} {v}" for k, v in s.get("failures", {}).items()) or "—"
-        rows.append([name, s["successes"], s["fields"], s["success_rate"], Raw(esc(fails)), s["mean_actions"],
+        rows.append([name, s["successes"], s["fields"], s["success_rate"], Raw(esc(clip(fails))), s["mean_actions"],
                      s.get("mean_actions_success"), s.get("mean_distance_m")])  # fmt: skip
     model = obj.get("model")
     parts = [
         f"<h3>{esc(run.rel(path))}: closed-loop terrain evaluation</h3>",
-        f"<p>{len(obj.get('fields', []))} fields; model {esc(model) if model else '(none: tree left out)'}; "
+        f"<p>{num(len(obj.get('fields', [])))} fields; model {esc(clip(model)) if model else '(none: tree left out)'}; "
         f"wall time {num(obj.get('wall_time_s'), 1)} s.</p>",
         table(_SUMMARY_HEADER, rows),
     ]
@@ -199,17 +169,21 @@ def _per_field(obj: Mapping[str, Any], controllers: list[str]) -> list[str]:
 def _height_maps(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> list[str]:
     """The maps beside the JSON, else drawn from the paths it records, for the first ``run.max_fields`` fields."""
     parts: list[str] = []
-    recorded = paths_from_evaluation(obj)
+    try:
+        recorded = paths_from_evaluation(obj)
+    except CONTENT_ERRORS as exc:  # the tables are still worth showing without the paths
+        run.note(f"{run.rel(path)}: recorded paths not readable ({type(exc).__name__}: {exc})")
+        recorded = {}
     shown = 0
     for entry in obj.get("fields", []):
-        fid = str(entry["field"])
-        caption = f"{fid}: paths from above"
-        png = map_png_path(path, fid)
         if shown >= run.max_fields:
             break
-        if png.is_file():  # written beside the JSON (by `plot evaluation`, possibly re-traced)
+        fid = _text(entry["field"])
+        caption = f"{fid}: paths from above"
+        png = map_png_path(path, fid)
+        if _is_file(png):  # written beside the JSON (by `plot evaluation`, possibly re-traced)
             parts.append(run.file_figure(png, caption))
-        elif fid in recorded and (fld := field_of_entry(entry, path.parent, str(path))) is not None:
+        elif fid in recorded and (fld := _field(run, path, entry)) is not None:
             paths, outcomes = recorded[fid]
 
             def draw(out: Path, f: Any = fld, p: Any = paths, o: Any = outcomes, c: str = caption) -> Path:
@@ -225,6 +199,49 @@ def _height_maps(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> list[str
             "beside it (`planlearn plot evaluation EVAL.json --trace` re-runs the controllers to draw them).</p>"
         )
     return parts
+
+
+_MAX_POSTS = 250_000  # far more posts than any field planlearn generates (144 a pallet), far fewer than fill memory
+
+
+def _field(run: ReportRun, path: Path, entry: Mapping[str, Any]) -> Any:
+    """The field an entry names, to draw its paths on; None (with a note) if it cannot be rebuilt, or if its
+    record asks for a field so large that generating it would exhaust the machine."""
+    fid = _text(entry["field"])
+    if _posts_claimed(entry) > _MAX_POSTS:
+        run.note(f"{run.rel(path)}: field {fid!r} not drawn: its record names a field of over {_MAX_POSTS} posts")
+        return None
+    try:
+        return field_of_entry(entry, path.parent, str(path))
+    except CONTENT_ERRORS as exc:
+        run.note(f"{run.rel(path)}: field {fid!r} not drawn ({type(exc).__name__}: {exc})")
+        return None
+
+
+def _posts_claimed(entry: Mapping[str, Any]) -> float:
+    """How many posts a generated field would have, by its source's options (format /2) or the pallets of its id
+    (``randomx3-s1``); 0 for a CSV, which is read as it is."""
+    default = FieldConfig()
+    source = entry.get("source")
+    if isinstance(source, Mapping) and "csv" not in source:
+        config = source["config"] if isinstance(source.get("config"), Mapping) else {}
+        posts = 1.0
+        for key in ("rows_per_pallet", "cols", "pallets"):  # clamped first: a 400-digit int is not a float
+            d = config.get(key, getattr(default, key))
+            posts *= min(abs(d), _MAX_POSTS + 1) if isinstance(d, int | float) else 1
+        return posts
+    pallets = re.search(r"x(\d+)-s\d+$", _text(entry.get("field")))
+    if pallets is None:
+        return 0.0
+    count = int(pallets[1]) if len(pallets[1]) <= 9 else _MAX_POSTS + 1
+    return float(count * default.rows_per_pallet * default.cols)
+
+
+def _is_file(p: Path) -> bool:
+    try:
+        return p.is_file()
+    except OSError:  # a name too long for the file system: a field id no file can be named after
+        return False
 
 
 def tree(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
@@ -252,13 +269,12 @@ def tree(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
         rules = format_rules(model_from_json(obj, str(path)))
         parts.append(f"<details><summary>rules</summary><pre>{esc(rules)}</pre></details>")
     except Exception as exc:  # a malformed model still gets its table
-        parts.append(f'<p class="bad">cannot read the rules: {esc(exc)}</p>')
+        parts.append(f'<p class="bad">cannot read the rules: {esc(clip(exc))}</p>')
     return "\n".join(parts)
 
 
 def examples(run: ReportRun, path: Path) -> str | None:
     """An examples CSV from ``terrain instruct`` (header ``field, step, …, action``); None for other CSVs."""
-
     try:
         with path.open(newline="", encoding="utf-8") as f:
             reader = csv.reader(f)
@@ -277,15 +293,16 @@ def examples(run: ReportRun, path: Path) -> str | None:
     total = sum(actions.values())
     parts = [
         f"<h3>{esc(run.rel(path))}: training examples</h3>",
-        f"<p>{total} examples from {len(fields)} fields, {len(header) - 3} features.</p>",
+        f"<p>{num(total)} examples from {num(len(fields))} fields, {num(len(header) - 3)} features.</p>",
         table(["action", "examples", "share"], [[a, n, n / total] for a, n in actions.most_common()]),
     ]
     log = path.with_name(path.stem + ".fields.jsonl")
-    if log.is_file():
+    if _is_file(log) and run.inside(log):
         run.used.add(log)
-        entries = [json.loads(line) for line in log.read_text(encoding="utf-8").splitlines() if line.strip()]
-        status = Counter(str(e.get("status")) for e in entries)
-        parts.append(f"<p>search log {esc(run.rel(log))}: " + ", ".join(f"{k} {v}" for k, v in status.items()) + "</p>")
+        entries = _read_log(run, log)
+        status = Counter(clip(e.get("status"), 200) for e in entries)
+        counts = ", ".join(f"{esc(k)} {v}" for k, v in status.items())
+        parts.append(f"<p>search log {esc(run.rel(log))}: {counts}</p>")
         parts.append(
             "<details><summary>per field</summary>"
             + table(
@@ -298,3 +315,26 @@ def examples(run: ReportRun, path: Path) -> str | None:
             + "</details>"
         )
     return "\n".join(parts)
+
+
+def _read_log(run: ReportRun, log: Path) -> list[Mapping[str, Any]]:
+    """A search log's entries. A line that is not a JSON object — a torn last line from an interrupted append,
+    which ``planlearn terrain instruct`` tolerates too (``cloning.collect.read_log``) — is skipped with a note."""
+    entries: list[Mapping[str, Any]] = []
+    skipped: list[int] = []
+    # errors="replace": a torn append can end inside a multi-byte character; that line is skipped, not the log
+    for number, line in enumerate(log.read_bytes().decode("utf-8", "replace").splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            entry = json.loads(line)
+        except (ValueError, RecursionError):
+            entry = None
+        if isinstance(entry, dict):
+            entries.append(entry)
+        else:
+            skipped.append(number)
+    if skipped:
+        lines = ", ".join(map(str, skipped[:10])) + (" …" if len(skipped) > 10 else "")
+        run.note(f"{run.rel(log)}: skipped {len(skipped)} line(s) that are not a JSON object (line {lines})")
+    return entries
