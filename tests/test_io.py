@@ -1,11 +1,15 @@
-"""Atomic writes leave the old file or the new one, with ordinary permissions."""
+"""Atomic writes leave the old file or the new one, with ordinary permissions; read_json reads strict JSON or says
+where it is not (fuzzed with hypothesis: PLANLEARN_FUZZ_EXAMPLES=N for longer runs)."""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planlearn.errors import InputError
 from planlearn.io import atomic_write_json, atomic_write_text, read_json
@@ -37,3 +41,96 @@ def test_read_json_errors_name_file_and_position(tmp_path) -> None:
         read_json(p)
     with pytest.raises(InputError, match="no such file"):
         read_json(tmp_path / "none.json")
+
+
+# ---- read_json: strict, depth-limited, every problem one InputError ------------------------------------------
+def test_read_json_refuses_nan_and_infinity_unless_allowed(tmp_path) -> None:
+    p = tmp_path / "nan.json"
+    p.write_text('{"a": [1,\n  NaN], "s": "NaN in a string is text"}')
+    with pytest.raises(InputError, match=r"nan\.json:2:3: not valid JSON: NaN \(expected a finite number\)"):
+        read_json(p)
+    assert math.isnan(read_json(p, allow_nan=True)["a"][1])
+    p.write_text('{"x": "-Infinity", "y": -Infinity}')
+    with pytest.raises(InputError, match=r":1:25: not valid JSON: -Infinity"):
+        read_json(p)
+    p.write_text("[1.5, 1e400]")
+    with pytest.raises(InputError, match=r":1:7: the number 1e400 is too large for a float"):
+        read_json(p)
+    assert read_json(p, allow_nan=True) == [1.5, math.inf]
+
+
+def test_read_json_refuses_deep_nesting(tmp_path) -> None:
+    p = tmp_path / "deep.json"
+    p.write_text('{"s": "' + "[" * 5000 + '", "a": ' + "[" * 3000 + "]" * 3000 + "}")
+    with pytest.raises(InputError, match=r"deep\.json:1:5615: JSON nested deeper than 600 levels"):
+        read_json(p)  # the brackets inside the string do not count
+    p.write_text("[" * 600 + "]" * 600)
+    assert read_json(p) == read_json(p, max_depth=600)
+    with pytest.raises(InputError, match="deeper than 10 levels"):
+        read_json(p, max_depth=10)
+
+
+def test_read_json_refuses_what_it_cannot_read(tmp_path) -> None:
+    (tmp_path / "bin.json").write_bytes(b'{"a": "\xff"}')
+    with pytest.raises(InputError, match=r"bin\.json: not UTF-8 text: invalid start byte at byte 7"):
+        read_json(tmp_path / "bin.json")
+    (tmp_path / "dir.json").mkdir()
+    with pytest.raises(InputError, match=r"dir\.json: cannot read it"):
+        read_json(tmp_path / "dir.json")
+    (tmp_path / "int.json").write_text("1" * 5000)
+    with pytest.raises(InputError, match=r"int\.json: not readable JSON: Exceeds the limit"):
+        read_json(tmp_path / "int.json")
+
+
+def test_results_planlearn_writes_with_nan_still_load(tmp_path) -> None:
+    # atomic_write_json writes NaN as NaN (an evaluation's poses after a physics failure): readers of such results
+    # pass allow_nan=True
+    atomic_write_json(tmp_path / "r.json", {"path": [[0.0, math.nan, 0.0]]})
+    assert math.isnan(read_json(tmp_path / "r.json", allow_nan=True)["path"][0][1])
+
+
+FUZZ_EXAMPLES = int(os.environ.get("PLANLEARN_FUZZ_EXAMPLES") or 0)
+FUZZ = settings(max_examples=FUZZ_EXAMPLES or 300, deadline=None, database=None)  # longer: PLANLEARN_FUZZ_EXAMPLES
+FINITE_JSON = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False, allow_infinity=False) | st.text(),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(), inner, max_size=4),
+    max_leaves=25,
+)
+
+
+@pytest.fixture(scope="module")
+def scratch(tmp_path_factory: pytest.TempPathFactory):
+    return tmp_path_factory.mktemp("json")
+
+
+@FUZZ
+@given(st.binary(max_size=300))
+def test_read_json_of_random_bytes(scratch, data: bytes) -> None:
+    p = scratch / "random.json"
+    p.write_bytes(data)
+    try:
+        value = read_json(p)
+    except InputError as exc:
+        assert str(exc).startswith(str(p))
+        return
+    assert value == json.loads(data.decode("utf-8"))
+
+
+@FUZZ
+@given(FINITE_JSON, st.sampled_from([None, 2]))
+def test_read_json_reads_what_json_writes(scratch, value, indent: int | None) -> None:
+    p = scratch / "value.json"
+    p.write_text(json.dumps(value, indent=indent), encoding="utf-8")
+    assert read_json(p) == value
+
+
+@FUZZ
+@given(st.text(alphabet='[]{}":,0123456789.eE-+ \n\\aNInfity', max_size=300), st.integers(1, 50))
+def test_read_json_of_json_like_text(scratch, text: str, depth: int) -> None:
+    p = scratch / "text.json"
+    p.write_text(text, encoding="utf-8")
+    for kwargs in ({}, {"allow_nan": True}, {"max_depth": depth}):
+        try:
+            read_json(p, **kwargs)
+        except InputError as exc:
+            assert str(exc).startswith(str(p))

@@ -3,12 +3,14 @@ sensible size, paths read from evaluate's JSON form, fields rebuilt from their r
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from planlearn.errors import InputError
+from planlearn.io import atomic_write_json
 from planlearn.terrain.learning.trees import model_to_json, save_model
 from planlearn.terrain.world.stepfield import FieldConfig, generate, read_csv, write_csv
 from planlearn.viz.region_plot import plot_region_layout
@@ -98,7 +100,7 @@ def test_recorded_paths_are_drawn_and_old_files_re_traced(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, evaluation_json
 ) -> None:
     import planlearn.viz.terrain_plots as plots
-    from planlearn.cli import main
+    from planlearn.cli.main import main
     from planlearn.io import atomic_write_json
 
     def no_rerun(*args: object, **kwargs: object) -> None:
@@ -148,12 +150,106 @@ def test_region_layout(tmp_path: Path) -> None:
     assert w > 500 and h > 500
 
 
-@pytest.mark.parametrize("bad", [{"tree": {"class": "forward"}}, {}])
-def test_tree_figure_of_a_single_leaf_or_nothing(tmp_path: Path, bad: dict) -> None:
-    if not bad:
-        with pytest.raises(KeyError):
-            plot_tree(bad, tmp_path / "x.png")
-        return
-    obj = {"classes": ["forward"], **bad}
-    obj["tree"]["distribution"] = {"forward": 5.0}
+def test_tree_figure_of_a_single_leaf(tmp_path: Path) -> None:
+    leaf = {"class": "forward", "distribution": {"forward": 5.0}}
+    obj = {"format": "planlearn.terrain.tree/1", "learner": "sklearn", "input_dtype": "float32", "feature_names": [],
+           "classes": ["forward"], "tree": leaf}  # fmt: skip
     assert png_size(plot_tree(obj, tmp_path / "leaf.png"))[0] >= 500
+
+
+@pytest.mark.parametrize(
+    ("bad", "match"),
+    [
+        ({}, r"m\.json: not a planlearn tree model"),
+        ({"classes": ["forward"], "tree": {"class": "forward"}}, r"m\.json: not a planlearn tree model"),
+        ({"format": "planlearn.terrain.evaluation/2", "fields": []}, r"m\.json: not a planlearn tree model"),
+    ],
+)
+def test_tree_figure_of_something_else_is_refused(tmp_path: Path, bad: dict, match: str) -> None:
+    with pytest.raises(InputError, match=match):
+        plot_tree(bad, tmp_path / "x.png", where="m.json")
+    atomic_write_json(tmp_path / "m.json", bad)
+    with pytest.raises(InputError, match=match):
+        plot_tree(tmp_path / "m.json", tmp_path / "x.png")
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_tree_figure_of_a_model_with_an_absurd_value_is_refused(tmp_path: Path, small_tree) -> None:
+    obj = model_to_json(small_tree)
+    obj["tree"]["missing"] = "sideways"
+    atomic_write_json(tmp_path / "model.json", obj)
+    with pytest.raises(InputError, match=r"model\.json: tree\.missing: expected \"left\" or \"right\""):
+        plot_tree(tmp_path / "model.json", tmp_path / "x.png")
+
+
+def test_a_tree_at_the_depth_limit_is_drawn_cut(tmp_path: Path) -> None:
+    node: dict = {"class": "forward", "distribution": {"forward": 1.0}}
+    for _ in range(500):  # the deepest a model may be: drawing it (recursively) stays within Python's stack
+        node = {"class": "forward", "feature": "a", "threshold": 0.5, "missing": "left", "left": node,
+                "right": {"class": "back", "distribution": {"back": 1.0}}, "distribution": {}}  # fmt: skip
+    obj = {"format": "planlearn.terrain.tree/1", "learner": "sklearn", "input_dtype": "float32", "feature_names": ["a"],
+           "classes": ["back", "forward"], "tree": node}  # fmt: skip
+    assert png_size(plot_tree(obj, tmp_path / "deep.png", max_depth=3))[0] >= 500
+
+
+def test_plot_commands_refuse_the_wrong_kind_of_json(tmp_path: Path, capsys, evaluation_json, small_tree) -> None:
+    from planlearn.cli.main import main
+
+    gait = {"config": {"target_m": 0.5}, "attempts": [{"seed": 0, "success": True, "trials": 1, "distances_m": [1.0]}]}
+    atomic_write_json(tmp_path / "gait.json", gait)
+    atomic_write_json(tmp_path / "eval.json", evaluation_json("random-s0"))
+    save_model(small_tree, tmp_path / "model.json")
+    cases = [
+        (["plot", "evaluation", "gait.json"], r'gait\.json: not an evaluation JSON \(expected "format" '),
+        (["plot", "evaluation", "model.json"], r"model\.json: not an evaluation JSON"),
+        (["plot", "gait", "eval.json"], r'eval\.json: not a gait experiment JSON \(expected "config" and "attempts"'),
+        (["plot", "gait", "model.json"], r"model\.json: not a gait experiment JSON"),
+        (["plot", "tree", "eval.json"], r'eval\.json: not a planlearn tree model \(expected "format": '),
+        (["plot", "tree", "gait.json"], r"gait\.json: not a planlearn tree model"),
+    ]
+    for args, match in cases:
+        args[-1] = str(tmp_path / args[-1])
+        assert main(args) != 0, args
+        err = capsys.readouterr().err
+        assert re.search(match, err) and "Traceback" not in err, (args, err)
+    assert not list(tmp_path.glob("*.png"))
+
+
+@pytest.mark.parametrize(
+    ("mutate", "match"),
+    [
+        (lambda r: r.pop("summary"), r"e\.json: missing \"summary\""),
+        (lambda r: r["fields"][0].pop("controllers"), r"e\.json: fields\[0\]: missing \"controllers\""),
+        (lambda r: r["fields"][0]["controllers"]["tree"].update(path=[1, 2]),
+         r"e\.json: fields\[0\]\.controllers\.tree\.path\[\d\]: expected \[x, y\(, yaw\)\], got \d"),
+        (lambda r: r["summary"]["tree"].update(failures={"stuck": "x"}),
+         r"e\.json: summary\.tree\.failures\.stuck: expected a non-negative integer, got \"x\""),
+    ],
+)  # fmt: skip
+def test_evaluation_json_without_what_the_figures_read(tmp_path: Path, evaluation_json, mutate, match: str) -> None:
+    result = evaluation_json("random-s0")
+    write_evaluation_plots(tmp_path / "ok.json", result)  # valid as the fixture has it
+    mutate(result)
+    with pytest.raises(InputError, match=match):
+        write_evaluation_plots(tmp_path / "e.json", result)
+    with pytest.raises(InputError, match=match.replace("e\\.json", "evaluation JSON")):
+        paths_from_evaluation(result)
+
+
+def test_files_planlearn_wrote_with_nan_still_plot(tmp_path: Path, evaluation_json, capsys) -> None:
+    """atomic_write_json writes NaN as ``NaN`` (a pose after a physics failure, an attempt that ran no trials): the
+    plot commands read planlearn's own files as written, while foreign JSON stays strict (tests/test_io.py)."""
+    from planlearn.cli.main import main
+
+    record = evaluation_json("random-s0")
+    record["fields"][0]["controllers"]["tree"]["path"][-1] = [float("nan")] * 3
+    record["summary"]["tree"]["mean_distance_m"] = float("nan")
+    atomic_write_json(tmp_path / "eval.json", record)
+    assert "NaN" in (tmp_path / "eval.json").read_text()
+    assert main(["plot", "evaluation", str(tmp_path / "eval.json")]) == 0, capsys.readouterr().err
+    gait = {
+        "config": {"target_m": 0.5},
+        "attempts": [{"seed": 0, "success": False, "trials": 0, "distances_m": [], "best_distance_m": float("-inf")}],
+    }
+    atomic_write_json(tmp_path / "gait.json", gait)
+    assert main(["plot", "gait", str(tmp_path / "gait.json")]) == 0, capsys.readouterr().err

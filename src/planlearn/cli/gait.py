@@ -174,7 +174,7 @@ def cmd_video(args: argparse.Namespace) -> int:
     seed = args.seed
     config = None
     if args.source:
-        obj = read_json(args.source)
+        obj = read_json(args.source, allow_nan=True)  # an experiment file may hold -Infinity (see gait.results)
         if isinstance(obj, dict) and isinstance(obj.get("attempts"), list):
             config = gait_config_from_json(obj.get("config", {}), args.source)
             attempt = pick_attempt(obj["attempts"], seed, args.source)

@@ -20,7 +20,7 @@ from planlearn.viz.region_plot import DEFAULT_OUT
 def cmd_plot_gait(args: argparse.Namespace) -> int:
     from planlearn.viz.gait_plots import write_experiment_plots
 
-    for p in write_experiment_plots(args.json, read_json(args.json)):
+    for p in write_experiment_plots(args.json, read_json(args.json, allow_nan=True)):
         print(p)
     return 0
 
@@ -28,7 +28,7 @@ def cmd_plot_gait(args: argparse.Namespace) -> int:
 def cmd_plot_evaluation(args: argparse.Namespace) -> int:
     from planlearn.viz.terrain_plots import write_evaluation_plots
 
-    for p in write_evaluation_plots(args.json, read_json(args.json), args.max_fields, trace=args.trace):
+    for p in write_evaluation_plots(args.json, read_json(args.json, allow_nan=True), args.max_fields, trace=args.trace):
         print(p)
     return 0
 

@@ -51,7 +51,7 @@ def load_attempts(path: Path, config: Mapping[str, Any]) -> dict[int, dict[str, 
     not an experiment file, is refused."""
     if not path.exists():
         return {}
-    saved = read_json(path)
+    saved = read_json(path, allow_nan=True)  # best_distance_m is -Infinity when an attempt ran no trials
     where = SourceLocation(str(path))
     if not isinstance(saved, dict) or not isinstance(saved.get("attempts"), list):
         raise InputError(where, "is not a gait experiment file (expected an object with 'config' and 'attempts')")

@@ -11,7 +11,39 @@ import matplotlib
 matplotlib.use("Agg")  # headless: figures are files, never windows
 import matplotlib.pyplot as plt
 
+from planlearn.errors import InputError
+from planlearn.io import validate_json
+
 PAPER_TRIALS = {"min": 9, "max": 92, "mean": 42.0}
+
+# What the figures read of `planlearn gait experiment --json` (the file has more; the rest is not looked at).
+_NUMBER = {"type": "number", "description": "a number"}
+EXPERIMENT_SCHEMA: dict[str, Any] = {
+    "type": "object",
+    "required": ["config", "attempts"],
+    "properties": {
+        "config": {
+            "type": "object",
+            "properties": {"target_m": _NUMBER},
+            "description": "the experiment's configuration (an object)",
+        },
+        "attempts": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "required": ["seed", "success", "trials", "distances_m"],
+                "properties": {
+                    "seed": {"type": "integer", "description": "an integer"},
+                    "success": {"type": "boolean", "description": "true or false"},
+                    "trials": {"type": "integer", "minimum": 0, "description": "a non-negative integer"},
+                    "distances_m": {"type": "array", "items": _NUMBER, "description": "an array of numbers"},
+                },
+                "description": "an attempt's record (an object)",
+            },
+            "description": "the attempts' records (an array)",
+        },
+    },
+}
 
 
 def plot_learning_curves(attempts: Sequence[Mapping[str, Any]], out: str | Path, target_m: float = 0.5) -> Path:
@@ -54,11 +86,16 @@ def plot_trials_histogram(attempts: Sequence[Mapping[str, Any]], out: str | Path
 
 
 def write_experiment_plots(json_path: str | Path, result: Mapping[str, Any]) -> list[Path]:
-    """The experiment's figures beside its JSON: ``out.json`` → ``out.curves.png``, ``out.trials.png``."""
+    """The experiment's figures beside its JSON: ``out.json`` → ``out.curves.png``, ``out.trials.png``. Another
+    kind of JSON, or one without what the figures read, is an ``InputError`` naming ``json_path``."""
     base = Path(json_path)
+    if not isinstance(result, Mapping) or "config" not in result or "attempts" not in result:
+        kind = 'expected "config" and "attempts", as `planlearn gait experiment --json` writes'
+        raise InputError(base, f"not a gait experiment JSON ({kind})")
+    validate_json(dict(result), EXPERIMENT_SCHEMA, base)
     stem = base.with_suffix("")
     attempts = result["attempts"]
-    target = float(result.get("config", {}).get("target_m", 0.5))
+    target = float(result["config"].get("target_m", 0.5))
     return [
         plot_learning_curves(attempts, stem.with_suffix(".curves.png"), target),
         plot_trials_histogram(attempts, stem.with_suffix(".trials.png")),

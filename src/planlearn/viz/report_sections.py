@@ -9,7 +9,6 @@ report turns into a note; a torn or malformed line of a search log is skipped wi
 from __future__ import annotations
 
 import csv
-import json
 import re
 from collections import Counter
 from collections.abc import Mapping
@@ -18,6 +17,7 @@ from typing import Any
 
 from planlearn.errors import PlanlearnError
 from planlearn.gait.experiment import PAPER_ROW
+from planlearn.io import read_json_objects
 from planlearn.terrain.control.evaluate import FORMATS as EVAL_FORMATS
 from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN
 from planlearn.terrain.learning.trees import FORMAT as TREE_FORMAT
@@ -317,23 +317,10 @@ def examples(run: ReportRun, path: Path) -> str | None:
     return "\n".join(parts)
 
 
-def _read_log(run: ReportRun, log: Path) -> list[Mapping[str, Any]]:
+def _read_log(run: ReportRun, log: Path) -> list[dict[str, Any]]:
     """A search log's entries. A line that is not a JSON object — a torn last line from an interrupted append,
     which ``planlearn terrain instruct`` tolerates too (``cloning.collect.read_log``) — is skipped with a note."""
-    entries: list[Mapping[str, Any]] = []
-    skipped: list[int] = []
-    # errors="replace": a torn append can end inside a multi-byte character; that line is skipped, not the log
-    for number, line in enumerate(log.read_bytes().decode("utf-8", "replace").splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            entry = json.loads(line)
-        except (ValueError, RecursionError):
-            entry = None
-        if isinstance(entry, dict):
-            entries.append(entry)
-        else:
-            skipped.append(number)
+    entries, skipped = read_json_objects(log)
     if skipped:
         lines = ", ".join(map(str, skipped[:10])) + (" …" if len(skipped) > 10 else "")
         run.note(f"{run.rel(log)}: skipped {len(skipped)} line(s) that are not a JSON object (line {lines})")

@@ -7,7 +7,8 @@
   result has a ``"path"`` ([x, y, yaw] before the first and after each action); :func:`trace_paths` re-runs
   controllers on a field to get them when it does not (format /1 files; ``record_terrain_run`` without a video).
   :func:`field_of_entry` rebuilds a field from its recorded ``source`` (format /2) or its id.
-* :func:`write_evaluation_plots` writes the figures beside the JSON they come from.
+* :func:`write_evaluation_plots` writes the figures beside the JSON they come from; :func:`check_evaluation` refuses
+  (``InputError``) another kind of JSON or one without what the figures read (``EVALUATION_SCHEMA``).
 * Figure 2 (the feature regions) is :mod:`planlearn.viz.region_plot`; the learned tree is
   :mod:`planlearn.viz.tree_plots`.
 """
@@ -27,6 +28,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from planlearn.errors import InputError
+from planlearn.io import validate_json
+from planlearn.terrain.control.evaluate import FORMATS
 from planlearn.terrain.control.policies import NoPathError
 from planlearn.terrain.learning.trees import TreeModel, load_model
 from planlearn.terrain.world.patterns import PATTERNS
@@ -43,6 +46,66 @@ CONTROLLER_STYLE: dict[str, dict[str, Any]] = {
     "always-forward": {"color": "0.25", "ls": ":", "lw": 1.6},
     "random": {"color": "tab:purple", "ls": "-.", "lw": 1.2},
 }
+
+
+# What the figures read of `planlearn terrain evaluate --json` (the file has more; the rest is not looked at). A pose
+# may be NaN (a run that ended in a physics failure): it is drawn as nothing.
+_COUNT = {"type": "integer", "minimum": 0, "description": "a non-negative integer"}
+_POSE = {"type": "array", "minItems": 2, "maxItems": 3, "items": {"type": "number"}, "description": "[x, y(, yaw)]"}
+_RUN = {
+    "type": "object",
+    "properties": {
+        "path": {"type": "array", "items": _POSE, "description": "an array of poses"},
+        "outcome": {"type": "string", "description": "a string"},
+        "reason": {"type": "string", "description": "a string"},
+    },
+    "description": "a controller's run (an object)",
+}
+EVALUATION_SCHEMA: dict[str, Any] = {
+    "type": "object",
+    "required": ["format", "fields", "summary"],
+    "properties": {
+        "format": {"enum": list(FORMATS)},
+        "model": {"type": ["string", "null"], "description": "the model's path or null"},
+        "fields": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "required": ["field", "controllers"],
+                "properties": {
+                    "field": {"type": "string", "description": "a field id (a string)"},
+                    "controllers": {"type": "object", "additionalProperties": _RUN, "description": "an object"},
+                },
+                "description": "a field's results (an object)",
+            },
+            "description": "the fields' results (an array)",
+        },
+        "summary": {
+            "type": "object",
+            "additionalProperties": {
+                "type": "object",
+                "required": ["fields", "successes", "failures"],
+                "properties": {
+                    "fields": _COUNT,
+                    "successes": _COUNT,
+                    "failures": {"type": "object", "additionalProperties": _COUNT, "description": "an object"},
+                },
+                "description": "a controller's summary (an object)",
+            },
+            "description": "the summary per controller (an object)",
+        },
+    },
+}
+
+
+def check_evaluation(result: Any, where: str | Path) -> None:
+    """Refuse (an ``InputError`` naming ``where``) anything but an evaluation record the figures can read."""
+    if not isinstance(result, Mapping) or result.get("format") not in FORMATS:
+        kinds = " or ".join(f'"{f}"' for f in FORMATS)
+        raise InputError(
+            where, f'not an evaluation JSON (expected "format" {kinds}, as `terrain evaluate --json` writes)'
+        )
+    validate_json(dict(result), EVALUATION_SCHEMA, where)
 
 
 def _style(name: str, index: int) -> dict[str, Any]:
@@ -125,8 +188,16 @@ def plot_height_map(
     return _save(fig, out)
 
 
-def paths_from_evaluation(result: Mapping[str, Any]) -> dict[str, tuple[dict[str, np.ndarray], dict[str, str]]]:
-    """field id → (controller → poses, controller → outcome) for every field whose results carry ``"path"``."""
+def paths_from_evaluation(
+    result: Mapping[str, Any], where: str | Path = "evaluation JSON"
+) -> dict[str, tuple[dict[str, np.ndarray], dict[str, str]]]:
+    """field id → (controller → poses, controller → outcome) for every field whose results carry ``"path"``; a result
+    that is not an evaluation record is an ``InputError`` naming ``where``."""
+    check_evaluation(result, where)
+    return _recorded_paths(result)
+
+
+def _recorded_paths(result: Mapping[str, Any]) -> dict[str, tuple[dict[str, np.ndarray], dict[str, str]]]:
     out: dict[str, tuple[dict[str, np.ndarray], dict[str, str]]] = {}
     for entry in result.get("fields", []):
         paths, outcomes = {}, {}
@@ -241,11 +312,12 @@ def write_evaluation_plots(
 ) -> list[Path]:
     """Figures beside ``evaluate``'s JSON: ``out.json`` → ``out.summary.png`` and ``out.<field>.map.png`` for the
     first ``max_fields`` fields with paths (recorded in the JSON, or re-traced when ``trace``; a field that cannot
-    be rebuilt from its id is skipped)."""
+    be rebuilt from its id is skipped). Another kind of JSON is an ``InputError`` naming ``json_path``."""
     base = Path(json_path)
+    check_evaluation(result, base)
     stem = base.with_suffix("")
     written = [plot_evaluation_summary(result, stem.with_suffix(".summary.png"))]
-    recorded = paths_from_evaluation(result)
+    recorded = _recorded_paths(result)
     model = None
     if trace and result.get("model"):
         model = load_model(result["model"])

@@ -78,19 +78,27 @@ def _layout(tree: Mapping[str, Any], max_depth: int | None) -> list[_Box]:
     return boxes
 
 
-def plot_tree(model: TreeModel | Mapping[str, Any] | str | Path, out: str | Path, max_depth: int | None = 5) -> Path:
+def plot_tree(
+    model: TreeModel | Mapping[str, Any] | str | Path,
+    out: str | Path,
+    max_depth: int | None = 5,
+    where: str = "<model>",
+) -> Path:
     """The decision tree as a figure (a model, its JSON form, or the JSON file). Internal nodes show their test —
     left is "yes" (``x <= threshold``), "or ?" marks the side missing values take; leaves show the action, the
-    training examples and the share that agree. Deeper than ``max_depth`` a subtree is drawn as its majority leaf."""
+    training examples and the share that agree. Deeper than ``max_depth`` a subtree is drawn as its majority leaf.
+    A JSON form that is not a valid model is an ``InputError`` naming the file (``where`` for a mapping)."""
     from planlearn.io import read_json
-    from planlearn.terrain.learning.trees import TreeModel, model_to_json
+    from planlearn.terrain.learning.trees import TreeModel, model_from_json, model_to_json
 
     if isinstance(model, TreeModel):
         obj: Mapping[str, Any] = model_to_json(model)
-    elif isinstance(model, Mapping):
-        obj = model
     else:
-        obj = read_json(model)
+        obj = model if isinstance(model, Mapping) else read_json(model)
+        where = where if isinstance(model, Mapping) else str(model)
+        # validated as load_model would: the drawing below reads the nodes as they are (and recursively, which the
+        # depth limit keeps within Python's stack)
+        model_from_json(obj if isinstance(obj, dict) else dict(obj), where)
     boxes = _layout(obj["tree"], max_depth)
     classes = list(obj.get("classes") or sorted({b.label for b in boxes}))
     colours = {c: plt.get_cmap("tab10")(i % 10) for i, c in enumerate(classes)}

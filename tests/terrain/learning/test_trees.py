@@ -64,7 +64,7 @@ def test_json_holds_the_structure(fitted: SklearnTreeLearner) -> None:
     assert sum(root["distribution"].values()) == pytest.approx(600)
     with pytest.raises(InputError, match="not a planlearn tree model"):
         model_from_json({"format": "something else"}, "m.json")
-    with pytest.raises(InputError, match="malformed"):
+    with pytest.raises(InputError, match=r'm\.json: tree: missing "distribution"'):
         model_from_json(obj | {"tree": {"class": "nope"}}, "m.json")
 
 

@@ -22,7 +22,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
-from planlearn.io import atomic_write_json, atomic_write_text, read_json
+from planlearn.io import atomic_write_json, atomic_write_text, read_json, read_json_objects
 from planlearn.locks import exclusive
 from planlearn.parallel import make_executor
 from planlearn.records import differences, listed, plain
@@ -118,18 +118,11 @@ def _append(path: Path, text: str) -> None:
 
 
 def read_log(path: Path) -> dict[str, dict[str, object]]:
-    """Finished fields by id; a torn last line (an interrupted append) is ignored."""
-    done: dict[str, dict[str, object]] = {}
+    """Finished fields by id; a torn line (an interrupted append) or any other line not a field's entry is ignored."""
     if not path.exists():
-        return done
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            entry = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(entry, dict) and "field" in entry:
-            done[str(entry["field"])] = entry
-    return done
+        return {}
+    entries, _torn = read_json_objects(path)
+    return {str(entry["field"]): entry for entry in entries if "field" in entry}
 
 
 def _check_fingerprints(log: Path, done: dict[str, dict[str, object]], jobs: Sequence[_Job]) -> None:

@@ -1,7 +1,7 @@
 """Examples CSVs: reading and validating them (every problem names its line), and combining example sets.
 
-Columns: ``field``, ``step``, the feature names, ``action``. Missing feature values are empty cells (``nan`` and
-``?`` are read as missing too).
+Columns: ``field``, ``step``, the feature names, ``action`` (each name once). Missing feature values are empty cells
+(``nan``, ``NaN`` and ``?`` are read as missing too); any other non-finite value (``inf``, ``1e999``) is refused.
 """
 
 from __future__ import annotations
@@ -45,13 +45,20 @@ def read_examples(path: str | Path) -> Examples:
         raise InputError(SourceLocation(str(path)), "no such examples file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(SourceLocation(str(path)), f"cannot read the examples: {exc}") from None
-    rows = list(csv.reader(io.StringIO(text)))
+    reader = csv.reader(io.StringIO(text))
+    try:
+        rows = list(reader)
+    except csv.Error as exc:  # a cell past the csv module's field size limit, say
+        raise InputError(SourceLocation(str(path), reader.line_num), f"not a readable CSV line: {exc}") from None
     if not rows or not any(cell.strip() for cell in rows[0]):
         raise InputError(SourceLocation(str(path), 1), "empty examples file: expected a header line")
     head = [h.strip() for h in rows[0]]
     for col in (*ID_COLUMNS, LABEL_COLUMN):
         if col not in head:
             raise InputError(SourceLocation(str(path), 1), f"header has no {col!r} column")
+    for i, h in enumerate(head):
+        if h in head[:i]:  # a model trained on two columns of one name could not tell them apart
+            raise InputError(SourceLocation(str(path), 1, i + 1), f"header has {h!r} twice")
     names = tuple(h for h in head if h not in (*ID_COLUMNS, LABEL_COLUMN))
     if not names:
         raise InputError(SourceLocation(str(path), 1), "header names no feature columns")
@@ -70,11 +77,17 @@ def read_examples(path: str | Path) -> Examples:
                 values.append(math.nan)
                 continue
             try:
-                values.append(float(cell))
+                value = float(cell)
             except ValueError:
                 raise InputError(
                     SourceLocation(str(path), lineno, i + 1), f"{head[i]}: {cell!r} is not a number"
                 ) from None
+            if not math.isfinite(value):  # inf, 1e999, or a NaN spelt other than MISSING: no feature is infinite
+                raise InputError(
+                    SourceLocation(str(path), lineno, i + 1),
+                    f"{head[i]}: {cell!r} is not a finite number (a missing value is an empty cell, nan or ?)",
+                )
+            values.append(value)
         action = row[index[LABEL_COLUMN]].strip()
         if action not in ACTION_NAMES:
             raise InputError(

@@ -13,6 +13,9 @@ Two learners, one model form (``TreeModel``, a binary tree of ``feature <= thres
 
 The model is never a pickle: ``save_model``/``load_model`` write and read JSON (nested nodes with feature,
 threshold, missing side, children, class and class distribution), and inference is this module's own traversal.
+Reading checks the JSON against :mod:`~planlearn.terrain.learning.model_schema` (node by node, at most ``MAX_DEPTH``
+= 500 levels deep): a bad model is one ``InputError`` naming the file and the JSON path of the bad value.
+``TreeModel.require_features`` refuses, before any work, a feature configuration the model was not trained on.
 ``format_rules`` prints the tree as nested if/else rules with region and feature names, like the paper's Table 1.
 """
 
@@ -26,10 +29,15 @@ from typing import Any
 
 import numpy as np
 
-from planlearn.errors import InputError, SourceLocation
+from planlearn.errors import InputError
 from planlearn.io import atomic_write_json, read_json
-
-FORMAT = "planlearn.terrain.tree/1"  # the model files' format since the first release (the module has moved since)
+from planlearn.terrain.learning.model_schema import (
+    FORMAT,
+    check_document,
+    check_stated_size,
+    feature_mismatch,
+    read_nodes,
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +106,12 @@ class TreeModel:
                 if child >= 0:
                     depth[child] = depth[i] + 1
         return int(depth.max())
+
+    def require_features(self, names: Sequence[str], where: str | Path) -> None:
+        """Refuse (an ``InputError`` naming ``where``, the model's file) features other than the model's: the
+        check before any work that would otherwise fail in a worker, once per field."""
+        if tuple(names) != self.feature_names:
+            raise InputError(where, feature_mismatch(self.feature_names, tuple(names)))
 
     def n_rules(self) -> int:
         """Leaves once subtrees that decide one action throughout are printed as one rule."""
@@ -194,31 +208,13 @@ def model_to_json(model: TreeModel) -> dict[str, Any]:
 
 
 def model_from_json(obj: Any, where: str = "<model>") -> TreeModel:
-    """Rebuild a model from ``model_to_json``'s form; a malformed one is an ``InputError``."""
-    loc = SourceLocation(where)
-    if not isinstance(obj, dict) or obj.get("format") != FORMAT:
-        raise InputError(loc, f'not a planlearn tree model (expected "format": "{FORMAT}")')
-    try:
-        names, classes = list(obj["feature_names"]), list(obj["classes"])
-        nodes: list[dict[str, Any]] = []
-
-        def walk(node: dict[str, Any]) -> int:
-            me = len(nodes)
-            label = classes.index(node["class"])
-            dist = np.array([float(node["distribution"].get(c, 0.0)) for c in classes])
-            if "feature" not in node:
-                nodes.append({"feature": -1, "label": label, "dist": dist})
-                return me
-            nodes.append({"feature": names.index(node["feature"]), "threshold": float(node["threshold"]),
-                          "label": label, "missing_left": node["missing"] == "left"})  # fmt: skip
-            nodes[me]["left"] = walk(node["left"])
-            nodes[me]["right"] = walk(node["right"])
-            return me
-
-        walk(obj["tree"])
-        model = tree_from_nodes(nodes, names, classes, str(obj["learner"]), str(obj["input_dtype"]))
-    except (KeyError, ValueError, TypeError, AttributeError) as exc:
-        raise InputError(loc, f"malformed tree model: {exc!r}") from None
+    """Rebuild a model from ``model_to_json``'s form. Anything else is an ``InputError`` naming ``where`` and the
+    JSON path of the problem: the schema (:mod:`~planlearn.terrain.learning.model_schema`), then each node of the
+    tree (read from an explicit stack, at most ``MAX_DEPTH`` levels and ``MAX_NODES`` nodes)."""
+    names, classes = check_document(obj, where)
+    nodes = read_nodes(obj["tree"], names, classes, where)
+    model = tree_from_nodes(nodes, names, classes, obj["learner"], obj["input_dtype"])
+    check_stated_size(obj, model.n_leaves, model.depth, where)
     return replace(model, params=obj.get("params") or None)
 
 
