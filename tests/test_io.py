@@ -8,9 +8,10 @@ import math
 import os
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
+from fuzzing import fuzz
 from planlearn.errors import InputError
 from planlearn.io import atomic_write_json, atomic_write_text, read_json
 
@@ -89,8 +90,6 @@ def test_results_planlearn_writes_with_nan_still_load(tmp_path) -> None:
     assert math.isnan(read_json(tmp_path / "r.json", allow_nan=True)["path"][0][1])
 
 
-FUZZ_EXAMPLES = int(os.environ.get("PLANLEARN_FUZZ_EXAMPLES") or 0)
-FUZZ = settings(max_examples=FUZZ_EXAMPLES or 300, deadline=None, database=None)  # longer: PLANLEARN_FUZZ_EXAMPLES
 FINITE_JSON = st.recursive(
     st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False, allow_infinity=False) | st.text(),
     lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(), inner, max_size=4),
@@ -103,7 +102,7 @@ def scratch(tmp_path_factory: pytest.TempPathFactory):
     return tmp_path_factory.mktemp("json")
 
 
-@FUZZ
+@fuzz(300)
 @given(st.binary(max_size=300))
 def test_read_json_of_random_bytes(scratch, data: bytes) -> None:
     p = scratch / "random.json"
@@ -116,7 +115,7 @@ def test_read_json_of_random_bytes(scratch, data: bytes) -> None:
     assert value == json.loads(data.decode("utf-8"))
 
 
-@FUZZ
+@fuzz(300)
 @given(FINITE_JSON, st.sampled_from([None, 2]))
 def test_read_json_reads_what_json_writes(scratch, value, indent: int | None) -> None:
     p = scratch / "value.json"
@@ -124,7 +123,7 @@ def test_read_json_reads_what_json_writes(scratch, value, indent: int | None) ->
     assert read_json(p) == value
 
 
-@FUZZ
+@fuzz(300)
 @given(st.text(alphabet='[]{}":,0123456789.eE-+ \n\\aNInfity', max_size=300), st.integers(1, 50))
 def test_read_json_of_json_like_text(scratch, text: str, depth: int) -> None:
     p = scratch / "text.json"

@@ -3,7 +3,7 @@ escaped text (never markup, never a link out of the run), and torn or wrongly sh
 
 Every page is parsed with ``html.parser`` and each tag and attribute checked against what the report itself
 writes (``ALLOWED``); a property-based test writes random JSON, JSONL and CSV files into a run directory. It runs
-``FUZZ_EXAMPLES`` examples by default; ``PLANLEARN_FUZZ_EXAMPLES=2000 pytest tests/viz/test_report_safety.py``
+25 examples by default; ``PLANLEARN_FUZZ_EXAMPLES=2000 pytest tests/viz/test_report_safety.py``
 runs more."""
 
 from __future__ import annotations
@@ -18,9 +18,10 @@ from typing import Any
 from urllib.parse import unquote, urlsplit
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
+from fuzzing import fuzz
 from planlearn.terrain.control.evaluate import FORMATS as EVAL_FORMATS
 from planlearn.terrain.learning.trees import FORMAT as TREE_FORMAT
 from planlearn.terrain.learning.trees import TreeModel, model_to_json
@@ -36,7 +37,6 @@ ALLOWED: dict[str, set[str]] = {
 }  # fmt: skip
 CLASSES = {"l", "ok", "bad", "muted"}
 DATA_URI = re.compile(r"data:(image/png|image/gif|video/mp4);base64,[A-Za-z0-9+/]*={0,2}")
-FUZZ_EXAMPLES = int(os.environ.get("PLANLEARN_FUZZ_EXAMPLES", "25"))
 XSS = "<script>alert(1)</script>"
 
 
@@ -342,12 +342,7 @@ _files = st.lists(st.tuples(_names, _contents), max_size=4).map(
 )
 
 
-@settings(
-    max_examples=FUZZ_EXAMPLES,
-    deadline=None,
-    database=None,  # no .hypothesis directory in the source tree
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@fuzz(25)
 @given(files=_files, title=_text)
 def test_any_run_directory_gives_a_safe_page(files: dict[str, str], title: str) -> None:
     with tempfile.TemporaryDirectory() as tmp:
