@@ -191,3 +191,14 @@ def test_unreadable_file_is_an_input_error(tmp_path):
     with pytest.raises(InputError) as info:
         load_domain(tmp_path / "missing.domain")
     assert "cannot read domain file" in info.value.message
+
+
+@pytest.mark.parametrize("number", ["1e999", "1e999999999", "1" * 5000, "0." + "0" * 12 + "1", "1e13", "1e-13"])
+def test_numbers_out_of_range_are_refused_where_they_stand(number):
+    err = _error(_mutate("in [-1, 1]", f"in [-1, {number}]"))
+    assert (err.location.line, err.location.column) == (3, 41) and "out of range" in err.message
+
+
+def test_numbers_in_range_are_exact():
+    domain = parse_domain(_mutate("in [-1, 1]", "in [-1e12, 0.000000000001]"), "toy.domain")
+    assert domain.quantities[0].upper == Fraction(1, 10**12) and domain.quantities[0].lower == -(10**12)

@@ -59,8 +59,31 @@ def _loc(path: str, item: Tree | Token) -> SourceLocation:
     return SourceLocation(path, getattr(meta, "line", 0), getattr(meta, "column", 0))
 
 
-def _number(tree: Tree) -> Fraction:
-    value = Fraction(str(tree.children[0]))
+# A domain states physical bounds and margins (radians, newtons, seconds): twelve digits either side of the point is
+# far beyond any sensor, and keeps every constraint small enough for the solvers (1e999 would reach z3 as a
+# thousand-digit integer, and products of such numbers past Python's 4300-digit conversion limit).
+MAX_MAGNITUDE = 10**12
+MAX_DENOMINATOR = 10**12
+
+
+def number_literal(token: Token | Tree, path: str) -> Fraction:
+    """A NUMBER token of the domain as an exact fraction, refused (naming its line and column) when out of range."""
+    text = str(token)
+    exponent = text.lower().partition("e")[2]
+    # checked on the text first: Fraction("1e999999999") would build a billion-digit integer
+    in_range = len(text) <= 40 and (not exponent or abs(int(exponent)) <= 40)
+    value = Fraction(text) if in_range else None
+    if value is None or abs(value) > MAX_MAGNITUDE or value.denominator > MAX_DENOMINATOR:
+        raise InputError(
+            _loc(path, token),
+            f"the number {text[:20]} is out of range (expected at most 1e12 in magnitude, "
+            "with at most 12 decimal places)",
+        )
+    return value
+
+
+def _number(tree: Tree, path: str) -> Fraction:
+    value = number_literal(tree.children[0], path)
     return -value if tree.data == "negative" else value
 
 
@@ -126,7 +149,7 @@ class DomainBuilder:
         kind, functor, *rest = item.children
         *args, unit, interval = rest
         params = tuple(str(a) for a in args if a is not None)
-        lo, hi = (_number(c) for c in interval.children)
+        lo, hi = (_number(c, self.path) for c in interval.children)
         decl = QuantityDecl(str(kind), str(functor), params, str(unit), lo, hi, _loc(self.path, item))  # type: ignore[arg-type]
         if lo > hi:
             raise self.error(interval, f"empty bounds for {functor}")
@@ -156,7 +179,7 @@ class DomainBuilder:
     def rate_decl(self, item: Tree) -> None:
         self._once("rate", item, "rate")
         unit, interval = item.children
-        lo, hi = (_number(c) for c in interval.children)
+        lo, hi = (_number(c, self.path) for c in interval.children)
         if lo > hi:
             raise self.error(interval, "empty rate bounds")
         self.rate = RateBound(str(unit), lo, hi, _loc(self.path, item))
@@ -256,11 +279,11 @@ class DomainBuilder:
                 raise self.error(tree, f"rate {inner}: {inner} is not set by an earlier 'set' of this action")
             return LinearExpr.var(Term("rate", (inner,)))
         if kind == "number":
-            return LinearExpr.const(Fraction(str(tree.children[0])))
+            return LinearExpr.const(number_literal(tree.children[0], self.path))
         if kind == "neg":
             return -self.expr(tree.children[0], ctx)
         if kind == "scaled":
-            return self.expr(tree.children[1], ctx) * Fraction(str(tree.children[0]))
+            return self.expr(tree.children[1], ctx) * number_literal(tree.children[0], self.path)
         left, right = (self.expr(c, ctx) for c in tree.children)
         return left + right if kind == "plus" else left - right
 
