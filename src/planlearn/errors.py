@@ -38,6 +38,11 @@ class InputError(PlanlearnError):
         super().__init__(f"{location}: {message}")
 
 
+class OptionError(PlanlearnError):
+    """Options a command cannot use together, or a value only the whole command can judge (a field configuration
+    past the field limits): the message names the options. Single values are refused by argparse types first."""
+
+
 class SimulationError(PlanlearnError):
     """The physics went wrong (NaN, solver warning): callers turn it into a failed trial."""
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 from planlearn.cli.main import main
 
@@ -54,9 +55,8 @@ def test_check_gl_reports_each_headless_back_end(capsys) -> None:
     assert "works" in out or "apt-get install" in out
 
 
-def test_bad_video_options_are_one_line_errors(tmp_path) -> None:
-    import pytest
-
+def test_bad_video_options_are_one_line_errors(tmp_path, capsys) -> None:
     for bad in (["--video-size", "640"], ["--video-size", "641x480"]):
-        with pytest.raises(SystemExit, match=r"video-size|even"):
-            main(["gait", "video", "--out", str(tmp_path / "x.mp4"), *bad])
+        assert main(["gait", "video", "--out", str(tmp_path / "x.mp4"), *bad]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("planlearn: error: ") and re.search(r"video-size|even", err) and err.count("\n") == 1

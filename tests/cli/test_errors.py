@@ -27,9 +27,11 @@ def _refused(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
     [
         (["terrain", "instruct", "--count", "-1", "--out", "x.csv"], "--count: expected a positive integer, got '-1'"),
         (["terrain", "instruct", "--count", "2", "--weight", "nan", "--out", "x.csv"], "--weight: expected a finite"),
+        (["terrain", "generate", "--post-width-m", "0", "--out", "f.csv"], "--post-width-m: expected a post width"),
+        (["terrain", "generate", "--post-width-m", "100", "--out", "f.csv"], "of 0.01 to 1 m, got '100'"),
         (
-            ["terrain", "generate", "--post-width-m", "0", "--out", "f.csv"],
-            "--post-width-m: expected a finite number > 0",
+            ["terrain", "import-png", "m.png", "--post-width-m", "1e-9", "--height-scale-m", "1", "--out", "f.csv"],
+            "--post-width-m: expected a post width of 0.01 to 1 m",
         ),
         (["terrain", "generate", "--pallets", "0", "--out", "f.csv"], "--pallets: expected a positive integer"),
         (["terrain", "generate", "--max-units", "0", "--out", "f.csv"], "--max-units: expected a positive integer"),
@@ -45,6 +47,41 @@ def test_bad_option_values_are_refused_naming_the_option(argv, expected, capsys,
     monkeypatch.chdir(tmp_path)
     assert expected in _refused(argv, capsys)
     assert not list(tmp_path.iterdir()), "refused before anything was written"
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (
+            ["terrain", "generate", "--max-units", "1000"],
+            "1000 units of 0.05 m = 50 m, is above the 5 m",
+        ),
+        (
+            ["terrain", "generate", "--pallets", "100000"],
+            "1200000 × 12 posts, more than the limit of 1000 × 1000",
+        ),
+        (["terrain", "instruct", "--count", "1", "--max-units", "1000"], "--max-units"),
+        (["terrain", "instruct"], "give either --fields F1.csv ... or --count N [--seed S]"),
+        (["terrain", "instruct", "--count", "1", "--address", "auto"], "needs --executor ray"),
+    ],
+)
+def test_option_combinations_past_the_limits_are_one_line(argv, expected, capsys, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main([*argv, "--out", "out.csv"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("planlearn: error: ") and expected in err and err.count("\n") == 1, err
+    assert not list(tmp_path.iterdir()), "refused before anything was written"
+
+
+def test_a_saved_evaluation_past_the_limits_is_refused_naming_it(tmp_path: Path, evaluation_json, capsys) -> None:
+    from planlearn.io import atomic_write_json
+
+    record = evaluation_json("random-s0")
+    record["fields"][0]["source"] = {"pattern": "random", "seed": 0, "config": {"max_units": 10**6}}
+    atomic_write_json(tmp_path / "eval.json", record)
+    assert main(["plot", "evaluation", str(tmp_path / "eval.json"), "--trace"]) == 2
+    err = capsys.readouterr().err
+    assert "eval.json: field 'random-s0': source: FieldConfig: the tallest post" in err and "Traceback" not in err
 
 
 def test_outputs_are_checked_before_any_work(tmp_path: Path, capsys) -> None:

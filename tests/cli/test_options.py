@@ -8,6 +8,7 @@ import pytest
 
 from planlearn.cli.main import build_parser
 from planlearn.cli.options import add_executor_options, executor_spec, with_executor
+from planlearn.errors import OptionError
 from planlearn.parallel import ExecutorSpec, SerialExecutor, make_executor
 
 
@@ -23,7 +24,7 @@ def test_executor_options_and_handler_wrapper() -> None:
         return 0
 
     assert with_executor(handler)(args) == 0 and isinstance(seen[0], SerialExecutor)
-    with pytest.raises(SystemExit, match="needs --executor ray"):
+    with pytest.raises(OptionError, match="needs --executor ray"):
         executor_spec(parser.parse_args(["--address", "auto"]))
     # a parser that already has --workers (e.g. terrain instruct) takes the two executor options only
     other = argparse.ArgumentParser()
@@ -41,5 +42,5 @@ def test_terrain_fan_out_commands_take_the_executor_options() -> None:
         assert executor_spec(args) == ExecutorSpec("serial") and args.workers == 3
         # the handler runs under the chosen executor: a bad pair is refused before any work starts
         bad = parser.parse_args([*base, "--address", "auto"])
-        with pytest.raises(SystemExit, match="needs --executor ray"):
+        with pytest.raises(OptionError, match="needs --executor ray"):
             bad.handler(bad)

@@ -14,6 +14,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
+from planlearn.terrain.world.stepfield import DEFAULT_LIMITS
+
 N = TypeVar("N", int, float)
 
 
@@ -58,6 +60,12 @@ non_negative_float = _number(_float, "a finite number ≥ 0", lambda v: v >= 0)
 fraction = _number(_float, "a number in [0, 1]", lambda v: 0.0 <= v <= 1.0)
 open_fraction = _number(_float, "a number in (0, 1)", lambda v: 0.0 < v < 1.0)
 positive_fraction = _number(_float, "a number in (0, 1]", lambda v: 0.0 < v <= 1.0)
+# the field limits' post widths (terrain.world.stepfield.FieldLimits): a width past them is a unit mistake
+post_width_m = _number(
+    _float,
+    f"a post width of {DEFAULT_LIMITS.min_post_width_m:g} to {DEFAULT_LIMITS.max_post_width_m:g} m",
+    lambda v: DEFAULT_LIMITS.min_post_width_m <= v <= DEFAULT_LIMITS.max_post_width_m,
+)
 percentile = _number(_float, "a percentile in [0, 100]", lambda v: 0.0 <= v <= 100.0)
 weight = _number(_float, "a heuristic weight ≥ 1", lambda v: v >= 1.0)
 

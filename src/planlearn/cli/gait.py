@@ -23,7 +23,7 @@ from planlearn.cli.options import (
     video_config,
     with_executor,
 )
-from planlearn.errors import InputError
+from planlearn.errors import InputError, OptionError
 from planlearn.gait.domain import DEFAULT_DOMAIN
 from planlearn.gait.hillclimb import HillClimbConfig
 from planlearn.io import atomic_write_json, read_json
@@ -202,7 +202,7 @@ def cmd_export_scene(args: argparse.Namespace) -> int:
         try:
             config = BipedConfig(mass_scale=args.mass_scale or 1.0, friction_scale=args.friction_scale or 1.0)
         except ValueError as exc:
-            raise SystemExit(f"planlearn gait export-scene: {exc}") from None
+            raise OptionError(str(exc)) from None
     path = export_biped_scene(args.out, config)
     print(f"{path}: open with `python -m mujoco.viewer --mjcf {path}` (load its keyframe 'stand' for the start pose)")
     return 0

@@ -17,8 +17,9 @@ from planlearn.cli.argtypes import (
     positive_float,
     positive_fraction,
     positive_int,
+    post_width_m,
 )
-from planlearn.errors import InputError, SourceLocation
+from planlearn.errors import InputError, OptionError, SourceLocation
 from planlearn.interop.arff import write_arff
 from planlearn.interop.heightmap import HeightMapConfig, read_heightmap, write_heightmap
 from planlearn.interop.ply import read_ply, write_ply
@@ -66,9 +67,7 @@ def add_import_png_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--min-height-m", type=non_negative_float, default=0.0, help="height of grey level 0 (default 0: the floor)"
     )
-    p.add_argument(
-        "--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres"
-    )
+    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
     p.add_argument("--pixels-per-post", type=positive_int, default=1, help="each post is a square of N × N pixels")
     p.add_argument("--reduce", choices=("median", "max", "mean"), default="median", help="pixels → one post height")
     p.add_argument(
@@ -86,7 +85,7 @@ def cmd_import_png(args: argparse.Namespace) -> int:
             orientation=args.orientation,
         )  # fmt: skip
     except ValueError as exc:
-        raise SystemExit(f"planlearn terrain import-png: {exc}") from None
+        raise OptionError(str(exc)) from None
     field = read_heightmap(args.image, config)
     write_csv(field, args.out)
     print(f"{args.out}: {_describe(field)}")
@@ -97,7 +96,7 @@ def cmd_import_png(args: argparse.Namespace) -> int:
 def add_export_png_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV")
     p.add_argument("--out", required=True, type=output_file, help="PNG to write (16-bit greyscale)")
-    p.add_argument("--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M)
     p.add_argument("--height-scale-m", type=positive_float, default=0.001, help="metres per grey level (default 1 mm)")
     p.add_argument("--pixels-per-post", type=positive_int, default=1)
     p.add_argument("--orientation", choices=("map", "rows"), default="map")
@@ -108,7 +107,7 @@ def cmd_export_png(args: argparse.Namespace) -> int:
     try:
         write_heightmap(field, args.out, args.height_scale_m, args.orientation, 16, args.pixels_per_post)
     except ValueError as exc:
-        raise SystemExit(f"planlearn terrain export-png: {exc}") from None
+        raise OptionError(str(exc)) from None
     back = f"planlearn terrain import-png {args.out} --height-scale-m {args.height_scale_m:g} --out FIELD.csv"
     print(f"{args.out}: 16-bit height map, {args.height_scale_m:g} m per grey level; read it back with `{back}`")
     return 0
@@ -121,9 +120,7 @@ def add_import_ply_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, type=output_file, help="step-field CSV to write")
     p.add_argument("--rows", type=positive_int, required=True, help="rows of posts (along the direction of travel)")
     p.add_argument("--cols", type=positive_int, required=True, help="columns of posts (across)")
-    p.add_argument(
-        "--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres"
-    )
+    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
     p.add_argument(
         "--origin", type=finite_float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
         help="the field's origin in the cloud's frame: row 0's leading edge, on the centre line, at floor level",
@@ -147,7 +144,7 @@ def cmd_import_ply(args: argparse.Namespace) -> int:
         grid = PostGrid(args.rows, args.cols, args.post_width_m, tuple(args.origin), math.radians(args.yaw_deg))
         config = ReconstructConfig(args.percentile, args.inner_fraction, args.min_points, args.fill, _unit(args))
     except ValueError as exc:
-        raise SystemExit(f"planlearn terrain import-ply: {exc}") from None
+        raise OptionError(str(exc)) from None
     cloud = read_ply(args.cloud)
     try:
         result = reconstruct(cloud, grid, config)
@@ -172,7 +169,7 @@ def cmd_import_ply(args: argparse.Namespace) -> int:
 def add_scan_ply_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV to scan")
     p.add_argument("--out", required=True, type=output_file, help="PLY to write (world frame: the field's own)")
-    p.add_argument("--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M)
     p.add_argument("--per-side", type=positive_int, default=3, help="rover poses along each of the field's four sides")
     p.add_argument("--standoff-m", type=positive_float, default=0.45, help="how far outside the field the rover stands")
     p.add_argument(

@@ -18,7 +18,9 @@ from planlearn.cli.argtypes import (
     output_file,
     positive_float,
     positive_int,
+    post_width_m,
 )
+from planlearn.errors import MissingDependencyError, OptionError
 from planlearn.parallel import EXECUTOR_KINDS, RAY_MISSING, ExecutorSpec, ray_available, use_executor
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.features import FeatureConfig, feature_names
@@ -58,9 +60,9 @@ def executor_spec(args: argparse.Namespace) -> ExecutorSpec:
     try:
         spec = ExecutorSpec(args.executor, args.address)
     except ValueError as exc:
-        raise SystemExit(f"planlearn: {exc}") from None
+        raise OptionError(str(exc)) from None
     if spec.kind == "ray" and not ray_available():
-        raise SystemExit(f"planlearn: {RAY_MISSING}")
+        raise MissingDependencyError(RAY_MISSING)
     return spec
 
 
@@ -89,13 +91,19 @@ def add_field_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--max-units", type=positive_int, default=FieldConfig.max_units, help="tallest post, in height units"
     )
-    p.add_argument(
-        "--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres"
-    )
+    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
 
 
 def field_config(args: argparse.Namespace) -> FieldConfig:
-    return FieldConfig(pallets=args.pallets, cubic=args.cubic, max_units=args.max_units, post_width_m=args.post_width_m)
+    """The generator's configuration, refused (naming the options) when its fields would pass the field limits."""
+    config = FieldConfig(
+        pallets=args.pallets, cubic=args.cubic, max_units=args.max_units, post_width_m=args.post_width_m
+    )
+    try:
+        config.check()
+    except ValueError as exc:
+        raise OptionError(f"--pallets, --cubic, --max-units and --post-width-m: {exc}") from None
+    return config
 
 
 def add_source_options(p: argparse.ArgumentParser) -> None:
@@ -108,7 +116,7 @@ def add_source_options(p: argparse.ArgumentParser) -> None:
 
 def sources(args: argparse.Namespace) -> list[FieldSource]:
     if bool(args.fields) == (args.count is not None):
-        raise SystemExit("give either --fields F1.csv ... or --count N [--seed S]")
+        raise OptionError("give either --fields F1.csv ... or --count N [--seed S]")
     if args.fields:
         return sources_from_files(args.fields, args.post_width_m)
     return sources_from_seeds(args.count, args.seed, args.pattern[0], field_config(args))
@@ -178,9 +186,9 @@ def video_config(args: argparse.Namespace) -> VideoConfig:
     try:
         w, h = (int(v) for v in str(args.video_size).lower().split("x"))
     except ValueError:
-        raise SystemExit(f"--video-size must look like 640x480, got {args.video_size!r}") from None
+        raise OptionError(f"--video-size must look like 640x480, got {args.video_size!r}") from None
     try:
         return VideoConfig(width=w, height=h, fps=args.video_fps, shadows=not args.no_shadows,
                            caption=not args.no_caption)  # fmt: skip
     except ValueError as exc:
-        raise SystemExit(f"planlearn: {exc}") from None
+        raise OptionError(str(exc)) from None

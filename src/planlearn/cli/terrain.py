@@ -13,8 +13,8 @@ from planlearn.cli.argtypes import (
     non_negative_int,
     output_dir,
     output_file,
-    positive_float,
     positive_int,
+    post_width_m,
 )
 from planlearn.cli.gait import say_video
 from planlearn.cli.options import (
@@ -232,7 +232,7 @@ def _add_field_commands(terrain: argparse._SubParsersAction) -> None:
 
     p = terrain.add_parser("export-scene", help="write scene.xml + rover.xml of a field for MuJoCo's viewer")
     p.add_argument("field", help="step-field CSV")
-    p.add_argument("--post-width-m", type=positive_float, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M)
     p.add_argument("--out", required=True, type=output_dir, help="directory to write")
     p.set_defaults(handler=cmd_export_scene)
 

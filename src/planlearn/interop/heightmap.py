@@ -15,6 +15,8 @@ is laid out: image row i is post row i, image column j is post column j.
 
 from __future__ import annotations
 
+import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,16 +24,17 @@ from pathlib import Path
 import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
-from planlearn.interop._grid import to_field
-from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, StepField
+from planlearn.interop._grid import HeightsOutOfLimits, check_unit, is_finite_number, is_whole_number, to_field
+from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, DEFAULT_POST_WIDTH_M, FieldLimits, StepField
 
 ORIENTATIONS = ("map", "rows")
 REDUCTIONS = ("median", "max", "mean")
+BITS = (8, 16)
 
 
 @dataclass(frozen=True)
 class HeightMapConfig:
-    """How pixels become posts; give ``height_scale_m`` or ``max_height_m`` (not both)."""
+    """How pixels become posts; give ``height_scale_m`` or ``max_height_m`` (not both). Every number is finite."""
 
     post_width_m: float = DEFAULT_POST_WIDTH_M
     pixels_per_post: int = 1
@@ -43,54 +46,92 @@ class HeightMapConfig:
     orientation: str = "map"
 
     def __post_init__(self) -> None:
+        if not (is_finite_number(self.post_width_m) and self.post_width_m > 0):
+            raise ValueError(f"the post width must be a finite number > 0 (metres), got {self.post_width_m!r}")
         if (self.height_scale_m is None) == (self.max_height_m is None):
             raise ValueError("give either a height scale per grey level or a maximum height")
-        if self.height_scale_m is not None and not self.height_scale_m > 0:
-            raise ValueError(f"the height scale must be positive, got {self.height_scale_m}")
-        if self.max_height_m is not None and not self.max_height_m > self.min_height_m:
-            raise ValueError(f"the maximum height must exceed the minimum {self.min_height_m}")
-        if not self.min_height_m >= 0:
-            raise ValueError(f"heights are above the floor: the minimum height must be ≥ 0, got {self.min_height_m}")
-        if self.pixels_per_post < 1:
-            raise ValueError(f"pixels per post must be at least 1, got {self.pixels_per_post}")
+        if self.height_scale_m is not None and not (is_finite_number(self.height_scale_m) and self.height_scale_m > 0):
+            raise ValueError(
+                f"the height scale must be a finite number > 0 (metres per level), got {self.height_scale_m!r}"
+            )
+        if not (is_finite_number(self.min_height_m) and self.min_height_m >= 0):
+            raise ValueError(
+                "heights are above the floor: the minimum height must be a finite number ≥ 0, got "
+                f"{self.min_height_m!r}"
+            )
+        if self.max_height_m is not None and not (
+            is_finite_number(self.max_height_m) and self.max_height_m > self.min_height_m
+        ):
+            raise ValueError(
+                f"the maximum height must be a finite number above the minimum {self.min_height_m!r} m, got "
+                f"{self.max_height_m!r}"
+            )
+        if not (is_whole_number(self.pixels_per_post) and self.pixels_per_post >= 1):
+            raise ValueError(f"pixels per post must be at least 1 (a whole number), got {self.pixels_per_post!r}")
+        check_unit(self.unit_m)
         if self.reduce not in REDUCTIONS:
             raise ValueError(f"unknown reduction {self.reduce!r}; known: {', '.join(REDUCTIONS)}")
         if self.orientation not in ORIENTATIONS:
             raise ValueError(f"unknown orientation {self.orientation!r}; known: {', '.join(ORIENTATIONS)}")
 
 
-def read_grey_levels(path: str | Path) -> tuple[np.ndarray, int]:
-    """The grey levels of a greyscale image (row 0 at the top) and its bit depth (1, 8 or 16)."""
+def _decode(path: Path, where: SourceLocation, max_size_px: tuple[int, int] | None) -> tuple[np.ndarray, str]:
+    """The pixels of an image file and their mode (a palette image as RGB or RGBA)."""
     from PIL import Image, UnidentifiedImageError
 
-    path = Path(path)
-    where = SourceLocation(str(path))
-    if not path.is_file():
-        raise InputError(where, "no such image file" if not path.exists() else "is not a file")
     img: Image.Image  # the opened file, or its RGB(A) conversion
     try:
         with Image.open(path) as img:
+            width, height = img.size
+            if max_size_px is not None and (width > max_size_px[0] or height > max_size_px[1]):
+                raise InputError(
+                    where,
+                    f"the image is {width} × {height} pixels, more than the {max_size_px[0]} × {max_size_px[1]} a "
+                    "field within its limits can have (FieldLimits.max_rows, max_cols posts of the pixels per post)",
+                )
             img.load()
             mode = img.mode
             if mode in ("P", "PA"):  # a palette image is greyscale only if its palette is
                 img = img.convert("RGBA" if mode == "PA" else "RGB")
                 mode = img.mode
-            array = np.asarray(img)
+            return np.asarray(img), mode
+    except InputError:
+        raise
     except UnidentifiedImageError:
         raise InputError(where, "not an image file Pillow can read (expected a greyscale PNG)") from None
-    except (OSError, ValueError, Image.DecompressionBombError) as exc:  # truncated, corrupt, absurdly large
-        raise InputError(where, f"cannot read the image: {exc}") from None
+    except Exception as exc:
+        # A corrupt or truncated file fails in Pillow's decoders with whatever they meet first: OSError, ValueError,
+        # SyntaxError, EOFError, struct.error, zlib.error, IndexError, DecompressionBombError, ... Each means the
+        # same to the user: this file is not an image that can be read.
+        raise InputError(where, f"cannot read the image: {type(exc).__name__}: {exc}") from None
+
+
+def read_grey_levels(path: str | Path, max_size_px: tuple[int, int] | None = None) -> tuple[np.ndarray, int]:
+    """The grey levels of a greyscale image (row 0 at the top) and its bit depth (1, 8 or 16).
+
+    ``max_size_px`` (width, height) refuses a larger image from its header, before its pixels are decoded.
+    """
+    path = Path(path)
+    where = SourceLocation(str(path))
+    if not path.is_file():
+        raise InputError(where, "no such image file" if not path.exists() else "is not a file")
+    with warnings.catch_warnings():
+        # Pillow warns (UserWarning) about damaged metadata, say corrupt EXIF in a TIFF, that has no bearing on the
+        # grey levels: the pixels either decode or fail, and that is what the user is told.
+        warnings.simplefilter("ignore", UserWarning)
+        array, mode = _decode(path, where, max_size_px)
+    if array.size == 0:
+        raise InputError(where, f"the image has no pixels (its shape is {array.shape})")
     if mode == "1":
         return array.astype(np.int64), 1
     if mode in ("L", "LA"):
         grey = array if mode == "L" else array[..., 0]  # alpha is ignored
         return grey.astype(np.int64), 8
-    if mode.startswith("I;16"):
-        return array.astype(np.int64), 16
-    if mode == "I":  # some writers' 16-bit PNGs open as 32-bit integers
-        if array.min() < 0 or array.max() > 65535:
-            raise InputError(where, "a 32-bit integer image; expected 8- or 16-bit greyscale")
-        return array.astype(np.int64), 16
+    if mode.startswith("I;16") or mode == "I":  # some writers' 16-bit PNGs open as 32-bit integers ("I")
+        levels = array.astype(np.int64)
+        if levels.min() < 0 or levels.max() > 65535:
+            raise InputError(where, f"a {mode} image with levels outside 0 … 65535; expected 8- or 16-bit greyscale")
+        return levels, 16
     if mode in ("RGB", "RGBA"):
         rgb = array[..., :3]
         if not ((rgb[..., 0] == rgb[..., 1]) & (rgb[..., 1] == rgb[..., 2])).all():
@@ -105,20 +146,27 @@ def levels_to_heights(levels: np.ndarray, bits: int, config: HeightMapConfig) ->
     else:
         assert config.max_height_m is not None
         scale = (config.max_height_m - config.min_height_m) / (2**bits - 1)
-    return config.min_height_m + levels.astype(np.float64) * scale
+    with np.errstate(over="ignore"):  # a huge scale: inf, which the field's limits refuse by name
+        return config.min_height_m + levels.astype(np.float64) * scale
 
 
 def _blocks(pixels: np.ndarray, k: int, reduce: str) -> np.ndarray:
     h, w = pixels.shape
     blocks = pixels.reshape(h // k, k, w // k, k).transpose(0, 2, 1, 3).reshape(h // k, w // k, k * k)
     reducers: dict[str, Callable[..., np.ndarray]] = {"median": np.median, "max": np.max, "mean": np.mean}
-    return reducers[reduce](blocks, axis=-1)
+    with np.errstate(over="ignore", invalid="ignore"):  # as above: inf heights are refused by name
+        return reducers[reduce](blocks, axis=-1)
 
 
-def read_heightmap(path: str | Path, config: HeightMapConfig) -> StepField:
-    """A step field from a greyscale height-map image."""
-    levels, bits = read_grey_levels(path)
+def read_heightmap(path: str | Path, config: HeightMapConfig, limits: FieldLimits = DEFAULT_LIMITS) -> StepField:
+    """A step field from a greyscale height-map image; a field outside ``limits`` is an ``InputError`` naming the
+    file (the config's post width outside them, a ``ValueError``)."""
+    limits.check_post_width(config.post_width_m)
     k = config.pixels_per_post
+    rows_px, cols_px = limits.max_rows * k, limits.max_cols * k
+    # (width, height): "map" lays the rows of posts out along the image's width, "rows" down its height
+    max_size = (rows_px, cols_px) if config.orientation == "map" else (cols_px, rows_px)
+    levels, bits = read_grey_levels(path, max_size)
     h, w = levels.shape
     if h % k or w % k:
         raise InputError(
@@ -128,18 +176,40 @@ def read_heightmap(path: str | Path, config: HeightMapConfig) -> StepField:
         )
     posts = _blocks(levels_to_heights(levels, bits, config), k, config.reduce)
     heights = np.flipud(posts).T if config.orientation == "map" else posts
-    return to_field(heights, config.post_width_m, config.unit_m)
+    try:
+        return to_field(heights, config.post_width_m, config.unit_m, limits)
+    except HeightsOutOfLimits as exc:
+        scale = (
+            f"{config.height_scale_m!r} m per grey level"
+            if config.height_scale_m is not None
+            else f"the brightest level at {config.max_height_m!r} m"
+        )
+        raise InputError(SourceLocation(str(path)), f"{exc}; check the height scale ({scale})") from None
+
+
+def _round_up(value: float, digits: int = 3) -> float:
+    """``value`` rounded up to ``digits`` significant digits (a suggestion that is never too small)."""
+    step = 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return math.ceil(value / step) * step
 
 
 def heightmap_levels(field: StepField, height_scale_m: float, orientation: str = "map", bits: int = 16) -> np.ndarray:
     """The grey-level image of a field (one pixel per post), the inverse of ``read_heightmap``."""
     if orientation not in ORIENTATIONS:
         raise ValueError(f"unknown orientation {orientation!r}; known: {', '.join(ORIENTATIONS)}")
-    levels = np.round(field.heights_m / height_scale_m)
-    if levels.max() > 2**bits - 1:
+    if bits not in BITS:
+        raise ValueError(f"a height map has 8 or 16 bits per pixel, not {bits!r}")
+    if not (is_finite_number(height_scale_m) and height_scale_m > 0):
+        raise ValueError(f"the height scale must be a finite number > 0 (metres per level), got {height_scale_m!r}")
+    with np.errstate(over="ignore"):  # a tall post at a fine scale: inf, refused below as too tall
+        levels = np.round(field.heights_m / height_scale_m)
+    top, most = float(levels.max()), 2**bits - 1
+    if top > most:
+        tallest = float(field.heights_m.max())
         raise ValueError(
-            f"the tallest post, {field.heights_m.max()} m, needs grey level {int(levels.max())}: more than {bits} "
-            "bits hold; use a larger height scale"
+            f"the tallest post, {tallest!r} m, needs grey level {top:.6g} at {height_scale_m!r} m per level: more "
+            f"than the {most} that {bits} bits hold; use a height scale of at least {_round_up(tallest / most):g} m "
+            "per level"
         )
     grid = np.flipud(levels.T) if orientation == "map" else levels
     return grid.astype(np.uint16 if bits == 16 else np.uint8)
@@ -156,8 +226,18 @@ def write_heightmap(
     """A greyscale PNG of a field's heights (``height_scale_m`` metres per grey level; 1 mm by default)."""
     from PIL import Image
 
-    if bits not in (8, 16):
-        raise ValueError(f"a height map has 8 or 16 bits per pixel, not {bits}")
+    if bits not in BITS:
+        raise ValueError(f"a height map has 8 or 16 bits per pixel, not {bits!r}")
+    if not (is_whole_number(pixels_per_post) and pixels_per_post >= 1):
+        raise ValueError(f"pixels per post must be at least 1 (a whole number), got {pixels_per_post!r}")
+    # Pillow refuses to read an image of more than twice MAX_IMAGE_PIXELS (a "decompression bomb"): do not write
+    # one (nor allocate its pixels) that could not be read back.
+    pixels = field.rows * field.cols * pixels_per_post**2
+    if Image.MAX_IMAGE_PIXELS is not None and pixels > 2 * Image.MAX_IMAGE_PIXELS:
+        raise ValueError(
+            f"{field.rows} × {field.cols} posts of {pixels_per_post} × {pixels_per_post} pixels make {pixels} pixels, "
+            f"more than Pillow reads back ({2 * Image.MAX_IMAGE_PIXELS}); use fewer pixels per post"
+        )
     grid = heightmap_levels(field, height_scale_m, orientation, bits)
     if pixels_per_post > 1:
         grid = np.kron(grid, np.ones((pixels_per_post, pixels_per_post), dtype=grid.dtype))

@@ -4,11 +4,15 @@ Reads ``ascii`` and ``binary_little_endian`` (and ``binary_big_endian``) files w
 parsed line by line, scalar-only elements are read in one ``np.frombuffer`` (binary) or one float conversion
 (ASCII), elements with list properties (faces of a mesh) are stepped over. Only the ``vertex`` element is
 kept: ``x y z`` as the points and its other scalar properties (intensity, colour, ...) by name. Nothing in a
-file is evaluated. Every problem is an ``InputError`` naming the file, and the line for header and ASCII lines.
+file is evaluated. Every problem is an ``InputError`` naming the file, and the line for header and ASCII lines;
+so is a NaN or infinite coordinate (no frame or field can be made of one), and a number float() reads but no PLY
+writer means ("1_000").
 """
 
 from __future__ import annotations
 
+import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,37 +95,57 @@ def read_ply(path: str | Path) -> PointCloud:
         if vertex.properties[names.index(axis)].count_dtype is not None:
             raise InputError(SourceLocation(str(path), vertex.line), f"vertex property {axis!r} is a list")
     read = _read_ascii if header.format == "ascii" else _read_binary
-    columns = read(raw, header, str(path))
-    points = np.column_stack([columns[a] for a in "xyz"]).astype(np.float64)
+    # A signalling NaN in a binary file warns when cast to float64; it is refused with the other NaNs just below.
+    with np.errstate(invalid="ignore"):
+        columns, lines = read(raw, header, str(path))
+        points = np.column_stack([columns[a] for a in "xyz"]).astype(np.float64)
+    _check_finite(points, lines, str(path))
     extra = {n: v for n, v in columns.items() if n not in ("x", "y", "z")}
     return PointCloud(points, extra, header.comments)
+
+
+def _check_finite(points: np.ndarray, lines: np.ndarray | None, name: str) -> None:
+    """An ``InputError`` at the first vertex with a NaN or infinite coordinate (its line in an ASCII file): no
+    step field or frame can be made of it, and dropping it silently would hide a broken scan."""
+    bad = ~np.isfinite(points)
+    if bad.any():
+        index, axis = (int(i) for i in np.argwhere(bad)[0])
+        count = int(bad.any(axis=1).sum())
+        where = SourceLocation(name, int(lines[index])) if lines is not None else SourceLocation(name)
+        raise InputError(
+            where,
+            f"vertex {index} has {'xyz'[axis]} = {points[index, axis]}: coordinates must be finite numbers "
+            f"({count} of {len(points)} vertices are not)",
+        )
 
 
 def parse_header(raw: bytes, name: str) -> PlyHeader:
     """The header of a PLY file's bytes; ``name`` is the file named in errors."""
     if not (raw.startswith(b"ply\n") or raw.startswith(b"ply\r\n")):
         raise InputError(SourceLocation(name, 1), "not a PLY file: it must start with a line 'ply'")
-    end = raw.find(b"end_header")
-    if end < 0:
-        raise InputError(SourceLocation(name), "the PLY header has no 'end_header' line")
-    newline = raw.find(b"\n", end)
-    if newline < 0:
-        raise InputError(SourceLocation(name), "the PLY file ends right after 'end_header'")
-    try:
-        text = raw[:newline].decode("ascii")
-    except UnicodeDecodeError as exc:
-        bad_line = raw[: exc.start].count(b"\n") + 1
-        raise InputError(SourceLocation(name, bad_line), "the PLY header is not ASCII text") from None
-    lines = text.split("\n")
     fmt: str | None = None
     comments: list[str] = []
     elements: list[tuple[str, int, int, list[PlyProperty]]] = []
-    for lineno, line in enumerate(lines[1:], start=2):
+    start, lineno = raw.index(b"\n") + 1, 1
+    while True:  # line by line: the header ends at the line that is 'end_header' (not at a comment naming it)
+        newline = raw.find(b"\n", start)
+        if newline < 0:
+            ends = raw[start:].strip() == b"end_header"
+            message = (
+                "the PLY file ends right after 'end_header'" if ends else "the PLY header has no 'end_header' line"
+            )
+            raise InputError(SourceLocation(name), message)
+        lineno += 1
+        where = SourceLocation(name, lineno)
+        try:
+            line = raw[start:newline].decode("ascii")
+        except UnicodeDecodeError:
+            raise InputError(where, "the PLY header is not ASCII text") from None
+        start = newline + 1
         words = line.strip().split()
         if not words:
             continue
         key = words[0]
-        where = SourceLocation(name, lineno)
         if key == "format":
             if len(words) != 3 or words[1] not in BYTE_ORDER:
                 raise InputError(where, f"format must be one of {', '.join(BYTE_ORDER)} then 1.0, got {line.strip()!r}")
@@ -137,7 +161,10 @@ def parse_header(raw: bytes, name: str) -> PlyHeader:
         elif key == "property":
             if not elements:
                 raise InputError(where, "a property before any element")
-            elements[-1][3].append(_parse_property(words, where))
+            prop = _parse_property(words, where)
+            if any(p.name == prop.name for p in elements[-1][3]):
+                raise InputError(where, f"the '{elements[-1][0]}' element has two properties named {prop.name!r}")
+            elements[-1][3].append(prop)
         elif key == "end_header":
             break
         else:
@@ -148,8 +175,8 @@ def parse_header(raw: bytes, name: str) -> PlyHeader:
         fmt,
         tuple(PlyElement(n, c, tuple(props), ln) for n, c, ln, props in elements),
         tuple(comments),
-        len(lines),
-        newline + 1,
+        lineno,
+        start,
     )
 
 
@@ -167,12 +194,19 @@ def _parse_property(words: list[str], where: SourceLocation) -> PlyProperty:
     raise InputError(where, "expected 'property TYPE NAME' or 'property list COUNT_TYPE ITEM_TYPE NAME'")
 
 
-def _read_ascii(raw: bytes, header: PlyHeader, name: str) -> dict[str, np.ndarray]:
+Columns = tuple[dict[str, np.ndarray], np.ndarray | None]  # the vertices' properties, and their lines (ASCII)
+
+
+def _read_ascii(raw: bytes, header: PlyHeader, name: str) -> Columns:
     try:
         body = raw[header.data_offset :].decode("ascii")
     except UnicodeDecodeError as exc:
         line = header.lines + raw[header.data_offset : header.data_offset + exc.start].count(b"\n") + 1
         raise InputError(SourceLocation(name, line), "an ASCII PLY file holds a byte that is not ASCII") from None
+    underscore = re.search(r"\S*_\S*", body)  # float() reads "1_000" as 1000; no PLY writer (C's strtod) means it
+    if underscore is not None:
+        line = header.lines + body.count("\n", 0, underscore.start()) + 1
+        raise InputError(SourceLocation(name, line), f"{underscore.group()!r} is not a number (no '_' between digits)")
     # (line number, words) of the non-blank body lines: one element instance per line
     rows = [(i, ln.split()) for i, ln in enumerate(body.split("\n"), start=header.lines + 1) if ln.strip()]
     at = 0
@@ -186,7 +220,7 @@ def _read_ascii(raw: bytes, header: PlyHeader, name: str) -> dict[str, np.ndarra
             )
         at += element.count
         if element.name == "vertex":
-            return _ascii_vertices(chunk, element, name)
+            return _ascii_vertices(chunk, element, name), np.array([ln for ln, _ in chunk], dtype=np.int64)
         if not element.scalar:
             for lineno, words in chunk:
                 _ascii_list_row(words, element, SourceLocation(name, lineno))
@@ -235,7 +269,7 @@ def _ascii_list_row(words: list[str], element: PlyElement, where: SourceLocation
             row.append(numbers[k])
             k += 1
         else:
-            n = int(numbers[k])
+            n = int(numbers[k]) if math.isfinite(numbers[k]) else -1
             if n != numbers[k] or n < 0 or k + 1 + n > len(numbers):
                 raise InputError(where, f"list {p.name!r}: bad item count {words[k]!r}")
             row.append(numbers[k + 1 : k + 1 + n])
@@ -245,7 +279,7 @@ def _ascii_list_row(words: list[str], element: PlyElement, where: SourceLocation
     return row
 
 
-def _read_binary(raw: bytes, header: PlyHeader, name: str) -> dict[str, np.ndarray]:
+def _read_binary(raw: bytes, header: PlyHeader, name: str) -> Columns:
     order = BYTE_ORDER[header.format]
     assert order is not None, "read_ply sends only binary formats here"
     offset = header.data_offset
@@ -262,12 +296,12 @@ def _read_binary(raw: bytes, header: PlyHeader, name: str) -> dict[str, np.ndarr
                 )
             if element.name == "vertex":
                 table = np.frombuffer(raw, dtype=dtype, count=element.count, offset=offset)
-                return {p.name: table[p.name].astype(np.float64) for p in element.properties}
+                return {p.name: table[p.name].astype(np.float64) for p in element.properties}, None
             offset += need
         else:
             values, offset = _binary_list_element(raw, offset, element, order or "<", name)
             if element.name == "vertex":
-                return values
+                return values, None
     raise AssertionError("read_ply checked that a vertex element exists")
 
 
@@ -285,6 +319,11 @@ def _binary_list_element(
                     offset += np.dtype(p.dtype).itemsize
                 else:
                     (n,) = np.frombuffer(raw, order + p.count_dtype, 1, offset)
+                    if n < 0:  # a signed count type: a negative count would step backwards, maybe for ever
+                        raise InputError(
+                            SourceLocation(name),
+                            f"record {index} of the '{element.name}' element: list {p.name!r} has {int(n)} items",
+                        )
                     offset += np.dtype(p.count_dtype).itemsize + int(n) * np.dtype(p.dtype).itemsize
                     if offset > len(raw):
                         raise ValueError
@@ -313,6 +352,9 @@ def write_ply(
     if dtype not in _WRITE_TYPES:
         raise ValueError(f"dtype must be one of {', '.join(_WRITE_TYPES)}, got {dtype!r}")
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    # read_ply refuses NaN and infinite coordinates, and a float32 file turns a larger value into inf
+    if not np.isfinite(pts).all() or (dtype == "float32" and (np.abs(pts) > np.finfo(np.float32).max).any()):
+        raise ValueError(f"point coordinates must be finite numbers that a PLY {_WRITE_TYPES[dtype]} holds")
     columns: dict[str, np.ndarray] = {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2]}
     for key, values in (properties or {}).items():
         if key in columns or not key.isidentifier():

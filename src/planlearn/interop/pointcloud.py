@@ -22,6 +22,9 @@ The paper builds its simulated step fields from 3D range images of real ones; th
    neighbour, so the guess errs on the tall side — the cautious side for a robot. ``"floor"`` puts unseen posts
    at height 0, ``"error"`` refuses to guess.
 5. **Quantising** (optional): heights snapped to the nearest multiple of the field's height unit.
+
+The grid carries the field's ``FieldLimits``: a post taller than they admit (or further below the floor than a post
+can be tall) is a ``ReconstructionError`` saying which post, since it means a wrong frame or unit, not terrain.
 """
 
 from __future__ import annotations
@@ -31,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planlearn.interop._grid import to_field
+from planlearn.interop._grid import HeightsOutOfLimits, check_unit, is_finite_number, is_whole_number, to_field
 from planlearn.interop.ply import PointCloud
-from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, StepField
+from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, DEFAULT_POST_WIDTH_M, FieldLimits, StepField
 
 FILL_RULES = ("nearest", "floor", "error")
 
@@ -47,17 +50,26 @@ class PostGrid:
     post_width_m: float = DEFAULT_POST_WIDTH_M
     origin_m: tuple[float, float, float] = (0.0, 0.0, 0.0)  # the field origin (row 0's edge, centre line, floor)
     yaw_rad: float = 0.0  # heading of the field's +x (direction of travel) in the cloud's frame
+    limits: FieldLimits = DEFAULT_LIMITS  # what the recovered field may be (its size here, its heights later)
 
     def __post_init__(self) -> None:
-        if self.rows < 1 or self.cols < 1:
-            raise ValueError(f"the grid needs at least one row and column, got {self.rows} × {self.cols}")
-        if not self.post_width_m > 0:
-            raise ValueError(f"post width must be positive, got {self.post_width_m}")
+        if not (is_whole_number(self.rows) and is_whole_number(self.cols) and self.rows >= 1 and self.cols >= 1):
+            raise ValueError(
+                f"the grid needs at least one row and column (whole numbers), got {self.rows} × {self.cols}"
+            )
+        self.limits.check_shape(self.rows, self.cols, "the grid")
+        self.limits.check_post_width(self.post_width_m)
+        if len(self.origin_m) != 3 or not all(map(is_finite_number, self.origin_m)):
+            raise ValueError(
+                f"the grid's origin must be three finite numbers (x, y, z in metres), got {self.origin_m!r}"
+            )
+        if not is_finite_number(self.yaw_rad):
+            raise ValueError(f"the grid's yaw must be a finite number (radians), got {self.yaw_rad!r}")
 
     @classmethod
     def of(cls, field: StepField) -> PostGrid:
         """The grid of a field, in the field's own (world) frame."""
-        return cls(field.rows, field.cols, field.post_width_m)
+        return cls(field.rows, field.cols, field.post_width_m, limits=field.limits)
 
     def to_field_frame(self, points: np.ndarray) -> np.ndarray:
         """Cloud-frame points ``(n, 3)`` in the field's frame."""
@@ -75,14 +87,15 @@ class ReconstructConfig:
     unit_m: float | None = None
 
     def __post_init__(self) -> None:
-        if not 0 <= self.percentile <= 100:
-            raise ValueError(f"the percentile must be within 0 … 100, got {self.percentile}")
-        if not 0 < self.inner_fraction <= 1:
-            raise ValueError(f"the inner fraction must be within (0, 1], got {self.inner_fraction}")
-        if self.min_points < 1:
-            raise ValueError(f"min points must be at least 1, got {self.min_points}")
+        if not (is_finite_number(self.percentile) and 0 <= self.percentile <= 100):
+            raise ValueError(f"the percentile must be within 0 … 100, got {self.percentile!r}")
+        if not (is_finite_number(self.inner_fraction) and 0 < self.inner_fraction <= 1):
+            raise ValueError(f"the inner fraction must be within (0, 1], got {self.inner_fraction!r}")
+        if not (is_whole_number(self.min_points) and self.min_points >= 1):
+            raise ValueError(f"min points must be at least 1 (a whole number), got {self.min_points!r}")
         if self.fill not in FILL_RULES:
             raise ValueError(f"unknown fill rule {self.fill!r}; known: {', '.join(FILL_RULES)}")
+        check_unit(self.unit_m)
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,7 +126,8 @@ def _cell_percentiles(cell: np.ndarray, z: np.ndarray, n_cells: int, q: float) -
     lo = np.floor(pos).astype(np.int64)
     hi = np.minimum(lo + 1, starts[has] + counts[has] - 1)
     frac = pos - lo
-    out[has] = z[lo] * (1 - frac) + z[hi] * frac
+    with np.errstate(over="ignore", invalid="ignore"):  # heights near the float range: inf, refused by name later
+        out[has] = z[lo] * (1 - frac) + z[hi] * frac
     return out, counts
 
 
@@ -122,16 +136,20 @@ def reconstruct(
 ) -> Reconstruction:
     """The step field a point cloud shows on ``grid``."""
     points = cloud.points if isinstance(cloud, PointCloud) else np.asarray(cloud, dtype=np.float64).reshape(-1, 3)
-    local = grid.to_field_frame(points[np.isfinite(points).all(axis=1)])
     w = grid.post_width_m
-    u = local[:, 0] / w
-    v = (local[:, 1] + grid.cols * w / 2) / w
-    row, col = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
     half = config.inner_fraction / 2
-    keep = (row >= 0) & (row < grid.rows) & (col >= 0) & (col < grid.cols)
-    keep &= (np.abs(u - row - 0.5) <= half) & (np.abs(v - col - 0.5) <= half)
+    # Points far outside the float range of the grid's frame overflow to inf or NaN here; the comparisons drop them
+    # (they lie on no post), and the cells are made integers only for the points kept.
+    with np.errstate(over="ignore", invalid="ignore"):
+        local = grid.to_field_frame(points[np.isfinite(points).all(axis=1)])
+        u = local[:, 0] / w
+        v = (local[:, 1] + grid.cols * w / 2) / w
+        row_f, col_f = np.floor(u), np.floor(v)
+        keep = (row_f >= 0) & (row_f < grid.rows) & (col_f >= 0) & (col_f < grid.cols)
+        keep &= (np.abs(u - row_f - 0.5) <= half) & (np.abs(v - col_f - 0.5) <= half)
+    row, col = row_f[keep].astype(np.int64), col_f[keep].astype(np.int64)
     n_cells = grid.rows * grid.cols
-    heights, counts = _cell_percentiles(row[keep] * grid.cols + col[keep], local[keep, 2], n_cells, config.percentile)
+    heights, counts = _cell_percentiles(row * grid.cols + col, local[keep, 2], n_cells, config.percentile)
     shape = (grid.rows, grid.cols)
     heights, counts = heights.reshape(shape), counts.reshape(shape)
     seen = counts >= config.min_points
@@ -150,10 +168,24 @@ def reconstruct(
 
         _, (ri, ci) = distance_transform_edt(~seen, return_indices=True)
         filled = raw[ri, ci]
+    deepest = -grid.limits.max_height_m
+    with np.errstate(invalid="ignore"):
+        sunk = seen & (raw < deepest)
+    if sunk.any():  # clipping it to the floor would hide a wrong frame: no post is this far below the floor
+        r, c = (int(i) for i in np.argwhere(sunk)[0])
+        raise ReconstructionError(
+            f"the post at row {r}, column {c} would be {float(raw[r, c])!r} m, further below the floor than a post "
+            f"may be tall ({grid.limits.max_height_m!r} m, FieldLimits.max_height_m): check the grid's origin (z is "
+            "the floor) and the cloud's units (metres)"
+        )
+    try:
+        field = to_field(filled, w, config.unit_m, grid.limits)
+    except HeightsOutOfLimits as exc:
+        raise ReconstructionError(f"{exc}: check the grid's origin and the cloud's units (metres)") from None
     raw.setflags(write=False)
     counts.setflags(write=False)
     seen.setflags(write=False)
-    return Reconstruction(to_field(filled, w, config.unit_m), raw, counts, seen)
+    return Reconstruction(field, raw, counts, seen)
 
 
 # ---- how well it worked -------------------------------------------------------------------------------------

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from planlearn.cli.main import build_parser
-from planlearn.errors import InputError
+from planlearn.errors import InputError, OptionError
 from planlearn.terrain.control.evaluate import FORMAT
 from planlearn.terrain.control.policies import CONTROLLERS
 from planlearn.terrain.learning.trees import load_model
@@ -159,5 +159,5 @@ def test_evaluate_films_each_controller_on_the_first_field(trained, tmp_path) ->
 
 def test_source_options_are_exclusive(trained) -> None:
     _, fields, _, model = trained
-    with pytest.raises(SystemExit):
+    with pytest.raises(OptionError, match="give either --fields"):
         run(["terrain", "evaluate", "--model", str(model), "--fields", *fields, "--count", "2"])

@@ -51,32 +51,84 @@ class PostBox:
     height_m: float
 
 
+# The marker of a covered post: a plain object equals nothing but itself, so never a height.
+_COVERED = object()
+
+
 def merge_posts(heights_m: np.ndarray) -> list[PostBox]:
     """Cover every post taller than the floor with rectangles of equal height, greedily taking the larger of
-    the across-first and along-first maximal rectangle at each uncovered post (row-major order)."""
+    the across-first and along-first maximal rectangle at each uncovered post (row-major order; a tie goes to
+    across-first).
+
+    The scene, and so every simulation, depends on this exact list of boxes (``tests/terrain/world/test_merge.py``
+    holds the first, mask-based implementation and compares). Cells are checked as a rectangle grows, so a box
+    costs about its own area: linear in the posts, where a mask of the whole grid per box was quadratic.
+    """
     n_rows, n_cols = heights_m.shape
-    covered = heights_m <= 0  # floor-level posts need no box
+    # The heights as Python lists, by row and by column: slices of them compare in C without numpy's per-call
+    # cost, which dominates for the many small boxes of a rough field. A covered post holds _COVERED, so
+    # "uncovered and of height h" is one comparison. astype(object) keeps the values, so == is numpy's ==.
+    cells = heights_m.astype(object)
+    cells[heights_m <= 0] = _COVERED  # floor-level posts need no box (NaN is not <= 0: it gets a box, as before)
+    by_row: list[list[object]] = cells.tolist()
+    by_col: list[list[object]] = cells.T.tolist()
     boxes = []
     for r in range(n_rows):
-        for c in range(n_cols):
-            if covered[r, c]:
+        row = by_row[r]
+        c = 0
+        while c < n_cols:
+            h = row[c]
+            if h is _COVERED:
+                c += 1
                 continue
-            same = (heights_m == heights_m[r, c]) & ~covered
-            rows, cols = max(_grow(same, r, c), _grow(same.T, c, r)[::-1], key=lambda rc: rc[0] * rc[1])
-            covered[r : r + rows, c : c + cols] = True
-            boxes.append(PostBox(r, c, rows, cols, float(heights_m[r, c])))
+            rows, cols = _largest_rectangle(by_row, by_col, r, c, h)
+            if rows == 1:
+                row[c : c + cols] = [_COVERED] * cols
+                for j in range(c, c + cols):
+                    by_col[j][r] = _COVERED
+            else:
+                for i in range(r, r + rows):
+                    by_row[i][c : c + cols] = [_COVERED] * cols
+                for j in range(c, c + cols):
+                    by_col[j][r : r + rows] = [_COVERED] * rows
+            boxes.append(PostBox(r, c, rows, cols, float(h)))  # type: ignore[arg-type]  # a number: not _COVERED
+            c += cols
     return boxes
 
 
-def _grow(same: np.ndarray, r: int, c: int) -> tuple[int, int]:
-    """Rectangle at (r, c) within ``same``: widest run along the row first, then as many rows as keep it."""
-    cols = 1
-    while c + cols < same.shape[1] and same[r, c + cols]:
-        cols += 1
-    rows = 1
-    while r + rows < same.shape[0] and same[r + rows, c : c + cols].all():
-        rows += 1
-    return rows, cols
+def _largest_rectangle(
+    by_row: list[list[object]], by_col: list[list[object]], r: int, c: int, h: object
+) -> tuple[int, int]:
+    """(rows, cols) of the larger rectangle of uncovered posts of height ``h`` at (r, c), across first on a tie:
+    across first is the run along row r, then as many rows below as keep all of it; along first is the run down
+    column c, then as many columns to the right as keep all of it."""
+    if h != h:  # NaN equals no other post: a box of its own (as the mask of equal heights had it)
+        return 1, 1
+    row, col = by_row[r], by_col[c]
+    n_rows, n_cols = len(col), len(row)
+    end = c + 1
+    while end < n_cols and row[end] == h:
+        end += 1
+    bottom = r + 1
+    while bottom < n_rows and col[bottom] == h:
+        bottom += 1
+    across, down = end - c, bottom - r
+    if across == 1 or down == 1:
+        # Then both rectangles are the same run: across first cannot grow past the run down (the rows below must
+        # hold column c), along first not past the run across.
+        return down, across
+    # A list compares equal when each pair of items is identical or ==; h is not NaN, so identity implies ==, and
+    # the slice test is exactly "every post in it is uncovered and of height h".
+    run = [h] * across
+    deep = r + 1
+    while deep < bottom and by_row[deep][c:end] == run:
+        deep += 1
+    run = [h] * down
+    wide = c + 1
+    while wide < end and by_col[wide][r:bottom] == run:
+        wide += 1
+    deep, wide = deep - r, wide - c
+    return (deep, across) if deep * across >= down * wide else (down, wide)
 
 
 def post_boxes(field: StepField, merge: bool = True) -> list[PostBox]:

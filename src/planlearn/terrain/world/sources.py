@@ -13,7 +13,14 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.errors import InputError
-from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, FieldConfig, StepField, generate, read_csv
+from planlearn.terrain.world.stepfield import (
+    DEFAULT_LIMITS,
+    DEFAULT_POST_WIDTH_M,
+    FieldConfig,
+    StepField,
+    generate,
+    read_csv,
+)
 
 
 @dataclass(frozen=True)
@@ -61,9 +68,14 @@ def source_from_json(field_id: str, obj: Any, where: str = "evaluation JSON") ->
         raise InputError(where, f"{what} must be an object, got {type(obj).__name__}")
     try:
         if "csv" in obj:
+            DEFAULT_LIMITS.check_post_width(float(obj["post_width_m"]))
             return FieldSource(field_id, path=str(obj["csv"]), post_width_m=float(obj["post_width_m"]))
-        return FieldSource(field_id, pattern=str(obj["pattern"]), seed=int(obj["seed"]),
-                           config=FieldConfig(**obj.get("config", {})))  # fmt: skip
+        config = FieldConfig(**obj.get("config", {}))
+        config.check()  # here, naming the file, rather than when the field is first loaded
+        seed = obj["seed"]
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            raise ValueError(f"seed must be an integer, got {seed!r}")
+        return FieldSource(field_id, pattern=str(obj["pattern"]), seed=seed, config=config)
     except KeyError as exc:
         expected = "csv + post_width_m, or pattern + seed"
         raise InputError(where, f"{what} has no {exc.args[0]!r} (expected {expected})") from exc

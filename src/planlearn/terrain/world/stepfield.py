@@ -7,12 +7,19 @@ column 0 is on the robot's *right* (−y), so ``heights_m.T`` drawn with the ori
 x to the right and y up. Heights are metres above the floor (0 = no post, floor level).
 
 The CSV interchange format is one line per row of posts, heights in metres, comma separated.
+
+Every field is checked against ``FieldLimits`` (heights, post width, rows and columns): the defaults admit every
+field a sensible generator configuration makes and refuse what can only be a mistake (a wall of 1e18 m posts, a
+file in millimetres read as metres); a caller who needs more passes ``limits=FieldLimits(...)``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
+import numbers
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,21 +37,118 @@ _HEIGHT_DECIMALS = 9
 CUBIC_UNITS: dict[str, float] = {"full": 1.0, "half": 0.5}
 
 
+def _is_real(value: object) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _is_whole(value: object) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class FieldLimits:
+    """What a step field may be; every ``StepField`` (and so every reader and the generator) is checked against
+    these. Heights run from 0 (the floor) to ``max_height_m``.
+
+    Why these defaults:
+
+    - ``max_height_m`` 5 m: a step field is terrain a ground robot drives over (the default tallest post is 0.2 m);
+      the generator's tallest configuration asked for, 40 full-cubic units of 10 cm posts, is 4 m. Above 5 m a
+      "post" is a wall or a mistake: a file in millimetres read as metres (150 → 150 m), a scale off by powers of
+      ten, a float that overflowed.
+    - ``min_post_width_m`` 1 cm … ``max_post_width_m`` 1 m: NIST's posts are 4 × 4 in lumber (89 mm), the default
+      10 cm. Narrower posts are gravel under the rover's wheels (and a scene of millions of geoms); wider ones are
+      platforms, not a step field. Both ends are far from any field in use and catch unit mistakes (100 → 100 m).
+    - ``max_rows`` × ``max_cols`` 1000 × 1000 posts: 100 m × 100 m at 10 cm posts, far beyond a course (a pallet is
+      12 × 12); it keeps a field's arrays small (8 MB) and its MuJoCo scene buildable, and stops a huge declared
+      size (an image, a point-cloud grid) from allocating without bound.
+    """
+
+    max_height_m: float = 5.0
+    min_post_width_m: float = 0.01
+    max_post_width_m: float = 1.0
+    max_rows: int = 1000
+    max_cols: int = 1000
+
+    def __post_init__(self) -> None:
+        for name in ("max_height_m", "min_post_width_m", "max_post_width_m"):
+            value = getattr(self, name)
+            if not (_is_real(value) and math.isfinite(value) and value > 0):
+                raise ValueError(f"FieldLimits.{name} must be a finite number > 0 (metres), got {value!r}")
+        if self.min_post_width_m > self.max_post_width_m:
+            raise ValueError(
+                f"FieldLimits: the smallest post width, {self.min_post_width_m} m, exceeds the largest, "
+                f"{self.max_post_width_m} m"
+            )
+        for name in ("max_rows", "max_cols"):
+            value = getattr(self, name)
+            if not (_is_whole(value) and value >= 1):
+                raise ValueError(f"FieldLimits.{name} must be a whole number ≥ 1, got {value!r}")
+
+    def height_problem(self, height_m: float) -> str | None:
+        """What is wrong with a post height, as "VALUE, WHY" (None when it is admitted)."""
+        value = float(height_m)
+        if not math.isfinite(value):
+            return f"{value}, not a finite number"
+        if value < 0:
+            return f"{value!r} m, below the floor (heights are metres above it)"
+        if value > self.max_height_m:
+            return f"{value!r} m, above the {self.max_height_m!r} m limit for a post (FieldLimits.max_height_m)"
+        return None
+
+    def check_post_width(self, post_width_m: float, what: str = "post width") -> None:
+        """A ``ValueError`` unless the post width is a finite number within the limits."""
+        if not (_is_real(post_width_m) and math.isfinite(post_width_m) and post_width_m > 0):
+            raise ValueError(f"{what} must be positive and finite (metres), got {post_width_m!r}")
+        if not self.min_post_width_m <= post_width_m <= self.max_post_width_m:
+            raise ValueError(
+                f"{what} {post_width_m:g} m is outside the limits {self.min_post_width_m:g} … "
+                f"{self.max_post_width_m:g} m (FieldLimits.min_post_width_m, max_post_width_m)"
+            )
+
+    def check_shape(self, rows: int, cols: int, what: str = "the field") -> None:
+        """A ``ValueError`` unless ``rows`` × ``cols`` posts are within the limits."""
+        if rows > self.max_rows or cols > self.max_cols:
+            raise ValueError(
+                f"{what} would be {rows} × {cols} posts, more than the limit of {self.max_rows} × {self.max_cols} "
+                "(FieldLimits.max_rows, max_cols)"
+            )
+
+    def check_heights(self, heights_m: np.ndarray) -> None:
+        """A ``ValueError`` naming the first post (row-major) whose height is refused."""
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(heights_m) | (heights_m < 0) | (heights_m > self.max_height_m)
+        if bad.any():
+            row, col = (int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(
+                f"post heights must be finite, non-negative and at most {self.max_height_m!r} m: the post at row "
+                f"{row}, column {col} is {self.height_problem(heights_m[row, col])}"
+            )
+
+
+DEFAULT_LIMITS = FieldLimits()
+
+
 @dataclass(frozen=True, eq=False)
 class StepField:
-    """Post heights in metres (rows along travel, columns across) and the post width."""
+    """Post heights in metres (rows along travel, columns across) and the post width, within ``limits``.
+
+    The limits are not part of the field: equality, hash and fingerprint ignore them.
+    """
 
     heights_m: np.ndarray
     post_width_m: float = DEFAULT_POST_WIDTH_M
+    limits: FieldLimits = dataclasses.field(default=DEFAULT_LIMITS, repr=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.limits, FieldLimits):
+            raise TypeError(f"limits must be a FieldLimits, got {type(self.limits).__name__}")
         heights = np.array(self.heights_m, dtype=np.float64)  # a private copy, so the caller cannot mutate ours
         if heights.ndim != 2 or heights.size == 0:
             raise ValueError(f"heights must be a non-empty 2-D grid, got shape {heights.shape}")
-        if not np.isfinite(heights).all() or (heights < 0).any():
-            raise ValueError("heights must be finite and non-negative")
-        if not (math.isfinite(self.post_width_m) and self.post_width_m > 0):
-            raise ValueError(f"post width must be positive, got {self.post_width_m}")
+        self.limits.check_shape(*heights.shape)
+        self.limits.check_post_width(self.post_width_m)
+        self.limits.check_heights(heights)
         heights.setflags(write=False)
         object.__setattr__(self, "heights_m", heights)
 
@@ -99,7 +203,7 @@ class StepField:
         """This field followed by ``other`` (pallets in a row make a longer course)."""
         if other.cols != self.cols or other.post_width_m != self.post_width_m:
             raise ValueError("pallets in a row need the same number of columns and post width")
-        return StepField(np.vstack([self.heights_m, other.heights_m]), self.post_width_m)
+        return StepField(np.vstack([self.heights_m, other.heights_m]), self.post_width_m, self.limits)
 
 
 # ---- the generator ---------------------------------------------------------------------------------------
@@ -115,25 +219,53 @@ class FieldConfig:
     pallets: int = 1
 
     def __post_init__(self) -> None:
-        if self.cubic not in CUBIC_UNITS:
-            raise ValueError(f"unknown cubic kind {self.cubic!r}; known: {', '.join(CUBIC_UNITS)}")
+        if not isinstance(self.cubic, str) or self.cubic not in CUBIC_UNITS:
+            raise ValueError(f"FieldConfig.cubic: unknown cubic kind {self.cubic!r}; known: {', '.join(CUBIC_UNITS)}")
         for name in ("rows_per_pallet", "cols", "max_units", "pallets"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
-        if not self.post_width_m > 0:
-            raise ValueError(f"post width must be positive, got {self.post_width_m}")
+            value = getattr(self, name)
+            if not (_is_whole(value) and value >= 1):
+                raise ValueError(f"FieldConfig.{name} must be at least 1 (a whole number), got {value!r}")
+        if not (_is_real(self.post_width_m) and math.isfinite(self.post_width_m) and self.post_width_m > 0):
+            raise ValueError(
+                "FieldConfig.post_width_m: the post width must be positive and finite (metres), got "
+                f"{self.post_width_m!r}"
+            )
 
     @property
     def unit_m(self) -> float:
         return CUBIC_UNITS[self.cubic] * self.post_width_m
 
+    @property
+    def tallest_m(self) -> float:
+        """The tallest post the configuration allows, as the generator stores it."""
+        return round(self.max_units * self.unit_m, _HEIGHT_DECIMALS)
 
-def generate(pattern: str | Sequence[str], seed: int, config: FieldConfig = FieldConfig()) -> StepField:
+    def check(self, limits: FieldLimits = DEFAULT_LIMITS) -> None:
+        """A ``ValueError`` (saying which value to change) unless every field of this configuration is within
+        ``limits``; checked before anything is generated, so that a huge configuration allocates nothing."""
+        limits.check_post_width(self.post_width_m, "FieldConfig.post_width_m")
+        rows = self.rows_per_pallet * self.pallets
+        what = f"FieldConfig(pallets={self.pallets}, rows_per_pallet={self.rows_per_pallet}, cols={self.cols})"
+        limits.check_shape(rows, self.cols, what)
+        if self.tallest_m > limits.max_height_m:
+            raise ValueError(
+                f"FieldConfig: the tallest post, {self.max_units} units of {self.unit_m:g} m = {self.tallest_m:g} m, "
+                f"is above the {limits.max_height_m:g} m limit (FieldLimits.max_height_m); lower max_units, or pass "
+                "limits=FieldLimits(max_height_m=...) for taller fields"
+            )
+
+
+def generate(
+    pattern: str | Sequence[str], seed: int, config: FieldConfig = FieldConfig(), limits: FieldLimits = DEFAULT_LIMITS
+) -> StepField:
     """A seeded field of ``config.pallets`` pallets; a sequence of patterns names each pallet in turn (cycled)."""
     names = [pattern] if isinstance(pattern, str) else list(pattern)
     for name in names:
         if name not in PATTERNS:
             raise ValueError(f"unknown step-field pattern {name!r}; known: {', '.join(PATTERNS)}")
+    if not names:
+        raise ValueError(f"name at least one step-field pattern; known: {', '.join(PATTERNS)}")
+    config.check(limits)
     rng = np.random.default_rng(seed)
     shape = (config.rows_per_pallet, config.cols)
     pallets = []
@@ -141,7 +273,7 @@ def generate(pattern: str | Sequence[str], seed: int, config: FieldConfig = Fiel
         units = PATTERNS[names[k % len(names)]](rng, shape, config.max_units)
         pallets.append(np.clip(units, 0, config.max_units))
     heights = np.round(np.vstack(pallets) * config.unit_m, _HEIGHT_DECIMALS)
-    return StepField(heights, config.post_width_m)
+    return StepField(heights, config.post_width_m, limits)
 
 
 # ---- CSV interchange ---------------------------------------------------------------------------------------
@@ -151,8 +283,15 @@ def write_csv(field: StepField, path: str | Path) -> None:
     atomic_write_text(path, "\n".join(lines) + "\n")
 
 
-def read_csv(path: str | Path, post_width_m: float = DEFAULT_POST_WIDTH_M) -> StepField:
-    """Read a CSV grid of post heights; blank lines and ``#`` comment lines are skipped."""
+def read_csv(
+    path: str | Path, post_width_m: float = DEFAULT_POST_WIDTH_M, limits: FieldLimits = DEFAULT_LIMITS
+) -> StepField:
+    """Read a CSV grid of post heights; blank lines and ``#`` comment lines are skipped.
+
+    Every height is a plain decimal number of metres within ``limits`` (an ``InputError`` names the line and column
+    of the first that is not); ``post_width_m`` is the caller's, so a bad one is a ``ValueError``.
+    """
+    limits.check_post_width(post_width_m)  # before reading: a bad width is not the file's fault
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")  # -sig: a spreadsheet's byte-order mark is not a height
@@ -167,7 +306,12 @@ def read_csv(path: str | Path, post_width_m: float = DEFAULT_POST_WIDTH_M) -> St
     for lineno, line in enumerate(text.splitlines(), start=1):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
-        row = _parse_row(str(path), lineno, line)
+        if len(rows) == limits.max_rows:
+            raise InputError(
+                SourceLocation(str(path), lineno),
+                f"more than {limits.max_rows} rows of posts, the limit (FieldLimits.max_rows)",
+            )
+        row = _parse_row(str(path), lineno, line, limits)
         if rows and len(row) != len(rows[0]):
             raise InputError(
                 SourceLocation(str(path), lineno),
@@ -178,10 +322,17 @@ def read_csv(path: str | Path, post_width_m: float = DEFAULT_POST_WIDTH_M) -> St
         rows.append(row)
     if not rows:
         raise InputError(SourceLocation(str(path)), "empty step field: no rows of post heights")
-    return StepField(np.array(rows), post_width_m)
+    return StepField(np.array(rows), post_width_m, limits)
 
 
-def _parse_row(path: str, lineno: int, line: str) -> list[float]:
+# A height as people and write_csv write it: optional sign, decimal digits, optional exponent. float() also takes
+# "1_000" (Python's digit separators), "nan", "inf", "infinity" and non-ASCII digits ("１"), none of which is a
+# height in a CSV of metres; [0-9], not \d, which matches every script's digits.
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+
+
+def _parse_row(path: str, lineno: int, line: str, limits: FieldLimits = DEFAULT_LIMITS) -> list[float]:
     """The heights on one line; a bad field is reported with its 1-based character column."""
     values = []
     column = 1
@@ -190,14 +341,24 @@ def _parse_row(path: str, lineno: int, line: str) -> list[float]:
         where = SourceLocation(path, lineno, column + len(raw) - len(raw.lstrip()))
         if not text:
             raise InputError(where, f"field {index} is empty, expected a height in metres")
-        try:
-            value = float(text)
-        except ValueError:
-            raise InputError(where, f"field {index}: {text!r} is not a height in metres") from None
-        if not math.isfinite(value):
+        if index > limits.max_cols:
+            raise InputError(where, f"more than {limits.max_cols} posts in a row, the limit (FieldLimits.max_cols)")
+        if _NON_FINITE.fullmatch(text):
+            raise InputError(where, f"field {index}: height {text!r} is not a finite number")
+        if not _DECIMAL.fullmatch(text):
+            hint = "no '_' between digits" if "_" in text else "a decimal number such as 0.15"
+            raise InputError(where, f"field {index}: {text!r} is not a height in metres (expected {hint})")
+        value = float(text)
+        if not math.isfinite(value):  # 1e999: decimal digits, but too large for a float
             raise InputError(where, f"field {index}: height {text!r} is not a finite number")
         if value < 0:
             raise InputError(where, f"field {index}: height {value} m is negative")
+        if value > limits.max_height_m:
+            raise InputError(
+                where,
+                f"field {index}: height {value!r} m is above the {limits.max_height_m!r} m limit for a post "
+                "(FieldLimits.max_height_m); the file's heights must be in metres",
+            )
         values.append(value)
         column += len(raw) + 1
     return values
