@@ -52,12 +52,14 @@ def test_the_repeat_stops_once_the_command_has_seen_the_interrupt() -> None:
 
 @pytest.mark.slow
 def test_ctrl_c_during_planning_exits_130() -> None:
-    for delay_s in (1.5, 2.5):  # during imports, the loop search or the solving, whichever it is here
+    for delay_s in (1.5, 2.5):  # during imports (C extensions), the loop search or the solving (z3)
         proc = subprocess.Popen([sys.executable, "-m", "planlearn", "gait", "plan"], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE, text=True)  # fmt: skip
         time.sleep(delay_s)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=120)
-        assert proc.returncode in (130, 0), err  # 0: it had finished before the interrupt
-        if proc.returncode == 130:
+        # 0: it had finished. -SIGINT: Python ends a process with SIGINT itself (a shell shows 130 for both) when the
+        # interrupt landed in code a C extension ran through PyRun_* (MuJoCo's import), after our message and cleanup
+        assert proc.returncode in (130, -signal.SIGINT, 0), err
+        if proc.returncode != 0:
             assert "planlearn: interrupted" in err and "this is a bug" not in err, err

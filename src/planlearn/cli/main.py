@@ -41,12 +41,23 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     with Interrupts() as interrupts:
         try:
-            args = build_parser().parse_args(argv)
+            args = _parse(argv, interrupts)
             return _run(args, interrupts)
         except KeyboardInterrupt:
             interrupts.seen()
             print(INTERRUPTED, file=sys.stderr)
             return 130
+
+
+def _parse(argv: Sequence[str] | None, interrupts: Interrupts) -> argparse.Namespace:
+    try:
+        return build_parser().parse_args(argv)  # imports the command modules: numpy, z3, MuJoCo …
+    except Exception:
+        if (
+            interrupts.pending
+        ):  # a Ctrl-C inside a C extension's import surfaces as "ImportError: initialization failed"
+            raise KeyboardInterrupt from None
+        raise
 
 
 def _run(args: argparse.Namespace, interrupts: Interrupts) -> int:

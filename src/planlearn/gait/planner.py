@@ -20,7 +20,7 @@ from z3 import ArithRef  # in Reasoner's body, the name z3 is its method
 from planlearn.errors import InputError, PlanlearnError
 from planlearn.gait.domain import ActionSchema, Domain
 from planlearn.gait.expr import LinearExpr, Literal, Term, rate_of
-from planlearn.gait.solvers import z3_literal
+from planlearn.gait.solvers import check, z3_literal
 from planlearn.search import find_loop
 
 
@@ -197,10 +197,7 @@ class Reasoner:
         return self._vars[term]
 
     def _check(self) -> bool:
-        result = self.solver.check()
-        if result == z3.unknown:  # pragma: no cover - linear real arithmetic is decidable
-            raise PlanlearnError(f"z3 could not decide a query: {self.solver.reason_unknown()}")
-        return result == z3.sat
+        return check(self.solver) == z3.sat
 
     def satisfiable(self, literals: tuple[Literal, ...] | frozenset[Literal]) -> bool:
         key = frozenset(literals)

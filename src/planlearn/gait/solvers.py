@@ -61,6 +61,23 @@ def z3_literal(lit: Literal, var: Callable[[Term], z3.ArithRef], margin: float |
     return e > 0 if margin is None else e >= z3.RealVal(repr(margin))
 
 
+# What z3 answers when SIGINT arrives during a check: its arithmetic solver says "canceled", its SAT core the other.
+_INTERRUPTED = ("canceled", "interrupted from keyboard")
+
+
+def check(solver: z3.Solver, *assumptions: z3.BoolRef) -> z3.CheckSatResult:
+    """``solver.check(*assumptions)``, sat or unsat. z3 takes a Ctrl-C that arrives while it solves (it answers
+    "unknown", canceled): that is the user's interrupt, raised as one; any other unknown is an error (linear real
+    arithmetic is decidable, so it should not happen)."""
+    result = solver.check(*assumptions)
+    if result == z3.unknown:
+        reason = solver.reason_unknown()
+        if reason in _INTERRUPTED:
+            raise KeyboardInterrupt
+        raise PlanlearnError(f"z3 could not decide a query: {reason}")
+    return result
+
+
 def unsat_core(literals: Sequence[Literal], variables: Sequence[Variable], margin: float) -> list[int]:
     """Indices of a minimal subset of ``literals`` that is infeasible with every variable's global bounds (all
     of them if z3 finds the whole set satisfiable)."""
@@ -72,12 +89,12 @@ def unsat_core(literals: Sequence[Literal], variables: Sequence[Variable], margi
     flags = [z3.Bool(f"row{i}") for i in range(len(literals))]
     for flag, lit in zip(flags, literals, strict=True):
         solver.add(z3.Implies(flag, z3_literal(lit, lambda t: real[t.functor], margin)))
-    if solver.check(*flags) != z3.unsat:  # pragma: no cover - the LP said infeasible
+    if check(solver, *flags) != z3.unsat:  # pragma: no cover - the LP said infeasible
         return list(range(len(literals)))
     core = [f for f in flags if any(z3.eq(f, g) for g in solver.unsat_core())]
     for f in list(core):  # deletion pass: z3's core need not be minimal
         trial = [g for g in core if not z3.eq(g, f)]
-        if solver.check(*trial) == z3.unsat:
+        if check(solver, *trial) == z3.unsat:
             core = trial
     index = {str(f): i for i, f in enumerate(flags)}
     return [index[str(f)] for f in core]
