@@ -37,6 +37,10 @@ class InputError(PlanlearnError):
         self.message = message
         super().__init__(f"{location}: {message}")
 
+    def __reduce__(self) -> tuple[type[InputError], tuple[SourceLocation, str]]:
+        # a worker process's error crosses back by pickle; the default would call __init__ with one argument
+        return (type(self), (self.location, self.message))
+
 
 class OptionError(PlanlearnError):
     """Options a command cannot use together, or a value only the whole command can judge (a field configuration

@@ -84,6 +84,16 @@ def test_a_saved_evaluation_past_the_limits_is_refused_naming_it(tmp_path: Path,
     assert "eval.json: field 'random-s0': source: FieldConfig: the tallest post" in err and "Traceback" not in err
 
 
+def test_a_bad_field_file_is_refused_before_any_work(tmp_path: Path, capsys, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    rows = ["0.05," * 11 + "0.05"] * 3
+    Path("wall.csv").write_text("\n".join([*rows, "1e18," * 11 + "1e18", *rows]) + "\n")
+    assert main(["terrain", "instruct", "--fields", "wall.csv", "--out", "a.csv", "--workers", "2", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("planlearn: error: wall.csv:4:1: ") and "above the 5.0 m limit" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["wall.csv"], "nothing written"
+
+
 def test_outputs_are_checked_before_any_work(tmp_path: Path, capsys) -> None:
     a_file = tmp_path / "file.txt"
     a_file.write_text("x")
@@ -121,6 +131,7 @@ def test_an_unreachable_ray_cluster_is_refused_quickly(tmp_path: Path, capsys) -
     argv = ["terrain", "instruct", "--count", "1", "--executor", "ray", "--address", "127.0.0.1:1", "--quiet"]
     assert main([*argv, "--out", str(tmp_path / "x.csv")]) == 2
     assert "cannot reach the Ray cluster at 127.0.0.1:1" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir()), "refused before anything was written"
     assert time.monotonic() - t0 < 60, "not the minutes ray.init would retry"  # a bound, not a timing target
 
 

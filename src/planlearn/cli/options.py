@@ -21,7 +21,14 @@ from planlearn.cli.argtypes import (
     post_width_m,
 )
 from planlearn.errors import MissingDependencyError, OptionError
-from planlearn.parallel import EXECUTOR_KINDS, RAY_MISSING, ExecutorSpec, ray_available, use_executor
+from planlearn.parallel import (
+    EXECUTOR_KINDS,
+    RAY_MISSING,
+    ExecutorSpec,
+    check_reachable,
+    ray_available,
+    use_executor,
+)
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.features import FeatureConfig, feature_names
 from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
@@ -63,6 +70,8 @@ def executor_spec(args: argparse.Namespace) -> ExecutorSpec:
         raise OptionError(str(exc)) from None
     if spec.kind == "ray" and not ray_available():
         raise MissingDependencyError(RAY_MISSING)
+    if spec.kind == "ray" and spec.address not in (None, "auto"):
+        check_reachable(spec.address)  # before the command writes anything (the executor starts at the first job)
     return spec
 
 
@@ -118,7 +127,10 @@ def sources(args: argparse.Namespace) -> list[FieldSource]:
     if bool(args.fields) == (args.count is not None):
         raise OptionError("give either --fields F1.csv ... or --count N [--seed S]")
     if args.fields:
-        return sources_from_files(args.fields, args.post_width_m)
+        files = sources_from_files(args.fields, args.post_width_m)
+        for source in files:  # read once here, so that a bad file is refused before any work, not in a worker
+            source.load()
+        return files
     return sources_from_seeds(args.count, args.seed, args.pattern[0], field_config(args))
 
 
