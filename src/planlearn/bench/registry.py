@@ -13,7 +13,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
-from planlearn.bench import gait, interop, scale_out, sim, terrain, terrain_diagnostics, terrain_scene, video
+from planlearn.bench import (
+    gait,
+    interop,
+    scale_out,
+    scene_size,
+    sim,
+    terrain,
+    terrain_diagnostics,
+    terrain_scene,
+    video,
+)
 
 
 @dataclass(frozen=True)
@@ -74,6 +84,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "ray": _plain(scale_out.bench_scale_out),
         "interop-scan": _plain(interop.reconstruction_report),
         "terrain-scene": _plain(terrain_scene.report),
+        "terrain-scene-size": _plain(scene_size.report),
         **_terrain_sections(),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
