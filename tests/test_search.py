@@ -64,6 +64,27 @@ def test_astar_reports_budget_and_exhaustion():
     assert walled.status == "exhausted" and walled.path == ()
 
 
+def test_a_failed_astar_keeps_the_path_to_the_node_nearest_the_goal():
+    start, goal = _cells("S"), _cells("G")
+
+    def manhattan(c):
+        return abs(c[0] - goal[0]) + abs(c[1] - goal[1])
+
+    capped = astar(start, _grid_successors, manhattan, lambda c: c == goal, budget=3)
+    assert capped.status == "budget" and capped.actions == ()
+    generated_h = min(manhattan(s) for s in capped.partial_path)
+    assert capped.partial_path[0] == start and manhattan(capped.partial_path[-1]) == generated_h < manhattan(start)
+    assert len(capped.partial_actions) == len(capped.partial_path) - 1
+
+    def to_wall(c):
+        return abs(c[0] - 2) + abs(c[1] - 4)
+
+    walled = astar(start, _grid_successors, to_wall, lambda c: c == (2, 4))  # a wall cell: the nearest is beside
+    assert walled.status == "exhausted" and to_wall(walled.partial_path[-1]) == 1
+    found = astar(start, _grid_successors, manhattan, lambda c: c == goal)
+    assert found.found and found.partial_actions == ()
+
+
 # ---- loop search ------------------------------------------------------------------------------------
 
 

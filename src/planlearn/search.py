@@ -64,6 +64,10 @@ class AStarResult(Generic[S, A]):
     actions: tuple[A, ...]
     cost: float
     expanded: int
+    # When no goal was reached: the path to the node that looked nearest the goal (least h, then least g) of all
+    # generated, for an anytime caller (a receding-horizon planner acts on the best partial path).
+    partial_path: tuple[S, ...] = ()
+    partial_actions: tuple[A, ...] = ()
 
     @property
     def found(self) -> bool:
@@ -78,13 +82,19 @@ def astar(
     key: Callable[[S], Hashable] = _identity,
     budget: int = 1_000_000,
 ) -> AStarResult[S, A]:
-    """A* from ``start``; at most ``budget`` expansions. Ties on f prefer the deeper node (smaller h)."""
+    """A* from ``start``; at most ``budget`` expansions. Ties on f prefer the deeper node (smaller h). Without a
+    goal, the result keeps the path to the generated node of least h (``partial_actions``)."""
     counter = itertools.count()
     root: SearchNode[S, A] = SearchNode(start, None, None, 0.0)
     h0 = heuristic(start)
     frontier: list[tuple[float, float, int, SearchNode[S, A]]] = [(h0, h0, next(counter), root)]
     best_g: dict[Hashable, float] = {key(start): 0.0}
     expanded = 0
+    nearest: tuple[float, float, SearchNode[S, A]] = (h0, 0.0, root)
+
+    def failed(status: Literal["exhausted", "budget"]) -> AStarResult[S, A]:
+        return AStarResult(status, (), (), float("inf"), expanded, *nearest[2].extract())
+
     while frontier:
         _, _, _, node = heapq.heappop(frontier)
         k = key(node.state)
@@ -94,7 +104,7 @@ def astar(
             path, actions = node.extract()
             return AStarResult("found", path, actions, node.g, expanded)
         if expanded >= budget:
-            return AStarResult("budget", (), (), float("inf"), expanded)
+            return failed("budget")
         expanded += 1
         for action, nxt, cost in successors(node.state):
             g = node.g + cost
@@ -102,8 +112,11 @@ def astar(
             if g < best_g.get(nk, float("inf")):
                 best_g[nk] = g
                 h = heuristic(nxt)
-                heapq.heappush(frontier, (g + h, h, next(counter), SearchNode(nxt, node, action, g)))
-    return AStarResult("exhausted", (), (), float("inf"), expanded)
+                child = SearchNode(nxt, node, action, g)
+                heapq.heappush(frontier, (g + h, h, next(counter), child))
+                if (h, g) < nearest[:2]:
+                    nearest = (h, g, child)
+    return failed("exhausted")
 
 
 @dataclass(frozen=True)

@@ -78,3 +78,22 @@ def test_a_found_path_ends_in_success_not_a_hair_past_the_line() -> None:
     assert found.found and found.final.success, f"the path ends {found.final.status.value}"
     beyond = Instructor().search(rover, goal_x_m=rover.goal_x_m + 0.5)  # a receding horizon past the field's end
     assert beyond.found and beyond.final.success, f"with a local goal past the line: {beyond.final.status.value}"
+
+
+def test_a_prior_is_simulated_first_and_a_right_one_saves_expansions(short_flat: Rover) -> None:
+    cfg = InstructorConfig(weight=1.0, budget=200)
+    asked: list[object] = []
+
+    def spin_first(rover: Rover, previous: object) -> str:
+        asked.append(previous)
+        return "spin-left"
+
+    found = Instructor(cfg).search(short_flat, record_physics=True, prior=spin_first)
+    assert found.physics[0].action == "spin-left", "the prior's action is simulated first"
+    assert asked[0] is None and asked[1] is not None, "the root has no previous pose; its children do"
+    plain = Instructor(cfg).search(short_flat)
+    guided = Instructor(cfg).search(short_flat, prior=lambda rover, previous: "forward", prior_discount=0.5)
+    assert guided.actions == plain.actions == ("forward",) * 4
+    assert guided.expanded < plain.expanded, "plain A* (weight 1) expands the ties that a right prior cuts"
+    with pytest.raises(ValueError, match="prior_discount"):
+        Instructor(cfg).search(short_flat, prior=spin_first, prior_discount=1.0)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import TypedDict
 
@@ -27,7 +27,7 @@ import numpy as np
 
 from planlearn.search import astar
 from planlearn.sim import require_names
-from planlearn.terrain.world.rover import Outcome, Rover, RoverSnapshot
+from planlearn.terrain.world.rover import Outcome, Pose, Rover, RoverSnapshot
 
 # The order children are generated in, which decides ties in f and h (astar then takes the first pushed): forward
 # first, so that when several actions are equally good — typically the last one, when any forward-going action
@@ -56,10 +56,16 @@ class InstructorConfig:
     whole_actions: bool = False
 
 
+# A prior over actions: the action a policy would take in the rover's current state, given the pose before the
+# last action (the learned tree's advance feature needs it). The search prefers it (see ``Instructor.search``).
+Prior = Callable[[Rover, Pose | None], str]
+
+
 @dataclass(frozen=True)
 class _Node:
     snap: RoverSnapshot
     outcome: Outcome
+    previous: Pose | None = None  # the pose before the action that led here
 
 
 @dataclass(frozen=True)
@@ -96,6 +102,9 @@ class InstructorResult:
     merged: int  # surviving children that fell in a cell already reached (astar keeps the cheaper copy)
     max_advance_m: float  # the largest x gain of any one simulated action
     physics: tuple[PhysicsRecord, ...] = field(default=(), repr=False)
+    # Not found: the actions to the simulated state that came nearest the goal (a receding-horizon controller
+    # acts on it); empty when found or when no child survived.
+    partial_actions: tuple[str, ...] = ()
 
     @property
     def found(self) -> bool:
@@ -132,16 +141,26 @@ class Instructor:
         start: RoverSnapshot | None = None,
         record_physics: bool = False,
         goal_x_m: float | None = None,
+        prior: Prior | None = None,
+        prior_discount: float = 0.25,
+        previous: Pose | None = None,
     ) -> InstructorResult:
         """A* to the field's goal line, or to ``goal_x_m`` if nearer (a receding-horizon search: it then knows the
-        terrain only as far as its paths reach, about ``goal_x_m`` + one action)."""
+        terrain only as far as its paths reach, about ``goal_x_m`` + one action).
+
+        ``prior`` (e.g. the learned tree) names an action at each expanded node: it is simulated first and costs
+        ``1 - prior_discount`` instead of 1, so that where the prior is right the search follows it with fewer
+        expansions; the path is then at most ``1 / (1 - prior_discount)`` times longer than without it (before
+        the heuristic's weight). ``previous`` is the pose before the start's last action, for the prior."""
+        if not 0.0 <= prior_discount < 1.0:
+            raise ValueError(f"prior_discount must be in [0, 1), got {prior_discount}")
         cfg = self.config
         t0 = time.perf_counter()
         if start is None:
             rover.reset()
         else:
             rover.restore(start)
-        root = _Node(rover.snapshot(), rover.observe())
+        root = _Node(rover.snapshot(), rover.observe(), previous)
         advance = advance_bound_m(rover, cfg)
         goal_x = rover.goal_x_m if goal_x_m is None else min(goal_x_m, rover.goal_x_m)
         dt = rover.sim.timestep
@@ -155,9 +174,17 @@ class Instructor:
             p = node.outcome.pose
             return round(p.x_m / cfg.cell_m), round(p.y_m / cfg.cell_m), round(p.yaw_rad / yaw_cell)
 
+        def order(node: _Node) -> tuple[str | None, tuple[str, ...]]:
+            if prior is None:
+                return None, SEARCH_ORDER
+            rover.restore(node.snap)
+            liked = prior(rover, node.previous)
+            return liked, (liked, *(a for a in SEARCH_ORDER if a != liked))
+
         def successors(node: _Node) -> Iterator[tuple[str, _Node, float]]:
             x0 = node.outcome.pose.x_m
-            for name in SEARCH_ORDER:
+            liked, names = order(node)
+            for name in names:
                 rover.restore(node.snap)
                 before = rover.sim.time
                 outcome = rover.apply(name)
@@ -170,12 +197,12 @@ class Instructor:
                 if outcome.failed:
                     pruned[outcome.status.value] += 1
                     continue
-                child = _Node(rover.snapshot(), outcome)
+                child = _Node(rover.snapshot(), outcome, node.outcome.pose)
                 cell = key(child)
                 if cell in cells:
                     stats["merged"] += 1  # astar keeps whichever copy is cheaper
                 cells.add(cell)
-                yield name, child, 1.0
+                yield name, child, 1.0 - prior_discount if name == liked else 1.0
 
         def goal(node: _Node) -> bool:
             # The field's goal line only counts when the run succeeded: the rover's checks within an action read
@@ -208,6 +235,7 @@ class Instructor:
             merged=stats["merged"],
             max_advance_m=stats["max_adv"],
             physics=tuple(physics),
+            partial_actions=tuple(result.partial_actions),
         )
 
 
