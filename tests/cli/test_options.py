@@ -44,3 +44,40 @@ def test_terrain_fan_out_commands_take_the_executor_options() -> None:
         bad = parser.parse_args([*base, "--address", "auto"])
         with pytest.raises(OptionError, match="needs --executor ray"):
             bad.handler(bad)
+
+
+def _source_parser() -> argparse.ArgumentParser:
+    from planlearn.cli.options import add_source_options
+
+    parser = argparse.ArgumentParser(prog="planlearn terrain instruct", exit_on_error=True)
+    add_source_options(parser)
+    return parser
+
+
+def test_pattern_mix_draws_the_generated_fields() -> None:
+    from planlearn.cli.options import sources
+
+    parser = _source_parser()
+    ids = [s.field_id for s in sources(parser.parse_args(["--count", "3", "--seed", "4"]))]
+    assert ids == ["random-s4", "random-s5", "random-s6"]  # today's ids, unchanged
+    mixed = sources(parser.parse_args(["--count", "3", "--pattern-mix", "random=1,valley=2"]))
+    assert [s.field_id for s in mixed] == ["valley-s0", "random-s1", "valley-s2"]
+    courses = sources(parser.parse_args(["--count", "1", "--pattern", "flat", "random", "--pallets", "2"]))
+    assert [s.field_id for s in courses] == ["flat+random-s0"]  # one pattern per pallet in turn
+    with pytest.raises(OptionError, match="either --pattern or --pattern-mix"):
+        sources(parser.parse_args(["--count", "1", "--pattern", "random", "--pattern-mix", "valley=1"]))
+    with pytest.raises(OptionError, match="--pattern-mix draws generated fields"):
+        sources(parser.parse_args(["--fields", "a.csv", "--pattern-mix", "valley=1"]))
+
+
+@pytest.mark.parametrize(
+    ("mix", "why"),
+    [("rubble=0", "positive integer"), ("foo=1", "unknown pattern 'foo'"), ("random=x", "positive integer"),
+     ("", "empty")],
+)  # fmt: skip
+def test_a_bad_pattern_mix_is_refused_in_one_line(mix: str, why: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        _source_parser().parse_args(["--count", "1", "--pattern-mix", mix])
+    assert exc.value.code == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last.startswith("planlearn terrain instruct: error: argument --pattern-mix:") and why in last

@@ -1,9 +1,11 @@
 """The terrain sub-commands, run through a parser built the way ``planlearn.cli`` builds its own."""
 
+import json
+
 import pytest
 
 from planlearn.cli.main import build_parser
-from planlearn.errors import InputError
+from planlearn.errors import InputError, OptionError
 from planlearn.sim import load_model
 from planlearn.terrain.world.stepfield import FieldConfig, generate, read_csv
 
@@ -53,3 +55,51 @@ def test_export_scene_and_bad_field(tmp_path) -> None:
 def test_calibrate_forward_only(capsys) -> None:
     assert run(["terrain", "calibrate", "--count", "2", "--workers", "1"]) == 0
     assert "always-forward fails" in capsys.readouterr().out
+
+
+def test_evaluate_drives_in_a_world_with_a_reality_gap(tmp_path, capsys, toy_fields) -> None:
+    (field,) = toy_fields(tmp_path, 1)
+    out = tmp_path / "gap.json"
+    gap = [
+        "--world-friction-scale",
+        "0.8",
+        "--world-mass-scale",
+        "1.15",
+        "--actuation-noise",
+        "0.05",
+        "--world-seed",
+        "2",
+    ]
+    argv = ["terrain", "evaluate", "--fields", field, "--controllers", "always-forward", "--workers", "1", "--quiet"]
+    assert run([*argv, *gap, "--json", str(out), "--no-plots"]) == 0
+    assert "Reality gap: world friction × 0.8, rover mass × 1.15, actuation noise 5%" in capsys.readouterr().out
+    world = json.loads(out.read_text())["world"]
+    assert world == {"friction_scale": 0.8, "mass_scale": 1.15, "actuation_noise": 0.05, "seed": 2}
+    assert run(argv) == 0 and "Reality gap" not in capsys.readouterr().out, "the defaults are the nominal world"
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [("--world-friction-scale", "12", "--world-friction-scale 12: expected a scale from 0.1 to 10"),
+     ("--world-mass-scale", "0.05", "--world-mass-scale 0.05: expected a scale from 0.1 to 10"),
+     ("--actuation-noise", "1.5", "--actuation-noise 1.5: expected at most 1")],
+)  # fmt: skip
+def test_evaluate_refuses_worlds_out_of_bounds(option: str, value: str, message: str) -> None:
+    with pytest.raises(OptionError, match=message):
+        run(["terrain", "evaluate", "--count", "1", option, value])
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("--world-friction-scale", "0"), ("--world-mass-scale", "nan"), ("--actuation-noise", "-0.1"),
+     ("--actuation-noise", "inf")],
+)  # fmt: skip
+def test_evaluate_refuses_world_values_that_are_not_numbers_in_range(option: str, value: str, capsys) -> None:
+    with pytest.raises(SystemExit):
+        run(["terrain", "evaluate", "--count", "1", option, value])
+    assert f"argument {option}: expected a finite number" in capsys.readouterr().err
+
+
+def test_evaluate_refuses_to_film_a_world_it_cannot_film(tmp_path) -> None:
+    with pytest.raises(OptionError, match="--video films the nominal world"):
+        run(["terrain", "evaluate", "--count", "1", "--actuation-noise", "0.05", "--video", str(tmp_path / "v.mp4")])

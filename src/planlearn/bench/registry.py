@@ -21,6 +21,8 @@ from planlearn.bench import (
     sim,
     terrain,
     terrain_diagnostics,
+    terrain_gap,
+    terrain_mapping,
     terrain_scene,
     video,
 )
@@ -85,7 +87,9 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "interop-scan": _plain(interop.reconstruction_report),
         "terrain-scene": _plain(terrain_scene.report),
         "terrain-scene-size": _plain(scene_size.report),
+        "terrain-mapping": _plain(terrain_mapping.report),
         **_terrain_sections(),
+        "terrain-reality-gap": _with_workdir(terrain_gap.bench_reality_gap, "terrain-gap"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
     }

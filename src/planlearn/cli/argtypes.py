@@ -14,6 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
+from planlearn.terrain.world.sources import PatternMix
 from planlearn.terrain.world.stepfield import DEFAULT_LIMITS
 
 N = TypeVar("N", int, float)
@@ -68,6 +69,17 @@ post_width_m = _number(
 )
 percentile = _number(_float, "a percentile in [0, 100]", lambda v: 0.0 <= v <= 100.0)
 weight = _number(_float, "a heuristic weight ≥ 1", lambda v: v >= 1.0)
+
+
+def pattern_mix(text: str) -> PatternMix:
+    """``random=4,rubble=3,valley=1``: known patterns with positive integer weights, each named once."""
+    try:
+        return PatternMix.parse(text)
+    except ValueError as exc:
+        raise _error(str(exc)) from None
+
+
+pattern_mix.__name__ = "a pattern mix"  # argparse names the type in some messages
 
 
 def _nearest_existing(path: Path) -> Path:

@@ -1,8 +1,9 @@
 """Options several commands share, each with the function that turns parsed arguments into the library's config.
 
-Executors (``--executor/--address/--workers``), generated fields (``--pattern``, ``--pallets``, …), field sources
-(``--fields`` or ``--count/--seed``), the instructor's search (``--budget/--weight``), tree learners (``--learner``
-and its hyperparameters) and videos (``--video``, ``--video-size`` …). A bad combination exits with one line.
+Executors (``--executor/--address/--workers``), generated fields (``--pattern`` or ``--pattern-mix``, ``--pallets``,
+…), field sources (``--fields`` or ``--count/--seed``), the instructor's search (``--budget/--weight``), tree
+learners (``--learner`` and its hyperparameters) and videos (``--video``, ``--video-size`` …). A bad combination
+exits with one line.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from planlearn.cli.argtypes import (
     non_negative_int,
     open_fraction,
     output_file,
+    pattern_mix,
     positive_float,
     positive_int,
     post_width_m,
@@ -34,7 +36,7 @@ from planlearn.terrain.learning.features import FeatureConfig, feature_names
 from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
 from planlearn.terrain.learning.trees import TreeModel, load_model
 from planlearn.terrain.world.patterns import PATTERNS
-from planlearn.terrain.world.sources import FieldSource, sources_from_files, sources_from_seeds
+from planlearn.terrain.world.sources import FieldSource, PatternSpec, sources_from_files, sources_from_seeds
 from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, FieldConfig
 from planlearn.viz.video import VideoConfig
 
@@ -88,12 +90,21 @@ def with_executor(handler: Handler) -> Handler:
 
 
 # ---- fields ----------------------------------------------------------------------------------------------------
+# --pattern's default, told from a --pattern the user gave (argparse assigns a non-string default as it is)
+_DEFAULT_PATTERN = ["random"]
+
+
 def add_field_options(p: argparse.ArgumentParser) -> None:
     """Options shared by every command that generates fields."""
     known = ", ".join(PATTERNS)
     p.add_argument(
-        "--pattern", nargs="+", default=["random"], choices=sorted(PATTERNS), metavar="PATTERN",
+        "--pattern", nargs="+", default=_DEFAULT_PATTERN, choices=sorted(PATTERNS), metavar="PATTERN",
         help=f"topography, one per pallet in turn (default random; known: {known})",
+    )  # fmt: skip
+    p.add_argument(
+        "--pattern-mix", type=pattern_mix, default=None, metavar="P=W,…",
+        help="draw each field's pattern (each pallet's, with --pallets) from these weights, e.g. "
+        "random=4,rubble=3,valley=1: a fixed interleaving by seed, so a field keeps its pattern as --count grows",
     )  # fmt: skip
     p.add_argument("--pallets", type=positive_int, default=1, help="pallets in a row along the course")
     p.add_argument("--cubic", choices=sorted(CUBIC_UNITS), default="half", help="height unit: post width × 1 or ½")
@@ -101,6 +112,16 @@ def add_field_options(p: argparse.ArgumentParser) -> None:
         "--max-units", type=positive_int, default=FieldConfig.max_units, help="tallest post, in height units"
     )
     p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
+
+
+def pattern_spec(args: argparse.Namespace) -> PatternSpec:
+    """The generated fields' pattern: one name, one per pallet in turn, or a ``--pattern-mix``."""
+    if args.pattern_mix is not None:
+        if args.pattern is not _DEFAULT_PATTERN:
+            raise OptionError("give either --pattern or --pattern-mix, not both")
+        mix: PatternSpec = args.pattern_mix
+        return mix
+    return args.pattern[0] if len(args.pattern) == 1 else tuple(args.pattern)
 
 
 def field_config(args: argparse.Namespace) -> FieldConfig:
@@ -115,6 +136,11 @@ def field_config(args: argparse.Namespace) -> FieldConfig:
     return config
 
 
+def seeded_sources(args: argparse.Namespace, count: int, seed: int) -> list[FieldSource]:
+    """``count`` generated fields from seed ``seed`` on, of the parsed field options (``--pattern`` or a mix)."""
+    return sources_from_seeds(count, seed, pattern_spec(args), field_config(args))
+
+
 def add_source_options(p: argparse.ArgumentParser) -> None:
     """Fields from CSV files (``--fields``) or generated on the fly (``--count N --seed S`` + field options)."""
     p.add_argument("--fields", nargs="+", metavar="CSV", help="step-field CSVs")
@@ -127,11 +153,13 @@ def sources(args: argparse.Namespace) -> list[FieldSource]:
     if bool(args.fields) == (args.count is not None):
         raise OptionError("give either --fields F1.csv ... or --count N [--seed S]")
     if args.fields:
+        if args.pattern_mix is not None:
+            raise OptionError("--pattern-mix draws generated fields: give it with --count N, not --fields")
         files = sources_from_files(args.fields, args.post_width_m)
         for source in files:  # read once here, so that a bad file is refused before any work, not in a worker
             source.load()
         return files
-    return sources_from_seeds(args.count, args.seed, args.pattern[0], field_config(args))
+    return seeded_sources(args, args.count, args.seed)
 
 
 # ---- the instructor's search -----------------------------------------------------------------------------------

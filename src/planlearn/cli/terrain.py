@@ -13,6 +13,7 @@ from planlearn.cli.argtypes import (
     non_negative_int,
     output_dir,
     output_file,
+    positive_float,
     positive_int,
     post_width_m,
 )
@@ -29,28 +30,33 @@ from planlearn.cli.options import (
     instructor_config,
     learner_params,
     load_tree,
+    pattern_spec,
+    seeded_sources,
     sources,
     video_config,
     with_executor,
 )
+from planlearn.cli.terrain_experiment import add_experiment_parser
+from planlearn.errors import OptionError
 from planlearn.io import atomic_write_json
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.control.instructor import InstructorConfig
-from planlearn.terrain.control.policies import CONTROLLERS, NoPathError
+from planlearn.terrain.control.policies import CONTROLLERS, DEFAULT_CONTROLLERS, NoPathError
 from planlearn.terrain.learning.examples import read_examples
 from planlearn.terrain.learning.learners import LEARNERS
 from planlearn.terrain.learning.trees import TreeModel, format_rules, save_model
 from planlearn.terrain.learning.validation import cross_validate, train_summary
+from planlearn.terrain.world.physics import MAX_ACTUATION_NOISE, WORLD_SCALE_RANGE, WorldPhysics
 from planlearn.terrain.world.scene import export_scene
-from planlearn.terrain.world.sources import FieldSource, sources_from_files, sources_from_seeds
-from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, generate, read_csv, write_csv
+from planlearn.terrain.world.sources import FieldSource, sources_from_files
+from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, read_csv, write_csv
 
 # The pipeline (search, DAgger, evaluation) and the figures and films load in the handlers that use them, so
 # `planlearn --help` stays quick.
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    field = generate(args.pattern, args.seed, field_config(args))
+    field = seeded_sources(args, 1, args.seed)[0].load()
     write_csv(field, args.out)
     print(f"{args.out}: {field.rows} × {field.cols} posts, {field.length_m:.2f} m × {field.width_m:.2f} m, "
           f"heights {field.heights_m.min():.2f}–{field.heights_m.max():.2f} m")  # fmt: skip
@@ -60,7 +66,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
 def cmd_calibrate(args: argparse.Namespace) -> int:
     from planlearn.terrain.control.calibration import calibrate, jobs_from_seeds, summarize
 
-    jobs = jobs_from_seeds(args.count, args.seed, args.pattern[0], field_config(args), args.budget)
+    jobs = jobs_from_seeds(args.count, args.seed, pattern_spec(args), field_config(args), args.budget)
     print(summarize(calibrate(jobs, args.workers)))
     return 0
 
@@ -109,9 +115,7 @@ def cmd_dagger(args: argparse.Namespace) -> int:
     config = DaggerConfig(rounds=args.rounds, states_per_run=args.states, path_labels=args.labels,
                           query=InstructorConfig(budget=args.budget, weight=args.weight),
                           seed=args.state_seed)  # fmt: skip
-    fields = field_config(args)
-    rounds = [sources_from_seeds(args.count, args.seed + r * args.count, args.pattern[0], fields)
-              for r in range(args.rounds)]  # fmt: skip
+    rounds = [seeded_sources(args, args.count, args.seed + r * args.count) for r in range(args.rounds)]
     learner, params = learner_params(args)
     try:
         model, history = dagger(args.data, args.dagger_out, rounds, learner, params, config, workers=args.workers,
@@ -134,13 +138,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from planlearn.viz.terrain_plots import write_evaluation_plots
     from planlearn.viz.tree_plots import write_tree_plot
 
+    world = world_physics(args)
     model = load_tree(args.model)
     controllers = args.controllers if model is not None else [c for c in args.controllers if c != "tree"]
     todo = sources(args)
     result = evaluate(todo, model, controllers, instructor_config(args), workers=args.workers,
-                      seed=args.random_seed, progress=not args.quiet)  # fmt: skip
+                      seed=args.random_seed, progress=not args.quiet, world=world)  # fmt: skip
     result["model"] = args.model
-    print(format_table(result["summary"]))
+    print(format_table(result["summary"], world))
     if args.json:
         atomic_write_json(args.json, result)
         print(f"per-field results in {args.json}")
@@ -153,6 +158,23 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if args.video:
         film_evaluation(args, todo, model)  # last: without GL the results and figures are written before the error
     return 0
+
+
+def world_physics(args: argparse.Namespace) -> WorldPhysics:
+    """evaluate's world (the reality gap), its bounds checked before any work."""
+    low, high = WORLD_SCALE_RANGE
+    for option, value in (("--world-friction-scale", args.world_friction_scale),
+                          ("--world-mass-scale", args.world_mass_scale)):  # fmt: skip
+        if not low <= value <= high:
+            raise OptionError(f"{option} {value:g}: expected a scale from {low:g} to {high:g} (1 = nominal)")
+    if args.actuation_noise > MAX_ACTUATION_NOISE:
+        raise OptionError(f"--actuation-noise {args.actuation_noise:g}: expected at most {MAX_ACTUATION_NOISE:g} "
+                          "(a standard deviation as a fraction of the commanded speed: 0.05 is 5 %)")  # fmt: skip
+    world = WorldPhysics(args.world_friction_scale, args.world_mass_scale, args.actuation_noise, args.world_seed)
+    if args.video and not world.nominal:
+        raise OptionError("--video films the nominal world: leave it out with --world-friction-scale, "
+                          "--world-mass-scale or --actuation-noise")  # fmt: skip
+    return world
 
 
 def film_evaluation(args: argparse.Namespace, todo: list[FieldSource], model: TreeModel | None) -> list[Path]:
@@ -189,7 +211,7 @@ def cmd_video(args: argparse.Namespace) -> int:
     if args.field:
         (source,) = sources_from_files([args.field], args.post_width_m)
     else:
-        (source,) = sources_from_seeds(1, args.seed, args.pattern[0], field_config(args))
+        (source,) = seeded_sources(args, 1, args.seed)
     model = load_tree(args.model)
     run = record_terrain_run(source.load(), args.controller, args.out, model=model, instructor=instructor_config(args),
                              seed=args.random_seed, field_id=source.field_id, max_actions=args.max_actions,
@@ -210,6 +232,7 @@ def add_terrain_parser(sub: argparse._SubParsersAction) -> argparse._SubParsersA
     _add_field_commands(terrain)
     _add_learning_commands(terrain)
     _add_evaluation_commands(terrain)
+    add_experiment_parser(terrain)
     return terrain
 
 
@@ -288,8 +311,17 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     p.add_argument("--model", help="model JSON from `terrain train` (without it the tree is left out)")
     add_source_options(p)
     add_instructor_options(p)
-    p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=list(CONTROLLERS))
+    p.add_argument("--controllers", nargs="+", default=list(DEFAULT_CONTROLLERS), choices=list(CONTROLLERS),
+                   help=f"default: {' '.join(DEFAULT_CONTROLLERS)}")  # fmt: skip
     p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
+    # the reality gap: the world's physics differ from the nominal model the planners search (docs/terrain.md)
+    p.add_argument("--world-friction-scale", type=positive_float, default=1.0, metavar="F",
+                   help="every contact's sliding friction in the world × F (0.1–10; the planners keep 1)")  # fmt: skip
+    p.add_argument("--world-mass-scale", type=positive_float, default=1.0, metavar="M",
+                   help="the rover's masses and inertias in the world × M (0.1–10)")  # fmt: skip
+    p.add_argument("--actuation-noise", type=non_negative_float, default=0.0, metavar="S",
+                   help="each wheel's commanded speed × (1 + N(0, S)) per action in the world (0–1)")  # fmt: skip
+    p.add_argument("--world-seed", type=non_negative_int, default=0, help="seed of the actuation noise (per field)")
     p.add_argument("--json", type=output_file, help="write per-field results (each run's path and actions too) here")
     p.add_argument("--no-plots", action="store_true", help="no figures beside --json (summary, height maps, tree)")
     p.add_argument(

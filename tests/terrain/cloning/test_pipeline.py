@@ -14,7 +14,7 @@ import pytest
 from planlearn.cli.main import build_parser
 from planlearn.errors import InputError, OptionError
 from planlearn.terrain.control.evaluate import FORMAT
-from planlearn.terrain.control.policies import CONTROLLERS
+from planlearn.terrain.control.policies import DEFAULT_CONTROLLERS
 from planlearn.terrain.learning.trees import load_model
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.stepfield import read_csv
@@ -65,18 +65,19 @@ def test_evaluate_writes_the_schema(trained, evaluated) -> None:
     _, fields, _, _ = trained
     _, data, table = evaluated
     assert "| controller | success |" in table and "| tree |" in table and "| random |" in table
-    assert data["format"] == FORMAT == "planlearn.terrain.evaluation/2" and data["controllers"] == list(CONTROLLERS)
+    assert data["format"] == FORMAT == "planlearn.terrain.evaluation/2"
+    assert data["controllers"] == list(DEFAULT_CONTROLLERS)
     assert [f["field"] for f in data["fields"]] == fields[:2]
     for f in data["fields"]:
         sha = read_csv(f["field"]).fingerprint()
         assert f["source"] == {"csv": f["field"], "post_width_m": 0.1, "field_sha256": sha}
-        for name in CONTROLLERS:
+        for name in DEFAULT_CONTROLLERS:
             r = f["controllers"][name]
             assert r["outcome"] in ("success", "failure") and isinstance(r["reason"], str)
             assert isinstance(r["actions"], int) and isinstance(r["distance_m"], float)
     assert data["fields"][0]["controllers"]["instructor"]["outcome"] == "success"
     assert "decision_ms" in data["fields"][0]["controllers"]["tree"]
-    for name in CONTROLLERS:
+    for name in DEFAULT_CONTROLLERS:
         s = data["summary"][name]
         assert {"success_rate", "failures", "mean_actions", "successes", "fields"} <= set(s)
 

@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from planlearn.terrain.control.envisage import EnvisageConfig
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import (
     CONTROLLERS,
+    DEFAULT_CONTROLLERS,
     ActionSequence,
     NoPathError,
     PolicyOptions,
@@ -27,9 +29,11 @@ def rover() -> Rover:
     return Rover(generate("random", 4))
 
 
-def test_the_registry_names_the_four_controllers_and_refuses_others(rover: Rover, small_tree) -> None:
-    assert list(CONTROLLERS) == ["tree", "instructor", "always-forward", "random"]
-    options = PolicyOptions(model=small_tree, instructor=InstructorConfig(budget=30), field_id="random-s4")
+def test_the_registry_names_the_five_controllers_and_refuses_others(rover: Rover, small_tree) -> None:
+    assert list(CONTROLLERS) == ["tree", "instructor", "envisage", "always-forward", "random"]
+    assert set(DEFAULT_CONTROLLERS) == set(CONTROLLERS) - {"envisage"}, "envisage is asked for by name"
+    options = PolicyOptions(model=small_tree, instructor=InstructorConfig(budget=30), field_id="random-s4",
+                            envisage=EnvisageConfig(budget=3))  # fmt: skip
     for name in CONTROLLERS:
         controller = make_controller(name, rover, options)
         assert controller(rover) in ACTION_NAMES and isinstance(controller.figures(), dict)

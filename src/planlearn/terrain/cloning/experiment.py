@@ -1,35 +1,43 @@
 """The whole terrain experiment in one resumable run: instruct → train → DAgger → evaluate on held-out fields.
 
 Every stage writes into one work directory and resumes from it (``instruct`` and ``dagger`` append per field;
-models are retrained deterministically), so the long benchmark can be interrupted. Seeds never overlap: training
-fields from 10000, DAgger fields from 20000, test fields from 0 (the calibration's default random fields).
-``run_recipe`` returns Markdown with the commands that reproduce each stage.
+models are retrained deterministically), so the long benchmark can be interrupted; the recipe is recorded in
+``recipe.json`` and a resume under another one is refused. Seeds never overlap: training fields from 10000, DAgger
+fields from 20000, test fields from 0 (the calibration's default random fields). With a pattern mix the training and
+DAgger fields are drawn from it (``PatternMix``) and the test fields are ``test_fields`` of each of its patterns,
+reported per pattern, with the fields where the instructor finds no path counted as such. ``run_recipe`` returns
+Markdown with the commands that reproduce each stage and writes it to ``report.md``.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from planlearn.io import atomic_write_json
+from planlearn.errors import InputError
+from planlearn.io import atomic_write_json, atomic_write_text, read_json
+from planlearn.records import differences, listed, plain
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, DaggerRound, dagger
 from planlearn.terrain.cloning.instruct import instruct
-from planlearn.terrain.control.evaluate import evaluate, format_table
+from planlearn.terrain.control.evaluate import evaluate, format_table, summarize
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.examples import Examples, concat_examples, read_examples
 from planlearn.terrain.learning.j48 import weka_available
 from planlearn.terrain.learning.learners import LEARNERS, fit_tree
 from planlearn.terrain.learning.trees import TreeModel, save_model
 from planlearn.terrain.learning.validation import cross_validate
-from planlearn.terrain.world.sources import sources_from_seeds
+from planlearn.terrain.world.sources import FieldSource, PatternMix, PatternSpec, sources_from_seeds
+from planlearn.terrain.world.stepfield import FieldConfig
 
 
 @dataclass(frozen=True)
 class Recipe:
-    pattern: str = "random"  # of every field: training, DAgger and test
+    pattern: str = "random"  # of every field: training, DAgger and test (unless there is a mix)
+    mix: PatternMix | None = None  # training and DAgger fields drawn from it; test_fields of each of its patterns
+    fields: FieldConfig = field(default_factory=FieldConfig)  # pallets > 1 with a mix: mixed courses (Figure 1)
     train_fields: int = 400
     train_seed: int = 10000
     dagger_rounds: int = 3
@@ -47,8 +55,37 @@ class Recipe:
     def dagger_config(self) -> DaggerConfig:
         return replace(self.dagger, rounds=self.dagger_rounds)
 
+    @property
+    def training(self) -> PatternSpec:
+        """What the training and DAgger fields are drawn from."""
+        return self.mix if self.mix is not None else self.pattern
+
+    @property
+    def test_patterns(self) -> tuple[str, ...]:
+        return self.mix.names if self.mix is not None else (self.pattern,)
+
+    def test_groups(self, n_test: int) -> dict[str, list[FieldSource]]:
+        """``n_test`` held-out fields of each test pattern (the same seeds for each: other patterns, other fields),
+        and with a mix of courses of several pallets ``n_test`` mixed courses too."""
+        groups = {f"{p}x{self.fields.pallets}" if self.fields.pallets > 1 else p:
+                  sources_from_seeds(n_test, self.test_seed, p, self.fields) for p in self.test_patterns}  # fmt: skip
+        if self.mix is not None and self.fields.pallets > 1:
+            groups[f"mixed courses of {self.fields.pallets}"] = sources_from_seeds(
+                n_test, self.test_seed, self.mix, self.fields
+            )
+        return groups
+
+    def test_sources(self, n_test: int) -> list[FieldSource]:
+        # a mixed course that drew one pattern throughout is also in that pattern's group: evaluated once
+        return list(dict.fromkeys(s for group in self.test_groups(n_test).values() for s in group))
+
 
 QUICK = Recipe(train_fields=12, dagger_rounds=1, dagger_fields=6, test_fields=4, cv_folds=3)
+# --quick with a mix: hills and valleys make longer searches than random fields (a field with no path spends the
+# whole budget), so fewer fields and smaller budgets keep it near a minute on 2 cores: one interleaving cycle of
+# training fields for the issue's mix (11), and 2 test fields of each pattern.
+QUICK_MIX = replace(QUICK, train_fields=11, dagger_fields=4, test_fields=2, instructor=InstructorConfig(budget=150),
+                    dagger=DaggerConfig(query=InstructorConfig(budget=60), states_per_run=3))  # fmt: skip
 
 
 def _fit(data: Examples, learner: str, params: dict[str, Any]) -> TreeModel:
@@ -77,12 +114,13 @@ class _Trained:
 def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trained:
     """instruct → behavioural cloning → DAgger (→ J48 where Weka runs), each model saved in ``workdir``."""
     examples, dagger_csv = workdir / "examples.csv", workdir / "dagger.csv"
-    instruct(sources_from_seeds(recipe.train_fields, recipe.train_seed, recipe.pattern), examples, recipe.instructor,
-                    workers=workers, progress=progress)  # fmt: skip
+    train = sources_from_seeds(recipe.train_fields, recipe.train_seed, recipe.training, recipe.fields)
+    instruct(train, examples, recipe.instructor, workers=workers, progress=progress)
     base = read_examples(examples)
     bc = _fit(base, "sklearn", recipe.sklearn)
     save_model(bc, workdir / "model-bc.json")
-    rounds = [sources_from_seeds(recipe.dagger_fields, recipe.dagger_seed + r * recipe.dagger_fields, recipe.pattern)
+    rounds = [sources_from_seeds(recipe.dagger_fields, recipe.dagger_seed + r * recipe.dagger_fields, recipe.training,
+                                 recipe.fields)
               for r in range(recipe.dagger_rounds)]  # fmt: skip
     tree, history = dagger(examples, dagger_csv, rounds, "sklearn", recipe.sklearn, recipe.dagger_config,
                            workers=workers, progress=progress)  # fmt: skip
@@ -101,11 +139,16 @@ def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trai
 
 
 def _evaluate(workdir: Path, recipe: Recipe, trained: _Trained, n_test: int, workers: int, progress: bool
-              ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]]]:  # fmt: skip
-    """Every controller on the test fields (the JSON saved), then each other tree: (tree rows, the others)."""
-    tests = sources_from_seeds(n_test, recipe.test_seed, recipe.pattern)
+              ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]], dict[str, Any]]:  # fmt: skip
+    """Every controller on the test fields (the JSONs saved), then each other tree: (tree rows, the others, the
+    main record)."""
+    tests = recipe.test_sources(n_test)
     main = evaluate(tests, trained.tree, workers=workers, instructor=recipe.instructor, progress=progress)
     atomic_write_json(workdir / f"evaluation-{n_test}.json", main)
+    if recipe.mix is not None:  # one record per pattern as well, for `planlearn plot evaluation` per pattern
+        for pattern, fields in _by_group(main["fields"], recipe.test_groups(n_test)).items():
+            record = main | {"fields": fields, "summary": summarize(fields, main["controllers"])}
+            atomic_write_json(workdir / f"evaluation-{pattern.replace(' ', '-')}-{n_test}.json", record)
     summary = dict(main["summary"])
     tree_rows = {"tree": summary.pop("tree")}
     for name, (model, *_rest) in trained.models.items():
@@ -114,31 +157,86 @@ def _evaluate(workdir: Path, recipe: Recipe, trained: _Trained, n_test: int, wor
         other = evaluate(tests, model, ("tree",), workers=workers, progress=progress)["summary"]["tree"]
         tree_rows[f"tree ({name})"] = other
     tree_rows["tree (sklearn, + DAgger)"] = tree_rows.pop("tree")
-    return tree_rows, summary
+    return tree_rows, summary, main
+
+
+def _by_group(fields: list[dict[str, Any]], groups: dict[str, list[FieldSource]]) -> dict[str, list[dict[str, Any]]]:
+    """The evaluated fields of each test group, in the test order."""
+    by_id = {entry["field"]: entry for entry in fields}
+    return {name: [by_id[s.field_id] for s in sources] for name, sources in groups.items()}
+
+
+def _rate(s: dict[str, Any]) -> str:
+    return f"{s['successes']}/{s['fields']} = {s['success_rate']:.0%}"
+
+
+def per_pattern_table(main: dict[str, Any], groups: dict[str, list[FieldSource]]) -> str:
+    """Success per pattern and controller, with the fields the instructor found no path across named, and the
+    tree's success on the fields the instructor did cross (what cloning can be asked to reach)."""
+    controllers = list(main["controllers"])
+    lines = ["| pattern | " + " | ".join(controllers) + " | instructor: no path | tree on crossable fields |",
+             "|---|" + "---|" * (len(controllers) + 2)]  # fmt: skip
+    for pattern, fields in _by_group(main["fields"], groups).items():
+        summary = summarize(fields, controllers)
+        inst = [f["controllers"].get("instructor") for f in fields]
+        blocked = [f["field"] for f, r in zip(fields, inst, strict=True) if r is not None and r["reason"] == "no-path"]
+        crossable = [f for f in fields if f["field"] not in blocked]
+        on_crossable = _rate(summarize(crossable, ["tree"])["tree"]) if "tree" in controllers and crossable else "—"
+        blocked_text = f"{len(blocked)}/{len(fields)} ({', '.join(blocked)})" if blocked else "0"
+        cells = " | ".join(_rate(summary[c]) for c in controllers)
+        lines.append(f"| {pattern} | {cells} | {blocked_text} | {on_crossable} |")
+    return "\n".join(lines)
 
 
 def _by_hand(recipe: Recipe, n_test: int) -> list[str]:
     """The CLI commands that run the same stages one by one."""
-    pat = "" if recipe.pattern == "random" else f" --pattern {recipe.pattern}"
+    pat = f" --pattern-mix {recipe.mix}" if recipe.mix is not None else (
+        "" if recipe.pattern == "random" else f" --pattern {recipe.pattern}")  # fmt: skip
+    if recipe.fields.pallets > 1:
+        pat += f" --pallets {recipe.fields.pallets}"
+    evaluations = [f" --pattern {p}" for p in recipe.test_patterns] if recipe.mix is not None else [pat]
+    if recipe.mix is not None and recipe.fields.pallets > 1:
+        evaluations = [f"{e} --pallets {recipe.fields.pallets}" for e in evaluations] + [pat]
     return [
         f"planlearn terrain instruct --count {recipe.train_fields} --seed {recipe.train_seed}{pat} --out examples.csv",
         f"planlearn terrain dagger --data examples.csv --dagger-out dagger.csv --out model.json --rounds "
         f"{recipe.dagger_rounds} --count {recipe.dagger_fields} --seed {recipe.dagger_seed}{pat} --budget "
         f"{recipe.dagger.query.budget} --min-samples-leaf {recipe.sklearn['min_samples_leaf']}",
-        f"planlearn terrain evaluate --model model.json --count {n_test} --seed {recipe.test_seed}{pat} "
-        "--json results.json",
-    ]
+        *(f"planlearn terrain evaluate --model model.json --count {n_test} --seed {recipe.test_seed}{e} "
+          "--json results.json" for e in evaluations),
+    ]  # fmt: skip
+
+
+_NOT_RECORDED = ("test_fields", "test_seed", "cv_folds", "j48")  # re-run on every run: free to change on a resume
+
+
+def check_recipe(workdir: Path, recipe: Recipe) -> None:
+    """Record the training recipe in ``workdir/recipe.json``, or refuse to resume a directory made with another.
+
+    Only what changes the training data counts (the test fields are evaluated afresh on every run). A directory
+    without a record (the benchmark's, before records) is taken as made with this recipe."""
+    settings = plain({k: v for k, v in asdict(recipe).items() if k not in _NOT_RECORDED})
+    record = workdir / "recipe.json"
+    if record.exists():
+        recorded = read_json(record)
+        diffs = differences(recorded, settings) if isinstance(recorded, dict) else ["the record is not an object"]
+        if diffs:
+            raise InputError(record, f"the work directory was made with another recipe ({listed(diffs)}); "
+                                     "give another work directory or delete this one")  # fmt: skip
+        return
+    atomic_write_json(record, settings)
 
 
 def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progress: bool = False,
                test_fields: int | None = None,
                command: str = ".venv/bin/python -m planlearn.bench --only terrain-learning") -> str:  # fmt: skip
-    """Run (or resume) every stage; the Markdown report of what was measured."""
+    """Run (or resume) every stage; the Markdown report of what was measured (also written to ``report.md``)."""
     t0 = time.perf_counter()
     workdir.mkdir(parents=True, exist_ok=True)
+    check_recipe(workdir, recipe)
     n_test = test_fields or recipe.test_fields
     trained = _train(workdir, recipe, workers, progress)
-    tree_rows, summary = _evaluate(workdir, recipe, trained, n_test, workers, progress)
+    tree_rows, summary, main = _evaluate(workdir, recipe, trained, n_test, workers, progress)
     table = format_table({**tree_rows, **summary})
     inst_rate = summary["instructor"]["success_rate"]
     fwd_rate = summary["always-forward"]["success_rate"]
@@ -147,14 +245,22 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
     rounds_text = "; ".join(f"round {h.round}: a tree of {h.model_leaves} leaves drove {recipe.dagger_fields} fields, "
                             f"+{h.added} rows" for h in trained.history) or "none"  # fmt: skip
     why_not_j48 = trained.why_not_j48
-    return (
-        f"## Terrain: the learned tree on {n_test} held-out {recipe.pattern} fields\n\n"
+    title = (f"on {n_test} held-out {recipe.pattern} fields" if recipe.mix is None else
+             f"trained on the mix {recipe.mix}, on {n_test} held-out fields of each of its patterns")  # fmt: skip
+    per_pattern = "" if recipe.mix is None else (
+        "Per pattern (the tree is the DAgger tree):\n\n" + per_pattern_table(main, recipe.test_groups(n_test)) + "\n\n"
+        f"No path: the instructor's search (it knows the whole field) found none within {recipe.instructor.budget} "
+        "expansions; such fields stay in every rate above, and the last column leaves them out.\n\n"
+    )  # fmt: skip
+    report = (
+        f"## Terrain: the learned tree {title}\n\n"
         f"Command: `{command}` (work directory `{workdir}`, resumable). The same by hand: "
         + ", ".join(f"`{c}`" for c in _by_hand(recipe, n_test))
         + ".\n\n"
         f"Training: {recipe.train_fields} fields, the instructor found paths on {_found(workdir / 'examples.csv')} "
         f"({len(trained.base)} examples); DAgger {rounds_text}.\n\n"
         f"{table}\n\n"
+        f"{per_pattern}"
         f"Tree (DAgger) success {best:.0%} = {best / inst_rate if inst_rate else float('nan'):.0%} of the "
         f"instructor's {inst_rate:.0%} (target ≥ 90 %), {100 * (best - fwd_rate):+.0f} points against always-forward "
         f"{fwd_rate:.0%} (target ≥ +20).\n\n"
@@ -163,6 +269,8 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
         + ("" if why_not_j48 is None else f"J48 not run: {why_not_j48}.\n\n")
         + f"Wall time {time.perf_counter() - t0:.0f} s on {workers} processes.\n"
     )
+    atomic_write_text(workdir / "report.md", report)
+    return report
 
 
 def _found(examples: Path) -> int:

@@ -19,7 +19,7 @@ from planlearn.parallel import make_executor
 from planlearn.terrain.control.policies import always_forward, drive
 from planlearn.terrain.learning.sensing import FieldSetup
 from planlearn.terrain.world.rover import ACTION_NAMES, Outcome, Rover, RoverSnapshot
-from planlearn.terrain.world.sources import sources_from_seeds
+from planlearn.terrain.world.sources import PatternSpec, sources_from_seeds
 from planlearn.terrain.world.stepfield import FieldConfig
 
 # Cells of the duplicate filter: two nodes whose poses fall in one cell are treated as the same place.
@@ -99,7 +99,7 @@ class Job:
     search_budget: int = 0  # 0: forward only
 
 
-def jobs_from_seeds(count: int, seed: int, pattern: str = "random", config: FieldConfig | None = None,
+def jobs_from_seeds(count: int, seed: int, pattern: PatternSpec = "random", config: FieldConfig | None = None,
                     search_budget: int = 0) -> list[Job]:  # fmt: skip
     """Calibration jobs on generated fields, seeds ``seed … seed+count-1``."""
     return [Job(FieldSetup(s), search_budget) for s in sources_from_seeds(count, seed, pattern, config)]

@@ -8,6 +8,10 @@ none), the detail, the actions, the distance driven (x gained from the start), t
 ``path`` (tracked [x, y, yaw] at the start and after each action, so figures need not re-run anything); and per
 controller a summary with success rate, failures by reason and mean actions. ``format_table`` prints the summary.
 
+``world`` (a ``WorldPhysics``) puts a reality gap between the world the rover drives in and the nominal model the
+planners search; the record keeps it as ``"world"`` (a file without it was nominal). A planned path used up in such
+a world before the run ended is a failure with reason ``path-ended``.
+
 Format ``/2`` added ``source``, ``path`` and ``action_sequence``; readers accept ``/1`` too (``FORMATS``).
 """
 
@@ -25,6 +29,7 @@ from planlearn.parallel import make_executor
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import (
     CONTROLLERS,
+    DEFAULT_CONTROLLERS,
     DrivenRun,
     NoPathError,
     PolicyOptions,
@@ -34,6 +39,7 @@ from planlearn.terrain.control.policies import (
 from planlearn.terrain.learning.features import FeatureConfig
 from planlearn.terrain.learning.sensing import FieldSetup
 from planlearn.terrain.learning.trees import TreeModel, model_from_json, model_to_json
+from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
 from planlearn.terrain.world.rover import Outcome, Rover, RoverConfig
 from planlearn.terrain.world.sources import FieldSource, source_json
 
@@ -57,14 +63,16 @@ class EvalJob:
     model: dict[str, Any] | None = None  # the model as JSON (plain data to the worker, never a pickle of it)
     instructor: InstructorConfig = field(default_factory=InstructorConfig)
     seed: int = 0  # the random controller's, combined with the field id
+    world: WorldPhysics = NOMINAL_WORLD  # the world's physics (each field draws its own noise from its seed)
 
 
 def _result(run: DrivenRun, wall_s: float, figures: dict[str, Any]) -> dict[str, Any]:
     outcome = run.final
+    ended = not outcome.done  # a planned path used up in a world that did not follow the plan
     return {
         "outcome": "success" if outcome.success else "failure",
-        "reason": outcome.status.value,
-        "detail": outcome.detail,
+        "reason": "path-ended" if ended else outcome.status.value,
+        "detail": f"{outcome.actions} planned actions driven, the run not over" if ended else outcome.detail,
         "actions": outcome.actions,
         "distance_m": round(outcome.progress_m, 4),
         "wall_s": round(wall_s, 3),
@@ -83,14 +91,15 @@ def run_controller(name: str, rover: Rover, options: PolicyOptions) -> dict[str,
     except NoPathError as exc:  # nothing driven: the path is the start pose alone
         found = exc.found
         figures = {"expanded": found.expanded, "simulated_steps": found.simulated_steps}
-        out = _result(DrivenRun(found.start, (), ()), time.perf_counter() - t0, figures)
+        # the start in the world (the search may have run in the nominal model, ``planning_rover``)
+        out = _result(DrivenRun(rover.reset(), (), ()), time.perf_counter() - t0, figures)
         return out | {"reason": "no-path", "detail": f"search {found.status} after {found.expanded} expansions"}
     run = drive_run(rover, controller)
     return _result(run, time.perf_counter() - t0, controller.figures())
 
 
 def run_eval_job(job: EvalJob) -> dict[str, Any]:
-    rover = job.setup.make_rover()
+    rover = Rover(job.setup.source.load(), job.setup.rover, job.world.for_field(job.setup.field_id))
     model = model_from_json(job.model) if job.model is not None else None
     options = PolicyOptions(model, job.instructor, job.setup.features, job.seed, job.setup.field_id)
     return {
@@ -121,15 +130,17 @@ def summarize(fields: Sequence[dict[str, Any]], controllers: Sequence[str]) -> d
 def evaluate(
     sources: Sequence[FieldSource],
     model: TreeModel | None,
-    controllers: Sequence[str] = tuple(CONTROLLERS),
+    controllers: Sequence[str] = DEFAULT_CONTROLLERS,
     instructor: InstructorConfig | None = None,
     rover: RoverConfig | None = None,
     features: FeatureConfig | None = None,
     workers: int = 2,
     seed: int = 0,
     progress: bool = False,
+    world: WorldPhysics = NOMINAL_WORLD,
 ) -> dict[str, Any]:
-    """Every controller on every field; the JSON-able record (fields in the order given)."""
+    """Every controller on every field, driving in ``world`` (the planners keep the nominal physics); the JSON-able
+    record (fields in the order given)."""
     from tqdm import tqdm
 
     for name in controllers:
@@ -138,7 +149,9 @@ def evaluate(
     model_json = model_to_json(model) if model is not None else None
     rover, features = rover or RoverConfig(), features or FeatureConfig()
     search = instructor or InstructorConfig()
-    jobs = [EvalJob(FieldSetup(s, rover, features), tuple(controllers), model_json, search, seed) for s in sources]
+    jobs = [
+        EvalJob(FieldSetup(s, rover, features), tuple(controllers), model_json, search, seed, world) for s in sources
+    ]
     t0 = time.perf_counter()
     by_id: dict[str, dict[str, Any]] = {}
     with tqdm(total=len(jobs), desc="evaluate", unit="field", disable=not progress, dynamic_ncols=True) as bar:
@@ -151,12 +164,19 @@ def evaluate(
         "controllers": list(controllers),
         "fields": fields,
         "summary": summarize(fields, controllers),
+        "world": world.to_json(),
         "wall_time_s": round(time.perf_counter() - t0, 1),
     }
 
 
-def format_table(summary: dict[str, dict[str, Any]]) -> str:
-    """Success rate, failure reasons and mean actions per controller, as a Markdown table."""
+def world_of(result: dict[str, Any]) -> WorldPhysics:
+    """The world an evaluation record was driven in (nominal for records from before the reality gap)."""
+    return WorldPhysics(**result.get("world", {}))
+
+
+def format_table(summary: dict[str, dict[str, Any]], world: WorldPhysics = NOMINAL_WORLD) -> str:
+    """Success rate, failure reasons and mean actions per controller, as a Markdown table; below it, a line naming
+    the reality gap when the world was not nominal."""
     lines = ["| controller | success | failures | mean actions (successes) |", "|---|---|---|---|"]
     for name, s in summary.items():
         fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "—"
@@ -165,4 +185,6 @@ def format_table(summary: dict[str, dict[str, Any]]) -> str:
             f"| {name} | {s['successes']}/{s['fields']} = {s['success_rate']:.0%} | {fails} | "
             f"{s['mean_actions']:.1f} ({ok}) |"
         )
+    if not world.nominal:
+        lines += ["", f"Reality gap: {world.describe()}; the planners' model is nominal."]
     return "\n".join(lines)

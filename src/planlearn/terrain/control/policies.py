@@ -5,14 +5,19 @@ A controller is a policy ``rover -> action name`` made for one run on one field 
 
 * ``tree``: the learned situation-action rules — range image + attitude → features → tree → action;
 * ``instructor``: the A* instructor searches the field first (simulator outcomes only), then drives its path;
-  a search that finds none raises :class:`NoPathError`;
+  a search that finds none raises :class:`NoPathError`. It searches the nominal model (``planning_rover``): a
+  world with other physics (``WorldPhysics``) drives the path open loop, and the run may end where the path does;
+* ``envisage``: maps the field from its own range images and, before every action, searches with the A*
+  instructor in a MuJoCo model of its map (``planlearn.terrain.control.envisage``); the tree, if given, is its
+  prior;
 * ``always-forward``: the baseline that shows how hard a field is;
 * ``random``: uniform over the eight actions, seeded by ``PolicyOptions.seed`` and the field id, so the same field
   and seed give the same run wherever it is driven (evaluation, filming).
 
 :func:`drive_run` applies a policy until the run ends, recording every outcome; ``on_action`` sees the snapshot
 before each action, the action and its outcome (how a video films the frames within each one-second action).
-Evaluation, filming and DAgger all drive through it.
+Evaluation, filming and DAgger all drive through it. A policy that has no action left (a fixed sequence driven to
+its end before the run ended) raises :class:`OutOfActions`, which ends the run there, still running.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from planlearn.errors import PlanlearnError
+from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig, InstructorResult
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
 from planlearn.terrain.learning.sensing import sense
@@ -69,7 +75,10 @@ def drive_run(
     actions: list[str] = []
     outcomes: list[Outcome] = []
     while not outcome.done and (max_actions is None or len(actions) < max_actions):
-        action = policy(rover)
+        try:
+            action = policy(rover)
+        except OutOfActions:
+            break
         before = rover.snapshot() if on_action is not None else None
         outcome = rover.apply(action)
         actions.append(action)
@@ -105,8 +114,19 @@ class PolicyOptions:
     model: TreeModel | None = None
     instructor: InstructorConfig = field(default_factory=InstructorConfig)
     features: FeatureConfig = field(default_factory=FeatureConfig)
-    seed: int = 0  # the random controller's, combined with the field id
+    seed: int = 0  # the random controller's, combined with the field id (and the envisaging rover's imager noise)
     field_id: str = ""
+    envisage: EnvisageConfig = field(default_factory=EnvisageConfig)
+
+
+class OutOfActions(Exception):
+    """A policy has no action left (its fixed sequence is used up) though the run has not ended."""
+
+
+def planning_rover(rover: Rover) -> Rover:
+    """The rover a planner searches: the world's own when its physics are nominal, else a twin on the same field
+    with the nominal physics, so that a gap in the world never leaks into a planner's model."""
+    return rover if rover.world.nominal else Rover(rover.field, rover.config)
 
 
 class NoPathError(PlanlearnError):
@@ -157,7 +177,10 @@ class ActionSequence:
         self._figures = dict(figures or {})
 
     def __call__(self, rover: Rover) -> str:
-        return next(self._next)
+        try:
+            return next(self._next)
+        except StopIteration:
+            raise OutOfActions(f"all {len(self.actions)} actions driven") from None
 
     def figures(self) -> dict[str, Any]:
         return dict(self._figures)
@@ -183,11 +206,17 @@ def _tree(rover: Rover, options: PolicyOptions) -> Controller:
 
 
 def _instructor(rover: Rover, options: PolicyOptions) -> Controller:
-    found = Instructor(options.instructor).search(rover)
+    found = Instructor(options.instructor).search(planning_rover(rover))
     if not found.found:
         raise NoPathError(found)
-    # the search's path replays bit for bit: driving it gives the outcomes the search saw
+    # the search's path replays bit for bit in the nominal world: driving it there gives the outcomes it saw
     return ActionSequence(found.actions, {"expanded": found.expanded, "simulated_steps": found.simulated_steps})
+
+
+def _envisage(rover: Rover, options: PolicyOptions) -> Controller:
+    # the tree, when given, is its prior; it plans in models it builds from its own map with rover.config, which
+    # holds no world physics: a reality gap never reaches its model
+    return EnvisagePolicy(rover, options.envisage, options.model, options.features, options.seed, options.field_id)
 
 
 def _always_forward(rover: Rover, options: PolicyOptions) -> Controller:
@@ -202,8 +231,19 @@ def _random(rover: Rover, options: PolicyOptions) -> Controller:
 ControllerFactory = Callable[[Rover, PolicyOptions], Controller]
 # The one registry of controllers: evaluation, filming, the plots' re-tracing and the CLI's choices read it.
 CONTROLLERS: Mapping[str, ControllerFactory] = MappingProxyType(
-    {"tree": _tree, "instructor": _instructor, "always-forward": _always_forward, "random": _random}
+    {
+        "tree": _tree,
+        "instructor": _instructor,
+        "envisage": _envisage,
+        "always-forward": _always_forward,
+        "random": _random,
+    }
 )
+
+
+# What an evaluation drives when it is not told: every controller but ``envisage``, which plans before each action
+# (about a second of search per one-second action) and is asked for by name (``--controllers ... envisage``).
+DEFAULT_CONTROLLERS: tuple[str, ...] = ("tree", "instructor", "always-forward", "random")
 
 
 def make_controller(name: str, rover: Rover, options: PolicyOptions | None = None) -> Controller:

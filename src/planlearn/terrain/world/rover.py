@@ -2,7 +2,8 @@
 
 ``Rover(field, config)`` compiles the scene once; ``reset()`` and ``restore()`` are cheap (a state copy), so a
 search can branch from a snapshot per node. An action never raises on bad physics: MuJoCo warnings or a
-non-finite state end the run with ``Status.PHYSICS``.
+non-finite state end the run with ``Status.PHYSICS``. ``Rover(field, config, world)`` can drive in a world whose
+physics differ from the nominal model (``WorldPhysics``: a reality gap); every planner keeps the nominal one.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import mujoco
 import numpy as np
 
 from planlearn.sim import Sim, Snapshot, require_names
+from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics, apply_world
 from planlearn.terrain.world.scene import SceneConfig, build_model
 from planlearn.terrain.world.sensors import (
     Attitude,
@@ -151,10 +153,15 @@ def _axis_quat(axis: tuple[float, float, float], angle_rad: float) -> np.ndarray
 class Rover:
     """One rover on one field. Not thread-safe; one per process."""
 
-    def __init__(self, field: StepField, config: RoverConfig = RoverConfig()) -> None:
+    def __init__(
+        self, field: StepField, config: RoverConfig = RoverConfig(), world: WorldPhysics = NOMINAL_WORLD
+    ) -> None:
         self.field = field
         self.config = config
+        self.world = world
         self.sim = Sim(build_model(field, config.scene))
+        if not world.nominal:  # a nominal world leaves the model untouched: its runs are today's, bit for bit
+            apply_world(self.sim, world)
         model = self.sim.model
         self._left = self.sim.actuator_index(LEFT_DRIVES)
         self._right = self.sim.actuator_index(RIGHT_DRIVES)
@@ -269,6 +276,8 @@ class Rover:
         data = self.sim.data
         data.ctrl[self._left] = act.left * speed
         data.ctrl[self._right] = act.right * speed
+        if self.world.actuation_noise > 0.0:
+            self._add_actuation_noise()
         status, detail = Status.RUNNING, ""
         for _ in range(self._checks_per_action):
             self.sim.step(self._steps_per_check)
@@ -288,6 +297,12 @@ class Rover:
         if outcome.done:
             self._tracker = replace(self._tracker, outcome=outcome)
         return outcome
+
+    def _add_actuation_noise(self) -> None:
+        """Each wheel's command times its own 1 + N(0, S), drawn from the seed and this action's index in the run."""
+        rng = np.random.default_rng([self.world.seed, self._tracker.actions])
+        wheels = np.concatenate([self._left, self._right])
+        self.sim.data.ctrl[wheels] *= 1.0 + rng.normal(0.0, self.world.actuation_noise, len(wheels))
 
     def _check_within_action(self) -> tuple[Status, str]:
         why = self.sim.failure()

@@ -9,6 +9,7 @@ masks it — so the rover never appears among the terrain points, and the terrai
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import mujoco
@@ -31,10 +32,21 @@ class RangeImagerConfig:
     min_range_m: float = 0.3
     max_range_m: float = 7.5
     noise_sd_m: float = 0.0  # Gaussian range noise (the SR-3000's is about 1 cm at 1 m); 0: exact
+    # Range-dependent noise: the sd is ``noise_sd_m + noise_sd_per_m · range``. A time-of-flight camera's phase
+    # noise grows as its return weakens with range (Lange & Seitz 2001, IEEE J. Quantum Electron. 37(3): the sd is
+    # inversely proportional to the demodulation amplitude, which falls with distance); linear in range is the
+    # shot-noise-limited case. 0.01 (with noise_sd_m 0) is the SR-3000's ~1 cm at 1 m, 1.5 cm at 1.5 m. 0: off.
+    noise_sd_per_m: float = 0.0
     site: str = "range_imager"  # optical axis = the site's +x, image rows run down, columns to the right
     # Re-aims the imager on its mount: the optical axis is pitched this much up from the site's axis (45° down in
     # models/rover.xml). A site carries no mass, so the physics are unchanged and recorded paths replay exactly.
     tilt_up_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("noise_sd_m", "noise_sd_per_m"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value < 0:
+                raise ValueError(f"RangeImagerConfig.{name} must be a finite number ≥ 0, got {value!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,7 +107,10 @@ class RangeImager:
             self._geomid, self._dist, None, len(self._dist), cfg.max_range_m,
         )  # fmt: skip
         dist = self._dist.copy()
-        if cfg.noise_sd_m > 0:
+        if cfg.noise_sd_per_m > 0:  # the sd grows with the true range (misses, dist -1, get the constant part)
+            sd = cfg.noise_sd_m + cfg.noise_sd_per_m * np.maximum(dist, 0.0)
+            dist += sd * (rng or np.random.default_rng()).standard_normal(size=dist.shape)
+        elif cfg.noise_sd_m > 0:  # the original draw, unchanged, so that recorded noisy frames reproduce
             dist += (rng or np.random.default_rng()).normal(0.0, cfg.noise_sd_m, size=dist.shape)
         hit = self._geomid >= 0
         valid = hit & ~self._is_robot[np.where(hit, self._geomid, 0)]

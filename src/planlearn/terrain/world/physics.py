@@ -1,0 +1,94 @@
+"""The physics of the world the rover drives in, where they differ from the nominal model: a reality gap.
+
+The paper's rover learned in a simulator and drove a real robot; here the world can differ from the model every
+planner searches (the instructor, and any controller that builds its own scene) in friction, in the rover's mass
+and in how faithfully the motors follow their commands. ``WorldPhysics()`` is the nominal world and changes
+nothing; a ``Rover`` given another applies it to its own compiled model only (``apply_world``).
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+
+from planlearn.sim import Sim, require_names
+
+# The scales a world may have: beyond ×10 (or below ×0.1) it is another robot or a unit mistake, not a gap; noise
+# past 100 % reverses half the commands.
+WORLD_SCALE_RANGE: tuple[float, float] = (0.1, 10.0)
+MAX_ACTUATION_NOISE = 1.0
+
+
+@dataclass(frozen=True)
+class WorldPhysics:
+    """How the world the rover drives in differs from the nominal model (a reality gap); the defaults change nothing.
+
+    * ``friction_scale`` multiplies every geom's sliding friction, the rover's and the terrain's: MuJoCo gives a
+      contact the larger of its two geoms' frictions, so every contact's sliding friction becomes F × nominal (the
+      wheels' alone would leave a chassis scraping a post unchanged). Torsional and rolling friction stay.
+    * ``mass_scale`` multiplies the mass and inertia of every rover body (chassis and wheels: the same shape,
+      denser); the motors' armature (reflected rotor inertia) and the terrain stay.
+    * ``actuation_noise`` S: at each action every wheel's commanded speed is multiplied by its own 1 + N(0, S),
+      drawn from ``numpy.random.default_rng([seed, action index])``: a function of the action's index in the run,
+      so a run restored from a snapshot draws the same noise again (evaluation gives each field its own ``seed``:
+      ``for_field``).
+    """
+
+    friction_scale: float = 1.0
+    mass_scale: float = 1.0
+    actuation_noise: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        low, high = WORLD_SCALE_RANGE
+        for name in ("friction_scale", "mass_scale"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"world {name.replace('_', ' ')} {value!r} is outside [{low:g}, {high:g}]")
+        noise = self.actuation_noise
+        if not (math.isfinite(noise) and 0.0 <= noise <= MAX_ACTUATION_NOISE):
+            raise ValueError(f"actuation noise {noise!r} is outside [0, {MAX_ACTUATION_NOISE:g}]")
+        if self.seed < 0:
+            raise ValueError(f"world seed {self.seed} is negative")
+
+    @property
+    def nominal(self) -> bool:
+        return self.friction_scale == 1.0 and self.mass_scale == 1.0 and self.actuation_noise == 0.0
+
+    def for_field(self, field_id: str) -> WorldPhysics:
+        """The world of one field: its own noise stream from the seed and the field id (same seed, same runs)."""
+        if self.actuation_noise == 0.0:
+            return self
+        state = np.random.SeedSequence([self.seed, zlib.crc32(field_id.encode())]).generate_state(1)
+        return replace(self, seed=int(state[0]))
+
+    def to_json(self) -> dict[str, float | int]:
+        return {"friction_scale": self.friction_scale, "mass_scale": self.mass_scale,
+                "actuation_noise": self.actuation_noise, "seed": self.seed}  # fmt: skip
+
+    def describe(self) -> str:
+        if self.nominal:
+            return "nominal world physics"
+        return (f"world friction × {self.friction_scale:g}, rover mass × {self.mass_scale:g}, actuation noise "
+                f"{self.actuation_noise:.0%} per wheel per action (seed {self.seed})")  # fmt: skip
+
+
+NOMINAL_WORLD = WorldPhysics()
+
+
+def apply_world(sim: Sim, world: WorldPhysics) -> None:
+    """Change the compiled model into the world's (before the rover settles, so it settles in that world)."""
+    model = sim.model
+    if world.friction_scale != 1.0:
+        model.geom_friction[:, 0] *= world.friction_scale
+    if world.mass_scale != 1.0:
+        (chassis,) = require_names(model, mujoco.mjtObj.mjOBJ_BODY, ["chassis"])
+        bodies = model.body_rootid == chassis  # the chassis and everything attached to it: the whole rover
+        model.body_mass[bodies] *= world.mass_scale
+        model.body_inertia[bodies] *= world.mass_scale
+        mujoco.mj_setConst(model, sim.data)  # the constants derived from the masses (subtree masses, inverse weights)
+    mujoco.mj_forward(model, sim.data)

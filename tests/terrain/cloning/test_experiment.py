@@ -1,0 +1,91 @@
+"""The recipe (run_recipe): unchanged without a mix; with one, trained on it and reported per pattern, resumable."""
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from planlearn.errors import InputError
+from planlearn.terrain.cloning import experiment
+from planlearn.terrain.cloning.dagger import DaggerConfig
+from planlearn.terrain.cloning.experiment import QUICK, Recipe, per_pattern_table, run_recipe
+from planlearn.terrain.control.instructor import InstructorConfig
+from planlearn.terrain.learning.trees import load_model
+from planlearn.terrain.world.sources import PatternMix, sources_from_seeds
+from planlearn.terrain.world.stepfield import FieldConfig
+from planlearn.viz.terrain_plots import field_of_entry
+
+# Fields of two rows of eight posts (0.2 m × 0.8 m): a few actions cross them, so the whole recipe runs in seconds.
+TINY = Recipe(
+    mix=PatternMix.parse("flat=1,random=1"),
+    fields=FieldConfig(rows_per_pallet=2, cols=8, max_units=2),
+    train_fields=2, dagger_rounds=1, dagger_fields=1, test_fields=1, cv_folds=0,
+    instructor=InstructorConfig(budget=30),
+    dagger=DaggerConfig(query=InstructorConfig(budget=15), states_per_run=2),
+)  # fmt: skip
+
+
+def test_without_a_mix_the_recipe_is_the_benchmarks() -> None:
+    assert Recipe().test_sources(50) == sources_from_seeds(50, 0)
+    assert list(QUICK.test_groups(4)) == ["random"] and Recipe().training == "random"
+    assert (
+        experiment._by_hand(Recipe(), 50)[0] == "planlearn terrain instruct --count 400 --seed 10000 --out examples.csv"
+    )
+
+
+def test_the_table_reports_fields_the_instructor_cannot_cross() -> None:
+    def entry(fid: str, inst: str, tree: str) -> dict[str, object]:
+        runs = {"tree": (tree, tree), "instructor": (inst, "no-path" if inst == "failure" else inst)}
+        return {"field": fid, "controllers": {name: {"outcome": o, "reason": r, "actions": 3, "distance_m": 0.1}
+                                              for name, (o, r) in runs.items()}}  # fmt: skip
+
+    tests = {"valley": sources_from_seeds(2, 0, "valley")}
+    main = {"controllers": ["tree", "instructor"],
+            "fields": [entry("valley-s0", "success", "success"), entry("valley-s1", "failure", "stuck")]}  # fmt: skip
+    table = per_pattern_table(main, tests)
+    row = table.splitlines()[2]
+    assert row == "| valley | 1/2 = 50% | 1/2 = 50% | 1/2 (valley-s1) | 1/1 = 100% |", table
+
+
+@pytest.fixture(scope="module")
+def ran(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    workdir = tmp_path_factory.mktemp("recipe")
+    return workdir, run_recipe(workdir, TINY, workers=1, command="planlearn terrain experiment --work W")
+
+
+def test_a_mixed_recipe_trains_on_the_mix_and_reports_per_pattern(ran: tuple[Path, str]) -> None:
+    workdir, report = ran
+    assert "trained on the mix flat=1,random=1" in report and "Per pattern" in report
+    assert (workdir / "report.md").read_text() == report
+    log = [json.loads(line) for line in (workdir / "examples.fields.jsonl").read_text().splitlines()]
+    assert sorted(e["field"] for e in log) == ["flat-s10000", "random-s10001"]  # drawn from the mix by seed
+    for name in ("model-bc.json", "model-dagger.json"):
+        load_model(workdir / name)
+    everything = json.loads((workdir / "evaluation-1.json").read_text())
+    assert [f["field"] for f in everything["fields"]] == ["flat-s0", "random-s0"]
+    for pattern in ("flat", "random"):
+        one = json.loads((workdir / f"evaluation-{pattern}-1.json").read_text())
+        assert [f["field"] for f in one["fields"]] == [f"{pattern}-s0"] and one["summary"]["tree"]["fields"] == 1
+        assert field_of_entry(one["fields"][0]) is not None  # plot and report rebuild the field from its source
+        assert any(line.startswith(f"| {pattern} |") for line in report.splitlines())
+
+
+def test_the_recipe_resumes_and_refuses_another(ran: tuple[Path, str], monkeypatch: pytest.MonkeyPatch) -> None:
+    workdir, _ = ran
+    model = (workdir / "model-dagger.json").read_text()
+    searched: list[int] = []
+    original = experiment.instruct
+    monkeypatch.setattr(experiment, "evaluate", lambda *a, **k: pytest.fail("stop after training"))
+
+    def counting(sources, *args, **kwargs):  # type: ignore[no-untyped-def]
+        summary = original(sources, *args, **kwargs)
+        searched.append(summary.ran)
+        return summary
+
+    monkeypatch.setattr(experiment, "instruct", counting)
+    with pytest.raises(pytest.fail.Exception, match="stop after training"):
+        run_recipe(workdir, replace(TINY, test_fields=3), workers=1)  # the test fields may change on a resume
+    assert searched == [0] and (workdir / "model-dagger.json").read_text() == model
+    with pytest.raises(InputError, match=r"recipe\.json.*another recipe \(mix\.weights"):
+        run_recipe(workdir, replace(TINY, mix=PatternMix.parse("random=1")), workers=1)
