@@ -21,6 +21,7 @@ from planlearn.terrain.world.scene import ROVER_FILE, SceneConfig, merge_posts, 
 from planlearn.terrain.world.stepfield import FieldConfig, FieldLimits, generate
 
 SIZES = (400, 1000, 2000)
+COMPILED = (400, 1000)  # MuJoCo's compile of 2000² would take the better part of an hour (its exponent is ~2)
 T = TypeVar("T")
 
 
@@ -30,8 +31,8 @@ class SceneBuild:
     boxes: int  # after merging
     merge_s: float
     xml_s: float  # MJCF text of the whole scene (merging included)
-    compile_s: float  # MuJoCo's compile of that text with the rover
-    step_ms: float  # one mj_step of the compiled scene
+    compile_s: float | None  # MuJoCo's compile of that text with the rover (None: not run)
+    step_ms: float | None  # one mj_step of the compiled scene
 
 
 def _timed(fn: Callable[[], T]) -> tuple[T, float]:
@@ -40,11 +41,13 @@ def _timed(fn: Callable[[], T]) -> tuple[T, float]:
     return out, time.perf_counter() - t0
 
 
-def build(n: int, seed: int = 0) -> SceneBuild:
+def build(n: int, seed: int = 0, compile_scene: bool = True) -> SceneBuild:
     limits = FieldLimits(max_rows=max(n, 1000), max_cols=max(n, 1000))
     field = generate("random", seed, FieldConfig(rows_per_pallet=n, cols=n), limits)
     boxes, merge_s = _timed(lambda: merge_posts(field.heights_m))
     xml, xml_s = _timed(lambda: scene_xml(field, SceneConfig()))
+    if not compile_scene:
+        return SceneBuild(n * n, len(boxes), merge_s, xml_s, None, None)
     model, compile_s = _timed(lambda: compose_scene(rover_xml(), xml, robot_file=ROVER_FILE))
     data = mujoco.MjData(model)
     mujoco.mj_step(model, data)  # the first step allocates; time the next
@@ -52,22 +55,36 @@ def build(n: int, seed: int = 0) -> SceneBuild:
     return SceneBuild(n * n, len(boxes), merge_s, xml_s, compile_s, 1e3 * step_s)
 
 
-def report(sizes: tuple[int, ...] = SIZES) -> str:
-    builds = [build(n) for n in sizes]
+def _exponent(a: SceneBuild, b: SceneBuild, seconds: Callable[[SceneBuild], float | None]) -> str:
+    ta, tb = seconds(a), seconds(b)
+    if ta is None or tb is None or ta <= 0 or tb <= 0:
+        return "—"
+    return f"{math.log(tb / ta) / math.log(b.boxes / a.boxes):.2f}"
+
+
+def _cell(value: float | None, digits: int) -> str:
+    return "not run" if value is None else f"{value:.{digits}f}"
+
+
+def report(sizes: tuple[int, ...] = SIZES, compiled: tuple[int, ...] = COMPILED) -> str:
+    builds = [build(n, compile_scene=n in compiled) for n in sizes]
     rows = "\n".join(
-        f"| {round(math.sqrt(b.posts))}² | {b.boxes:,} | {b.merge_s:.2f} | {b.xml_s:.2f} | {b.compile_s:.2f} | "
-        f"{b.step_ms:.1f} |"
+        f"| {round(math.sqrt(b.posts))}² | {b.boxes:,} | {b.merge_s:.2f} | {b.xml_s:.2f} | "
+        f"{_cell(b.compile_s, 2)} | {_cell(b.step_ms, 1)} |"
         for b in builds
     )
     first, last = builds[0], builds[-1]
-    total = [b.xml_s + b.compile_s for b in (first, last)]
-    exponent = math.log(total[1] / total[0]) / math.log(last.posts / first.posts)
+    done = [b for b in builds if b.compile_s is not None]
+    ours = _exponent(first, last, lambda b: b.xml_s)
+    theirs = _exponent(done[0], done[-1], lambda b: b.compile_s) if len(done) > 1 else "—"
     return (
         "## Terrain: building the scene of a large field\n\n"
         "Command: `.venv/bin/python -m planlearn.bench --only terrain-scene-size`\n\n"
         "| random field | merged boxes | merge s | MJCF s (with merge) | MuJoCo compile s | one mj_step ms |\n"
         f"|---|---|---|---|---|---|\n{rows}\n\n"
-        f"MJCF plus compile grows as posts^{exponent:.2f} from {first.posts:,} to {last.posts:,} posts (1 = linear). "
-        "The default field limit is 1000 × 1000 posts; a larger field is refused with a message naming "
-        "`FieldLimits`, and the last row raises the limit to measure it.\n"
+        f"planlearn's part (merging and MJCF) grows as boxes^{ours} from {first.boxes:,} to {last.boxes:,} boxes "
+        f"(1 = linear); MuJoCo's compile of the scene as boxes^{theirs}, so it is not run past "
+        f"{max(compiled)}². A scene of more than `SceneConfig.max_boxes` (50,000) boxes is refused before "
+        "compiling, with a message; the field limits (`FieldLimits`, 1000 × 1000 posts by default) bound what "
+        "can be read or generated at all, and the last row raises them to measure it.\n"
     )

@@ -11,6 +11,7 @@ from planlearn.terrain.world.scene import (
     ROVER_XML_PATH,
     TERRAIN_GROUP,
     SceneConfig,
+    SceneTooLargeError,
     build_model,
     export_scene,
     merge_posts,
@@ -101,3 +102,11 @@ def test_exported_scene_opens_standalone(tmp_path) -> None:
     model = load_model(scene)
     assert model.ngeom == build_model(field).ngeom
     Sim(model).step(10)
+
+
+def test_a_scene_past_the_box_limit_is_refused_before_compiling() -> None:
+    checker = np.indices((40, 40)).sum(axis=0) % 2 * 0.05  # nothing merges: 800 single-post boxes
+    field = StepField(checker)
+    with pytest.raises(SceneTooLargeError, match=r"800 boxes \(40 × 40 posts\), over the limit of 799"):
+        build_model(field, SceneConfig(max_boxes=799))
+    assert build_model(field, SceneConfig(max_boxes=800)).ngeom > 800

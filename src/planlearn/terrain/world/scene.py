@@ -14,6 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from planlearn.errors import PlanlearnError
 from planlearn.sim import compose_scene
 from planlearn.terrain.world.stepfield import StepField
 
@@ -38,6 +39,10 @@ class SceneConfig:
     runout_m: float = 1.5  # flat floor shown after the last row
     terrain_friction: float = 0.5  # wood; the tyre's 1.0 wins in a wheel contact (MuJoCo takes the larger)
     merge_posts: bool = True
+    # MuJoCo's compile time grows about with the square of the geoms (400² random posts: 35k boxes, 4 s; 1000²:
+    # 219k boxes, over 3 minutes; the terrain-scene-size benchmark), so a scene past this is refused before
+    # compiling, with a message, instead of a silent wait. A pallet is under 100 boxes.
+    max_boxes: int = 50_000
 
 
 @dataclass(frozen=True)
@@ -151,9 +156,18 @@ def _box_geom(field: StepField, box: PostBox, index: int, max_height_m: float) -
     )
 
 
-def scene_xml(field: StepField, config: SceneConfig = SceneConfig(), robot_file: str = ROVER_FILE) -> str:
-    """MJCF text of the scene; it includes the rover as ``robot_file``."""
-    boxes = post_boxes(field, config.merge_posts)
+class SceneTooLargeError(PlanlearnError):
+    """A field whose MuJoCo scene would take minutes to compile (``SceneConfig.max_boxes``)."""
+
+
+def scene_xml(
+    field: StepField,
+    config: SceneConfig = SceneConfig(),
+    robot_file: str = ROVER_FILE,
+    boxes: list[PostBox] | None = None,
+) -> str:
+    """MJCF text of the scene; it includes the rover as ``robot_file`` (``boxes``: the field's, if computed)."""
+    boxes = post_boxes(field, config.merge_posts) if boxes is None else boxes
     tallest = max((b.height_m for b in boxes), default=1.0)
     floor_x0, floor_x1 = -config.start_area_m, field.length_m + config.runout_m
     geoms = "\n".join(_box_geom(field, box, i, tallest) for i, box in enumerate(boxes))
@@ -186,8 +200,15 @@ def rover_xml() -> str:
 
 
 def build_model(field: StepField, config: SceneConfig = SceneConfig()) -> mujoco.MjModel:
-    """Compile the scene of ``field`` with the rover in it."""
-    return compose_scene(rover_xml(), scene_xml(field, config), robot_file=ROVER_FILE)
+    """Compile the scene of ``field`` with the rover in it; a :class:`SceneTooLargeError` past ``max_boxes``."""
+    boxes = post_boxes(field, config.merge_posts)
+    if len(boxes) > config.max_boxes:
+        raise SceneTooLargeError(
+            f"the field's MuJoCo scene would have {len(boxes):,} boxes ({field.rows} × {field.cols} posts), over "
+            f"the limit of {config.max_boxes:,} (SceneConfig.max_boxes): compiling takes about the square of the "
+            "boxes (minutes past it; docs/BENCHMARKS.md, terrain-scene-size); use a smaller field"
+        )
+    return compose_scene(rover_xml(), scene_xml(field, config, boxes=boxes), robot_file=ROVER_FILE)
 
 
 def export_scene(field: StepField, directory: str | Path, config: SceneConfig = SceneConfig()) -> Path:

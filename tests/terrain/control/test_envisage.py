@@ -1,0 +1,119 @@
+"""The envisaging controller: it plans in a model of its own map, never in the true field, and reports its cost."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planlearn.terrain.control.envisage import PRIORS, EnvisageConfig, EnvisagePolicy
+from planlearn.terrain.control.policies import drive_run
+from planlearn.terrain.learning.trees import TreeModel
+from planlearn.terrain.world.rover import ACTION_NAMES, Rover
+from planlearn.terrain.world.stepfield import StepField
+
+QUICK = EnvisageConfig(budget=3)  # a few expansions per decision: the tests are about what it reads and records
+
+
+def _bumpy() -> StepField:
+    heights = np.zeros((4, 12))
+    heights[1, 2:5] = 0.05
+    heights[2, 7:9] = 0.10
+    return StepField(heights)
+
+
+class _FootprintOnly:
+    """A field the rover's own bookkeeping may ask for its size (the side check), but whose heights raise."""
+
+    def __init__(self, field: StepField) -> None:
+        self.rows, self.cols, self.post_width_m, self.limits = field.rows, field.cols, field.post_width_m, field.limits
+        self.width_m, self.length_m = field.width_m, field.length_m
+
+    def __getattr__(self, name: str) -> None:
+        raise AssertionError(f"the controller read the true field's {name}")
+
+
+def _drive(rover: Rover, config: EnvisageConfig = QUICK, **kw) -> tuple[tuple[str, ...], EnvisagePolicy]:
+    policy = EnvisagePolicy(rover, config, seed=3, field_id="bumpy", **kw)
+    return drive_run(rover, policy, max_actions=3).actions, policy
+
+
+def test_it_never_reads_the_true_field() -> None:
+    seen, _ = _drive(Rover(_bumpy()))
+    sealed = Rover(_bumpy())
+    sealed.field = _FootprintOnly(sealed.field)  # type: ignore[assignment]
+    blind, policy = _drive(sealed)
+    assert blind == seen and len(blind) == 3, "the same decisions from sensors alone"
+    assert policy.map.known_share > 0
+
+
+def test_a_run_is_reproducible_and_reports_its_decisions() -> None:
+    first, policy = _drive(Rover(_bumpy()))
+    again, _ = _drive(Rover(_bumpy()))
+    assert first == again and set(first) <= set(ACTION_NAMES)
+    figures = policy.figures()
+    assert figures["decisions"] == len(figures["decision_ms"]) == 3
+    assert figures["searches"] + figures["dives"] == 3 == len(figures["expanded"]) == len(figures["simulated_actions"])
+    assert all(0 <= e <= QUICK.budget for e in figures["expanded"])
+    assert figures["map_frames"] == 3 and 0 < figures["map_known_share"] < 1
+
+
+def test_the_model_fills_unseen_cells_by_the_assumption() -> None:
+    rover = Rover(_bumpy())
+    rover.reset()
+    for unknown, expect in (("floor", 0.0), ("highest", None)):
+        policy = EnvisagePolicy(rover, EnvisageConfig(unknown=unknown))
+        policy.sense(rover)
+        known = policy.map.known
+        assert known.any() and not known.all(), "one frame from the start sees part of the field"
+        model = policy.model_rover(rover)
+        filled = model.field.heights_m[~known]
+        top = float(np.nanmax(policy.map.heights_m))
+        assert np.all(filled == (top if expect is None else expect))
+        np.testing.assert_allclose(model.field.heights_m[known], policy.map.heights_m[known])
+        assert model.pose() == rover.pose(), "the model starts in the world rover's state"
+
+
+def test_the_local_goal_is_where_the_map_ends_within_the_horizon() -> None:
+    rover = Rover(_bumpy())
+    start = rover.reset()
+    policy = EnvisagePolicy(rover, EnvisageConfig(horizon_m=5.0))
+    # nothing mapped yet: the goal is the field's near edge (the start area before it is floor), a post ahead at least
+    assert policy.goal_x_m(rover) == pytest.approx(max(0.0, start.pose.x_m + rover.field.post_width_m))
+    policy.sense(rover)
+    assert start.pose.x_m < policy.goal_x_m(rover) <= rover.goal_x_m
+    near = EnvisagePolicy(rover, EnvisageConfig(horizon_m=0.2))
+    near.sense(rover)
+    assert near.goal_x_m(rover) == pytest.approx(start.pose.x_m + 0.2)
+
+
+def test_a_tree_prior_dives_first_or_orders_the_search(small_tree: TreeModel) -> None:
+    for prior in PRIORS:
+        _, policy = _drive(Rover(_bumpy()), EnvisageConfig(budget=3, prior=prior), model=small_tree)
+        figures = policy.figures()
+        if prior != "dive":
+            assert figures["dives"] == 0
+        assert figures["decisions"] == 3
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"budget": 0}, "budget"),
+        ({"act_k": 0}, "act_k"),
+        ({"unknown": "guess"}, "unknown"),
+        ({"prior": "oracle"}, "prior"),
+        ({"horizon_m": float("nan")}, "horizon_m"),
+        ({"min_known_share": 0.0}, "min_known_share"),
+    ],
+)
+def test_bad_settings_are_refused_by_name(change: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        EnvisageConfig(**change)
+
+
+def test_a_tree_on_other_features_is_refused(small_tree: TreeModel) -> None:
+    from dataclasses import replace
+
+    other = replace(small_tree, feature_names=tuple(f"x{i}" for i in range(len(small_tree.feature_names))))
+    with pytest.raises(ValueError, match="other features"):
+        EnvisagePolicy(Rover(_bumpy()), QUICK, model=other)
