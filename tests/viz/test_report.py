@@ -133,3 +133,14 @@ def test_an_experiments_config_round_trips_for_filming() -> None:
 
     config = GaitConfig(time_limit_s=12.0, perturb_sd=0.05, hill=HillClimbConfig(max_trials=40, restart_after=9))
     assert gait_config_from_json(json.loads(json.dumps(config.to_json()))) == config
+
+
+def test_an_evaluation_in_a_reality_gap_says_so(run_dir: Path, evaluation_json) -> None:
+    nominal = {"friction_scale": 1.0, "mass_scale": 1.0, "actuation_noise": 0.0, "seed": 0}
+    atomic_write_json(run_dir / "eval.json", evaluation_json("field.csv") | {"world": nominal})
+    assert "planners do not know" not in write_report(run_dir).read_text(encoding="utf-8")
+    gap = nominal | {"friction_scale": 0.8, "actuation_noise": 0.05}
+    atomic_write_json(run_dir / "eval.json", evaluation_json("field.csv") | {"world": gap})
+    page = write_report(run_dir).read_text(encoding="utf-8")
+    assert "Driven in a world the planners do not know: friction_scale 0.800" in page
+    assert "actuation_noise 0.050" in page

@@ -21,6 +21,7 @@ from planlearn.bench import (
     sim,
     terrain,
     terrain_diagnostics,
+    terrain_envisage,
     terrain_gap,
     terrain_mapping,
     terrain_scene,
@@ -90,6 +91,8 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-mapping": _plain(terrain_mapping.report),
         **_terrain_sections(),
         "terrain-reality-gap": _with_workdir(terrain_gap.bench_reality_gap, "terrain-gap"),
+        "terrain-envisage-settings": _with_workdir(terrain_envisage.bench_settings, "terrain-mix"),
+        "terrain-envisage": _with_workdir(terrain_envisage.bench_envisage, "terrain-mix"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
     }

@@ -24,7 +24,7 @@ from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
 from planlearn.terrain.world.sources import sources_from_seeds
 
 PY = ".venv/bin/python -m planlearn.bench"
-COMPARED: tuple[str, ...] = ("tree", "always-forward", "instructor")
+COMPARED: tuple[str, ...] = ("envisage", "tree", "always-forward", "instructor")  # envisage: the tree its prior
 GAP = WorldPhysics(friction_scale=0.8, mass_scale=1.15, actuation_noise=0.05)  # the figures
 HELD_OUT_SEED = 5000
 TREE_FIELDS, TREE_SEED = 40, 10000

@@ -2,7 +2,8 @@
 
 The gait part runs four learning attempts of the paper's experiment; the terrain part instructs on a few training
 fields, runs a DAgger round and evaluates the tree beside the instructor, always-forward and random on a few
-held-out fields (a couple of minutes on 2 cores). Both start afresh under ``runs/``; the figures are a smoke test,
+held-out fields, then drives the envisaging rover beside that tree on a few rubble fields (a couple of minutes on 2
+cores). Both start afresh under ``runs/``; the figures are a smoke test,
 not the benchmark (``make bench``).
 """
 
@@ -63,11 +64,30 @@ def terrain_demo(quick: bool = True, workdir: Path = TERRAIN_DIR, workers: int =
     )
 
 
+def envisage_demo(model_path: Path, fields: int = 3, workers: int = 2) -> str:
+    """Envisage beside the tree and always-forward on a few rubble fields (pillars: where the tree is weakest)."""
+    from planlearn.terrain.control.evaluate import evaluate, format_table
+    from planlearn.terrain.world.sources import sources_from_seeds
+
+    t0 = time.perf_counter()
+    sources = sources_from_seeds(fields, 30100, "rubble")
+    result = evaluate(sources, load_model(model_path), ("envisage", "tree", "always-forward"), workers=workers)
+    ms = sorted(v for f in result["fields"] for v in f["controllers"]["envisage"].get("decision_ms", []))
+    median = f"median {ms[len(ms) // 2]:.0f} ms" if ms else "none"
+    return (
+        f"{format_table(result['summary'])}\n\n"
+        f"envisage's decisions (sense, map, model, A* in it): {median}; {len(sources)} held-out rubble fields "
+        f"(seeds 30100–), {time.perf_counter() - t0:.0f} s\n"
+    )
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     gait_demo(4)
     print("\n== Terrain (paper §2): A* instructor → decision tree, on step fields the tree has not seen ==")
     print(terrain_demo(quick=True))  # a few fields only: the figures are a smoke test, not the benchmark
+    print("== Terrain: the envisaging rover maps the field from its own sensors and plans in that model ==\n")
+    print(envisage_demo(TERRAIN_DIR / "model-dagger.json"))
     print(f"\ndemo took {time.perf_counter() - t0:.0f} s")
     return 0
 

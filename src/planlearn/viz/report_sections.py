@@ -140,6 +140,12 @@ def evaluation(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
         f"wall time {num(obj.get('wall_time_s'), 1)} s.</p>",
         table(_SUMMARY_HEADER, rows),
     ]
+    world = obj.get("world")
+    nominal = {"friction_scale": 1, "mass_scale": 1, "actuation_noise": 0}
+    if isinstance(world, Mapping) and any(world.get(k, v) != v for k, v in nominal.items()):  # a reality gap
+        shown = ", ".join(f"{esc(clip(k))} {num(v) if isinstance(v, int | float) else esc(clip(v))}"
+                          for k, v in world.items())  # fmt: skip
+        parts.insert(2, f"<p>Driven in a world the planners do not know: {shown}.</p>")
     png = run.beside(path, ".summary.png")
     if png:
         parts.append(run.file_figure(png, "outcome per controller"))

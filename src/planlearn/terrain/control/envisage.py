@@ -39,9 +39,9 @@ from planlearn.terrain.world.mapping import UNKNOWN_FILLS, Footprint, MapConfig,
 from planlearn.terrain.world.rover import Pose, Rover
 from planlearn.terrain.world.sensors import RangeImager, RangeImagerConfig
 
-# The SR-3000's range noise is about 1 cm at 1 m (docs/terrain.md, "Sensors"); the imager looks down from its mast,
-# so the ground it sees is about a metre away.
-REALISTIC_IMAGER = RangeImagerConfig(noise_sd_m=0.01)
+# The SR-3000's range noise: about 1 cm at 1 m, growing with range as a time-of-flight camera's does (docs/terrain.md,
+# "Sensors" and "Mapping"); the map's benchmark (terrain-mapping) uses the same.
+REALISTIC_IMAGER = RangeImagerConfig(noise_sd_per_m=0.01)
 _SENSING_STREAM = 0x5E45E  # tags the imager-noise stream of a run
 # How the learned tree guides the search: not at all; by ordering A*'s children and discounting its action; or by
 # first following it in the model ("dive") and searching only when that does not reach the local goal.

@@ -1,0 +1,206 @@
+"""The envisaging rover on held-out fields (issue 10 §2 and §4): its settings measured, then beside the others.
+
+``terrain-envisage-settings``: the controller's choices on 12 held-out rubble and 12 random fields (seeds from
+31000, never used in development): unseen cells as the floor, the tallest known neighbour or the tallest seen; one
+or two actions per search; the tree prior (none, ordering A*'s children, or a dive first); the map told the height
+unit or not; the search budget. Each row: success, A* expansions and simulated actions per planning decision, and
+decision time (sense + map + scene + search) median and 95th percentile, with the cost of one simulated action in
+the same run (the machine is shared: the ratio says how much of a decision is physics).
+
+``terrain-envisage``: envisage (default settings, the mix-trained tree as its prior) beside that tree, the
+full-knowledge instructor and always-forward on 50 held-out fields of each of random, rubble, diagonal-hill and
+perpendicular-hill (seeds from 30000) and 20 three-pallet mixed courses; and its map after each run: the share of
+the field it saw and the share of the seen posts within half a height unit of the truth. The tree comes from the
+pattern-mix recipe's work directory (``planlearn terrain experiment --work runs/terrain-mix --pattern-mix …``),
+run first if it is not there.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planlearn.parallel import make_executor
+from planlearn.terrain.cloning.experiment import Recipe, run_recipe
+from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
+from planlearn.terrain.control.evaluate import evaluate
+from planlearn.terrain.control.policies import drive_run
+from planlearn.terrain.learning.trees import TreeModel, load_model, model_from_json, model_to_json
+from planlearn.terrain.world.mapping import MapConfig, map_accuracy
+from planlearn.terrain.world.rover import Rover
+from planlearn.terrain.world.sources import FieldSource, PatternMix, sources_from_seeds
+from planlearn.terrain.world.stepfield import FieldConfig
+
+PY = ".venv/bin/python -m planlearn.bench"
+HELD_OUT_SEED = 30000
+SETTINGS_SEED = 31000
+PATTERNS = ("random", "rubble", "diagonal-hill", "perpendicular-hill")
+MIX = PatternMix.parse("random=4,rubble=3,diagonal-hill=1,perpendicular-hill=1,pinnacle=1,valley=1")
+UNIT_M = FieldConfig().unit_m  # the generator's height unit (half-cubic 10 cm posts: 5 cm)
+COMPARED = ("tree", "instructor", "always-forward")
+
+
+@dataclass(frozen=True)
+class EnvisageJob:
+    source: FieldSource
+    config: EnvisageConfig
+    tree: dict[str, Any] | None  # the prior's model as JSON (crosses to a worker as plain data)
+
+
+@dataclass(frozen=True)
+class EnvisageRun:
+    """One run's figures: outcome, decisions, and the map against the truth (measured here, never in the run)."""
+
+    success: bool
+    status: str
+    actions: int
+    decision_ms: tuple[float, ...]
+    expanded: tuple[int, ...]
+    simulated: tuple[int, ...]
+    dives: int
+    seen_share: float
+    within_share: float  # of the seen posts, within half a unit (NaN when none seen)
+
+
+def run_envisage(job: EnvisageJob) -> EnvisageRun:
+    field = job.source.load()
+    rover = Rover(field)
+    tree = model_from_json(job.tree) if job.tree is not None else None
+    policy = EnvisagePolicy(rover, job.config, tree, seed=0, field_id=job.source.field_id)
+    run = drive_run(rover, policy)
+    figures, acc = policy.figures(), map_accuracy(policy.map, field, UNIT_M)
+    return EnvisageRun(
+        run.final.success, run.final.status.value, len(run.actions), tuple(figures.get("decision_ms", ())),
+        tuple(figures.get("expanded", ())), tuple(figures.get("simulated_actions", ())), figures.get("dives", 0),
+        acc.seen_share, acc.within_share,
+    )  # fmt: skip
+
+
+def drive_all(
+    sources: Sequence[FieldSource], config: EnvisageConfig, tree: TreeModel | None, workers: int
+) -> list[EnvisageRun]:
+    """Envisage on every field (in the order given)."""
+    tree_json = model_to_json(tree) if tree is not None else None
+    jobs = [EnvisageJob(s, config, tree_json) for s in sources]
+    done = {job.source.field_id: run for job, run in make_executor(workers).map_unordered(run_envisage, jobs)}
+    return [done[s.field_id] for s in sources]
+
+
+# ---- summaries ---------------------------------------------------------------------------------------------------
+def _pct(values: Sequence[float], q: float) -> float:
+    return float(np.percentile(values, q)) if len(values) else math.nan
+
+
+def _rate(successes: int, n: int) -> str:
+    return f"{successes}/{n} = {successes / n:.0%}" if n else "—"
+
+
+def decision_cells(runs: Sequence[EnvisageRun]) -> str:
+    """Expansions and simulated actions per planning decision; decision ms median and p95."""
+    ms = [v for r in runs for v in r.decision_ms]
+    expanded = [v for r in runs for v in r.expanded]
+    simulated = [v for r in runs for v in r.simulated]
+    return (
+        f"{np.mean(expanded):.1f} | {np.mean(simulated):.0f} | {_pct(ms, 50):.0f} | {_pct(ms, 95):.0f}"
+        if ms
+        else "— | — | — | —"
+    )
+
+
+def map_cells(runs: Sequence[EnvisageRun]) -> str:
+    seen = np.mean([r.seen_share for r in runs])
+    within = np.nanmean([r.within_share for r in runs])
+    return f"{seen:.0%} | {within:.1%}"
+
+
+def action_cost_ms(runs: Sequence[EnvisageRun]) -> float:
+    """Milliseconds of a decision per simulated action (the physics dominates: one action is 200 steps)."""
+    ms = sum(v for r in runs for v in r.decision_ms)
+    simulated = sum(v for r in runs for v in r.simulated)
+    return ms / simulated if simulated else math.nan
+
+
+# ---- the tree ----------------------------------------------------------------------------------------------------
+def mix_tree(work: Path, workers: int, model: Path | None = None) -> tuple[TreeModel, Path]:
+    """``model``, or the DAgger tree of the pattern-mix recipe in ``work`` (run or resumed there first)."""
+    path = model or work / "model-dagger.json"
+    if model is None and not path.exists():
+        run_recipe(work, Recipe(mix=MIX), workers=workers, command=f"{PY} --only terrain-envisage")
+    return load_model(path), path
+
+
+# ---- the sections ------------------------------------------------------------------------------------------------
+def settings_variants(unit_m: float = UNIT_M) -> dict[str, EnvisageConfig]:
+    base = EnvisageConfig(map=MapConfig(unit_m=unit_m))
+    return {
+        "default (unseen = tallest neighbour, k = 1, dive prior, unit known, budget 40)": base,
+        "unseen = floor": replace(base, unknown="floor"),
+        "unseen = tallest seen": replace(base, unknown="highest"),
+        "k = 2 actions per search": replace(base, act_k=2),
+        "no prior": replace(base, prior="none"),
+        "prior orders A*'s children": replace(base, prior="order"),
+        "map not told the height unit": replace(base, map=MapConfig()),
+        "budget 20": replace(base, budget=20),
+    }
+
+
+def bench_settings(
+    work: Path, workers: int = 2, n_fields: int = 12, seed: int = SETTINGS_SEED, model: Path | None = None
+) -> str:
+    """Envisage's settings on held-out rubble and random fields (``n_fields`` of each)."""
+    tree, path = mix_tree(work, workers, model)
+    sources = [*sources_from_seeds(n_fields, seed, "rubble"), *sources_from_seeds(n_fields, seed, "random")]
+    rows, costs = [], []
+    for label, config in settings_variants().items():
+        runs = drive_all(sources, config, tree, workers)
+        rubble, random = runs[:n_fields], runs[n_fields:]
+        costs.append(action_cost_ms(runs))
+        rows.append(
+            f"| {label} | {_rate(sum(r.success for r in rubble), n_fields)} | "
+            f"{_rate(sum(r.success for r in random), n_fields)} | {decision_cells(runs)} |"
+        )
+    return (
+        f"## Terrain: the envisaging rover's settings ({n_fields} rubble + {n_fields} random held-out fields, "
+        f"seeds {seed}–{seed + n_fields - 1})\n\n"
+        f"Command: `{PY} --only terrain-envisage-settings` (prior: `{path}`, {tree.n_leaves} leaves)\n\n"
+        "| setting | rubble | random | A* expansions / decision | simulated actions / decision | "
+        "decision ms median | decision ms p95 |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
+        f"A decision costs {np.nanmean(costs):.1f} ms per simulated one-second action in these runs (the physics of "
+        "the model, 200 steps each); the sensing, map and scene build are a few ms of it. Decisions ran on one "
+        f"core each ({workers} processes on the shared machine).\n"
+    )
+
+
+def bench_envisage(
+    work: Path, workers: int = 2, n_fields: int = 50, n_courses: int = 20, model: Path | None = None
+) -> str:
+    """Envisage beside the mix-trained tree, the instructor and always-forward on every held-out pattern."""
+    tree, path = mix_tree(work, workers, model)
+    groups = {p: sources_from_seeds(n_fields, HELD_OUT_SEED, p) for p in PATTERNS}
+    groups["mixed 3-pallet courses"] = sources_from_seeds(n_courses, HELD_OUT_SEED, MIX, FieldConfig(pallets=3))
+    rows, map_rows, all_runs = [], [], []
+    for name, sources in groups.items():
+        others = evaluate(sources, tree, COMPARED, workers=workers)["summary"]
+        runs = drive_all(sources, EnvisageConfig(map=MapConfig(unit_m=UNIT_M)), tree, workers)
+        all_runs += runs
+        n, wins = len(sources), sum(r.success for r in runs)
+        inst = others["instructor"]["success_rate"]
+        ratio = f"{wins / n / inst:.2f}" if inst else "—"
+        cells = " | ".join(_rate(others[c]["successes"], n) for c in COMPARED)
+        rows.append(f"| {name} | {_rate(wins, n)} | {cells} | {ratio} |")
+        map_rows.append(f"| {name} | {decision_cells(runs)} | {map_cells(runs)} |")
+    return (
+        f"## Terrain: the envisaging rover on held-out fields (seeds {HELD_OUT_SEED}–)\n\n"
+        f"Command: `{PY} --only terrain-envisage` (the tree: `{path}`, {tree.n_leaves} leaves, trained on the mix "
+        f"{MIX}; envisage's prior too)\n\n"
+        "| fields | envisage | tree | instructor (knows the field) | always-forward | envisage / instructor |\n"
+        "|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
+        "| fields | A* expansions / decision | simulated actions / decision | decision ms median | decision ms p95 | "
+        "field seen | seen posts within ½ unit |\n|---|---|---|---|---|---|---|\n" + "\n".join(map_rows) + "\n\n"
+        f"A decision cost {action_cost_ms(all_runs):.1f} ms per simulated action in these runs.\n"
+    )
