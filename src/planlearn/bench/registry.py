@@ -15,6 +15,7 @@ from types import MappingProxyType
 
 from planlearn.bench import (
     gait,
+    gait_compare,
     interop,
     scale_out,
     scene_size,
@@ -83,6 +84,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "sim": _plain(sim.bench_sim),
         "gait": _plain(gait.bench_gait),
         "space": _plain(gait.bench_space),
+        "gait-compare": _with_workdir(gait_compare.bench_gait_compare, "gait-compare"),
         "video": _plain(video.bench_video),
         "ray": _plain(scale_out.bench_scale_out),
         "interop-scan": _plain(interop.reconstruction_report),

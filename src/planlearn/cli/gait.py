@@ -16,6 +16,7 @@ from planlearn.cli.argtypes import (
     positive_float,
     positive_int,
 )
+from planlearn.cli.gait_compare import add_compare_parser
 from planlearn.cli.options import (
     add_executor_options,
     add_video_config_options,
@@ -292,6 +293,7 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_space))
     _add_film_and_export_commands(gait)
+    add_compare_parser(gait)
 
 
 def _add_film_and_export_commands(gait: argparse._SubParsersAction) -> None:

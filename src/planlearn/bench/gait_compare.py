@@ -1,0 +1,49 @@
+"""``--only gait-compare``: what the plan's constraints are worth against real optimisers (issue 11 §1).
+
+Every optimiser (the paper's hill climber, uniform random search, CMA-ES, TPE, and optuna's GP sampler when torch is
+installed) on every search space (the plan-constrained one, the tie-only ablation, the full joint box), 15 attempts
+each on the same seeds, the budget of the paper's experiment. Resumable: the attempts are kept in
+``runs/gait-compare/compare.json``, so an interrupted ``make bench`` goes on where it stopped.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+from planlearn.gait.compare import CompareConfig, format_markdown, run_comparison
+from planlearn.gait.experiment import GaitConfig
+from planlearn.gait.search_spaces import SPACES
+from planlearn.viz.gait_compare_plots import write_comparison_plot
+
+OPTIMIZERS = ("hill-climb", "random", "cma-es", "tpe")
+
+
+def compared_optimizers() -> tuple[str, ...]:
+    """The four, and gp where its torch is installed (its absence is said in the section)."""
+    return (*OPTIMIZERS, "gp") if importlib.util.find_spec("torch") is not None else OPTIMIZERS
+
+
+def bench_gait_compare(
+    work: Path, workers: int = 2, attempts: int = 15, seed: int = 0, max_trials: int = 150
+) -> str:  # fmt: skip
+    optimizers = compared_optimizers()
+    config = CompareConfig(optimizers=optimizers, spaces=tuple(SPACES), max_trials=max_trials, gait=GaitConfig())
+    work.mkdir(parents=True, exist_ok=True)
+    json_path = work / "compare.json"
+    out = run_comparison(attempts, seed, config, workers=workers, json_path=json_path, progress=False)
+    figure = write_comparison_plot(json_path, out)
+    gp = "" if "gp" in optimizers else " optuna's GP sampler (`gp`) is left out: it needs torch (`pip install torch`)."
+    command = (
+        f".venv/bin/planlearn gait compare --optimizers {' '.join(optimizers)} --spaces {' '.join(SPACES)}"
+        f" --attempts {attempts} --seed {seed} --max-trials {max_trials} --json {json_path} --workers {workers}"
+    )
+    return (
+        f"## Gait: the learners compared on the plan-constrained space and its ablations ({attempts} attempts)\n\n"
+        f"Command: `{command}` (or `.venv/bin/python -m planlearn.bench --only gait-compare`; resumable).\n\n"
+        f"{format_markdown(out['summary'], max_trials)}\n\n"
+        f"Attempt i of every cell runs on seed {seed}+i, so `hill-climb/constrained` is `gait experiment`'s own"
+        f" attempts. Trials statistics are over the successes; failures are counted at the budget of {max_trials}"
+        " in the column that says so; wall time is the attempts' own, summed (they run in parallel)."
+        f"{gp} Figure: `{figure}`. Whole comparison: {out['wall_time_s']:.0f} s on {workers} processes.\n"
+    )

@@ -1,0 +1,89 @@
+"""``planlearn gait compare``: every optimiser on every search space, the same trials and seeds (issue 11 §1)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+from planlearn.cli.argtypes import non_negative_float, non_negative_int, output_file, positive_float, positive_int
+from planlearn.cli.options import add_executor_options, with_executor
+from planlearn.gait.domain import DEFAULT_DOMAIN
+from planlearn.gait.optimizers import OPTIMIZERS
+from planlearn.gait.search_spaces import SPACES
+
+if TYPE_CHECKING:
+    from planlearn.gait.compare import CompareConfig
+
+
+def compare_config(args: argparse.Namespace) -> CompareConfig:
+    """The comparison's configuration; an unknown optimiser, or one whose package is missing, is one line."""
+    from planlearn.gait.compare import CompareConfig
+    from planlearn.gait.experiment import GaitConfig
+    from planlearn.gait.hillclimb import HillClimbConfig
+
+    gait = GaitConfig(
+        domain_path=args.domain,
+        max_depth=args.max_depth,
+        target_m=args.target_m,
+        time_limit_s=args.time_limit_s,
+        mass_scale=args.mass_scale,
+        friction_scale=args.friction_scale,
+        perturb_sd=args.perturb_sd,
+        hill=HillClimbConfig(max_trials=args.max_trials, noise_frac=args.noise),
+    )
+    optimizers, spaces = tuple(dict.fromkeys(args.optimizers)), tuple(dict.fromkeys(args.spaces))
+    return CompareConfig(optimizers=optimizers, spaces=spaces, max_trials=args.max_trials, gait=gait)
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from planlearn.gait.compare import format_markdown, run_comparison
+    from planlearn.gait.experiment import problem
+    from planlearn.viz.gait_compare_plots import write_comparison_plot
+
+    config = compare_config(args)
+    problem(config.gait, args.plan_time_limit_s)  # plan first, within the limit (forked workers reuse it)
+    out = run_comparison(args.attempts, args.seed, config, workers=args.workers, json_path=args.json)
+    print(format_markdown(out["summary"], config.max_trials))
+    print(
+        f"\n{args.attempts} attempts per cell, attempt i on seed {args.seed}+i in every cell; trials statistics"
+        f" are over the successes; wall time {out['wall_time_s']:.1f} s"
+    )
+    if args.json:
+        print(f"figure: {write_comparison_plot(args.json, out)}")
+    return 0
+
+
+def add_compare_parser(gait: argparse._SubParsersAction) -> None:
+    """``gait compare`` under the ``gait`` command's subparsers."""
+    p = gait.add_parser(
+        "compare", help="each optimiser on each search space: the same trials and seeds, a table and a figure"
+    )
+    p.add_argument(
+        "--optimizers", nargs="+", choices=list(OPTIMIZERS), default=["hill-climb", "random", "cma-es", "tpe"],
+        metavar="NAME", help=f"learners to compare: {', '.join(OPTIMIZERS)} (gp needs torch)",
+    )  # fmt: skip
+    p.add_argument(
+        "--spaces", nargs="+", choices=list(SPACES), default=list(SPACES), metavar="NAME",
+        help="search spaces: constrained (the plan's), symmetric (only the mirror and run-up ties), box (43 joints)",
+    )  # fmt: skip
+    p.add_argument("--attempts", type=positive_int, default=15, help="attempts per cell")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="attempt i uses seed SEED+i in every cell")
+    p.add_argument("--max-trials", type=positive_int, default=150, help="trial budget per attempt")
+    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
+    p.add_argument(
+        "--json", default=None, type=output_file,
+        help="results file (every finished attempt; a rerun with the same settings resumes and may add cells)",
+    )  # fmt: skip
+    p.add_argument("--domain", default=str(DEFAULT_DOMAIN), help="action-domain file (default: walking)")
+    p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
+    p.add_argument("--plan-time-limit-s", type=positive_float, default=120.0, help="give up the loop search after")
+    p.add_argument("--noise", type=positive_float, default=0.1, help="the hill climber's sd, a fraction of each width")
+    p.add_argument("--target-m", type=positive_float, default=0.5, help="distance that makes a trial a success")
+    p.add_argument("--time-limit-s", type=positive_float, default=60.0, help="simulated seconds before a trial fails")
+    p.add_argument("--mass-scale", type=positive_float, default=1.0, help="scale every body mass of the robot")
+    p.add_argument("--friction-scale", type=positive_float, default=1.0, help="scale every friction coefficient")
+    p.add_argument(
+        "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
+    )
+    add_executor_options(p, workers=False)
+    p.set_defaults(handler=with_executor(cmd_compare))

@@ -1,0 +1,251 @@
+"""The learners a gait attempt can use, by name, each driving trials through the one ``SearchSpace`` interface.
+
+- ``hill-climb``: the paper's Algorithm 2 (:func:`planlearn.gait.hillclimb.hill_climb`, unchanged).
+- ``random``: uniform feasible points of the space (``sample_feasible``), independent of the trials so far.
+- ``cma-es``: the ``cma`` package's CMA-ES in the space's bounds, scaled to the unit cube.
+- ``tpe``: optuna's TPESampler; ``gp``: optuna's GPSampler (it needs torch).
+
+Every learner gets the same protocol: a trial is one ``evaluate`` (one run of the plan controller), the attempt
+stops at the first success or after ``max_trials``, and the seed fixes every random choice (same seed, same
+attempt). The random generator is ``default_rng([seed, 0])`` for every learner, the one ``gait experiment`` gives
+the hill climber, so the hill climber's attempts here are the experiment's, and ``random``'s first point is the
+hill climber's first point.
+
+**Feasibility.** The box spaces need only the bounds, which every library honours (CMA-ES through its own bound
+transformation). The constrained space is a polytope inside its bounds; a library's candidate outside it is
+*rejected and re-drawn* from the learner's current distribution without costing a trial, which is what the hill
+climber does with its perturbations. We chose rejection over repair (projecting onto the polytope) because a
+projection piles candidates onto the faces, where the plan's strict inequalities are met only by their margin
+and the gait is at its least stable, and because telling CMA-ES a repaired point it did not sample biases its
+update; rejection keeps each learner's distribution, conditioned on feasibility. It is cheap here: 44 % of the
+constrained space's bounding box is feasible. After ``MAX_REDRAWS`` rejections in a row the candidate is a
+uniform feasible point (counted in ``Trial.redraws``) so that a learner stuck outside the polytope cannot hang.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Protocol
+
+import numpy as np
+
+from planlearn.errors import MissingDependencyError, OptionError
+from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, SearchSpace, Trial, TrialOutcome, hill_climb
+
+MAX_REDRAWS = 10_000
+Evaluate = Callable[[np.ndarray], TrialOutcome]
+OnTrial = Callable[[Trial], None] | None
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """What every learner is given besides its space, trial function and seed."""
+
+    max_trials: int = 150
+    hill: HillClimbConfig = field(default_factory=HillClimbConfig)  # the hill climber's (its max_trials replaced)
+
+
+class Proposer(Protocol):
+    """An ask/tell learner: ``ask`` a feasible point (and how many candidates it rejected), ``tell`` its trial."""
+
+    def ask(self) -> tuple[np.ndarray, int]: ...
+    def tell(self, x: np.ndarray, outcome: TrialOutcome) -> None: ...
+
+
+Optimizer = Callable[[SearchSpace, Evaluate, int, SearchSettings, OnTrial], ClimbResult]
+
+
+def rng_of(seed: int) -> np.random.Generator:
+    return np.random.default_rng([seed, 0])
+
+
+def library_seed(rng: np.random.Generator) -> int:
+    """A library's own seed drawn from the attempt's generator (positive: cma treats 0 as "from the clock")."""
+    return int(rng.integers(1, 2**31 - 1))
+
+
+def drive(
+    space: SearchSpace, proposer: Proposer, evaluate: Evaluate, max_trials: int, on_trial: OnTrial
+) -> ClimbResult:
+    """Ask, run the trial, tell, until a trial succeeds or the budget is spent (the hill climber's protocol)."""
+    best, best_distance = None, -np.inf
+    history: list[Trial] = []
+    for index in range(1, max_trials + 1):
+        x, redraws = proposer.ask()
+        outcome = evaluate(x)
+        if outcome.distance_m > best_distance:
+            best, best_distance = x, outcome.distance_m
+        trial = Trial(index, tuple(map(float, x)), outcome, float(best_distance), redraws)
+        history.append(trial)
+        if on_trial is not None:
+            on_trial(trial)
+        if outcome.success:
+            return ClimbResult(True, index, float(best_distance), trial.params, tuple(history), _restarts(proposer))
+        proposer.tell(x, outcome)
+    params = () if best is None else tuple(map(float, best))
+    return ClimbResult(False, max_trials, float(best_distance), params, tuple(history), _restarts(proposer))
+
+
+def _restarts(proposer: Proposer) -> int:
+    return int(getattr(proposer, "restarts", 0))  # only CMA-ES restarts
+
+
+def _rejecting(space: SearchSpace, draw: Callable[[], np.ndarray], rng: np.random.Generator) -> tuple[np.ndarray, int]:
+    """A feasible candidate of ``draw`` (rejections re-drawn), else after MAX_REDRAWS a uniform feasible point."""
+    for redraws in range(MAX_REDRAWS):
+        x = draw()
+        if space.is_feasible(x):
+            return x, redraws
+    return space.sample_feasible(rng), MAX_REDRAWS
+
+
+# ---- the learners -------------------------------------------------------------------------------------------
+def _hill_climb(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
+    config = dataclasses.replace(s.hill, max_trials=s.max_trials)
+    return hill_climb(space, evaluate, rng_of(seed), config, on_trial)
+
+
+class _Uniform:
+    def __init__(self, space: SearchSpace, rng: np.random.Generator) -> None:
+        self.space, self.rng = space, rng
+
+    def ask(self) -> tuple[np.ndarray, int]:
+        return np.asarray(self.space.sample_feasible(self.rng), dtype=float), 0
+
+    def tell(self, x: np.ndarray, outcome: TrialOutcome) -> None:
+        del x, outcome  # random search learns nothing
+
+
+def _random(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
+    return drive(space, _Uniform(space, rng_of(seed)), evaluate, s.max_trials, on_trial)
+
+
+class _CMA:
+    """pycma in the unit cube (each parameter scaled by its bound width, so one step size fits all), started
+    from a uniform feasible point with the library's default step (a quarter of each width); a generation is told
+    once all its members have had their trial (fitness: minus the distance walked). When pycma's own termination
+    criteria stop it (a collapsed step, flat fitness), it restarts from a fresh uniform feasible point."""
+
+    def __init__(self, space: SearchSpace, rng: np.random.Generator) -> None:
+        self.space, self.rng = space, rng
+        self.lower = np.asarray(space.lower, float)
+        width = np.asarray(space.upper, float) - self.lower
+        self.width = np.where(width > 0, width, 1.0)
+        self.restarts = 0
+        self._start()
+
+    def _start(self) -> None:
+        import cma  # type: ignore[import-untyped]  # pycma ships no type hints
+
+        start = (np.asarray(self.space.sample_feasible(self.rng), float) - self.lower) / self.width
+        options = {"bounds": [0.0, 1.0], "seed": library_seed(self.rng), "verbose": -9, "verb_log": 0}
+        self.es = cma.CMAEvolutionStrategy(np.clip(start, 0.0, 1.0), 0.25, options)
+        self.told: list[tuple[np.ndarray, float]] = []
+        self.last: tuple[np.ndarray, np.ndarray] | None = None
+
+    def ask(self) -> tuple[np.ndarray, int]:
+        def draw() -> np.ndarray:
+            u = np.asarray(self.es.ask(1)[0], float)  # pycma keeps every asked point for its tell
+            x = self.lower + u * self.width
+            self.last = (x, u)
+            return x
+
+        return _rejecting(self.space, draw, self.rng)
+
+    def tell(self, x: np.ndarray, outcome: TrialOutcome) -> None:
+        if self.last is None or self.last[0] is not x:  # the uniform fallback: told in CMA-ES's coordinates
+            u = np.clip((x - self.lower) / self.width, 0.0, 1.0)
+        else:
+            u = self.last[1]
+        self.told.append((u, -outcome.distance_m))
+        if len(self.told) == self.es.popsize:
+            self.es.tell([u for u, _ in self.told], [f for _, f in self.told])
+            self.told = []
+            if self.es.stop():
+                self.restarts += 1
+                self._start()
+
+
+def _cma_es(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
+    return drive(space, _CMA(space, rng_of(seed)), evaluate, s.max_trials, on_trial)
+
+
+class _Optuna:
+    """An optuna study in memory, asked one trial at a time (``study.ask``/``study.tell``); a rejected candidate is
+    told as failed, which the samplers leave out of their model."""
+
+    def __init__(self, space: SearchSpace, rng: np.random.Generator, make_sampler: Callable[[int], Any]) -> None:
+        import optuna
+
+        optuna.logging.set_verbosity(optuna.logging.ERROR)
+        self.optuna, self.space, self.rng = optuna, space, rng
+        self.study = optuna.create_study(direction="maximize", sampler=make_sampler(library_seed(rng)))
+        dist = optuna.distributions.FloatDistribution
+        self.distributions: dict[str, optuna.distributions.BaseDistribution] = {
+            f"x{i:02d}": dist(float(lo), float(hi)) for i, (lo, hi) in enumerate(self._bounds())
+        }
+        self.trial: Any = None
+
+    def _bounds(self) -> Iterable[tuple[float, float]]:
+        return zip(np.asarray(self.space.lower, float), np.asarray(self.space.upper, float), strict=True)
+
+    def ask(self) -> tuple[np.ndarray, int]:
+        def draw() -> np.ndarray:
+            if self.trial is not None:  # the previous candidate was rejected
+                self.study.tell(self.trial, state=self.optuna.trial.TrialState.FAIL)
+            self.trial = self.study.ask(self.distributions)
+            return np.array([self.trial.params[k] for k in self.distributions])
+
+        return _rejecting(self.space, draw, self.rng)
+
+    def tell(self, x: np.ndarray, outcome: TrialOutcome) -> None:
+        self.study.tell(self.trial, outcome.distance_m)
+        self.trial = None
+
+
+def _tpe(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
+    import optuna
+
+    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.TPESampler(seed=k))
+    return drive(space, proposer, evaluate, s.max_trials, on_trial)
+
+
+def _gp(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
+    import optuna
+
+    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.GPSampler(seed=k))
+    return drive(space, proposer, evaluate, s.max_trials, on_trial)
+
+
+OPTIMIZERS: Mapping[str, Optimizer] = MappingProxyType(
+    {"hill-climb": _hill_climb, "random": _random, "cma-es": _cma_es, "tpe": _tpe, "gp": _gp}
+)
+# the packages each learner needs beyond planlearn's own (checked before any trial)
+NEEDS: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {"cma-es": ("cma",), "tpe": ("optuna",), "gp": ("optuna", "torch")}
+)
+_INSTALL = {"torch": "pip install 'planlearn[rl]' (or pip install torch)"}
+
+
+def check_optimizers(names: Iterable[str]) -> None:
+    """Refuse an unknown learner, or one whose package is missing, in one line (before any work)."""
+    names = list(names)
+    unknown = [n for n in names if n not in OPTIMIZERS]
+    if unknown:
+        raise OptionError(f"unknown optimiser {', '.join(unknown)}; known: {', '.join(OPTIMIZERS)}")
+    for name in names:
+        for package in NEEDS.get(name, ()):
+            if importlib.util.find_spec(package) is None:
+                how = _INSTALL.get(package, f"pip install {package}")
+                raise MissingDependencyError(f"the {name} optimiser needs {package}, which is not installed: {how}")
+
+
+def run_optimizer(
+    name: str, space: SearchSpace, evaluate: Evaluate, seed: int, settings: SearchSettings, on_trial: OnTrial = None
+) -> ClimbResult:
+    check_optimizers([name])
+    return OPTIMIZERS[name](space, evaluate, seed, settings, on_trial)

@@ -1,0 +1,80 @@
+"""The figure of ``gait compare``: trials-to-success distributions and success-vs-trials curves, one per cell."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: figures are files, never windows
+import matplotlib.pyplot as plt
+import numpy as np
+
+from planlearn.errors import InputError
+
+_STYLES = ("-", "--", ":", "-.")
+
+
+def success_curve(records: Sequence[Mapping[str, Any]], max_trials: int) -> np.ndarray:
+    """The fraction of attempts that had succeeded by trial t, for t = 1 … max_trials."""
+    if not records:
+        return np.zeros(max_trials)
+    t = np.arange(1, max_trials + 1)
+    won = np.array([r["trials"] for r in records if r["success"]], dtype=float)
+    return (won[None, :] <= t[:, None]).sum(axis=1) / len(records)
+
+
+def plot_comparison(
+    cells: Mapping[str, Sequence[Mapping[str, Any]]], max_trials: int, out: str | Path, title: str = ""
+) -> Path:
+    """Left: each cell's trials to success (a dot per successful attempt, the median marked, failures counted
+    beside the label). Right: the share of attempts that succeeded within t trials, per cell (colour by optimiser,
+    line style by space)."""
+    names = list(cells)
+    optimizers = list(dict.fromkeys(c.split("/", 1)[0] for c in names))
+    spaces = list(dict.fromkeys(c.split("/", 1)[-1] for c in names))
+    colours = {o: f"C{i % 10}" for i, o in enumerate(optimizers)}
+    fig, (left, right) = plt.subplots(1, 2, figsize=(13, max(4.5, 0.35 * len(names) + 2)), dpi=110)
+    rng = np.random.default_rng(0)  # the dots' vertical jitter only, so a figure is the same every time
+    for row, cell in enumerate(names):
+        recs = cells[cell]
+        optimizer, space = cell.split("/", 1)
+        won = [r["trials"] for r in recs if r["success"]]
+        colour = colours[optimizer]
+        left.scatter(won, row + rng.uniform(-0.15, 0.15, len(won)), s=14, color=colour, alpha=0.8)
+        if won:
+            left.plot([np.median(won)] * 2, [row - 0.3, row + 0.3], color="k", lw=2)
+        style = _STYLES[spaces.index(space) % len(_STYLES)]
+        curve = success_curve(recs, max_trials)
+        right.step(np.arange(1, max_trials + 1), curve, where="post", color=colour, ls=style, label=cell)
+    labels = [f"{c}  ({sum(not r['success'] for r in cells[c])} failed)" for c in names]
+    left.set_yticks(range(len(names)), labels, fontsize=8)
+    left.invert_yaxis()
+    left.set_xlim(0, max_trials * 1.02)
+    left.set_xlabel("trials to success (black: median)")
+    left.set_title("Trials to success, per attempt")
+    right.set_xlim(1, max_trials)
+    right.set_ylim(0, 1.02)
+    right.set_xlabel("trials")
+    right.set_ylabel("attempts succeeded (share)")
+    right.set_title("Success within t trials")
+    if names:
+        right.legend(fontsize=7, loc="lower right")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out)
+    plt.close(fig)
+    return out
+
+
+def write_comparison_plot(json_path: str | Path, result: Mapping[str, Any]) -> Path:
+    """The comparison's figure beside its JSON: ``out.json`` → ``out.compare.png``."""
+    base = Path(json_path)
+    if not isinstance(result.get("cells"), Mapping) or not isinstance(result.get("max_trials"), int):
+        raise InputError(base, "not a gait comparison (expected 'cells' and 'max_trials', as `gait compare` writes)")
+    title = f"{result.get('attempts', '?')} attempts per cell from seed {result.get('seed', '?')}"
+    return plot_comparison(result["cells"], result["max_trials"], base.with_suffix(".compare.png"), title)

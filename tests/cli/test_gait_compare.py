@@ -1,0 +1,50 @@
+"""``planlearn gait compare``: options, the table, the file and the figure, one-line errors (a stand-in trial)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fake_gait import fake_setup
+from planlearn.cli.main import main
+
+
+@pytest.fixture
+def no_physics(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("planlearn.gait.compare.trial_setup", fake_setup)
+    monkeypatch.setattr("planlearn.gait.experiment.problem", lambda config, limit=None: None)  # no planning
+
+
+def test_compare_prints_the_table_and_writes_the_file_and_figure(no_physics, tmp_path: Path, capsys) -> None:
+    out = tmp_path / "out.json"
+    argv = ["gait", "compare", "--optimizers", "random", "hill-climb", "--spaces", "box", "--attempts", "2",
+            "--seed", "3", "--max-trials", "20", "--workers", "1", "--json", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "| random | box | 3 |" in text and "| hill-climb | box | 3 |" in text and "failures at 20" in text
+    assert "attempt i on seed 3+i in every cell" in text
+    saved = json.loads(out.read_text())
+    assert list(saved["cells"]) == ["hill-climb/box", "random/box"]
+    assert [r["seed"] for r in saved["cells"]["random/box"]] == [3, 4]
+    assert (tmp_path / "out.compare.png").stat().st_size > 1000
+    # the same command again resumes (nothing to do); another budget is refused in one line
+    assert main(argv) == 0
+    capsys.readouterr()
+    assert main([*argv[:-6], "--max-trials", "21", "--workers", "1", "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("planlearn: error: ") and "hill.max_trials: 20 in the file, 21 now" in err
+
+
+def test_bad_names_and_missing_packages_are_one_line(no_physics, monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    with pytest.raises(SystemExit):
+        main(["gait", "compare", "--optimizers", "annealing"])
+    assert "invalid choice: 'annealing'" in capsys.readouterr().err
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda n, *a: None if n == "torch" else real(n, *a))
+    assert main(["gait", "compare", "--optimizers", "gp", "--attempts", "1", "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("planlearn: error: the gp optimiser needs torch") and err.count("\n") == 1

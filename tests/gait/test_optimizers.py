@@ -1,0 +1,100 @@
+"""The optimiser registry on a toy landscape whose answer is known: the one trial protocol, feasibility, seeds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fake_gait import Ball, peak
+from planlearn.errors import MissingDependencyError, OptionError
+from planlearn.gait import optimizers
+from planlearn.gait.hillclimb import HillClimbConfig, hill_climb
+from planlearn.gait.optimizers import OPTIMIZERS, SearchSettings, check_optimizers, run_optimizer
+
+RUNNABLE = ("hill-climb", "random", "cma-es", "tpe")  # gp needs torch (tested below)
+
+
+class CountingBall(Ball):
+    def __init__(self) -> None:
+        self.evaluated: list[np.ndarray] = []
+
+
+def _run(name: str, seed: int, max_trials: int = 120, target: float = 0.85):
+    space = CountingBall()
+    evaluate = peak(target)
+
+    def counted(x: np.ndarray):
+        space.evaluated.append(np.asarray(x))
+        return evaluate(x)
+
+    return space, run_optimizer(name, space, counted, seed, SearchSettings(max_trials=max_trials))
+
+
+@pytest.mark.parametrize("name", RUNNABLE)
+def test_every_learner_follows_the_trial_protocol(name: str) -> None:
+    space, res = _run(name, seed=1, target=0.7)  # a ball of radius 0.3: 2.7 % of the region, random finds it too
+    assert res.success and res.best_distance_m >= 0.7, f"{name} should find a broad peak in 120 trials"
+    # one evaluation per trial, stopped at the first success, every trial feasible
+    assert res.trials == len(res.history) == len(space.evaluated)
+    assert [t.index for t in res.history] == list(range(1, res.trials + 1))
+    assert res.history[-1].outcome.success and not any(t.outcome.success for t in res.history[:-1])
+    assert all(space.is_feasible(x) for x in space.evaluated)
+    best = [t.best_distance_m for t in res.history]
+    assert best == sorted(best)
+
+
+@pytest.mark.parametrize("name", RUNNABLE)
+def test_same_seed_same_attempt_another_seed_another(name: str) -> None:
+    a, b, c = (_run(name, seed, max_trials=25, target=2.0)[1] for seed in (4, 4, 5))
+    assert a.history == b.history
+    assert a.history != c.history
+    assert not a.success and a.trials == 25, "an unreachable target spends the whole budget"
+
+
+def test_the_registry_hill_climber_is_the_papers_algorithm() -> None:
+    config = HillClimbConfig(max_trials=40, noise_frac=0.05)
+    direct = hill_climb(Ball(), peak(0.95), np.random.default_rng([3, 0]), config)
+    registered = run_optimizer("hill-climb", Ball(), peak(0.95), 3, SearchSettings(max_trials=40, hill=config))
+    assert registered == direct
+    # random search starts where the hill climber starts (the same generator), then draws independently
+    rand = run_optimizer("random", Ball(), peak(0.95), 3, SearchSettings(max_trials=2))
+    assert rand.history[0].params == direct.history[0].params
+    assert rand.history[1].params != direct.history[1].params
+
+
+@pytest.mark.parametrize("name", ["cma-es", "tpe"])
+def test_library_candidates_outside_the_region_are_redrawn_not_trials(name: str) -> None:
+    # a thin shell of the box is infeasible for CMA-ES and TPE: they must re-draw, never run a trial there
+    space, res = _run(name, seed=2, max_trials=40, target=2.0)
+    assert sum(t.redraws for t in res.history) > 0
+    assert all(space.is_feasible(x) for x in space.evaluated)
+
+
+def test_a_learner_stuck_outside_the_region_falls_back_to_a_uniform_point(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(optimizers, "MAX_REDRAWS", 1)
+
+    class Corner(Ball):  # only a small ball at a corner is feasible: most library draws miss it
+        centre = np.array([0.9, 0.9, 0.9])
+
+        def is_feasible(self, x: np.ndarray) -> bool:
+            return bool(np.linalg.norm(np.asarray(x) - self.centre) <= 0.1)
+
+        def sample_feasible(self, rng: np.random.Generator) -> np.ndarray:
+            return self.centre + rng.uniform(-0.05, 0.05, 3)
+
+    space = Corner()
+    res = run_optimizer("cma-es", space, peak(2.0), 0, SearchSettings(max_trials=12))
+    assert all(space.is_feasible(np.array(t.params)) for t in res.history)
+    assert any(t.redraws == 1 for t in res.history), "the fallback is recorded as MAX_REDRAWS redraws"
+
+
+def test_unknown_or_uninstallable_learners_are_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    assert set(RUNNABLE) | {"gp"} == set(OPTIMIZERS)
+    with pytest.raises(OptionError, match="unknown optimiser nope; known: hill-climb, random"):
+        check_optimizers(["random", "nope"])
+    real = optimizers.importlib.util.find_spec
+    monkeypatch.setattr(
+        optimizers.importlib.util, "find_spec", lambda name, *a: None if name == "torch" else real(name, *a)
+    )
+    with pytest.raises(MissingDependencyError, match=r"the gp optimiser needs torch.*pip install"):
+        run_optimizer("gp", Ball(), peak(), 0, SearchSettings(max_trials=2))
