@@ -138,14 +138,15 @@ def mix_tree(work: Path, workers: int, model: Path | None = None) -> tuple[TreeM
 def settings_variants(unit_m: float = UNIT_M) -> dict[str, EnvisageConfig]:
     base = EnvisageConfig(map=MapConfig(unit_m=unit_m))
     return {
-        "default (unseen = tallest neighbour, k = 1, dive prior, unit known, budget 40)": base,
+        "default (unseen = tallest neighbour, k = 1, dive prior, unit known, budget 20)": base,
         "unseen = floor": replace(base, unknown="floor"),
         "unseen = tallest seen": replace(base, unknown="highest"),
         "k = 2 actions per search": replace(base, act_k=2),
         "no prior": replace(base, prior="none"),
         "prior orders A*'s children": replace(base, prior="order"),
         "map not told the height unit": replace(base, map=MapConfig()),
-        "budget 20": replace(base, budget=20),
+        "budget 40": replace(base, budget=40),
+        "no prior, budget 40": replace(base, prior="none", budget=40),
     }
 
 

@@ -52,7 +52,10 @@ PRIORS = ("none", "order", "dive")
 class EnvisageConfig:
     """The search per decision, the receding horizon, the model's assumption for unseen cells and the sensing."""
 
-    budget: int = 40  # A* expansions per decision (each simulates 8 one-second actions in the model)
+    # A* expansions per decision (each simulates 8 one-second actions in the model). 20: on the settings benchmark's
+    # 24 held-out fields as many crossings as 40, at 2.8 expansions per decision against 5.4 and a p95 of 1.7 s
+    # against 2.3 s (terrain-envisage-settings).
+    budget: int = 20
     weight: float = 2.0  # the instructor's heuristic weight
     horizon_m: float = 1.0  # the local goal is at most this far ahead of the rover
     min_known_share: float = 0.5  # a row of the corridor ahead counts as mapped when this share of it is known
