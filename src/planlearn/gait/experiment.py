@@ -25,6 +25,7 @@ from planlearn.gait.domain_parser import load_domain
 from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome, hill_climb
 from planlearn.gait.parameter_space import ParameterSpace
 from planlearn.gait.planner import LoopPlan, find_loop_plan
+from planlearn.gait.realism import RealismConfig
 from planlearn.gait.results import load_attempts, save_attempts, summarise
 from planlearn.gait.robot import Biped, BipedConfig
 from planlearn.locks import exclusive
@@ -49,9 +50,13 @@ class GaitConfig:
     friction_scale: float = 1.0
     perturb_sd: float = 0.0  # per-attempt random perturbation of mass and friction (relative sd)
     hill: HillClimbConfig = field(default_factory=HillClimbConfig)
+    realism: RealismConfig = field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt (off)
 
     def to_json(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        d = dataclasses.asdict(self)
+        if not self.realism.enabled:
+            del d["realism"]  # recorded only when on, so files written before the realism existed still resume
+        return d
 
 
 @dataclass(frozen=True)
@@ -110,8 +115,8 @@ def attempt_perturbation(seed: int, config: GaitConfig) -> tuple[float, float]:
 
 
 @lru_cache(maxsize=8)
-def _robot(mass_scale: float, friction_scale: float) -> Biped:
-    return Biped(BipedConfig(mass_scale=mass_scale, friction_scale=friction_scale))
+def _robot(mass_scale: float, friction_scale: float, realism: RealismConfig) -> Biped:
+    return Biped(BipedConfig(mass_scale=mass_scale, friction_scale=friction_scale, realism=realism))
 
 
 def build_runner(config: GaitConfig, seed: int) -> tuple[ParameterSpace, PlanController]:
@@ -119,7 +124,8 @@ def build_runner(config: GaitConfig, seed: int) -> tuple[ParameterSpace, PlanCon
     p = problem(config)
     plan, constraints = p.plan, p.constraints
     space = constraints.space if config.constrained else constraints.space.box_space()
-    biped = _robot(*attempt_perturbation(seed, config))
+    biped = _robot(*attempt_perturbation(seed, config), config.realism)
+    biped.reseed(seed)  # the realism's trial k of this attempt draws from (seed, k), whatever ran before in the process
     runner = PlanController(biped, plan, constraints, target_m=config.target_m, time_limit_s=config.time_limit_s)
     return space, runner
 

@@ -7,6 +7,7 @@ map onto joints and sensors through the explicit registries :data:`QUANTITY_JOIN
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -15,6 +16,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from planlearn.gait.realism import AX12_UNIT, Realism, RealismConfig, RealismSnapshot
 from planlearn.sim import Sim, Snapshot, load_model, require_names
 
 MODELS = Path(__file__).resolve().parent / "models"
@@ -50,7 +52,6 @@ QUANTITY_SENSORS: dict[str, tuple[str, ...]] = {f"Force({s})": PAD_SENSORS[s] fo
 # Dynamixel AX-12 at 12 V (Robotis e-manual): stall torque 1.5 N m, no-load speed 59 rpm.
 AX12_STALL_TORQUE = 1.5
 AX12_MAX_SPEED = 59.0 * 2.0 * math.pi / 60.0  # 6.18 rad/s
-AX12_UNIT = math.radians(300.0 / 1023.0)  # one position unit, 0.293 deg
 
 
 def ax12_kp(compliance_slope: int) -> float:
@@ -79,6 +80,7 @@ class BipedConfig:
     fall_height: float = 0.12  # m: torso origin (hip height, 0.177 crouched) below this is a fall
     fall_tilt: float = 0.8  # rad: torso z axis further than this from vertical is a fall
     zero_force: float = 0.05  # N: a pad reading at or below this is "no contact"
+    realism: RealismConfig = dataclasses.field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt
 
     @classmethod
     def from_seed(cls, seed: int, mass_sd: float = 0.05, friction_sd: float = 0.05, **overrides: object) -> BipedConfig:
@@ -100,6 +102,7 @@ class BipedSnapshot:
     setpoint: np.ndarray
     speed: np.ndarray
     origin: tuple[float, float]
+    realism: RealismSnapshot | None = None
 
 
 class Biped:
@@ -138,6 +141,12 @@ class Biped:
         self._speed = np.full(n, config.max_speed)
         self._origin = (0.0, 0.0)  # COM x and feet-midpoint x at reset
         self._settled: Snapshot | None = None
+        self.realism = (  # None unless an effect is on: the default path is exactly the plain servo model
+            Realism(config.realism, model, self.data, self._qadr, self._act,
+                    np.concatenate([self._pad_adr[s] for s in SIDES]), self._torso, config.kp, config.control_period)
+            if config.realism.enabled else None
+        )  # fmt: skip
+        self._stream, self._trial = 0, 0  # the realism's trial k of stream s (reseed)
         self.perturb(config.mass_scale, config.friction_scale)
         self.reset()
 
@@ -185,16 +194,29 @@ class Biped:
         force transient would trip a force-gated phase. The settled state is computed once per
         perturbation and then restored bit-exactly.
         """
+        r = self.realism
         if self._settled is None:
             self.sim.reset(self.config.keyframe)
             self._hold_stand()
+            if r is not None:
+                r.begin_trial(self._stream, -1, self.total_mass)  # the nominal settling: no push, no tilt
             self.run(self.config.settle_time)
             self.data.time = 0.0
             self._settled = self.sim.snapshot()
         else:
             self.sim.restore(self._settled)
         self._hold_stand()
+        if r is not None:
+            self._trial += 1
+            if r.begin_trial(self._stream, self._trial - 1, self.total_mass):  # a tilted floor: settle on it
+                self.run(self.config.settle_time)
+                self.data.time = 0.0
+            r.start()
         self._origin = (self._com_x(), self._feet_x())
+
+    def reseed(self, stream: int) -> None:
+        """Start the realism's trial count again on ``stream`` (an attempt's seed): its next trial is trial 0."""
+        self._stream, self._trial = stream, 0
 
     def _hold_stand(self) -> None:
         self._setpoint[:] = self._stand
@@ -203,14 +225,17 @@ class Biped:
         self.data.ctrl[self._act] = self._stand
 
     def snapshot(self) -> BipedSnapshot:
+        r = None if self.realism is None else self.realism.snapshot()
         return BipedSnapshot(
-            self.sim.snapshot(), self._target.copy(), self._setpoint.copy(), self._speed.copy(), self._origin
+            self.sim.snapshot(), self._target.copy(), self._setpoint.copy(), self._speed.copy(), self._origin, r
         )
 
     def restore(self, snap: BipedSnapshot) -> None:
         self.sim.restore(snap.sim)
         self._target[:], self._setpoint[:], self._speed[:] = snap.target, snap.setpoint, snap.speed
         self._origin = snap.origin
+        if self.realism is not None and snap.realism is not None:
+            self.realism.restore(snap.realism)
 
     @property
     def time(self) -> float:
@@ -233,6 +258,8 @@ class Biped:
             if not (math.isfinite(value) and math.isfinite(speed) and speed > 0):
                 raise ValueError(f"joint {name!r}: bad target {value!r} or speed {speed!r}")
             self._target[i] = min(max(float(value), self._lo[i]), self._hi[i])
+            if self.realism is not None:  # the goal-position register's unit
+                self._target[i] = self.realism.goal(float(self._target[i]), self._lo[i], self._hi[i])
             self._speed[i] = min(speed, self.config.max_speed)
 
     def quantity_targets(self, values: Mapping[str, float]) -> dict[str, float]:
@@ -253,8 +280,13 @@ class Biped:
         physics runs with the servos tracking the new setpoints (the AX-12's moving-speed register)."""
         step = self._speed * self.config.control_period
         self._setpoint += np.clip(self._target - self._setpoint, -step, step)
-        self.data.ctrl[self._act] = self._setpoint
-        self.sim.step(self._substeps)
+        if self.realism is None:
+            self.data.ctrl[self._act] = self._setpoint
+            self.sim.step(self._substeps)
+        else:
+            self.realism.before_step(self._setpoint)
+            self.sim.step(self._substeps)
+            self.realism.after_step()
 
     def run(self, seconds: float) -> None:
         for _ in range(max(1, round(seconds / self.config.control_period))):
@@ -267,11 +299,20 @@ class Biped:
         except KeyError:
             raise KeyError(f"no servo joint {name!r}; known: {list(JOINTS)}") from None
 
+    def _read(self) -> np.ndarray:
+        """The servos' present positions as the controller reads them (the realism's read-back, if on)."""
+        r = self.realism
+        return self.data.qpos[self._qadr] if r is None or not r.config.reads else r.read
+
+    def _pad(self, side: str) -> np.ndarray:
+        adr, r = self._pad_adr[side], self.realism  # the realism's readings: the left pad's four, then the right's
+        return self.data.sensordata[adr] if r is None or not r.config.sensors else r.pads[SIDES.index(side) * 4 :][:4]
+
     def joint_angles(self) -> dict[str, float]:
-        return dict(zip(JOINTS, self.data.qpos[self._qadr].tolist(), strict=True))
+        return dict(zip(JOINTS, self._read().tolist(), strict=True))
 
     def joint_angle(self, name: str) -> float:
-        return float(self.data.qpos[self._qadr[self._index(name)]])
+        return float(self._read()[self._index(name)])
 
     def targets(self) -> dict[str, float]:
         return dict(zip(JOINTS, self._target.tolist(), strict=True))
@@ -291,7 +332,7 @@ class Biped:
         ~0.03 rad under one-leg stance at the default gain), so a tight ``tol`` may never be met.
         """
         idx = slice(None) if joints is None else [self._index(j) for j in joints]
-        err = np.abs(self.data.qpos[self._qadr][idx] - self._target[idx])
+        err = np.abs(self._read()[idx] - self._target[idx])
         return self.setpoints_reached(joints) and bool(np.all(err <= tol))
 
     def quantity(self, name: str) -> float:
@@ -304,15 +345,14 @@ class Biped:
         return sum(sign * self.joint_angle(j) for j, sign in pairs) / len(pairs)
 
     def foot_force(self, side: str) -> float:
-        return float(self.data.sensordata[self._pad_adr[side]].sum())
+        return float(self._pad(side).sum())
 
     def foot_forces(self) -> tuple[float, float]:
-        """(left, right) pad forces in N, each the sum of its four corner sensors."""
-        sd = self.data.sensordata
-        return float(sd[self._pad_adr["Left"]].sum()), float(sd[self._pad_adr["Right"]].sum())
+        """(left, right) pad forces in N as the controller reads them, each the sum of its four corner sensors."""
+        return float(self._pad("Left").sum()), float(self._pad("Right").sum())
 
     def corner_forces(self, side: str) -> dict[str, float]:
-        return dict(zip(CORNERS, self.data.sensordata[self._pad_adr[side]].tolist(), strict=True))
+        return dict(zip(CORNERS, self._pad(side).tolist(), strict=True))
 
     def in_contact(self, side: str) -> bool:
         return self.foot_force(side) > self.config.zero_force
