@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from planlearn.cli.gait import REALISM_PRESET_NAMES, realism_config
+from planlearn.cli.gait_options import REALISM_PRESET_NAMES, realism_config
 from planlearn.gait.realism import AX12_REALISM, AX12_UNIT, REALISM_PRESETS, RealismConfig, servo_law
 from planlearn.gait.robot import JOINTS, MODELS, Biped, BipedConfig
 
@@ -225,7 +225,7 @@ def test_bad_values_are_refused_in_one_line(bad: dict[str, float]) -> None:
 def test_cli_preset_and_overrides() -> None:
     import argparse
 
-    from planlearn.cli.gait import add_realism_options
+    from planlearn.cli.gait_options import add_realism_options
     from planlearn.errors import OptionError
 
     assert set(REALISM_PRESET_NAMES) == set(REALISM_PRESETS)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -18,6 +17,7 @@ from planlearn.cli.argtypes import (
     positive_int,
 )
 from planlearn.cli.gait_compare import add_compare_parser
+from planlearn.cli.gait_options import add_realism_options, realism_config
 from planlearn.cli.options import (
     add_executor_options,
     add_video_config_options,
@@ -34,7 +34,6 @@ from planlearn.io import atomic_write_json, read_json
 if TYPE_CHECKING:
     from planlearn.gait.experiment import AttemptRecord, GaitConfig, GaitProblem
     from planlearn.gait.hillclimb import Trial
-    from planlearn.gait.realism import RealismConfig
     from planlearn.viz.video import VideoInfo
 
 
@@ -66,50 +65,6 @@ def add_learning_options(p: argparse.ArgumentParser) -> None:
         "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
     )
     add_realism_options(p)
-
-
-# flag, RealismConfig field, factor from the flag's unit to the field's, help (docs/biped.md gives the sources)
-_REALISM_OPTIONS = (
-    ("--goal-step-deg", "goal_step_rad", math.radians(1.0), "round servo goals to multiples of this (AX-12: 0.293)"),
-    ("--read-step-deg", "read_step_rad", math.radians(1.0), "resolution of the servo position read-back"),
-    ("--read-noise-deg", "read_noise_sd_rad", math.radians(1.0), "Gaussian sd of the position read-back"),
-    ("--deadband-deg", "deadband_rad", math.radians(1.0), "compliance margin: no torque while the error is within"),
-    ("--backlash-deg", "backlash_rad", math.radians(1.0), "gear free play, total"),
-    ("--force-noise", "force_noise_frac", 1.0, "foot-sensor noise sd, a fraction of each reading"),
-    ("--force-drift", "force_drift_sd", 1.0, "per-trial foot-sensor gain error sd (relative)"),
-    ("--force-min-n", "force_min_n", 1.0, "a foot-sensor reading below this many N reads 0"),
-    ("--push-dv", "push_dv_mps", 1.0, "one push on the torso per trial, at a random time: velocity change, m/s"),
-    ("--tilt-deg", "tilt_max_deg", 1.0, "a random floor incline per trial, up to this many degrees"),
-)
-REALISM_PRESET_NAMES = ("off", "ax12")  # planlearn.gait.realism.REALISM_PRESETS (not imported: --help stays quick)
-
-
-def add_realism_options(p: argparse.ArgumentParser) -> None:
-    """Servo and sensor realism: a preset, and each effect alone (overriding the preset's value)."""
-    g = p.add_argument_group("robot realism (off by default; docs/biped.md, 'Servo and sensor realism')")
-    g.add_argument(
-        "--robot-noise", choices=REALISM_PRESET_NAMES, default="off",
-        help="ax12: every effect below at its documented AX-12/FSR/floor magnitude",
-    )  # fmt: skip
-    for flag, _, _, text in _REALISM_OPTIONS:
-        g.add_argument(flag, type=non_negative_float, default=None, help=text)
-    g.add_argument("--realism-seed", type=non_negative_int, default=0, help="seed of the realism's random draws")
-
-
-def realism_config(args: argparse.Namespace) -> RealismConfig:
-    """The realism the options ask for; a value out of range is one line."""
-    from planlearn.gait.realism import REALISM_PRESETS, RealismConfig
-
-    values = dataclasses.asdict(REALISM_PRESETS[getattr(args, "robot_noise", "off")])
-    for flag, name, factor, _ in _REALISM_OPTIONS:
-        given = getattr(args, flag.removeprefix("--").replace("-", "_"), None)
-        if given is not None:
-            values[name] = given * factor
-    values["seed"] = getattr(args, "realism_seed", 0)
-    try:
-        return RealismConfig(**values)
-    except ValueError as exc:
-        raise OptionError(str(exc)) from None
 
 
 def plan_config(args: argparse.Namespace) -> GaitConfig:

@@ -6,6 +6,7 @@ import argparse
 from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import non_negative_float, non_negative_int, output_file, positive_float, positive_int
+from planlearn.cli.gait_options import add_realism_options, realism_config
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.gait.domain import DEFAULT_DOMAIN
 from planlearn.gait.optimizers import OPTIMIZERS
@@ -30,6 +31,7 @@ def compare_config(args: argparse.Namespace) -> CompareConfig:
         friction_scale=args.friction_scale,
         perturb_sd=args.perturb_sd,
         hill=HillClimbConfig(max_trials=args.max_trials, noise_frac=args.noise),
+        realism=realism_config(args),
     )
     optimizers, spaces = tuple(dict.fromkeys(args.optimizers)), tuple(dict.fromkeys(args.spaces))
     return CompareConfig(optimizers=optimizers, spaces=spaces, max_trials=args.max_trials, gait=gait)
@@ -85,5 +87,6 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
     )
+    add_realism_options(p)
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_compare))
