@@ -130,4 +130,4 @@ def test_a_field_mapped_to_its_far_edge_sets_the_goal_line_itself() -> None:
     policy.map.integrate(points)
     assert policy.map.known.all()
     # the search must cross the goal line (a success), not stop at the last row's edge where a drop may wait
-    assert policy.goal_x_m(rover) == pytest.approx(rover.goal_x_m) > field.length_m
+    assert policy.goal_x_m(rover) == pytest.approx(rover.goal_x_m) and rover.goal_x_m > field.length_m
