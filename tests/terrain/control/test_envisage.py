@@ -117,17 +117,3 @@ def test_a_tree_on_other_features_is_refused(small_tree: TreeModel) -> None:
     other = replace(small_tree, feature_names=tuple(f"x{i}" for i in range(len(small_tree.feature_names))))
     with pytest.raises(ValueError, match="other features"):
         EnvisagePolicy(Rover(_bumpy()), QUICK, model=other)
-
-
-def test_a_field_mapped_to_its_far_edge_sets_the_goal_line_itself() -> None:
-    field = _bumpy()
-    rover = Rover(field)
-    rover.reset()
-    policy = EnvisagePolicy(rover, EnvisageConfig(horizon_m=5.0))
-    w = field.post_width_m
-    centres = [((i + 0.5) * w, (j + 0.5) * w - field.width_m / 2) for i in range(field.rows) for j in range(field.cols)]
-    points = np.array([(x, y, 0.0) for x, y in centres for _ in range(policy.config.map.min_returns)])
-    policy.map.integrate(points)
-    assert policy.map.known.all()
-    # the search must cross the goal line (a success), not stop at the last row's edge where a drop may wait
-    assert policy.goal_x_m(rover) == pytest.approx(rover.goal_x_m) and rover.goal_x_m > field.length_m

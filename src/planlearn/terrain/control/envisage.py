@@ -168,11 +168,7 @@ class EnvisagePolicy:
         row = max(0, math.floor(pose.x_m / w))
         while row < fp.rows and mapped[row]:
             row += 1
-        # Mapped to the far edge: beyond it lies the known run-out floor, so the goal is the field's goal line and the
-        # search must end in a crossing. Stopping at the last row instead let it drive off a tall far edge unseen
-        # (a diagonal hill ends 20 cm up: a nose-dive past the flip limit once the horizon moved on).
-        far = rover.goal_x_m if row >= fp.rows else row * w
-        return min(max(far, pose.x_m + w), pose.x_m + cfg.horizon_m, rover.goal_x_m)
+        return min(max(row * w, pose.x_m + w), pose.x_m + cfg.horizon_m, rover.goal_x_m)
 
     def _plan(self, rover: Rover) -> tuple[list[str], Decision]:
         """The path to act on (empty: none survives in the model) and what finding it cost."""
