@@ -38,6 +38,7 @@ from planlearn.terrain.learning.trees import TreeModel
 from planlearn.terrain.world.mapping import UNKNOWN_FILLS, Footprint, MapConfig, TerrainMap, tracked_chassis_pose
 from planlearn.terrain.world.rover import Pose, Rover
 from planlearn.terrain.world.sensors import RangeImager, RangeImagerConfig
+from planlearn.terrain.world.stepfield import FieldConfig
 
 # The SR-3000's range noise: about 1 cm at 1 m, growing with range as a time-of-flight camera's does (docs/terrain.md,
 # "Sensors" and "Mapping"); the map's benchmark (terrain-mapping) uses the same.
@@ -66,7 +67,9 @@ class EnvisageConfig:
     prior_discount: float = 0.25  # "order" and "dive": the tree's action costs 1 - this in A*
     dive_actions: int = 8  # "dive": the most actions the tree may take in the model to reach the local goal
     imager: RangeImagerConfig = REALISTIC_IMAGER
-    map: MapConfig = field(default_factory=MapConfig)
+    # The map snaps known heights to the course's height unit, as an operator knows the lumber (the generator's
+    # half-cubic 5 cm): worth 25 points on held-out rubble (terrain-envisage-settings). None: not snapped.
+    map: MapConfig = field(default_factory=lambda: MapConfig(unit_m=FieldConfig().unit_m))
 
     def __post_init__(self) -> None:
         if not (isinstance(self.budget, int) and self.budget >= 1):
