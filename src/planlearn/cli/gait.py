@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from planlearn.cli.argtypes import (
-    non_negative_float,
     non_negative_int,
     output_dir,
     output_file,
@@ -17,7 +16,7 @@ from planlearn.cli.argtypes import (
     positive_int,
 )
 from planlearn.cli.gait_compare import add_compare_parser
-from planlearn.cli.gait_options import add_realism_options, realism_config
+from planlearn.cli.gait_options import add_trial_options, realism_config
 from planlearn.cli.options import (
     add_executor_options,
     add_video_config_options,
@@ -57,14 +56,7 @@ def add_learning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--restart-after", type=positive_int, default=None, help="restart after N trials without improvement"
     )
-    p.add_argument("--target-m", type=positive_float, default=0.5, help="distance that makes a trial a success")
-    p.add_argument("--time-limit-s", type=positive_float, default=60.0, help="simulated seconds before a trial fails")
-    p.add_argument("--mass-scale", type=positive_float, default=1.0, help="scale every body mass of the robot")
-    p.add_argument("--friction-scale", type=positive_float, default=1.0, help="scale every friction coefficient")
-    p.add_argument(
-        "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
-    )
-    add_realism_options(p)
+    add_trial_options(p)
 
 
 def plan_config(args: argparse.Namespace) -> GaitConfig:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from planlearn.cli.argtypes import non_negative_float, non_negative_int, output_file, positive_float, positive_int
-from planlearn.cli.gait_options import add_realism_options, realism_config
+from planlearn.cli.argtypes import non_negative_int, output_file, positive_float, positive_int
+from planlearn.cli.gait_options import add_trial_options, realism_config
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.gait.domain import DEFAULT_DOMAIN
 from planlearn.gait.optimizers import OPTIMIZERS
@@ -80,13 +80,6 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
     p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
     p.add_argument("--plan-time-limit-s", type=positive_float, default=120.0, help="give up the loop search after")
     p.add_argument("--noise", type=positive_float, default=0.1, help="the hill climber's sd, a fraction of each width")
-    p.add_argument("--target-m", type=positive_float, default=0.5, help="distance that makes a trial a success")
-    p.add_argument("--time-limit-s", type=positive_float, default=60.0, help="simulated seconds before a trial fails")
-    p.add_argument("--mass-scale", type=positive_float, default=1.0, help="scale every body mass of the robot")
-    p.add_argument("--friction-scale", type=positive_float, default=1.0, help="scale every friction coefficient")
-    p.add_argument(
-        "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
-    )
-    add_realism_options(p)
+    add_trial_options(p)
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_compare))

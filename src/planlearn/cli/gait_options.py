@@ -1,4 +1,4 @@
-"""Option helpers the gait commands share that are not the plan's or the learner's: the robot's realism.
+"""Option helpers the gait commands share: the trial and the robot (target, time limit, perturbations, realism).
 
 ``gait learn``, ``experiment``, ``space`` and ``compare`` take them; the preset's names are repeated here (not
 imported from ``planlearn.gait.realism``) so that ``planlearn --help`` stays quick.
@@ -11,7 +11,7 @@ import dataclasses
 import math
 from typing import TYPE_CHECKING
 
-from planlearn.cli.argtypes import non_negative_float, non_negative_int
+from planlearn.cli.argtypes import non_negative_float, non_negative_int, positive_float
 from planlearn.errors import OptionError
 
 if TYPE_CHECKING:
@@ -60,3 +60,16 @@ def realism_config(args: argparse.Namespace) -> RealismConfig:
         return RealismConfig(**values)
     except ValueError as exc:
         raise OptionError(str(exc)) from None
+
+
+def add_trial_options(p: argparse.ArgumentParser) -> None:
+    """What a trial is and which robot it runs on: the success distance, the time limit, the perturbations and the
+    realism (``gait learn``, ``experiment`` and ``compare`` take the same)."""
+    p.add_argument("--target-m", type=positive_float, default=0.5, help="distance that makes a trial a success")
+    p.add_argument("--time-limit-s", type=positive_float, default=60.0, help="simulated seconds before a trial fails")
+    p.add_argument("--mass-scale", type=positive_float, default=1.0, help="scale every body mass of the robot")
+    p.add_argument("--friction-scale", type=positive_float, default=1.0, help="scale every friction coefficient")
+    p.add_argument(
+        "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
+    )
+    add_realism_options(p)
