@@ -29,6 +29,9 @@ class _InterruptedWhileFreed:
 def test_an_interrupt_lost_in_a_destructor_is_raised_again(monkeypatch: pytest.MonkeyPatch) -> None:
     lost: list[object] = []
     monkeypatch.setattr(sys, "unraisablehook", lost.append)  # where Python reports what a destructor raised
+    # the handler before: Python's default in a fresh process, but an earlier test in the same worker may have left
+    # another (SIG_IGN was seen under pytest-xdist), and restoring *that* is what Interrupts promises
+    before = signal.getsignal(signal.SIGINT)
     with Interrupts() as interrupts, pytest.raises(KeyboardInterrupt):
         obj = _InterruptedWhileFreed()
         del obj  # the interrupt is "ignored" inside __del__ ...
@@ -37,7 +40,7 @@ def test_an_interrupt_lost_in_a_destructor_is_raised_again(monkeypatch: pytest.M
         deadline = time.monotonic() + 5
         while time.monotonic() < deadline:  # ... and raised again by the repeat within 0.1 s
             pass
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, "the previous handler is back"
+    assert signal.getsignal(signal.SIGINT) == before, "the previous handler is back"
 
 
 def test_the_repeat_stops_once_the_command_has_seen_the_interrupt() -> None:
