@@ -57,9 +57,10 @@ class SearchNode(Generic[S, A]):
 
 @dataclass(frozen=True)
 class AStarResult(Generic[S, A]):
-    """Outcome of :func:`astar`: ``status`` is "found", "exhausted" (no path) or "budget"."""
+    """Outcome of :func:`astar`: ``status`` is "found", "exhausted" (no path), "budget" or "stopped" (its
+    ``stop`` said so: e.g. a real-time caller's deadline)."""
 
-    status: Literal["found", "exhausted", "budget"]
+    status: Literal["found", "exhausted", "budget", "stopped"]
     path: tuple[S, ...]
     actions: tuple[A, ...]
     cost: float
@@ -81,9 +82,11 @@ def astar(
     is_goal: Callable[[S], bool],
     key: Callable[[S], Hashable] = _identity,
     budget: int = 1_000_000,
+    stop: Callable[[], bool] | None = None,
 ) -> AStarResult[S, A]:
-    """A* from ``start``; at most ``budget`` expansions. Ties on f prefer the deeper node (smaller h). Without a
-    goal, the result keeps the path to the generated node of least h (``partial_actions``)."""
+    """A* from ``start``; at most ``budget`` expansions, and none once ``stop()`` is true (asked before each
+    expansion). Ties on f prefer the deeper node (smaller h). Without a goal, the result keeps the path to the
+    generated node of least h (``partial_actions``)."""
     counter = itertools.count()
     root: SearchNode[S, A] = SearchNode(start, None, None, 0.0)
     h0 = heuristic(start)
@@ -92,7 +95,7 @@ def astar(
     expanded = 0
     nearest: tuple[float, float, SearchNode[S, A]] = (h0, 0.0, root)
 
-    def failed(status: Literal["exhausted", "budget"]) -> AStarResult[S, A]:
+    def failed(status: Literal["exhausted", "budget", "stopped"]) -> AStarResult[S, A]:
         return AStarResult(status, (), (), float("inf"), expanded, *nearest[2].extract())
 
     while frontier:
@@ -105,6 +108,8 @@ def astar(
             return AStarResult("found", path, actions, node.g, expanded)
         if expanded >= budget:
             return failed("budget")
+        if stop is not None and stop():
+            return failed("stopped")
         expanded += 1
         for action, nxt, cost in successors(node.state):
             g = node.g + cost

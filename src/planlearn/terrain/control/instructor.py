@@ -90,7 +90,7 @@ class _SearchStats(TypedDict):
 class InstructorResult:
     """The path found (empty unless ``found``), its outcomes, and what it cost."""
 
-    status: str  # astar's: "found", "exhausted" (every branch failed) or "budget"
+    status: str  # astar's: "found", "exhausted" (every branch failed), "budget" or "stopped" (the deadline)
     actions: tuple[str, ...]
     outcomes: tuple[Outcome, ...]  # after each action of the path (bit-exact: a replay gives the same)
     start: Outcome
@@ -144,6 +144,7 @@ class Instructor:
         prior: Prior | None = None,
         prior_discount: float = 0.25,
         previous: Pose | None = None,
+        deadline_s: float | None = None,
     ) -> InstructorResult:
         """A* to the field's goal line, or to ``goal_x_m`` if nearer (a receding-horizon search: it then knows the
         terrain only as far as its paths reach, about ``goal_x_m`` + one action).
@@ -151,7 +152,9 @@ class Instructor:
         ``prior`` (e.g. the learned tree) names an action at each expanded node: it is simulated first and costs
         ``1 - prior_discount`` instead of 1, so that where the prior is right the search follows it with fewer
         expansions; the path is then at most ``1 / (1 - prior_discount)`` times longer than without it (before
-        the heuristic's weight). ``previous`` is the pose before the start's last action, for the prior."""
+        the heuristic's weight). ``previous`` is the pose before the start's last action, for the prior.
+        ``deadline_s``: a ``time.perf_counter()`` instant after which no node is expanded (a real-time caller's;
+        the expansion under way finishes, so the search ends at most one expansion late, status "stopped")."""
         if not 0.0 <= prior_discount < 1.0:
             raise ValueError(f"prior_discount must be in [0, 1), got {prior_discount}")
         cfg = self.config
@@ -220,6 +223,7 @@ class Instructor:
             goal,
             key=key,
             budget=cfg.budget,
+            stop=None if deadline_s is None else lambda: time.perf_counter() >= deadline_s,
         )
         actions, outcomes = tuple(result.actions), tuple(n.outcome for n in result.path[1:])
         return InstructorResult(
