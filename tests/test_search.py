@@ -64,6 +64,22 @@ def test_astar_reports_budget_and_exhaustion():
     assert walled.status == "exhausted" and walled.path == ()
 
 
+def test_astar_stops_when_asked_and_keeps_its_best_partial_path():
+    start, goal = _cells("S"), _cells("G")
+    asked = []
+
+    def stop() -> bool:  # a deadline that passes after four expansions
+        asked.append(1)
+        return len(asked) > 4
+
+    manhattan = lambda c: abs(c[0] - goal[0]) + abs(c[1] - goal[1])  # noqa: E731
+    result = astar(start, _grid_successors, manhattan, lambda c: c == goal, stop=stop)
+    assert result.status == "stopped" and result.expanded == 4 and not result.found
+    assert result.partial_actions and result.partial_path[-1] != start
+    never = astar(start, _grid_successors, manhattan, lambda c: c == goal, stop=lambda: False)
+    assert never.found and never.cost == _bfs_distance(start, goal)
+
+
 def test_a_failed_astar_keeps_the_path_to_the_node_nearest_the_goal():
     start, goal = _cells("S"), _cells("G")
 

@@ -103,3 +103,28 @@ def test_evaluate_refuses_world_values_that_are_not_numbers_in_range(option: str
 def test_evaluate_refuses_to_film_a_world_it_cannot_film(tmp_path) -> None:
     with pytest.raises(OptionError, match="--video films the nominal world"):
         run(["terrain", "evaluate", "--count", "1", "--actuation-noise", "0.05", "--video", str(tmp_path / "v.mp4")])
+
+
+def test_evaluate_takes_the_envisaging_rovers_settings_and_records_them(tmp_path, toy_fields) -> None:
+    (field,) = toy_fields(tmp_path, 1)
+    out = tmp_path / "envisage.json"
+    argv = ["terrain", "evaluate", "--fields", field, "--controllers", "envisage", "--workers", "1", "--quiet",
+            "--envisage-budget", "2", "--envisage-deadline-s", "30", "--envisage-unknown", "floor",
+            "--envisage-prior", "none", "--envisage-act-k", "2", "--no-envisage-identify", "--json", str(out),
+            "--no-plots"]  # fmt: skip
+    assert run(argv) == 0
+    result = json.loads(out.read_text())
+    settings = result["envisage"]
+    assert (settings["budget"], settings["deadline_s"], settings["unknown"], settings["prior"], settings["act_k"]) == (
+        2, 30.0, "floor", "none", 2)  # fmt: skip
+    assert settings["identify"] is None
+    (run_,) = [f["controllers"]["envisage"] for f in result["fields"]]
+    assert run_["decisions"] >= 1 and max(run_["expanded"]) <= 2, "the budget reached the rover"
+
+
+def test_evaluate_without_envisage_records_no_envisage_settings(tmp_path, toy_fields) -> None:
+    (field,) = toy_fields(tmp_path, 1)
+    out = tmp_path / "forward.json"
+    argv = ["terrain", "evaluate", "--fields", field, "--controllers", "always-forward", "--workers", "1", "--quiet"]
+    assert run([*argv, "--json", str(out), "--no-plots"]) == 0
+    assert "envisage" not in json.loads(out.read_text())

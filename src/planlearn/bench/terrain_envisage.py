@@ -43,6 +43,9 @@ PATTERNS = ("random", "rubble", "diagonal-hill", "perpendicular-hill")
 MIX = PatternMix.parse("random=4,rubble=3,diagonal-hill=1,perpendicular-hill=1,pinnacle=1,valley=1")
 UNIT_M = FieldConfig().unit_m  # the generator's height unit (half-cubic 10 cm posts: 5 cm)
 COMPARED = ("tree", "instructor", "always-forward")
+# Real time: a decision stops expanding after 0.8 s, so with the expansion under way (~8 simulated actions) it
+# ends within the one-second action on this machine.
+REAL_TIME_S = 0.8
 
 
 @dataclass(frozen=True)
@@ -138,7 +141,7 @@ def mix_tree(work: Path, workers: int, model: Path | None = None) -> tuple[TreeM
 def settings_variants(unit_m: float = UNIT_M) -> dict[str, EnvisageConfig]:
     base = EnvisageConfig(map=MapConfig(unit_m=unit_m))
     return {
-        "default (unseen = tallest neighbour, k = 1, dive prior, unit known, budget 20)": base,
+        "default (unseen = tallest neighbour, k = 1, dive prior, unit known, budget 20, identification)": base,
         "unseen = floor": replace(base, unknown="floor"),
         "unseen = tallest seen": replace(base, unknown="highest"),
         "k = 2 actions per search": replace(base, act_k=2),
@@ -147,6 +150,8 @@ def settings_variants(unit_m: float = UNIT_M) -> dict[str, EnvisageConfig]:
         "map not told the height unit": replace(base, map=MapConfig()),
         "budget 40": replace(base, budget=40),
         "no prior, budget 40": replace(base, prior="none", budget=40),
+        "no online identification of friction and mass": replace(base, identify=None),
+        f"real time: deadline {REAL_TIME_S:g} s a decision": replace(base, deadline_s=REAL_TIME_S),
     }
 
 
@@ -185,23 +190,29 @@ def bench_envisage(
     groups = {p: sources_from_seeds(n_fields, HELD_OUT_SEED, p) for p in PATTERNS}
     groups["mixed 3-pallet courses"] = sources_from_seeds(n_courses, HELD_OUT_SEED, MIX, FieldConfig(pallets=3))
     rows, map_rows, all_runs = [], [], []
+    default = EnvisageConfig(map=MapConfig(unit_m=UNIT_M))
     for name, sources in groups.items():
         others = evaluate(sources, tree, COMPARED, workers=workers)["summary"]
-        runs = drive_all(sources, EnvisageConfig(map=MapConfig(unit_m=UNIT_M)), tree, workers)
+        runs = drive_all(sources, default, tree, workers)
+        timed = drive_all(sources, replace(default, deadline_s=REAL_TIME_S), tree, workers)
         all_runs += runs
-        n, wins = len(sources), sum(r.success for r in runs)
+        n, wins, timed_wins = len(sources), sum(r.success for r in runs), sum(r.success for r in timed)
         inst = others["instructor"]["success_rate"]
         ratio = f"{wins / n / inst:.2f}" if inst else "—"
         cells = " | ".join(_rate(others[c]["successes"], n) for c in COMPARED)
-        rows.append(f"| {name} | {_rate(wins, n)} | {cells} | {ratio} |")
-        map_rows.append(f"| {name} | {decision_cells(runs)} | {map_cells(runs)} |")
+        rows.append(f"| {name} | {_rate(wins, n)} | {_rate(timed_wins, n)} | {cells} | {ratio} |")
+        map_rows.append(f"| {name} | {decision_cells(runs)} | {decision_cells(timed)} | {map_cells(runs)} |")
     return (
         f"## Terrain: the envisaging rover on held-out fields (seeds {HELD_OUT_SEED}–)\n\n"
         f"Command: `{PY} --only terrain-envisage` (the tree: `{path}`, {tree.n_leaves} leaves, trained on the mix "
         f"{MIX}; envisage's prior too)\n\n"
-        "| fields | envisage | tree | instructor (knows the field) | always-forward | envisage / instructor |\n"
-        "|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
+        f"Envisage's default search is bounded by its budget alone (the same run on every machine); *real time* adds "
+        f"a deadline of {REAL_TIME_S:g} s a decision (`--envisage-deadline-s {REAL_TIME_S:g}`: a busier machine "
+        "searches less).\n\n"
+        "| fields | envisage | envisage, real time | tree | instructor (knows the field) | always-forward | "
+        "envisage / instructor |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
         "| fields | A* expansions / decision | simulated actions / decision | decision ms median | decision ms p95 | "
-        "field seen | seen posts within ½ unit |\n|---|---|---|---|---|---|---|\n" + "\n".join(map_rows) + "\n\n"
+        "real time: expansions | simulated | median ms | p95 ms | field seen | seen posts within ½ unit |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n" + "\n".join(map_rows) + "\n\n"
         f"A decision cost {action_cost_ms(all_runs):.1f} ms per simulated action in these runs.\n"
     )

@@ -11,10 +11,12 @@ one this section trains in its work directory (the instructor's paths on ``TREE_
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from planlearn.terrain.cloning.instruct import instruct
+from planlearn.terrain.control.envisage import EnvisageConfig
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.examples import read_examples
@@ -24,7 +26,8 @@ from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
 from planlearn.terrain.world.sources import sources_from_seeds
 
 PY = ".venv/bin/python -m planlearn.bench"
-COMPARED: tuple[str, ...] = ("envisage", "tree", "always-forward", "instructor")  # envisage: the tree its prior
+# envisage: the tree its prior, and its online identification on (a row without it follows)
+COMPARED: tuple[str, ...] = ("envisage", "tree", "always-forward", "instructor")
 GAP = WorldPhysics(friction_scale=0.8, mass_scale=1.15, actuation_noise=0.05)  # the figures
 HELD_OUT_SEED = 5000
 TREE_FIELDS, TREE_SEED = 40, 10000
@@ -78,6 +81,12 @@ def bench_reality_gap(
     columns = worlds(gap)
     results = {name: evaluate(sources, tree, controllers, workers=workers, world=w) for name, w in columns.items()}
     rows = [f"| {c} | " + " | ".join(_cell(r["summary"][c]) for r in results.values()) + " |" for c in controllers]
+    if "envisage" in controllers:  # what its online identification of friction and mass is worth
+        blind = replace(EnvisageConfig(), identify=None)
+        cells = [evaluate(sources, tree, ["envisage"], workers=workers, world=w, envisage=blind)["summary"]["envisage"]
+                 for w in columns.values()]  # fmt: skip
+        rows.insert(controllers.index("envisage") + 1, "| envisage, no identification | " +
+                    " | ".join(_cell(c) for c in cells) + " |")  # fmt: skip
     where = f"The tree: `{model}` ({tree.n_leaves} leaves, depth {tree.depth}). " if tree is not None else ""
     return (
         f"## Terrain: the reality gap on {n_fields} held-out random fields (seeds {seed}–{seed + n_fields - 1})\n\n"

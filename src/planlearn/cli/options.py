@@ -1,7 +1,8 @@
 """Options several commands share, each with the function that turns parsed arguments into the library's config.
 
 Executors (``--executor/--address/--workers``), generated fields (``--pattern`` or ``--pattern-mix``, ``--pallets``,
-…), field sources (``--fields`` or ``--count/--seed``), the instructor's search (``--budget/--weight``), tree
+…), field sources (``--fields`` or ``--count/--seed``), the instructor's search (``--budget/--weight``), the
+envisaging rover (``--envisage-*``), tree
 learners (``--learner`` and its hyperparameters) and videos (``--video``, ``--video-size`` …). A bad combination
 exits with one line.
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 from planlearn.cli.argtypes import (
@@ -31,10 +33,13 @@ from planlearn.parallel import (
     ray_available,
     use_executor,
 )
+from planlearn.terrain.control.envisage import PRIORS, EnvisageConfig
+from planlearn.terrain.control.identification import IdentifyConfig
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.features import FeatureConfig, feature_names
 from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
 from planlearn.terrain.learning.trees import TreeModel, load_model
+from planlearn.terrain.world.mapping import UNKNOWN_FILLS
 from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.sources import FieldSource, PatternSpec, sources_from_files, sources_from_seeds
 from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, FieldConfig
@@ -173,6 +178,39 @@ def add_instructor_options(p: argparse.ArgumentParser) -> None:
 
 def instructor_config(args: argparse.Namespace) -> InstructorConfig:
     return InstructorConfig(budget=args.budget, weight=args.weight)
+
+
+# ---- the envisaging rover ----------------------------------------------------------------------------------------
+_ENVISAGE = EnvisageConfig()
+
+
+def add_envisage_options(p: argparse.ArgumentParser) -> None:
+    """The envisaging rover's settings (``--controllers … envisage``; docs/terrain.md, "Envisaging")."""
+    g = p.add_argument_group("envisage", "the envisaging rover (used when it is one of the controllers)")
+    g.add_argument("--envisage-budget", type=positive_int, default=_ENVISAGE.budget, metavar="N",
+                   help=f"A* expansions per decision (default {_ENVISAGE.budget})")  # fmt: skip
+    g.add_argument("--envisage-deadline-s", type=positive_float, default=None, metavar="S",
+                   help="real time: no expansion after a decision has taken S seconds (default: none, the budget "
+                        "alone, the same run on every machine)")  # fmt: skip
+    g.add_argument("--envisage-horizon-m", type=positive_float, default=_ENVISAGE.horizon_m, metavar="M",
+                   help=f"the local goal at most M ahead (default {_ENVISAGE.horizon_m:g})")  # fmt: skip
+    g.add_argument("--envisage-unknown", choices=UNKNOWN_FILLS, default=_ENVISAGE.unknown,
+                   help=f"what the model puts in unseen cells (default {_ENVISAGE.unknown})")  # fmt: skip
+    g.add_argument("--envisage-prior", choices=PRIORS, default=_ENVISAGE.prior,
+                   help=f"how the tree (--model) guides the search (default {_ENVISAGE.prior})")  # fmt: skip
+    g.add_argument("--envisage-act-k", type=positive_int, default=_ENVISAGE.act_k, metavar="K",
+                   help=f"actions of each plan driven before planning again (default {_ENVISAGE.act_k})")  # fmt: skip
+    g.add_argument("--envisage-identify", action=argparse.BooleanOptionalAction,
+                   default=_ENVISAGE.identify is not None,
+                   help="learn the world's friction and mass from the rover's motion and plan with them")  # fmt: skip
+
+
+def envisage_config(args: argparse.Namespace) -> EnvisageConfig:
+    identify = (_ENVISAGE.identify or IdentifyConfig()) if args.envisage_identify else None
+    return replace(
+        _ENVISAGE, budget=args.envisage_budget, deadline_s=args.envisage_deadline_s, horizon_m=args.envisage_horizon_m,
+        unknown=args.envisage_unknown, prior=args.envisage_prior, act_k=args.envisage_act_k, identify=identify,
+    )  # fmt: skip
 
 
 # ---- tree learners ---------------------------------------------------------------------------------------------

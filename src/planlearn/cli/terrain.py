@@ -19,6 +19,7 @@ from planlearn.cli.argtypes import (
 )
 from planlearn.cli.gait import say_video
 from planlearn.cli.options import (
+    add_envisage_options,
     add_executor_options,
     add_field_options,
     add_instructor_options,
@@ -26,6 +27,7 @@ from planlearn.cli.options import (
     add_source_options,
     add_video_config_options,
     add_video_option,
+    envisage_config,
     field_config,
     instructor_config,
     learner_params,
@@ -143,7 +145,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     controllers = args.controllers if model is not None else [c for c in args.controllers if c != "tree"]
     todo = sources(args)
     result = evaluate(todo, model, controllers, instructor_config(args), workers=args.workers,
-                      seed=args.random_seed, progress=not args.quiet, world=world)  # fmt: skip
+                      seed=args.random_seed, progress=not args.quiet, world=world,
+                      envisage=envisage_config(args))  # fmt: skip
     result["model"] = args.model
     print(format_table(result["summary"], world))
     if args.json:
@@ -314,6 +317,7 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     p.add_argument("--controllers", nargs="+", default=list(DEFAULT_CONTROLLERS), choices=list(CONTROLLERS),
                    help=f"default: {' '.join(DEFAULT_CONTROLLERS)}")  # fmt: skip
     p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
+    add_envisage_options(p)
     # the reality gap: the world's physics differ from the nominal model the planners search (docs/terrain.md)
     p.add_argument("--world-friction-scale", type=positive_float, default=1.0, metavar="F",
                    help="every contact's sliding friction in the world × F (0.1–10; the planners keep 1)")  # fmt: skip

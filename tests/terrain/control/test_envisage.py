@@ -55,6 +55,15 @@ def test_a_run_is_reproducible_and_reports_its_decisions() -> None:
     assert figures["searches"] + figures["dives"] == 3 == len(figures["expanded"]) == len(figures["simulated_actions"])
     assert all(0 <= e <= QUICK.budget for e in figures["expanded"])
     assert figures["map_frames"] == 3 and 0 < figures["map_known_share"] < 1
+    # the nominal world: the nominal physics predict the rover's motion best, so the model keeps them
+    assert figures["identified"] == {"friction_scale": 1.0, "mass_scale": 1.0, "actuation_noise": 0.0, "seed": 0}
+
+
+def test_in_a_slippery_world_it_learns_the_friction_from_its_own_motion() -> None:
+    from planlearn.terrain.world.physics import WorldPhysics
+
+    _, policy = _drive(Rover(_bumpy(), world=WorldPhysics(friction_scale=0.7)))
+    assert policy.figures()["identified"]["friction_scale"] < 1.0
 
 
 def test_the_model_fills_unseen_cells_by_the_assumption() -> None:
@@ -104,11 +113,40 @@ def test_a_tree_prior_dives_first_or_orders_the_search(small_tree: TreeModel) ->
         ({"prior": "oracle"}, "prior"),
         ({"horizon_m": float("nan")}, "horizon_m"),
         ({"min_known_share": 0.0}, "min_known_share"),
+        ({"deadline_s": 0.0}, "deadline_s"),
+        ({"model_timestep_s": -0.005}, "model_timestep_s"),
     ],
 )
 def test_bad_settings_are_refused_by_name(change: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         EnvisageConfig(**change)
+
+
+def test_a_deadline_bounds_the_search_and_the_rover_still_acts() -> None:
+    # A deadline already passed when the search begins: no node is expanded, and the rover acts all the same
+    # (the prior's action: forward without a tree), so a busy machine slows the rover's thinking, not its driving.
+    from dataclasses import replace
+
+    actions, policy = _drive(Rover(_bumpy()), replace(QUICK, deadline_s=1e-9))
+    assert len(actions) == 3 and set(actions) <= set(ACTION_NAMES)
+    searched = [d for d in policy.decisions if d.how == "search"]
+    assert searched and all(d.status == "stopped" and d.expanded == 0 for d in searched)
+
+
+def test_the_model_can_assume_other_physics() -> None:
+    # The model's physics are a setting: a coarser step or other friction change what it envisages, never the world.
+    from dataclasses import replace
+
+    from planlearn.terrain.world.physics import WorldPhysics
+
+    rover = Rover(_bumpy())
+    config = replace(QUICK, model_timestep_s=0.01, model_world=WorldPhysics(friction_scale=0.5))
+    policy = EnvisagePolicy(rover, config, seed=3, field_id="bumpy")
+    policy.sense(rover)
+    model = policy.model_rover(rover)
+    assert model.sim.timestep == 0.01 and rover.sim.timestep == 0.005
+    wheel = model.sim.model.geom("wheel_fl").id
+    assert model.sim.model.geom_friction[wheel, 0] == 0.5 * rover.sim.model.geom_friction[wheel, 0]
 
 
 def test_a_tree_on_other_features_is_refused(small_tree: TreeModel) -> None:

@@ -26,17 +26,19 @@ from __future__ import annotations
 import math
 import time
 import zlib
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
+from planlearn.terrain.control.identification import IdentifyConfig, PhysicsIdentifier
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
 from planlearn.terrain.learning.sensing import sense
 from planlearn.terrain.learning.trees import TreeModel
 from planlearn.terrain.world.mapping import UNKNOWN_FILLS, Footprint, MapConfig, TerrainMap, tracked_chassis_pose
-from planlearn.terrain.world.rover import Pose, Rover
+from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
+from planlearn.terrain.world.rover import Pose, Rover, RoverSnapshot
 from planlearn.terrain.world.sensors import RangeImager, RangeImagerConfig
 from planlearn.terrain.world.stepfield import FieldConfig
 
@@ -66,6 +68,19 @@ class EnvisageConfig:
     prior: str = "dive"  # how the tree (when given) guides the search: one of PRIORS
     prior_discount: float = 0.25  # "order" and "dive": the tree's action costs 1 - this in A*
     dive_actions: int = 8  # "dive": the most actions the tree may take in the model to reach the local goal
+    # The model's physics step (None: the world scene's, 5 ms). A coarser step is a cheaper envisaged second.
+    model_timestep_s: float | None = None
+    # Real time: the search expands no node once the decision has taken this long (wall clock; the expansion under
+    # way finishes, ~50 ms), and the rover acts on the best path so far. None: only ``budget`` bounds it, and a
+    # run is the same on every machine; with a deadline, a slower or busier machine searches less.
+    deadline_s: float | None = None
+    # The physics the model assumes (friction and mass scales; its actuation noise is ignored): nominal by default.
+    model_world: WorldPhysics = NOMINAL_WORLD
+    # Learn the world's friction and mass from the rover's own motion and plan with them (identification.py);
+    # None: the model keeps ``model_world``. On by default: under the issue's reality gap (friction 0.8, mass
+    # 1.15, noise 5 %) it kept 20 of 20 random fields (18 without) and 9 of 20 rubble (7), and changed nothing
+    # nominal (terrain-reality-gap; ~50 ms a decision).
+    identify: IdentifyConfig | None = field(default_factory=IdentifyConfig)
     imager: RangeImagerConfig = REALISTIC_IMAGER
     # The map snaps known heights to the course's height unit, as an operator knows the lumber (the generator's
     # half-cubic 5 cm): worth 25 points on held-out rubble (terrain-envisage-settings). None: not snapped.
@@ -80,6 +95,12 @@ class EnvisageConfig:
             raise ValueError(f"EnvisageConfig.prior: {self.prior!r}; known: {', '.join(PRIORS)}")
         if self.unknown not in UNKNOWN_FILLS:
             raise ValueError(f"EnvisageConfig.unknown: {self.unknown!r}; known: {', '.join(UNKNOWN_FILLS)}")
+        if self.deadline_s is not None and not (math.isfinite(self.deadline_s) and self.deadline_s > 0):
+            raise ValueError(f"EnvisageConfig.deadline_s must be None or a finite number > 0, got {self.deadline_s!r}")
+        if self.model_timestep_s is not None and not (
+            math.isfinite(self.model_timestep_s) and self.model_timestep_s > 0
+        ):
+            raise ValueError(f"EnvisageConfig.model_timestep_s must be None or > 0, got {self.model_timestep_s!r}")
         for name in ("horizon_m", "corridor_m", "weight"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -92,13 +113,18 @@ class EnvisageConfig:
         return InstructorConfig(budget=self.budget, weight=self.weight)
 
 
+def envisage_json(config: EnvisageConfig) -> dict[str, Any]:
+    """The settings as an evaluation record keeps them (plain JSON: nested settings as objects)."""
+    return asdict(config)
+
+
 @dataclass(frozen=True)
 class Decision:
     """What one decision cost and found (the figures the benchmarks report)."""
 
     wall_s: float  # map update + scene build + search
     how: str  # "search" (A*), "dive" (the tree's actions reached the local goal in the model), "kept" (act_k > 1)
-    status: str = ""  # the search's ("found", "exhausted", "budget"), "" when it kept a path
+    status: str = ""  # the search's ("found", "exhausted", "budget", "stopped": the deadline), "" when it kept a path
     expanded: int = 0
     simulated_actions: int = 0
     goal_x_m: float = math.nan
@@ -128,6 +154,8 @@ class EnvisagePolicy:
         if self._tree is not None and tuple(self._extractor.names) != self._tree.feature_names:
             raise ValueError("the prior's tree was trained on other features than this configuration extracts")
         self._kept: list[str] = []
+        self._identifier = PhysicsIdentifier(config.identify) if config.identify is not None else None
+        self._last: tuple[RoverSnapshot, str] | None = None  # the world's state before the last action, and it
         self.previous: Pose | None = None
         self.decisions: list[Decision] = []
 
@@ -139,11 +167,13 @@ class EnvisagePolicy:
             action = self._kept.pop(0)
             self.decisions.append(Decision(time.perf_counter() - t0, "kept"))
         else:
-            path, decision = self._plan(rover)
+            path, decision = self._plan(rover, t0)
             action = path[0] if path else self._tree_action(rover, self.previous)
             self._kept = path[1 : self.config.act_k]
             self.decisions.append(replace(decision, wall_s=time.perf_counter() - t0))
         self.previous = rover.pose()
+        if self._identifier is not None:
+            self._last = (rover.snapshot(), action)
         return action
 
     def sense(self, rover: Rover) -> int:
@@ -154,7 +184,12 @@ class EnvisagePolicy:
 
     def model_rover(self, rover: Rover) -> Rover:
         """A rover on the map's field (the nominal physics), in the world rover's current state."""
-        model = Rover(self.map.to_field(self.config.unknown), rover.config)
+        config = rover.config
+        if self.config.model_timestep_s is not None:
+            config = replace(config, scene=replace(config.scene, timestep_s=self.config.model_timestep_s))
+        model = Rover(
+            self.map.to_field(self.config.unknown), config, replace(self.config.model_world, actuation_noise=0.0)
+        )
         model.restore(rover.snapshot())  # the same robot, so the same state layout: its own state, not the field
         return model
 
@@ -173,9 +208,13 @@ class EnvisagePolicy:
             row += 1
         return min(max(row * w, pose.x_m + w), pose.x_m + cfg.horizon_m, rover.goal_x_m)
 
-    def _plan(self, rover: Rover) -> tuple[list[str], Decision]:
-        """The path to act on (empty: none survives in the model) and what finding it cost."""
+    def _plan(self, rover: Rover, t0: float) -> tuple[list[str], Decision]:
+        """The path to act on (empty: none survives in the model) and what finding it cost (``t0``: when the
+        decision began, for the deadline)."""
         model = self.model_rover(rover)
+        if self._identifier is not None and self._last is not None:
+            self._identifier.update(model, *self._last, tracked=rover.pose())
+            model.restore(rover.snapshot())
         goal_x = self.goal_x_m(rover)
         dived, dive_actions = self._dive(model, goal_x) if self.config.prior == "dive" else (None, 0)
         if dived is not None:
@@ -184,6 +223,7 @@ class EnvisagePolicy:
         found = self._instructor.search(
             model, start=model.snapshot(), goal_x_m=goal_x, prior=prior,
             prior_discount=self.config.prior_discount, previous=self.previous,
+            deadline_s=None if self.config.deadline_s is None else t0 + self.config.deadline_s,
         )  # fmt: skip
         path = list(found.actions if found.found else found.partial_actions)
         simulated = dive_actions + found.simulated_actions
@@ -234,4 +274,5 @@ class EnvisagePolicy:
             "expanded": [d.expanded for d in planned],
             "simulated_actions": [d.simulated_actions for d in planned],
             **{f"map_{k}": v for k, v in self.map.figures().items()},
+            **({"identified": self._identifier.best.to_json()} if self._identifier is not None else {}),
         }

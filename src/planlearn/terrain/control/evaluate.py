@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from planlearn.parallel import make_executor
+from planlearn.terrain.control.envisage import EnvisageConfig, envisage_json
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import (
     CONTROLLERS,
@@ -64,6 +65,7 @@ class EvalJob:
     instructor: InstructorConfig = field(default_factory=InstructorConfig)
     seed: int = 0  # the random controller's, combined with the field id
     world: WorldPhysics = NOMINAL_WORLD  # the world's physics (each field draws its own noise from its seed)
+    envisage: EnvisageConfig = field(default_factory=EnvisageConfig)  # the envisaging rover's settings
 
 
 def _result(run: DrivenRun, wall_s: float, figures: dict[str, Any]) -> dict[str, Any]:
@@ -101,7 +103,7 @@ def run_controller(name: str, rover: Rover, options: PolicyOptions) -> dict[str,
 def run_eval_job(job: EvalJob) -> dict[str, Any]:
     rover = Rover(job.setup.source.load(), job.setup.rover, job.world.for_field(job.setup.field_id))
     model = model_from_json(job.model) if job.model is not None else None
-    options = PolicyOptions(model, job.instructor, job.setup.features, job.seed, job.setup.field_id)
+    options = PolicyOptions(model, job.instructor, job.setup.features, job.seed, job.setup.field_id, job.envisage)
     return {
         "field": job.setup.field_id,
         # the fingerprint lets a later plot tell if the terrain behind this source has changed since
@@ -138,9 +140,10 @@ def evaluate(
     seed: int = 0,
     progress: bool = False,
     world: WorldPhysics = NOMINAL_WORLD,
+    envisage: EnvisageConfig | None = None,
 ) -> dict[str, Any]:
     """Every controller on every field, driving in ``world`` (the planners keep the nominal physics); the JSON-able
-    record (fields in the order given)."""
+    record (fields in the order given). ``envisage``: the envisaging rover's settings (recorded when it drove)."""
     from tqdm import tqdm
 
     for name in controllers:
@@ -148,9 +151,10 @@ def evaluate(
             raise ValueError(f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}")
     model_json = model_to_json(model) if model is not None else None
     rover, features = rover or RoverConfig(), features or FeatureConfig()
-    search = instructor or InstructorConfig()
+    search, envisage = instructor or InstructorConfig(), envisage or EnvisageConfig()
     jobs = [
-        EvalJob(FieldSetup(s, rover, features), tuple(controllers), model_json, search, seed, world) for s in sources
+        EvalJob(FieldSetup(s, rover, features), tuple(controllers), model_json, search, seed, world, envisage)
+        for s in sources
     ]
     t0 = time.perf_counter()
     by_id: dict[str, dict[str, Any]] = {}
@@ -165,6 +169,7 @@ def evaluate(
         "fields": fields,
         "summary": summarize(fields, controllers),
         "world": world.to_json(),
+        **({"envisage": envisage_json(envisage)} if "envisage" in controllers else {}),
         "wall_time_s": round(time.perf_counter() - t0, 1),
     }
 
