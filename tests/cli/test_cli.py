@@ -32,6 +32,34 @@ def test_gait_learn_prints_each_trial_and_writes_json(tmp_path, capsys) -> None:
     assert json.loads(out.read_text())["seed"] == 3
 
 
+def test_gait_learn_starts_from_another_runs_best_and_names_its_learner(tmp_path, capsys) -> None:
+    first = tmp_path / "nominal.json"
+    base = ["gait", "learn", "--seed", "3", "--max-trials", "1", "--time-limit-s", "3"]
+    assert main([*base, "--json", str(first)]) == 0
+    learned = json.loads(first.read_text())["best_params"]
+    then = tmp_path / "perturbed.json"
+    argv = [*base, "--mass-scale", "1.2", "--init-from", str(first), "--optimizer", "random", "--json", str(then)]
+    assert main(argv) == 0
+    record = json.loads(then.read_text())
+    assert record["best_params"] == learned, "its one trial ran the transferred parameters"
+    capsys.readouterr()
+
+
+def test_a_bad_init_from_file_is_one_line_naming_it(tmp_path, capsys) -> None:
+    base = ["gait", "learn", "--max-trials", "1", "--init-from"]
+    cases = {
+        "not-a-run.json": ({"hello": 1}, "is neither a gait experiment JSON nor"),
+        "nan.json": ({"best_params": {"a": "x"}, "seed": 0}, "best_params.a: expected a finite number"),
+        "other.json": ({"best_params": {"a": 1.0}, "seed": 0}, "lacks 7 free parameter(s)"),
+    }
+    for name, (content, message) in cases.items():
+        path = tmp_path / name
+        path.write_text(json.dumps(content))
+        assert main([*base, str(path)]) == 2
+        err = capsys.readouterr().err
+        assert str(path) in err and message in err and "Traceback" not in err, err
+
+
 def test_an_infeasible_plan_names_the_conflicting_constraints_and_their_lines(tmp_path, capsys) -> None:
     from planlearn.gait.experiment import DEFAULT_DOMAIN
 

@@ -108,3 +108,31 @@ def test_a_second_writer_of_the_same_file_is_refused(tmp_path) -> None:
 
 def _run_one(out: str) -> None:
     run_experiment(1, seed=0, config=QUICK, workers=1, json_path=out, progress=False)
+
+
+def test_the_learner_and_its_start_are_recorded_only_when_not_the_papers() -> None:
+    from planlearn.cli.gait import gait_config_from_json
+
+    assert "optimizer" not in QUICK.to_json() and "start" not in QUICK.to_json(), "old files still resume"
+    told = GaitConfig(optimizer="random", start=(("a", 1.0), ("b", 2.0)))
+    saved = json.loads(json.dumps(told.to_json()))
+    assert saved["optimizer"] == "random" and saved["start"] == {"a": 1.0, "b": 2.0}
+    assert gait_config_from_json(saved) == told
+
+
+def test_another_learner_through_the_experiment_is_that_learner() -> None:
+    from planlearn.gait.experiment import problem
+    from planlearn.gait.hillclimb import TrialOutcome
+    from planlearn.gait.optimizers import SearchSettings, run_optimizer
+
+    cfg = GaitConfig(time_limit_s=2.0, optimizer="random", hill=HillClimbConfig(max_trials=2))
+    rec = run_attempt(4, cfg)
+    space = problem(cfg).constraints.space
+    points = []
+
+    def record(x):
+        points.append(space.to_assignment(x))
+        return TrialOutcome(0.0, False, "fall")
+
+    run_optimizer("random", space, record, 4, SearchSettings(max_trials=2))
+    assert rec.trials == 2 and rec.best_params in points, "the experiment's trials are random search's points"

@@ -62,6 +62,26 @@ def test_the_registry_hill_climber_is_the_papers_algorithm() -> None:
     assert rand.history[1].params != direct.history[1].params
 
 
+@pytest.mark.parametrize("name", RUNNABLE)
+def test_every_learner_starts_where_it_is_told_and_goes_on_learning(name: str) -> None:
+    # a start near the peak (a transferred gait): its first trial is the start, exactly, and the start helps
+    start = (0.45, 0.25, 0.1)
+    told = run_optimizer(name, Ball(), peak(0.97), 2, SearchSettings(max_trials=60, start=start))
+    assert told.history[0].params == start
+    assert len({t.params for t in told.history}) == told.trials, "it goes on proposing new points"
+    cold = run_optimizer(name, Ball(), peak(0.97), 2, SearchSettings(max_trials=60))
+    assert told.history[0].outcome.distance_m > cold.history[0].outcome.distance_m
+
+
+@pytest.mark.parametrize("start", [(2.0, 0.0, 0.0), (0.1, 0.1)])
+def test_a_start_outside_the_space_is_refused_before_any_trial(start: tuple[float, ...]) -> None:
+    def never(x: np.ndarray):
+        raise AssertionError("no trial may run")
+
+    with pytest.raises(OptionError, match="not a feasible point"):
+        run_optimizer("random", Ball(), never, 0, SearchSettings(start=start))
+
+
 @pytest.mark.parametrize("name", ["cma-es", "tpe"])
 def test_library_candidates_outside_the_region_are_redrawn_not_trials(name: str) -> None:
     # a thin shell of the box is infeasible for CMA-ES and TPE: they must re-draw, never run a trial there

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -27,6 +28,7 @@ from planlearn.cli.options import (
 from planlearn.errors import InputError, OptionError
 from planlearn.gait.domain import DEFAULT_DOMAIN
 from planlearn.gait.hillclimb import HillClimbConfig
+from planlearn.gait.optimizers import OPTIMIZERS
 from planlearn.io import atomic_write_json, read_json
 
 # The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
@@ -56,6 +58,11 @@ def add_learning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--restart-after", type=positive_int, default=None, help="restart after N trials without improvement"
     )
+    p.add_argument("--optimizer", default="hill-climb", choices=list(OPTIMIZERS),
+                   help="the learner (default: the paper's hill climber; `gait compare` measures them)")  # fmt: skip
+    p.add_argument("--init-from", default=None, metavar="JSON",
+                   help="start from the best parameters of a `gait learn --json` record or a `gait experiment "
+                        "--json` file (its best attempt), e.g. learned on the nominal robot")  # fmt: skip
     add_trial_options(p)
 
 
@@ -84,7 +91,48 @@ def gait_config(args: argparse.Namespace) -> GaitConfig:
         perturb_sd=args.perturb_sd,
         hill=HillClimbConfig(max_trials=args.max_trials, noise_frac=args.noise, restart_after=args.restart_after),
         realism=realism_config(args),
+        optimizer=args.optimizer,
+        start=None if args.init_from is None else init_params(args.init_from),
     )
+
+
+def best_attempt_of(path: str, seed: int | None = None) -> tuple[Mapping[str, Any], GaitConfig | None]:
+    """The attempt a gait JSON holds (an experiment's of ``seed``, or its best; or a `gait learn` record) and the
+    experiment's configuration (None for a single record)."""
+    obj = read_json(path, allow_nan=True)  # an experiment file may hold -Infinity (see gait.results)
+    if isinstance(obj, dict) and isinstance(obj.get("attempts"), list):
+        return pick_attempt(obj["attempts"], seed, path), gait_config_from_json(obj.get("config", {}), path)
+    if isinstance(obj, dict) and "best_params" in obj:
+        return obj, None
+    raise InputError(path, "is neither a gait experiment JSON nor a `gait learn --json` record")
+
+
+def init_params(path: str) -> tuple[tuple[str, float], ...]:
+    """``--init-from``: the best parameters of a run, by name, checked to be finite numbers."""
+    attempt, _ = best_attempt_of(path)
+    params = attempt.get("best_params")
+    if not isinstance(params, Mapping) or not params:
+        raise InputError(path, "best_params: expected an object of parameter names and numbers (the run had none?)")
+    for name, value in params.items():
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise InputError(path, f"best_params.{name}: expected a finite number, got {value!r}")
+    return tuple((str(k), float(v)) for k, v in params.items())
+
+
+def check_learning(args: argparse.Namespace, config: GaitConfig) -> None:
+    """Refuse a learner that cannot run here, or an --init-from point that is not in this run's space, before any
+    trial (one line)."""
+    from planlearn.gait.experiment import problem, start_point
+    from planlearn.gait.optimizers import check_optimizers
+
+    check_optimizers([config.optimizer])
+    if config.start is None:
+        return
+    space = problem(config).constraints.space
+    try:
+        start_point(space if config.constrained else space.box_space(), dict(config.start))
+    except ValueError as exc:
+        raise InputError(args.init_from, str(exc)) from None
 
 
 # ---- handlers ------------------------------------------------------------------------------------------------
@@ -113,6 +161,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
     config = gait_config(args)
     planned(args)
+    check_learning(args, config)
     rec = run_attempt(args.seed, config, on_trial=show)
     verdict = "reached the target" if rec.success else "did not reach the target"
     print(f"seed {rec.seed}: {verdict} after {rec.trials} trials; best distance {rec.best_distance_m:.3f} m")
@@ -132,6 +181,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
     config = gait_config(args)
     planned(args)
+    check_learning(args, config)
     out = run_experiment(args.attempts, args.seed, config, workers=args.workers, json_path=args.json)
     if args.json:
         figures = write_experiment_plots(args.json, out)
@@ -170,14 +220,7 @@ def cmd_video(args: argparse.Namespace) -> int:
     seed = args.seed
     config = None
     if args.source:
-        obj = read_json(args.source, allow_nan=True)  # an experiment file may hold -Infinity (see gait.results)
-        if isinstance(obj, dict) and isinstance(obj.get("attempts"), list):
-            config = gait_config_from_json(obj.get("config", {}), args.source)
-            attempt = pick_attempt(obj["attempts"], seed, args.source)
-        elif isinstance(obj, dict) and "best_params" in obj:
-            attempt = obj
-        else:
-            raise InputError(args.source, "is neither a gait experiment JSON nor a `gait learn --json` record")
+        attempt, config = best_attempt_of(args.source, seed)
         params, seed = attempt["best_params"], int(attempt["seed"])
     config = config or GaitConfig()
     if args.time_limit_s is not None:
@@ -236,6 +279,8 @@ def gait_config_from_json(obj: Mapping[str, Any], where: str = "experiment JSON"
             from planlearn.gait.realism import RealismConfig
 
             values["realism"] = RealismConfig.from_json(values["realism"])
+        if isinstance(values.get("start"), Mapping):
+            values["start"] = tuple((str(k), float(v)) for k, v in values["start"].items())
         return GaitConfig(**values)
     except (TypeError, ValueError) as exc:
         raise InputError(where, f"config: {exc}") from None

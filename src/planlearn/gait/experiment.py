@@ -1,7 +1,8 @@
 """The paper's experiment (§6): independent learning attempts, each from its own seeded random start.
 
-An attempt = plan → constraint bounds → hill climbing on the simulated biped. Attempts run in
-parallel processes; after each one finishes the JSON is rewritten atomically, so an interrupted
+An attempt = plan → constraint bounds → learning on the simulated biped (the paper's hill climber by default;
+``GaitConfig.optimizer`` names another of ``gait.optimizers``, and ``GaitConfig.start`` its first point).
+Attempts run in parallel processes; after each one finishes the JSON is rewritten atomically, so an interrupted
 experiment resumes from the attempts it already has (same configuration required).
 """
 
@@ -10,7 +11,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -22,7 +23,8 @@ from planlearn.gait.constraints import PlanConstraints, solve_plan
 from planlearn.gait.controller import PlanController
 from planlearn.gait.domain import DEFAULT_DOMAIN, Domain
 from planlearn.gait.domain_parser import load_domain
-from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome, hill_climb
+from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome
+from planlearn.gait.optimizers import SearchSettings, run_optimizer
 from planlearn.gait.parameter_space import ParameterSpace
 from planlearn.gait.planner import LoopPlan, find_loop_plan
 from planlearn.gait.realism import RealismConfig
@@ -51,11 +53,22 @@ class GaitConfig:
     perturb_sd: float = 0.0  # per-attempt random perturbation of mass and friction (relative sd)
     hill: HillClimbConfig = field(default_factory=HillClimbConfig)
     realism: RealismConfig = field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt (off)
+    optimizer: str = "hill-climb"  # the learner, by its name in gait.optimizers.OPTIMIZERS (max_trials: hill's)
+    # The first trial's parameters by name (the free ones of the space; e.g. the best of a run on another robot:
+    # ``gait learn --init-from run.json``); None: the learner's own first point.
+    start: tuple[tuple[str, float], ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)
+        # recorded only when not the defaults, so files written before these existed still resume
         if not self.realism.enabled:
-            del d["realism"]  # recorded only when on, so files written before the realism existed still resume
+            del d["realism"]
+        if self.optimizer == "hill-climb":
+            del d["optimizer"]
+        if self.start is None:
+            del d["start"]
+        else:
+            d["start"] = dict(self.start)
         return d
 
 
@@ -130,6 +143,19 @@ def build_runner(config: GaitConfig, seed: int) -> tuple[ParameterSpace, PlanCon
     return space, runner
 
 
+def start_point(space: ParameterSpace, params: Mapping[str, float]) -> np.ndarray:
+    """The free parameters of ``params`` (a run's ``best_params``) as a point of ``space``; a ValueError naming
+    what is missing or infeasible."""
+    missing = [n for n in space.free if n not in params]
+    if missing:
+        raise ValueError(f"the start lacks {len(missing)} free parameter(s) of this space: {', '.join(missing[:3])}"
+                         + (" …" if len(missing) > 3 else ""))  # fmt: skip
+    x = space.from_assignment(params)
+    if not space.is_feasible(x):
+        raise ValueError("the start is outside this space's constraints (learned with another domain or settings?)")
+    return x
+
+
 def run_attempt(seed: int, config: GaitConfig, on_trial: Callable[[Trial], None] | None = None) -> AttemptRecord:
     t0 = time.perf_counter()
     space, runner = build_runner(config, seed)
@@ -138,7 +164,10 @@ def run_attempt(seed: int, config: GaitConfig, on_trial: Callable[[Trial], None]
     def evaluate(x: np.ndarray) -> TrialOutcome:
         return runner.run(space.to_assignment(x))
 
-    result: ClimbResult = hill_climb(space, evaluate, np.random.default_rng([seed, 0]), config.hill, on_trial)
+    start = None if config.start is None else tuple(map(float, start_point(space, dict(config.start))))
+    settings = SearchSettings(config.hill.max_trials, config.hill, start)
+    # the hill climber through the registry is Algorithm 2 with default_rng([seed, 0]), as before it was there
+    result: ClimbResult = run_optimizer(config.optimizer, space, evaluate, seed, settings, on_trial)
     return AttemptRecord(
         seed=seed,
         success=result.success,

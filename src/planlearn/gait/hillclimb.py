@@ -81,10 +81,12 @@ def hill_climb(
     rng: np.random.Generator,
     config: HillClimbConfig = HillClimbConfig(),
     on_trial: Callable[[Trial], None] | None = None,
+    start: np.ndarray | None = None,
 ) -> ClimbResult:
-    """Run trials until one succeeds or the budget is spent; the best point found is returned."""
+    """Run trials until one succeeds or the budget is spent; the best point found is returned. The first trial is
+    at ``start`` when given (e.g. the best point learned on another robot), else at a uniform feasible point."""
     sigma = config.noise_frac * (np.asarray(space.upper) - np.asarray(space.lower))
-    candidate, redraws = space.sample_feasible(rng), 0
+    candidate, redraws = (space.sample_feasible(rng) if start is None else np.asarray(start, dtype=float)), 0
     # The climb perturbs the best of the current climb; a restart begins a new climb, while the
     # attempt keeps reporting the best point of all its climbs.
     climb_best: np.ndarray | None = None

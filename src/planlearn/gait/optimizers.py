@@ -47,6 +47,18 @@ class SearchSettings:
 
     max_trials: int = 150
     hill: HillClimbConfig = field(default_factory=HillClimbConfig)  # the hill climber's (its max_trials replaced)
+    # The first trial's point (a feasible point of the space: e.g. the best learned on another robot, to transfer
+    # it); None: each learner's own first point. Every learner starts there and goes on as it would.
+    start: tuple[float, ...] | None = None
+
+    def start_point(self, space: SearchSpace) -> np.ndarray | None:
+        """``start`` as an array, checked against the space (one line naming the problem)."""
+        if self.start is None:
+            return None
+        x = np.asarray(self.start, dtype=float)
+        if x.shape != np.asarray(space.lower).shape or not space.is_feasible(x):
+            raise OptionError(f"the start point ({len(x)} values) is not a feasible point of this search space")
+        return x
 
 
 class Proposer(Protocol):
@@ -106,14 +118,17 @@ def _rejecting(space: SearchSpace, draw: Callable[[], np.ndarray], rng: np.rando
 # ---- the learners -------------------------------------------------------------------------------------------
 def _hill_climb(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
     config = dataclasses.replace(s.hill, max_trials=s.max_trials)
-    return hill_climb(space, evaluate, rng_of(seed), config, on_trial)
+    return hill_climb(space, evaluate, rng_of(seed), config, on_trial, start=s.start_point(space))
 
 
 class _Uniform:
-    def __init__(self, space: SearchSpace, rng: np.random.Generator) -> None:
-        self.space, self.rng = space, rng
+    def __init__(self, space: SearchSpace, rng: np.random.Generator, start: np.ndarray | None = None) -> None:
+        self.space, self.rng, self.start = space, rng, start
 
     def ask(self) -> tuple[np.ndarray, int]:
+        if self.start is not None:
+            first, self.start = self.start, None
+            return first, 0
         return np.asarray(self.space.sample_feasible(self.rng), dtype=float), 0
 
     def tell(self, x: np.ndarray, outcome: TrialOutcome) -> None:
@@ -121,33 +136,40 @@ class _Uniform:
 
 
 def _random(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
-    return drive(space, _Uniform(space, rng_of(seed)), evaluate, s.max_trials, on_trial)
+    return drive(space, _Uniform(space, rng_of(seed), s.start_point(space)), evaluate, s.max_trials, on_trial)
 
 
 class _CMA:
     """pycma in the unit cube (each parameter scaled by its bound width, so one step size fits all), started
     from a uniform feasible point with the library's default step (a quarter of each width); a generation is told
     once all its members have had their trial (fitness: minus the distance walked). When pycma's own termination
-    criteria stop it (a collapsed step, flat fitness), it restarts from a fresh uniform feasible point."""
+    criteria stop it (a collapsed step, flat fitness), it restarts from a fresh uniform feasible point. With a start
+    point the first run is centred there and its first trial is the point itself."""
 
-    def __init__(self, space: SearchSpace, rng: np.random.Generator) -> None:
+    def __init__(self, space: SearchSpace, rng: np.random.Generator, start: np.ndarray | None = None) -> None:
         self.space, self.rng = space, rng
         self.lower = np.asarray(space.lower, float)
         width = np.asarray(space.upper, float) - self.lower
         self.width = np.where(width > 0, width, 1.0)
         self.restarts = 0
-        self._start()
+        self.first = start  # asked first, as is, then told like any member of the first generation
+        self._start(start)
 
-    def _start(self) -> None:
+    def _start(self, centre: np.ndarray | None = None) -> None:
         import cma  # type: ignore[import-untyped]  # pycma ships no type hints
 
-        start = (np.asarray(self.space.sample_feasible(self.rng), float) - self.lower) / self.width
+        x0 = self.space.sample_feasible(self.rng) if centre is None else centre
+        start = (np.asarray(x0, float) - self.lower) / self.width
         options = {"bounds": [0.0, 1.0], "seed": library_seed(self.rng), "verbose": -9, "verb_log": 0}
         self.es = cma.CMAEvolutionStrategy(np.clip(start, 0.0, 1.0), 0.25, options)
         self.told: list[tuple[np.ndarray, float]] = []
         self.last: tuple[np.ndarray, np.ndarray] | None = None
 
     def ask(self) -> tuple[np.ndarray, int]:
+        if self.first is not None:  # told in CMA-ES's coordinates, as the uniform fallback is
+            first, self.first = self.first, None
+            return first, 0
+
         def draw() -> np.ndarray:
             u = np.asarray(self.es.ask(1)[0], float)  # pycma keeps every asked point for its tell
             x = self.lower + u * self.width
@@ -171,14 +193,20 @@ class _CMA:
 
 
 def _cma_es(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
-    return drive(space, _CMA(space, rng_of(seed)), evaluate, s.max_trials, on_trial)
+    return drive(space, _CMA(space, rng_of(seed), s.start_point(space)), evaluate, s.max_trials, on_trial)
 
 
 class _Optuna:
     """An optuna study in memory, asked one trial at a time (``study.ask``/``study.tell``); a rejected candidate is
     told as failed, which the samplers leave out of their model."""
 
-    def __init__(self, space: SearchSpace, rng: np.random.Generator, make_sampler: Callable[[int], Any]) -> None:
+    def __init__(
+        self,
+        space: SearchSpace,
+        rng: np.random.Generator,
+        make_sampler: Callable[[int], Any],
+        start: np.ndarray | None = None,
+    ) -> None:
         import optuna
 
         optuna.logging.set_verbosity(optuna.logging.ERROR)
@@ -189,6 +217,8 @@ class _Optuna:
             f"x{i:02d}": dist(float(lo), float(hi)) for i, (lo, hi) in enumerate(self._bounds())
         }
         self.trial: Any = None
+        if start is not None:  # optuna asks an enqueued trial first, with exactly these values
+            self.study.enqueue_trial(dict(zip(self.distributions, map(float, start), strict=True)))
 
     def _bounds(self) -> Iterable[tuple[float, float]]:
         return zip(np.asarray(self.space.lower, float), np.asarray(self.space.upper, float), strict=True)
@@ -210,14 +240,14 @@ class _Optuna:
 def _tpe(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
     import optuna
 
-    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.TPESampler(seed=k))
+    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.TPESampler(seed=k), s.start_point(space))
     return drive(space, proposer, evaluate, s.max_trials, on_trial)
 
 
 def _gp(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
     import optuna
 
-    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.GPSampler(seed=k))
+    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.GPSampler(seed=k), s.start_point(space))
     return drive(space, proposer, evaluate, s.max_trials, on_trial)
 
 
