@@ -94,7 +94,11 @@ def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     small = VideoConfig(width=160, height=120, fps=10, hold_end_s=0.0)
     rover = record_terrain_run(field, "always-forward", out / "rover.gif", max_actions=2, video=small)
     traced = record_terrain_run(field, "always-forward", None, max_actions=2)
-    assert rover.video is not None
+    from planlearn.terrain.control.envisage import EnvisageConfig
+
+    quick = EnvisageConfig(budget=2)
+    envisaged = record_terrain_run(field, "envisage", out / "envisage.gif", max_actions=1, video=small, envisage=quick)
+    assert rover.video is not None and envisaged.video is not None
     return out, {
         "gait": [gait.video.frames, gait.video.width, gait.video.height, gait.video.fps, gait.video.sim_s],
         "gait_same": gait.outcome == plain,
@@ -102,6 +106,7 @@ def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
         "rover_exact": rover.replay_exact,
         "rover_same": rover.poses == traced.poses and rover.outcome == traced.outcome,
         "rover_json": rover.to_json() == traced.to_json(),
+        "envisage": envisaged.video.frames,
     }
 
 
@@ -131,6 +136,22 @@ def test_terrain_run_gif_has_frames_within_each_action(filmed: tuple[Path, dict]
     assert sim_s == pytest.approx(2.0)
     assert frames == 21  # 10 per simulated second over two one-second actions, plus frame 0
     assert _gif_frames_and_size(out / "rover.gif") == (21, (160, 120))
+
+
+@pytest.mark.slow
+def test_the_envisaging_rover_is_filmed_with_its_own_map_as_an_inset(filmed: tuple[Path, dict]) -> None:
+    from PIL import Image
+
+    out, info = filmed
+    assert info["envisage"] == 11  # one one-second action at 10 frames a second, plus frame 0
+    with Image.open(out / "envisage.gif") as gif:
+        gif.seek(10)
+        frame = np.asarray(gif.convert("RGB"))
+    # the inset's white border at the top right, the map's cells inside it (not the sky behind): at 160 × 120 the
+    # 12 × 12 field is 3 px a post, in a 36 px square 8 px + the border from the corner
+    assert (frame[9, -45:-11] > 230).all(), "the inset's border"
+    inside = frame[10:46, -46:-10].reshape(-1, 3)
+    assert len({tuple(p) for p in inside}) >= 2, "the map: seen posts and unseen ones"
 
 
 def test_a_terrain_run_is_the_evaluations_run(tmp_path: Path) -> None:

@@ -29,7 +29,10 @@ PY = ".venv/bin/python -m planlearn.bench"
 # envisage: the tree its prior, and its online identification on (a row without it follows)
 COMPARED: tuple[str, ...] = ("envisage", "tree", "always-forward", "instructor")
 GAP = WorldPhysics(friction_scale=0.8, mass_scale=1.15, actuation_noise=0.05)  # the figures
-HELD_OUT_SEED = 5000
+# 30 fields from 5600, never used in development (5000–5009, the first table's, were used to develop envisage's
+# online identification of friction and mass, and 5200–5219 to check it)
+HELD_OUT_SEED = 5600
+N_FIELDS = 30
 TREE_FIELDS, TREE_SEED = 40, 10000
 TREE_PARAMS: Mapping[str, Any] = {"min_samples_leaf": 5, "ccp_alpha": 0.0}  # the recipe's scikit-learn settings
 
@@ -67,7 +70,7 @@ def bench_reality_gap(
     work: Path,
     workers: int = 2,
     controllers: Sequence[str] = COMPARED,  # names of the controller registry
-    n_fields: int = 10,
+    n_fields: int = N_FIELDS,
     seed: int = HELD_OUT_SEED,
     gap: WorldPhysics = GAP,
     model: Path | None = None,

@@ -196,6 +196,7 @@ def film_evaluation(args: argparse.Namespace, todo: list[FieldSource], model: Tr
             run = record_terrain_run(
                 source.load(), controller, path, model=model, instructor=instructor_config(args),
                 seed=args.random_seed, field_id=source.field_id, video=video_config(args),
+                envisage=envisage_config(args),
             )  # fmt: skip
         except NoPathError as exc:
             print(f"{path}: not written: {exc}")
@@ -218,7 +219,7 @@ def cmd_video(args: argparse.Namespace) -> int:
     model = load_tree(args.model)
     run = record_terrain_run(source.load(), args.controller, args.out, model=model, instructor=instructor_config(args),
                              seed=args.random_seed, field_id=source.field_id, max_actions=args.max_actions,
-                             video=video_config(args))  # fmt: skip
+                             video=video_config(args), envisage=envisage_config(args))  # fmt: skip
     assert run.video is not None
     say_video(run.video, f"{run.controller} on {source.field_id}: {run.outcome.status.value} after "
                          f"{len(run.actions)} actions, advanced {run.outcome.progress_m:.2f} m")  # fmt: skip
@@ -346,5 +347,6 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
     p.add_argument("--max-actions", type=positive_int, default=None, help="stop after this many actions")
     add_instructor_options(p)
+    add_envisage_options(p)
     add_video_config_options(p)
     p.set_defaults(handler=cmd_video)

@@ -23,13 +23,16 @@ from planlearn.gait.robot import Biped, BipedConfig
 from planlearn.sim import require_names
 from planlearn.sim.render import FollowCamera
 from planlearn.sim.simulation import STATE_SPEC
+from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
 from planlearn.terrain.control.evaluate import path_json
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import ActionSequence, Policy, PolicyOptions, drive_run, make_controller
 from planlearn.terrain.learning.features import FeatureConfig
 from planlearn.terrain.learning.trees import TreeModel
+from planlearn.terrain.world.mapping import TerrainMap
 from planlearn.terrain.world.rover import Outcome, Pose, Rover, RoverConfig, RoverSnapshot
 from planlearn.terrain.world.stepfield import StepField
+from planlearn.viz.map_inset import map_image, paste_top_right
 from planlearn.viz.video import BIPED_CAMERA, ROVER_CAMERA, VideoConfig, VideoInfo, VideoRecorder
 
 DEFAULT_VIDEO = VideoConfig()  # frozen: one shared default
@@ -162,6 +165,7 @@ def record_terrain_run(
     max_actions: int | None = None,
     video: VideoConfig = DEFAULT_VIDEO,
     camera: FollowCamera = ROVER_CAMERA,
+    envisage: EnvisageConfig | None = None,
 ) -> TerrainRun:
     """Drive ``controller`` on ``field`` until the run ends (or ``max_actions``); film it to ``out`` (``None``: only
     trace the poses, no GL needed).
@@ -172,15 +176,17 @@ def record_terrain_run(
     of action names, or a callable ``policy(rover) -> action``. The rover runs each one-second action in one call;
     to show frames within it, the action is replayed from the snapshot taken before it on a second ``MjData`` of
     the same model, step by step, which reproduces the rover's physics bit for bit (``replay_exact`` checks it).
+    ``"envisage"`` (its settings: ``envisage``) is filmed with its own map as an inset, growing as it drives.
     """
     rover = Rover(field, rover_config or RoverConfig())
-    options = PolicyOptions(model, instructor or InstructorConfig(), features or FeatureConfig(), seed, field_id)
+    options = PolicyOptions(model, instructor or InstructorConfig(), features or FeatureConfig(), seed, field_id,
+                            envisage or EnvisageConfig())  # fmt: skip
     name, policy = _policy(controller, rover, options)
     start = rover.reset()
     if out is None:
         run = drive_run(rover, policy, start, max_actions=max_actions)
         return TerrainRun(name, run.actions, run.poses, run.final, run.start, run.outcomes)
-    film = _RunFilm(rover, name, out, video, camera)
+    film = _RunFilm(rover, name, out, video, camera, policy.map if isinstance(policy, EnvisagePolicy) else None)
     try:
         film.recorder.observe(rover.sim.data)
         run = drive_run(rover, policy, start, on_action=film.on_action, max_actions=max_actions)
@@ -194,14 +200,29 @@ class _RunFilm:
     """The frames of a terrain run: each action replayed step by step on a shadow ``MjData`` from the snapshot
     taken before it (the rover applies a whole action in one call)."""
 
-    def __init__(self, rover: Rover, name: str, out: str | Path, video: VideoConfig, camera: FollowCamera) -> None:
-        self.rover, self.name = rover, name
+    def __init__(
+        self,
+        rover: Rover,
+        name: str,
+        out: str | Path,
+        video: VideoConfig,
+        camera: FollowCamera,
+        terrain_map: TerrainMap | None = None,
+    ) -> None:
+        self.rover, self.name, self.map = rover, name, terrain_map
         self.actions: list[str] = []
         self.exact = True
         model = rover.sim.model
         (self._chassis,) = require_names(model, mujoco.mjtObj.mjOBJ_BODY, ["chassis"])
         self._shadow = mujoco.MjData(model)
-        self.recorder = VideoRecorder(out, model, camera, video, self._caption)
+        overlay = self._map_inset if terrain_map is not None else None
+        self.recorder = VideoRecorder(out, model, camera, video, self._caption, overlay)
+
+    def _map_inset(self, frame: np.ndarray, data: mujoco.MjData) -> np.ndarray:
+        """The rover's own map so far (it is updated at each decision), about a third of the frame tall."""
+        assert self.map is not None
+        xy = (float(data.xpos[self._chassis, 0]), float(data.xpos[self._chassis, 1]))
+        return paste_top_right(frame, map_image(self.map, xy, frame.shape[0] // 3))
 
     def _caption(self, data: mujoco.MjData) -> str:
         x = float(data.xpos[self._chassis, 0]) - self.rover.start_x_m

@@ -124,12 +124,14 @@ class VideoRecorder:
         camera: FollowCamera,
         config: VideoConfig = VideoConfig(),
         caption: Callable[[mujoco.MjData], str] | None = None,
+        overlay: Callable[[np.ndarray, mujoco.MjData], np.ndarray] | None = None,
     ) -> None:
         if Path(out).suffix.lower() not in VIDEO_SUFFIXES:  # before the GL context, which takes a while
             raise ValueError(f"{out}: a video must end in {' or '.join(VIDEO_SUFFIXES)}")
         self.config = config
         self.fps = config.frame_rate(out)
         self.caption = caption if config.caption else None
+        self.overlay = overlay  # drawn on every rendered frame after the caption (e.g. the rover's own map)
         self._renderer = Renderer(model, camera, config.frame)
         try:
             self._writer = VideoWriter(out, config.width, config.height, self.fps, config.crf)
@@ -151,6 +153,8 @@ class VideoRecorder:
         self.rendered += 1
         if self.caption is not None:
             frame = _caption(frame, self.caption(data))
+        if self.overlay is not None:
+            frame = self.overlay(frame, data)
         return frame
 
     def _write(self, frame: np.ndarray, copies: int = 1) -> None:
