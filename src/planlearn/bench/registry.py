@@ -25,6 +25,7 @@ from planlearn.bench import (
     terrain_envisage,
     terrain_gap,
     terrain_mapping,
+    terrain_nist,
     terrain_scene,
     video,
 )
@@ -95,6 +96,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-reality-gap": _with_workdir(terrain_gap.bench_reality_gap, "terrain-gap"),
         "terrain-envisage-settings": _with_workdir(terrain_envisage.bench_settings, "terrain-mix"),
         "terrain-envisage": _with_workdir(terrain_envisage.bench_envisage, "terrain-mix"),
+        "terrain-nist-fields": _with_workdir(terrain_nist.bench_nist_fields, "terrain-mix"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
     }

@@ -134,6 +134,17 @@ def _tag(patterns: tuple[str, ...]) -> str:
     return "+".join(patterns)
 
 
+# Ten hand-made NIST-style fields (uniform random posts, stairs, hills, a cross slope, pinnacles, a saddle, a trench,
+# a chicane), shipped with the package: fields no generator produced, to test on (docs/terrain.md).
+HAND_MADE_DIR = Path(__file__).resolve().parent / "fields" / "nist"
+
+
+def hand_made_sources() -> list[FieldSource]:
+    """The hand-made NIST-style fields, by name (``nist/stair-up`` …), in name order."""
+    paths = sorted(HAND_MADE_DIR.glob("*.csv"), key=lambda p: p.stem)
+    return [FieldSource(f"nist/{p.stem}", path=str(p)) for p in paths]
+
+
 def sources_from_files(paths: Sequence[str | Path], post_width_m: float = DEFAULT_POST_WIDTH_M) -> list[FieldSource]:
     """One source per CSV; the id is the path as given (unique per run)."""
     return [FieldSource(str(p), path=str(p), post_width_m=post_width_m) for p in dict.fromkeys(map(str, paths))]

@@ -1,0 +1,38 @@
+"""The hand-made NIST-style fields (issue 10): ten fields no generator produced — uniform random posts, stairs,
+hills, a cross slope, pinnacles, a saddle, a trench, a chicane (``terrain/world/fields/nist``) — driven by envisage
+(its default settings, the mix-trained tree as its prior), that tree, the full-knowledge instructor and
+always-forward. ``python -m planlearn.bench --only terrain-nist-fields``; the tree comes from the pattern-mix
+recipe's work directory (``runs/terrain-mix``), run first if it is not there.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from planlearn.bench.terrain_envisage import PY, mix_tree
+from planlearn.terrain.control.evaluate import evaluate
+from planlearn.terrain.world.sources import hand_made_sources
+
+CONTROLLERS = ("envisage", "tree", "instructor", "always-forward")
+
+
+def bench_nist_fields(work: Path, workers: int = 2, model: Path | None = None) -> str:
+    """Each controller on each hand-made field: its outcome per field and its successes in all."""
+    tree, path = mix_tree(work, workers, model)
+    sources = hand_made_sources()
+    result = evaluate(sources, tree, CONTROLLERS, workers=workers)
+    rows = []
+    for entry in result["fields"]:
+        runs = entry["controllers"]
+        cells = " | ".join("✓" if runs[c]["outcome"] == "success" else runs[c]["reason"] for c in CONTROLLERS)
+        rows.append(f"| `{entry['field']}` | {cells} |")
+    totals = " | ".join(f"**{result['summary'][c]['successes']}/{len(sources)}**" for c in CONTROLLERS)
+    return (
+        f"## Terrain: {len(sources)} hand-made NIST-style fields\n\n"
+        f"Command: `{PY} --only terrain-nist-fields` (the tree: `{path}`, {tree.n_leaves} leaves, envisage's prior "
+        "too; the fields: `src/planlearn/terrain/world/fields/nist/*.csv`, each file says what it is)\n\n"
+        f"| field | {' | '.join(CONTROLLERS)} |\n|---|{'---|' * len(CONTROLLERS)}\n"
+        + "\n".join(rows)
+        + f"\n| all | {totals} |\n\n"
+        "✓: crossed; otherwise the run's end (`no-path`: the instructor's search found none).\n"
+    )
