@@ -65,6 +65,35 @@ class ClimbResult:
     restarts: int = 0
 
 
+class TrialLog:
+    """An attempt's trials as they run: the history, the best point and distance so far, the ``on_trial`` callback
+    — the bookkeeping every learner shares (the hill climber here, the ask/tell learners of ``gait.optimizers``)."""
+
+    def __init__(self, on_trial: Callable[[Trial], None] | None = None) -> None:
+        self.on_trial = on_trial
+        self.history: list[Trial] = []
+        self.best: np.ndarray | None = None
+        self.best_distance = -np.inf
+
+    def add(self, x: np.ndarray, outcome: TrialOutcome, redraws: int) -> Trial:
+        """Record one trial at ``x`` (``redraws``: infeasible candidates re-drawn before it)."""
+        if outcome.distance_m > self.best_distance:
+            self.best, self.best_distance = x, outcome.distance_m
+        trial = Trial(len(self.history) + 1, tuple(map(float, x)), outcome, float(self.best_distance), redraws)
+        self.history.append(trial)
+        if self.on_trial is not None:
+            self.on_trial(trial)
+        return trial
+
+    def result(self, restarts: int = 0) -> ClimbResult:
+        """The attempt's result: a success at its last trial, else the best point of the budget spent."""
+        last = self.history[-1] if self.history else None
+        if last is not None and last.outcome.success:
+            return ClimbResult(True, last.index, float(self.best_distance), last.params, tuple(self.history), restarts)
+        params = () if self.best is None else tuple(map(float, self.best))
+        return ClimbResult(False, len(self.history), float(self.best_distance), params, tuple(self.history), restarts)
+
+
 def _perturb(
     space: SearchSpace, best: np.ndarray, sigma: np.ndarray, rng: np.random.Generator, max_redraws: int
 ) -> tuple[np.ndarray, int]:
@@ -91,28 +120,20 @@ def hill_climb(
     # attempt keeps reporting the best point of all its climbs.
     climb_best: np.ndarray | None = None
     climb_distance = 0.0
-    best, best_distance = candidate, -np.inf
     since_improvement, restarts = 0, 0
-    history: list[Trial] = []
-    for index in range(1, config.max_trials + 1):
+    log = TrialLog(on_trial)
+    for _ in range(config.max_trials):
         outcome = evaluate(candidate)
         if climb_best is None or outcome.distance_m > climb_distance:
             climb_best, climb_distance, since_improvement = candidate, outcome.distance_m, 0
         else:
             since_improvement += 1
-        if outcome.distance_m > best_distance:
-            best, best_distance = candidate, outcome.distance_m
-        trial = Trial(index, tuple(map(float, candidate)), outcome, float(best_distance), redraws)
-        history.append(trial)
-        if on_trial is not None:
-            on_trial(trial)
+        log.add(candidate, outcome, redraws)
         if outcome.success:
-            return ClimbResult(True, index, float(best_distance), trial.params, tuple(history), restarts)
+            break
         if config.restart_after is not None and since_improvement >= config.restart_after:
             candidate, redraws = space.sample_feasible(rng), 0
             climb_best, since_improvement, restarts = None, 0, restarts + 1
             continue
         candidate, redraws = _perturb(space, climb_best, sigma, rng, config.max_redraws)
-    return ClimbResult(
-        False, config.max_trials, float(best_distance), tuple(map(float, best)), tuple(history), restarts
-    )
+    return log.result(restarts)

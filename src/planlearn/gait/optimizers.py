@@ -34,7 +34,15 @@ from typing import Any, Protocol
 import numpy as np
 
 from planlearn.errors import MissingDependencyError, OptionError
-from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, SearchSpace, Trial, TrialOutcome, hill_climb
+from planlearn.gait.hillclimb import (
+    ClimbResult,
+    HillClimbConfig,
+    SearchSpace,
+    Trial,
+    TrialLog,
+    TrialOutcome,
+    hill_climb,
+)
 
 MAX_REDRAWS = 10_000
 Evaluate = Callable[[np.ndarray], TrialOutcome]
@@ -84,22 +92,15 @@ def drive(
     space: SearchSpace, proposer: Proposer, evaluate: Evaluate, max_trials: int, on_trial: OnTrial
 ) -> ClimbResult:
     """Ask, run the trial, tell, until a trial succeeds or the budget is spent (the hill climber's protocol)."""
-    best, best_distance = None, -np.inf
-    history: list[Trial] = []
-    for index in range(1, max_trials + 1):
+    log = TrialLog(on_trial)
+    for _ in range(max_trials):
         x, redraws = proposer.ask()
         outcome = evaluate(x)
-        if outcome.distance_m > best_distance:
-            best, best_distance = x, outcome.distance_m
-        trial = Trial(index, tuple(map(float, x)), outcome, float(best_distance), redraws)
-        history.append(trial)
-        if on_trial is not None:
-            on_trial(trial)
+        log.add(x, outcome, redraws)
         if outcome.success:
-            return ClimbResult(True, index, float(best_distance), trial.params, tuple(history), _restarts(proposer))
+            break
         proposer.tell(x, outcome)
-    params = () if best is None else tuple(map(float, best))
-    return ClimbResult(False, max_trials, float(best_distance), params, tuple(history), _restarts(proposer))
+    return log.result(_restarts(proposer))
 
 
 def _restarts(proposer: Proposer) -> int:
