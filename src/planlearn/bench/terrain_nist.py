@@ -13,25 +13,25 @@ from planlearn.bench.terrain_envisage import PY, mix_tree
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.world.sources import hand_made_sources
 
-CONTROLLERS = ("envisage", "tree", "instructor", "always-forward")
+DRIVEN = ("envisage", "tree", "instructor", "always-forward")
 
 
 def bench_nist_fields(work: Path, workers: int = 2, model: Path | None = None) -> str:
     """Each controller on each hand-made field: its outcome per field and its successes in all."""
     tree, path = mix_tree(work, workers, model)
     sources = hand_made_sources()
-    result = evaluate(sources, tree, CONTROLLERS, workers=workers)
+    result = evaluate(sources, tree, DRIVEN, workers=workers)
     rows = []
     for entry in result["fields"]:
         runs = entry["controllers"]
-        cells = " | ".join("✓" if runs[c]["outcome"] == "success" else runs[c]["reason"] for c in CONTROLLERS)
+        cells = " | ".join("✓" if runs[c]["outcome"] == "success" else runs[c]["reason"] for c in DRIVEN)
         rows.append(f"| `{entry['field']}` | {cells} |")
-    totals = " | ".join(f"**{result['summary'][c]['successes']}/{len(sources)}**" for c in CONTROLLERS)
+    totals = " | ".join(f"**{result['summary'][c]['successes']}/{len(sources)}**" for c in DRIVEN)
     return (
         f"## Terrain: {len(sources)} hand-made NIST-style fields\n\n"
         f"Command: `{PY} --only terrain-nist-fields` (the tree: `{path}`, {tree.n_leaves} leaves, envisage's prior "
         "too; the fields: `src/planlearn/terrain/world/fields/nist/*.csv`, each file says what it is)\n\n"
-        f"| field | {' | '.join(CONTROLLERS)} |\n|---|{'---|' * len(CONTROLLERS)}\n"
+        f"| field | {' | '.join(DRIVEN)} |\n|---|{'---|' * len(DRIVEN)}\n"
         + "\n".join(rows)
         + f"\n| all | {totals} |\n\n"
         "✓: crossed; otherwise the run's end (`no-path`: the instructor's search found none).\n"
