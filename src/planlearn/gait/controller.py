@@ -111,7 +111,7 @@ class PlanController:
         targets, speeds = self._joint_commands(step, assignment)
         b.command(targets, speeds)
         joints = tuple(targets)
-        self._wait(lambda: b.at_targets(cfg.joint_tol, joints), cfg.move_timeout_s)
+        self._wait(lambda: b.at_targets(cfg.joint_tol, joints), cfg.move_timeout_s, joints)
 
     def _gates_hold(self, gates: tuple[Literal, ...], assignment: Mapping[str, float]) -> bool:
         left, right = self.biped.foot_forces()
@@ -144,25 +144,36 @@ class PlanController:
                 speeds[j] = min(max(speeds[j], 1e-3), b.config.max_speed)
         return targets, speeds
 
-    def _wait(self, done: Callable[[], bool], timeout_s: float) -> None:
-        b, _cfg = self.biped, self.config
-        start = b.time
+    def _wait(self, done: Callable[[], bool], timeout_s: float, ramping: tuple[str, ...] = ()) -> None:
+        """Tick until ``done()`` or ``timeout_s``, checking the trial's end before each test.
+
+        ``done()`` must imply that the ``ramping`` joints' setpoints have reached their goals; it is then
+        not asked before the tick at which they can first have (:meth:`Biped.ramp_ticks`). Asking earlier
+        would only ever answer no, so the trial is the same tick for tick, with less Python per tick.
+        """
+        b = self.biped
+        ready = b.ramp_ticks(ramping) if ramping else 0
+        start, k = b.time, 0
         while True:
-            self._check()
-            if done() or b.time - start >= timeout_s:
+            now = self._check()
+            if (k >= ready and done()) or now - start >= timeout_s:
                 return
             b.tick()
+            k += 1
 
-    def _check(self) -> None:
+    def _check(self) -> float:
+        """End the trial (raise) on a physics failure, a fall, the target held or the time limit; else the time."""
         b, cfg = self.biped, self.config
         why = b.failure()
         if why is not None:
             raise _TrialEnd(f"physics: {why}")
         if b.fallen():
             raise _TrialEnd("fall")
+        now = b.time
         if self._target_time is None and b.progress() >= cfg.target_m:
-            self._target_time = b.time
-        if self._target_time is not None and b.time - self._target_time >= cfg.settle_s:
+            self._target_time = now
+        if self._target_time is not None and now - self._target_time >= cfg.settle_s:
             raise _TrialEnd("target")
-        if b.time >= cfg.time_limit_s:
+        if now >= cfg.time_limit_s:
             raise _TrialEnd("time limit")
+        return now

@@ -16,7 +16,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from planlearn.gait.realism import AX12_UNIT, Realism, RealismConfig, RealismSnapshot
+from planlearn.gait.realism import Realism, RealismConfig, RealismSnapshot
+from planlearn.gait.servos import AX12_MAX_SPEED, AX12_STALL_TORQUE, ax12_kp, configure_servos, ramp_tick, ramp_ticks
 from planlearn.sim import Sim, Snapshot, load_model, require_names
 
 MODELS = Path(__file__).resolve().parent / "models"
@@ -48,15 +49,6 @@ QUANTITY_JOINTS: dict[str, tuple[tuple[str, float], ...]] = {
 }
 # Force(s) is the sum of the four corner sensors of pad s, in N.
 QUANTITY_SENSORS: dict[str, tuple[str, ...]] = {f"Force({s})": PAD_SENSORS[s] for s in SIDES}
-
-# Dynamixel AX-12 at 12 V (Robotis e-manual): stall torque 1.5 N m, no-load speed 59 rpm.
-AX12_STALL_TORQUE = 1.5
-AX12_MAX_SPEED = 59.0 * 2.0 * math.pi / 60.0  # 6.18 rad/s
-
-
-def ax12_kp(compliance_slope: int) -> float:
-    """P gain (N m/rad) of an AX-12 whose torque reaches stall over ``compliance_slope`` position units."""
-    return AX12_STALL_TORQUE / (compliance_slope * AX12_UNIT)
 
 
 @dataclass(frozen=True)
@@ -130,7 +122,8 @@ class Biped:
                 f"control period {config.control_period} s is not a whole number of "
                 f"{model.opt.timestep} s physics steps"
             )
-        self._configure_servos()
+        props = {f"dof_{f}": getattr(config, f) for f in ("armature", "damping", "frictionloss")}
+        configure_servos(model, self._act, self.sim.joint_dof_index(JOINTS), config.kp, config.max_torque, props)
         self._nominal_mass = model.body_mass.copy()
         self._nominal_inertia = model.body_inertia.copy()
         self._nominal_friction = model.geom_friction.copy()
@@ -139,6 +132,12 @@ class Biped:
         n = len(JOINTS)
         self._target, self._setpoint = self._stand.copy(), self._stand.copy()
         self._speed = np.full(n, config.max_speed)
+        # the ramp's per-tick move and its negative (both set by _servos_changed), and its workspace
+        self._step, self._neg_step, self._scratch = np.empty(n), np.empty(n), np.empty(n)
+        self._servos_changed()
+        # live views of what every control tick reads and writes (MjData's arrays never move)
+        self._xpos, self._xmat, self._subtree_com = self.data.xpos, self.data.xmat, self.data.subtree_com
+        self._ctrl = self.data.ctrl
         self._origin = (0.0, 0.0)  # COM x and feet-midpoint x at reset
         self._settled: Snapshot | None = None
         self.realism = (  # None unless an effect is on: the default path is exactly the plain servo model
@@ -151,21 +150,6 @@ class Biped:
         self.reset()
 
     # ---- model set-up ---------------------------------------------------------------------------------
-    def _configure_servos(self) -> None:
-        c, m = self.config, self.model
-        # A position actuator's force is kp * (ctrl - q): gain (kp), bias (0, -kp, 0).
-        m.actuator_gainprm[self._act, 0] = c.kp
-        m.actuator_biasprm[self._act, 1] = -c.kp
-        m.actuator_forcerange[self._act] = (-c.max_torque, c.max_torque)
-        dofs = self.sim.joint_dof_index(JOINTS)
-        for field, value in (
-            ("dof_armature", c.armature),
-            ("dof_damping", c.damping),
-            ("dof_frictionloss", c.frictionloss),
-        ):
-            if value is not None:
-                getattr(m, field)[dofs] = value
-
     def perturb(self, mass_scale: float = 1.0, friction_scale: float = 1.0) -> None:
         """Scale every body's mass (and inertia) and every geom's friction relative to the nominal model."""
         if not (mass_scale > 0 and friction_scale > 0):
@@ -222,7 +206,13 @@ class Biped:
         self._setpoint[:] = self._stand
         self._target[:] = self._stand
         self._speed[:] = self.config.max_speed
+        self._servos_changed()
         self.data.ctrl[self._act] = self._stand
+
+    def _servos_changed(self) -> None:
+        # speeds were set: the ramp's per-tick move (computed here, not every tick)
+        np.multiply(self._speed, self.config.control_period, out=self._step)
+        np.negative(self._step, out=self._neg_step)
 
     def snapshot(self) -> BipedSnapshot:
         r = None if self.realism is None else self.realism.snapshot()
@@ -233,13 +223,14 @@ class Biped:
     def restore(self, snap: BipedSnapshot) -> None:
         self.sim.restore(snap.sim)
         self._target[:], self._setpoint[:], self._speed[:] = snap.target, snap.setpoint, snap.speed
+        self._servos_changed()
         self._origin = snap.origin
         if self.realism is not None and snap.realism is not None:
             self.realism.restore(snap.realism)
 
     @property
     def time(self) -> float:
-        return self.sim.time
+        return self.data.time  # a float already; read every control tick, so not through Sim.time
 
     # ---- commanding -----------------------------------------------------------------------------------
     def command(self, targets: Mapping[str, float], speeds: Mapping[str, float] | None = None) -> None:
@@ -252,15 +243,18 @@ class Biped:
         unknown = set(speeds) - set(targets)
         if unknown:
             raise KeyError(f"speeds given for joints without a target: {sorted(unknown)}")
-        for name, value in targets.items():
-            i = self._index(name)
-            speed = float(speeds.get(name, self.config.max_speed))
-            if not (math.isfinite(value) and math.isfinite(speed) and speed > 0):
-                raise ValueError(f"joint {name!r}: bad target {value!r} or speed {speed!r}")
-            self._target[i] = min(max(float(value), self._lo[i]), self._hi[i])
-            if self.realism is not None:  # the goal-position register's unit
-                self._target[i] = self.realism.goal(float(self._target[i]), self._lo[i], self._hi[i])
-            self._speed[i] = min(speed, self.config.max_speed)
+        try:
+            for name, value in targets.items():
+                i = self._index(name)
+                speed = float(speeds.get(name, self.config.max_speed))
+                if not (math.isfinite(value) and math.isfinite(speed) and speed > 0):
+                    raise ValueError(f"joint {name!r}: bad target {value!r} or speed {speed!r}")
+                self._target[i] = min(max(float(value), self._lo[i]), self._hi[i])
+                if self.realism is not None:  # the goal-position register's unit
+                    self._target[i] = self.realism.goal(float(self._target[i]), self._lo[i], self._hi[i])
+                self._speed[i] = min(speed, self.config.max_speed)
+        finally:  # the joints set before a bad one keep their new speeds, as before
+            self._servos_changed()
 
     def quantity_targets(self, values: Mapping[str, float]) -> dict[str, float]:
         """Joint goals that realise domain quantities; two quantities may not disagree on one joint."""
@@ -278,15 +272,20 @@ class Biped:
     def tick(self) -> None:
         """One control period: each setpoint moves toward its goal by at most speed * period, then the
         physics runs with the servos tracking the new setpoints (the AX-12's moving-speed register)."""
-        step = self._speed * self.config.control_period
-        self._setpoint += np.clip(self._target - self._setpoint, -step, step)
+        ramp_tick(self._setpoint, self._target, self._neg_step, self._step, self._scratch)
         if self.realism is None:
-            self.data.ctrl[self._act] = self._setpoint
+            self._ctrl[self._act] = self._setpoint
             self.sim.step(self._substeps)
         else:
             self.realism.before_step(self._setpoint)
             self.sim.step(self._substeps)
             self.realism.after_step()
+
+    def ramp_ticks(self, joints: tuple[str, ...]) -> int:
+        """Ticks before the named setpoints can all have reached their goals: until then
+        :meth:`setpoints_reached` (and so :meth:`at_targets`) is false for them."""
+        idx = [self._index(j) for j in joints]
+        return ramp_ticks(self._setpoint[idx], self._target[idx], self._step[idx])
 
     def run(self, seconds: float) -> None:
         for _ in range(max(1, round(seconds / self.config.control_period))):
@@ -362,10 +361,11 @@ class Biped:
         return self.data.subtree_com[self._torso].copy()
 
     def _com_x(self) -> float:
-        return float(self.data.subtree_com[self._torso, 0])
+        return self._subtree_com.item(self._torso, 0)
 
     def _feet_x(self) -> float:
-        return float(self.data.xpos[self._feet, 0].mean())
+        left, right = self._feet
+        return (self._xpos.item(left, 0) + self._xpos.item(right, 0)) / 2  # what np.mean of the two gives
 
     def forward_distance(self) -> float:
         """x travel of the centre of mass since reset, m."""
@@ -381,14 +381,14 @@ class Biped:
         Why both: falling forward carries the COM ~15 cm without a step, and a foot flung forward moves
         the feet's midpoint without the body; neither is walking. This is the score a trial should report.
         """
-        return min(self.forward_distance(), self.feet_distance())
+        return min(self._com_x() - self._origin[0], self._feet_x() - self._origin[1])  # the two distances
 
     def torso_height(self) -> float:
-        return float(self.data.xpos[self._torso, 2])
+        return self._xpos.item(self._torso, 2)
 
     def torso_tilt(self) -> float:
         """Angle between the torso's z axis and the vertical, rad."""
-        return math.acos(min(1.0, max(-1.0, float(self.data.xmat[self._torso, 8]))))
+        return math.acos(min(1.0, max(-1.0, self._xmat.item(self._torso, 8))))
 
     def fallen(self) -> bool:
         return self.torso_height() < self.config.fall_height or self.torso_tilt() > self.config.fall_tilt

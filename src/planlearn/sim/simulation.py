@@ -6,6 +6,7 @@ attribute look-ups more than ``mujoco.mj_step``; ``docs/BENCHMARKS.md`` measures
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -46,7 +47,9 @@ class Sim:
         self.data = mujoco.MjData(model)
         self._state_size = mujoco.mj_stateSize(model, STATE_SPEC)
         self._scratch = np.empty(self._state_size)
-        self._warn_base = self._warning_counts()
+        # live views for failure(), read every control tick (MjData's arrays never move)
+        self._warnings, self._qpos, self._qvel = self.data.warning.number, self.data.qpos, self.data.qvel
+        self._rebase()
         mujoco.mj_forward(model, self.data)
 
     # ---- stepping -------------------------------------------------------------------------------------
@@ -66,11 +69,23 @@ class Sim:
     def _warning_counts(self) -> np.ndarray:
         return self.data.warning.number[_BAD_INDEX]
 
+    def _rebase(self) -> None:
+        self._warn_base = self._warning_counts()
+        self._warn_seen = self._warnings.tolist()  # every count, for failure()'s quick test
+
     def failure(self) -> str | None:
         """Why the physics is no longer trustworthy since the last reset/restore, or ``None``.
 
-        Called every control tick, so it is one vectorised comparison in the common case.
+        Called every control tick, so the common case is a quick test on Python lists: no warning count has
+        changed, and the sum of qpos and qvel is finite (a NaN or infinity in either makes it non-finite).
+        Anything else (or a sum that overflows) goes to the exact test, which decides.
         """
+        quiet = self._warnings.tolist() == self._warn_seen
+        if quiet and math.isfinite(sum(self._qpos.tolist()) + sum(self._qvel.tolist())):
+            return None
+        return self._failure()
+
+    def _failure(self) -> str | None:
         counts = self._warning_counts()
         if (counts > self._warn_base).any():
             warn = _BAD_WARNINGS[int(np.argmax(counts > self._warn_base))]
@@ -89,7 +104,7 @@ class Sim:
         self._scratch[:] = snap.state
         mujoco.mj_setState(self.model, self.data, self._scratch, STATE_SPEC)
         mujoco.mj_forward(self.model, self.data)
-        self._warn_base = self._warning_counts()
+        self._rebase()
 
     def reset(self, keyframe: str | None = None) -> None:
         if keyframe is None:
@@ -98,7 +113,7 @@ class Sim:
             (key,) = require_names(self.model, mujoco.mjtObj.mjOBJ_KEY, [keyframe])
             mujoco.mj_resetDataKeyframe(self.model, self.data, key)
         mujoco.mj_forward(self.model, self.data)
-        self._warn_base = self._warning_counts()
+        self._rebase()
 
     # ---- named access ---------------------------------------------------------------------------------
     def joint_qpos_index(self, names: list[str] | tuple[str, ...]) -> np.ndarray:
