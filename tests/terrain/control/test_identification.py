@@ -62,8 +62,24 @@ def test_the_setter_writes_scales_from_the_nominal_and_back() -> None:
         ({"mass_scales": ()}, "non-empty"),
         ({"friction_scales": (1.0, 50.0)}, "friction scale"),
         ({"min_actions": -1}, "min_actions"),
+        ({"level_deg": 0.0}, "level_deg"),
     ],
 )
 def test_bad_grids_are_refused_by_name(change: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         IdentifyConfig(**change)
+
+
+def test_actions_on_a_slope_are_not_replayed() -> None:
+    # the world is slippery, but the rover reports it is tilted: the action is left out, the nominal model stays
+    from planlearn.terrain.world.sensors import Attitude
+
+    truth, model = Rover(FLAT, world=WorldPhysics(friction_scale=0.7)), Rover(FLAT)
+    identifier = PhysicsIdentifier(GRID)
+    before = truth.snapshot()
+    truth.apply("spin-left")
+    tilted = Attitude(pitch_rad=0.0, roll_rad=0.3)
+    assert identifier.update(model, before, "spin-left", truth.pose(), attitude=tilted) == NOMINAL_WORLD
+    assert identifier.replayed == 0 and not identifier.errors_m2.any()
+    identifier.update(model, before, "spin-left", truth.pose(), attitude=truth.attitude())
+    assert identifier.replayed == 1 and identifier.best == WorldPhysics(friction_scale=0.7)

@@ -78,8 +78,8 @@ class EnvisageConfig:
     model_world: WorldPhysics = NOMINAL_WORLD
     # Learn the world's friction and mass from the rover's own motion and plan with them (identification.py);
     # None: the model keeps ``model_world``. On by default: under the issue's reality gap (friction 0.8, mass
-    # 1.15, noise 5 %) it kept 20 of 20 random fields (18 without) and 9 of 20 rubble (7), and changed nothing
-    # nominal (terrain-reality-gap; ~50 ms a decision).
+    # 1.15, noise 5 %) it kept 10 of 10 development random fields (seeds 5200–; 8 without); with its level gate
+    # it left nominal runs as they were (diagonal hills 5/10 both); figures of record: terrain-reality-gap.
     identify: IdentifyConfig | None = field(default_factory=IdentifyConfig)
     imager: RangeImagerConfig = REALISTIC_IMAGER
     # The map snaps known heights to the course's height unit, as an operator knows the lumber (the generator's
@@ -213,7 +213,7 @@ class EnvisagePolicy:
         decision began, for the deadline)."""
         model = self.model_rover(rover)
         if self._identifier is not None and self._last is not None:
-            self._identifier.update(model, *self._last, tracked=rover.pose())
+            self._identifier.update(model, *self._last, tracked=rover.pose(), attitude=rover.attitude())
             model.restore(rover.snapshot())
         goal_x = self.goal_x_m(rover)
         dived, dive_actions = self._dive(model, goal_x) if self.config.prior == "dive" else (None, 0)

@@ -4,8 +4,10 @@ the friction and mass the nominal model got wrong (issue 10 §3, the reality gap
 After every action the rover knows where its tracker says it went. :class:`PhysicsIdentifier` replays that action,
 from the state it started in, in the model under each candidate physics of a small grid (friction × mass scales)
 and adds each candidate's squared pose error to its score; the model the rover plans in takes the candidate of
-least total error so far (the nominal one until ``min_actions`` actions are in, and on ties). A replay is one
-simulated action (about 6 ms), so the default grid of 8 candidates costs ~50 ms a decision.
+least total error so far (the nominal one until ``min_actions`` actions are in, and on ties). Only actions that
+begin and end level are replayed (``level_deg``): on slopes the map's model, not the physics, explains most of the
+error. A replay is one simulated action (about 6 ms), so the default grid of 8 candidates costs ~50 ms a decision
+on level ground and nothing on slopes.
 
 The score uses only what the rover senses (its tracked pose, x, y and heading) and its own commanded actions; the
 world's physics are never read. ``PhysicsSetter`` writes a candidate's scales into a compiled model in place (from
@@ -23,6 +25,7 @@ import numpy as np
 from planlearn.sim import require_names
 from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
 from planlearn.terrain.world.rover import Pose, Rover, RoverSnapshot
+from planlearn.terrain.world.sensors import Attitude
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,11 @@ class IdentifyConfig:
     # shows most in how far a spin turns, and 0.2 m per rad makes a 10° miss count like 3.5 cm.
     yaw_weight_m_per_rad: float = 0.2
     min_actions: int = 2  # replayed actions before the model may leave the nominal physics
+    # Only actions that begin and end this level (pitch and roll, from the attitude sensor) are replayed: on a
+    # slope the rover slides and tips where the map's model is least exact (unseen cells, post edges), and those
+    # errors are the map's, not the physics'. Without the gate, nominal worlds had non-nominal physics "identified"
+    # on diagonal hills (2 of 10 development fields crossed against 5 with the gate, and without identification).
+    level_deg: float = 8.0
 
     def __post_init__(self) -> None:
         for name in ("friction_scales", "mass_scales"):
@@ -46,6 +54,8 @@ class IdentifyConfig:
                 WorldPhysics(friction_scale=value) if name == "friction_scales" else WorldPhysics(mass_scale=value)
         if not (math.isfinite(self.yaw_weight_m_per_rad) and self.yaw_weight_m_per_rad >= 0):
             raise ValueError(f"IdentifyConfig.yaw_weight_m_per_rad must be ≥ 0, got {self.yaw_weight_m_per_rad!r}")
+        if not (math.isfinite(self.level_deg) and 0 < self.level_deg <= 90):
+            raise ValueError(f"IdentifyConfig.level_deg must be in (0, 90], got {self.level_deg!r}")
         if not (isinstance(self.min_actions, int) and self.min_actions >= 0):
             raise ValueError(f"IdentifyConfig.min_actions must be a whole number ≥ 0, got {self.min_actions!r}")
 
@@ -79,6 +89,10 @@ class PhysicsSetter:
         self.world = world
 
 
+def _level(attitude: Attitude | None, limit_deg: float) -> bool:
+    return attitude is None or max(abs(attitude.pitch_rad), abs(attitude.roll_rad)) <= math.radians(limit_deg)
+
+
 def pose_error_m2(a: Pose, b: Pose, yaw_weight_m_per_rad: float) -> float:
     """Squared pose difference, the heading's weighted into metres (wrapped to ±π)."""
     dyaw = math.remainder(a.yaw_rad - b.yaw_rad, math.tau)
@@ -102,13 +116,20 @@ class PhysicsIdentifier:
             return NOMINAL_WORLD
         return self.candidates[int(np.argmin(self.errors_m2))]
 
-    def update(self, model: Rover, start: RoverSnapshot, action: str, tracked: Pose) -> WorldPhysics:
+    def update(
+        self, model: Rover, start: RoverSnapshot, action: str, tracked: Pose, attitude: Attitude | None = None
+    ) -> WorldPhysics:
         """Replay ``action`` from ``start`` in ``model`` under every candidate, score them against the
-        ``tracked`` pose the world reached, and leave ``model`` with the best physics (its state is the caller's
-        to restore). Returns the best."""
+        ``tracked`` pose the world reached (and its ``attitude`` then: an action that began or ended tilted past
+        ``level_deg`` is not replayed), and leave ``model`` with the best physics (its state is the caller's to
+        restore). Returns the best."""
         if self._setter is None or self._setter.rover is not model:
             self._setter = PhysicsSetter(model)
         setter = self._setter
+        model.restore(start)
+        if not (_level(model.attitude(), self.config.level_deg) and _level(attitude, self.config.level_deg)):
+            setter.set(self.best)
+            return self.best
         for i, world in enumerate(self.candidates):
             setter.set(world)
             model.restore(start)
