@@ -21,7 +21,8 @@ def test_the_columns_are_nominal_each_part_of_the_gap_and_the_whole_gap() -> Non
 def test_the_section_runs_the_controllers_it_is_given(tmp_path: Path) -> None:
     gap = WorldPhysics(friction_scale=0.5)
     text = terrain_gap.bench_reality_gap(tmp_path, workers=1, controllers=("always-forward",), n_fields=1, gap=gap)
-    assert text.startswith("## Terrain: the reality gap on 1 held-out random fields (seeds 5000–5000)")
+    seed = terrain_gap.HELD_OUT_SEED
+    assert text.startswith(f"## Terrain: the reality gap on 1 held-out random fields (seeds {seed}–{seed})")
     assert "`.venv/bin/python -m planlearn.bench --only terrain-reality-gap`" in text
     assert "| controller | nominal | whole gap |" in text
     (row,) = [line for line in text.splitlines() if line.startswith("| always-forward |")]
