@@ -131,13 +131,14 @@ ALLOWED: dict[str, set[str]] = {
     "parallel": {"errors"},
     "sim": {"errors"},
     "gait": GROUND,
+    "hardware": GROUND | {"gait"},  # the real robot: the plan controller's interface, above the simulated biped
     **{room: GROUND | {"terrain"} | set(TERRAIN_ROOMS[:i]) for i, room in enumerate(TERRAIN_ROOMS)},
     "terrain": GROUND | set(TERRAIN_ROOMS),
     "envs": GROUND | {"gait", "terrain"} | set(TERRAIN_ROOMS),
     "interop": GROUND | {"gait", "terrain"} | set(TERRAIN_ROOMS),
     "viz": GROUND | {"gait", "terrain"} | set(TERRAIN_ROOMS),
-    "bench": GROUND | {"gait", "terrain", "envs", "interop", "viz"} | set(TERRAIN_ROOMS),
-    "cli": GROUND | {"gait", "terrain", "envs", "interop", "viz", "bench"} | set(TERRAIN_ROOMS),
+    "bench": GROUND | {"gait", "hardware", "terrain", "envs", "interop", "viz"} | set(TERRAIN_ROOMS),
+    "cli": GROUND | {"gait", "hardware", "terrain", "envs", "interop", "viz", "bench"} | set(TERRAIN_ROOMS),
     "__main__": {"cli"},
 }
 

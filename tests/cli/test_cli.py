@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import re
 
+import pytest
+
 from planlearn.cli.main import main
 
 
@@ -88,3 +90,40 @@ def test_bad_video_options_are_one_line_errors(tmp_path, capsys) -> None:
         assert main(["gait", "video", "--out", str(tmp_path / "x.mp4"), *bad]) == 2
         err = capsys.readouterr().err
         assert err.startswith("planlearn: error: ") and re.search(r"video-size|even", err) and err.count("\n") == 1
+
+
+def test_an_unknown_robot_is_refused_before_any_work(capsys) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(["gait", "plan", "--robot", "hexapod"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --robot: 'hexapod' is neither a robot (cycloid, quadruped) nor a robot description file" in err
+
+
+def test_a_bad_robot_description_is_one_line_naming_the_file_and_key(tmp_path, capsys) -> None:
+    from planlearn.gait.robots import MODELS
+
+    bad = tmp_path / "robot.toml"
+    text = (MODELS / "quadruped.toml").read_text().replace("height_m = 0.06", "height_m = -1")
+    for name in ("quadruped_scene.xml", "quadruped.xml", "../domains/crawl.domain"):  # the files beside it
+        text = text.replace(f'"{name}"', f'"{(MODELS / name).resolve()}"')
+    bad.write_text(text)
+    assert main(["gait", "plan", "--robot", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"planlearn: error: {bad}: fall.height_m: expected a number in [0, 10], got -1")
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_a_robots_plan_with_no_loop_is_one_line(tmp_path, capsys) -> None:
+    # on the quadruped, a knee that can go up but never down again: no state repeats, so no loop
+    domain = tmp_path / "up.domain"
+    domain.write_text(
+        "domain up\ntype Leg = {HL, FL, HR, FR}\nquantity theta(Knee.x, Leg) rad in [0, 2.2]\n"
+        "sensor Force(Leg) N in [0, 12]\ninitial: theta(Knee.x, HL) = 0.8\n"
+        "action Up(x) forward\n  where x in Leg, x = HL\n  pre: theta(Knee.x, x) <= 1\n"
+        "  add: theta(Knee.x, x) > 1\n  implementation:\n    set theta(Knee.x, x)\n"
+    )
+    assert main(["gait", "plan", "--robot", "quadruped", "--domain", str(domain)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"planlearn: error: {domain}: no loop containing a forward action within depth 24 (none")
+    assert err.count("\n") == 1 and "Traceback" not in err

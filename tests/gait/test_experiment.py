@@ -136,3 +136,27 @@ def test_another_learner_through_the_experiment_is_that_learner() -> None:
 
     run_optimizer("random", space, record, 4, SearchSettings(max_trials=2))
     assert rec.trials == 2 and rec.best_params in points, "the experiment's trials are random search's points"
+
+
+def test_the_robot_is_recorded_only_when_not_the_biped_and_brings_its_own_trial() -> None:
+    from planlearn.cli.gait import gait_config_from_json
+    from planlearn.gait.robots import robot_spec
+
+    assert "robot" not in GaitConfig().to_json(), "files written before robots existed still resume"
+    quad = GaitConfig.for_robot("quadruped", hill=HillClimbConfig(max_trials=300))
+    spec = robot_spec("quadruped")
+    assert (quad.domain_path, quad.target_m, quad.time_limit_s) == (spec.domain, 0.3, 60.0)
+    saved = json.loads(json.dumps(quad.to_json()))
+    assert saved["robot"] == "quadruped" and gait_config_from_json(saved) == quad
+    assert GaitConfig.for_robot("quadruped", target_m=0.2).target_m == 0.2
+
+
+def test_a_file_of_another_robot_is_refused_naming_it(tmp_path) -> None:
+    from planlearn.gait.results import load_attempts, save_attempts
+
+    path = tmp_path / "biped.json"
+    save_attempts(path, QUICK.to_json(), {})
+    quad = GaitConfig.for_robot("quadruped", domain_path=QUICK.domain_path, time_limit_s=4.0, target_m=0.5,
+                                hill=QUICK.hill)  # fmt: skip
+    with pytest.raises(InputError, match=r"robot: \(not recorded\) in the file, 'quadruped' now"):
+        load_attempts(path, quad.to_json())

@@ -72,7 +72,7 @@ def test_standing_still_keeps_upright_with_both_feet_loaded(biped: Biped) -> Non
 
 
 def test_speed_limit_is_honoured(tmp_path) -> None:
-    b = Biped(BipedConfig(scene_path=_zero_gravity_scene(tmp_path)))
+    b = Biped(BipedConfig(scene=_zero_gravity_scene(tmp_path)))
     start = b.joint_angle("r_knee")
     b.command({"r_knee": start + 1.0}, {"r_knee": 2.0})
     crossed = None

@@ -25,7 +25,7 @@ def _float_scene(tmp_path) -> str:
 
 
 def _floating(tmp_path, **realism: float) -> Biped:
-    return Biped(BipedConfig(scene_path=_float_scene(tmp_path), realism=RealismConfig(**realism)))  # type: ignore[arg-type]
+    return Biped(BipedConfig(scene=_float_scene(tmp_path), realism=RealismConfig(**realism)))  # type: ignore[arg-type]
 
 
 def _ticks(b: Biped, n: int) -> None:

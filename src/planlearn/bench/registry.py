@@ -16,6 +16,7 @@ from types import MappingProxyType
 from planlearn.bench import (
     gait,
     gait_compare,
+    gait_quadruped,
     interop,
     scale_out,
     scene_size,
@@ -86,6 +87,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "gait": _plain(gait.bench_gait),
         "space": _plain(gait.bench_space),
         "gait-compare": _with_workdir(gait_compare.bench_gait_compare, "gait-compare"),
+        "gait-quadruped": _with_workdir(gait_quadruped.bench_gait_quadruped, "gait-quadruped"),
         "video": _plain(video.bench_video),
         "ray": _plain(scale_out.bench_scale_out),
         "interop-scan": _plain(interop.reconstruction_report),

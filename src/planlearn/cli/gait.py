@@ -17,7 +17,7 @@ from planlearn.cli.argtypes import (
     positive_int,
 )
 from planlearn.cli.gait_compare import add_compare_parser
-from planlearn.cli.gait_options import add_trial_options, realism_config
+from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config
 from planlearn.cli.options import (
     add_executor_options,
     add_video_config_options,
@@ -26,7 +26,6 @@ from planlearn.cli.options import (
     with_executor,
 )
 from planlearn.errors import InputError, OptionError
-from planlearn.gait.domain import DEFAULT_DOMAIN
 from planlearn.gait.hillclimb import HillClimbConfig
 from planlearn.gait.optimizers import OPTIMIZERS
 from planlearn.io import atomic_write_json, read_json
@@ -40,7 +39,9 @@ if TYPE_CHECKING:
 
 # ---- options -------------------------------------------------------------------------------------------------
 def add_gait_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--domain", default=str(DEFAULT_DOMAIN), help="action-domain file (default: walking)")
+    add_robot_option(p)
+    p.add_argument("--domain", default=None, help="action-domain file (default: the robot's own; the cycloid's "
+                   "is walking.domain)")  # fmt: skip
     p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
     p.add_argument("--margin", type=positive_float, default=1e-3, help="margin that makes strict inequalities closed")
     p.add_argument(
@@ -63,29 +64,33 @@ def add_learning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--init-from", default=None, metavar="JSON",
                    help="start from the best parameters of a `gait learn --json` record or a `gait experiment "
                         "--json` file (its best attempt), e.g. learned on the nominal robot")  # fmt: skip
-    add_trial_options(p)
+    add_trial_options(p, robot_defaults=True)
 
 
 def plan_config(args: argparse.Namespace) -> GaitConfig:
-    """The configuration of the gait options alone (planning, no learning)."""
+    """The configuration of the gait options alone (planning, no learning): on the robot, with its own domain,
+    target and time limit unless the options give them."""
     from planlearn.gait.experiment import GaitConfig
 
-    return GaitConfig(
-        domain_path=args.domain,
+    domain = {} if args.domain is None else {"domain_path": args.domain}
+    return GaitConfig.for_robot(
+        args.robot,
         max_depth=args.max_depth,
         margin=args.margin,
         tie_prefix=not args.untied_prefix,
         symmetric=not args.asymmetric,
+        **domain,
     )
 
 
 def gait_config(args: argparse.Namespace) -> GaitConfig:
     """The configuration of the gait and learning options."""
+    base = plan_config(args)
     return dataclasses.replace(
-        plan_config(args),
+        base,
         constrained=not args.unconstrained,
-        target_m=args.target_m,
-        time_limit_s=args.time_limit_s,
+        target_m=base.target_m if args.target_m is None else args.target_m,
+        time_limit_s=base.time_limit_s if args.time_limit_s is None else args.time_limit_s,
         mass_scale=args.mass_scale,
         friction_scale=args.friction_scale,
         perturb_sd=args.perturb_sd,
@@ -176,6 +181,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     from planlearn.gait.experiment import PAPER_ROW, format_table, run_experiment
+    from planlearn.gait.robots import DEFAULT_ROBOT, robot_spec
     from planlearn.viz.filming import record_gait_trial
     from planlearn.viz.gait_plots import write_experiment_plots
 
@@ -192,7 +198,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
             args.video, best["best_params"], seed=int(best["seed"]), config=config, video=video_config(args)
         )
         say_video(filmed.video, f"best attempt, seed {best['seed']}: {filmed.outcome.distance_m:.3f} m")
-    name = "planlearn (unconstrained)" if args.unconstrained else "planlearn (plan-constrained)"
+    name = "planlearn (unconstrained" if args.unconstrained else "planlearn (plan-constrained"
+    name += ")" if config.robot == DEFAULT_ROBOT else f", {robot_spec(config.robot).name})"
     print(format_table({name: out["summary"], "paper (Cycloid II, §6)": PAPER_ROW}))
     print(f"trials statistics are over successful attempts; wall time {out['wall_time_s']:.1f} s")
     return 0

@@ -1,7 +1,8 @@
-"""Option helpers the gait commands share: the trial and the robot (target, time limit, perturbations, realism).
+"""Option helpers the gait commands share: the robot, the trial (target, time limit, perturbations, realism).
 
 ``gait learn``, ``experiment``, ``space`` and ``compare`` take them; the preset's names are repeated here (not
-imported from ``planlearn.gait.realism``) so that ``planlearn --help`` stays quick.
+imported from ``planlearn.gait.realism``) so that ``planlearn --help`` stays quick. ``--robot`` names a robot of
+``planlearn.gait.robots.ROBOTS`` or a robot description file (docs/own-robot.md).
 """
 
 from __future__ import annotations
@@ -9,10 +10,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import non_negative_float, non_negative_int, positive_float
 from planlearn.errors import OptionError
+from planlearn.gait.robots import DEFAULT_ROBOT, ROBOTS
 
 if TYPE_CHECKING:
     from planlearn.gait.realism import RealismConfig
@@ -62,11 +65,40 @@ def realism_config(args: argparse.Namespace) -> RealismConfig:
         raise OptionError(str(exc)) from None
 
 
-def add_trial_options(p: argparse.ArgumentParser) -> None:
+def robot_arg(value: str) -> str:
+    """``--robot``: a registered name as it is, a description file as its absolute path (so a run records the
+    same robot from any directory)."""
+    if value in ROBOTS:
+        return value
+    path = Path(value)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(
+            f"{value!r} is neither a robot ({', '.join(ROBOTS)}) nor a robot description file"
+        )
+    return str(path.resolve())
+
+
+def add_robot_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--robot", type=robot_arg, default=DEFAULT_ROBOT, metavar="NAME|FILE",
+        help=f"the robot: {', '.join(ROBOTS)} (default {DEFAULT_ROBOT}) or a robot description file "
+        "(docs/own-robot.md); the domain, target and time limit default to the robot's own",
+    )  # fmt: skip
+
+
+def add_trial_options(p: argparse.ArgumentParser, robot_defaults: bool = False) -> None:
     """What a trial is and which robot it runs on: the success distance, the time limit, the perturbations and the
-    realism (``gait learn``, ``experiment`` and ``compare`` take the same)."""
-    p.add_argument("--target-m", type=positive_float, default=0.5, help="distance that makes a trial a success")
-    p.add_argument("--time-limit-s", type=positive_float, default=60.0, help="simulated seconds before a trial fails")
+    realism (``gait learn``, ``experiment`` and ``compare`` take the same). With ``robot_defaults`` the target and
+    time limit default to ``None``: the robot's own (the cycloid's 0.5 m in 60 s)."""
+    target, limit = (None, None) if robot_defaults else (0.5, 60.0)
+    own = " (default: the robot's; the cycloid's is 0.5)" if robot_defaults else ""
+    p.add_argument(
+        "--target-m", type=positive_float, default=target, help=f"distance that makes a trial a success{own}"
+    )
+    p.add_argument(
+        "--time-limit-s", type=positive_float, default=limit,
+        help="simulated seconds before a trial fails" + (" (default: the robot's; the cycloid's is 60)" if own else ""),
+    )  # fmt: skip
     p.add_argument("--mass-scale", type=positive_float, default=1.0, help="scale every body mass of the robot")
     p.add_argument("--friction-scale", type=positive_float, default=1.0, help="scale every friction coefficient")
     p.add_argument(

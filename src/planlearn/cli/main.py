@@ -1,4 +1,4 @@
-"""The ``planlearn`` command: ``gait …``, ``terrain …``, ``plot …``, ``report``, ``check-gl`` and ``demo``.
+"""The ``planlearn`` command: ``gait …``, ``terrain …``, ``plot …``, ``report``, ``check-gl``, ``robot …`` and ``demo``.
 
 Every handler returns an exit code. Expected failures — a :class:`~planlearn.errors.PlanlearnError` (bad input, an
 infeasible plan, no GL, an output another run holds) or a file-system ``OSError`` — are printed as one line naming
@@ -25,6 +25,7 @@ def build_parser() -> argparse.ArgumentParser:
     from planlearn.cli.demo import add_demo_parser
     from planlearn.cli.gait import add_gait_parser
     from planlearn.cli.interop import add_terrain_interop_parsers
+    from planlearn.cli.robot import add_robot_parser
     from planlearn.cli.terrain import add_terrain_parser
     from planlearn.cli.viz import add_viz_parsers
 
@@ -34,6 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     terrain = add_terrain_parser(sub)
     add_terrain_interop_parsers(terrain)
     add_viz_parsers(sub)
+    add_robot_parser(sub)
     add_demo_parser(sub)
     return parser
 

@@ -1,13 +1,14 @@
-"""The parameterised plan as a controller on the biped (paper §5, "the plan runs as a controller").
+"""The parameterised plan as a controller on the robot (paper §5, "the plan runs as a controller").
 
 Each action instance becomes joint goals (its ``set`` commands through the robot's quantity binding)
 moved at speed-limited rates: a ``rate`` parameter gives a joint its speed, so ordering constraints such
 as ``rate theta(Hip.x, x) > rate theta(Knee.x, x)`` are honoured; the action's other joints are
 coordinated to finish with its slowest rated joint (so a derived ankle keeps the foot level on the
 way), or move at ``default_speed`` when the action has no rate. Before an action starts, the controller
-waits for the force-sensor part of its precondition (``Force(y) > Force(x) + eps``) — that is how the
-plan responds to the foot sensors — with a time-out after which it goes on regardless. The prefix runs
-once, then the loop repeats until the target, a fall, a physics failure or the time limit.
+waits for the force-sensor part of its precondition (``Force(y) > Force(x) + eps``, each sensor quantity
+read from the robot's feet) — that is how the plan responds to the foot sensors — with a time-out after
+which it goes on regardless. The prefix runs once, then the loop repeats until the target, a fall, a
+physics failure or the time limit. The robot's binding (its description) maps quantities onto joints.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from planlearn.gait.constraints import PlanConstraints, StepInfo
 from planlearn.gait.expr import Literal
 from planlearn.gait.hillclimb import TrialOutcome
 from planlearn.gait.planner import LoopPlan
-from planlearn.gait.robot import QUANTITY_JOINTS, Biped
+from planlearn.gait.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -50,11 +51,11 @@ def _literal_holds(lit: Literal, values: Mapping[str, float], tol: float) -> boo
 
 
 class PlanController:
-    """Runs a solved loop plan on one biped; ``run(assignment)`` is one trial."""
+    """Runs a solved loop plan on one robot; ``run(assignment)`` is one trial."""
 
     def __init__(
         self,
-        biped: Biped,
+        biped: Robot,
         plan: LoopPlan,
         constraints: PlanConstraints,
         config: ControllerConfig | None = None,
@@ -73,11 +74,11 @@ class PlanController:
         self.repeat = constraints.steps_for("repeat") or self.first_loop
         for step in (*self.prefix, *self.first_loop):
             for s in step.action.sets:
-                if str(s.target) not in QUANTITY_JOINTS:
+                if not biped.binds(str(s.target)):
                     raise KeyError(f"{step.action.label}: the robot has no joints for quantity {s.target}")
-        # (action label, start time s, progress m, Force(Left) N, Force(Right) N) when each action of the
-        # last run started, i.e. once its force precondition held or timed out
-        self.log: list[tuple[str, float, float, float, float]] = []
+        # (action label, start time s, progress m, each foot's force N: Force(Left), Force(Right) on the biped)
+        # when each action of the last run started, i.e. once its force precondition held or timed out
+        self.log: list[tuple[str, float, float, *tuple[float, ...]]] = []
 
     # ---- one trial ------------------------------------------------------------------------------------
     def run(self, assignment: Mapping[str, float]) -> TrialOutcome:
@@ -114,8 +115,7 @@ class PlanController:
         self._wait(lambda: b.at_targets(cfg.joint_tol, joints), cfg.move_timeout_s, joints)
 
     def _gates_hold(self, gates: tuple[Literal, ...], assignment: Mapping[str, float]) -> bool:
-        left, right = self.biped.foot_forces()
-        values = {**assignment, "Force(Left)": left, "Force(Right)": right}
+        values = {**assignment, **self.biped.sensor_values()}
         return all(_literal_holds(lit, values, self.config.force_tol) for lit in gates)
 
     def _joint_commands(

@@ -1,7 +1,8 @@
 """The paper's experiment (§6): independent learning attempts, each from its own seeded random start.
 
-An attempt = plan → constraint bounds → learning on the simulated biped (the paper's hill climber by default;
-``GaitConfig.optimizer`` names another of ``gait.optimizers``, and ``GaitConfig.start`` its first point).
+An attempt = plan → constraint bounds → learning on the simulated robot (the cycloid biped by default,
+``GaitConfig.robot`` names another of ``gait.robots``; the paper's hill climber by default, ``GaitConfig.optimizer``
+names another of ``gait.optimizers``, and ``GaitConfig.start`` its first point).
 Attempts run in parallel processes; after each one finishes the JSON is rewritten atomically, so an interrupted
 experiment resumes from the attempts it already has (same configuration required).
 """
@@ -19,8 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.gait.binding import check_domain, check_model, check_ranges
 from planlearn.gait.constraints import PlanConstraints, solve_plan
-from planlearn.gait.controller import PlanController
+from planlearn.gait.controller import ControllerConfig, PlanController
 from planlearn.gait.domain import DEFAULT_DOMAIN, Domain
 from planlearn.gait.domain_parser import load_domain
 from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome
@@ -29,9 +31,11 @@ from planlearn.gait.parameter_space import ParameterSpace
 from planlearn.gait.planner import LoopPlan, find_loop_plan
 from planlearn.gait.realism import RealismConfig
 from planlearn.gait.results import load_attempts, save_attempts, summarise
-from planlearn.gait.robot import Biped, BipedConfig
+from planlearn.gait.robot import Robot, RobotConfig
+from planlearn.gait.robots import DEFAULT_ROBOT, robot_spec
 from planlearn.locks import exclusive
 from planlearn.parallel import make_executor
+from planlearn.sim import load_model
 
 PAPER_ROW = {"attempts": 15, "successes": 14, "min": 9, "max": 92, "mean": 42.0, "median": None}
 
@@ -57,10 +61,22 @@ class GaitConfig:
     # The first trial's parameters by name (the free ones of the space; e.g. the best of a run on another robot:
     # ``gait learn --init-from run.json``); None: the learner's own first point.
     start: tuple[tuple[str, float], ...] | None = None
+    robot: str = DEFAULT_ROBOT  # a name of gait.robots.ROBOTS or a robot description file
+
+    @classmethod
+    def for_robot(cls, robot: str, **settings: Any) -> GaitConfig:
+        """A configuration on ``robot`` whose domain, target and time limit default to the robot's own."""
+        spec = robot_spec(robot)
+        settings.setdefault("domain_path", spec.domain)
+        settings.setdefault("target_m", spec.target_m)
+        settings.setdefault("time_limit_s", spec.time_limit_s)
+        return cls(robot=robot, **settings)
 
     def to_json(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)
         # recorded only when not the defaults, so files written before these existed still resume
+        if self.robot == DEFAULT_ROBOT:
+            del d["robot"]
         if not self.realism.enabled:
             del d["realism"]
         if self.optimizer == "hill-climb":
@@ -101,19 +117,25 @@ class GaitProblem:
     constraints: PlanConstraints
 
 
-_PROBLEMS: dict[tuple[str, int, float, bool, bool], GaitProblem] = {}  # per process, a few configurations
+_PROBLEMS: dict[tuple[str, int, float, bool, bool, str], GaitProblem] = {}  # per process, a few configurations
 
 
 def problem(config: GaitConfig, plan_time_limit_s: float | None = None) -> GaitProblem:
     """The problem of a configuration; cached per process (planning and solving take a few seconds). The loop
     search gives up after ``plan_time_limit_s`` (an error saying so); a problem found is the same whatever the
-    limit, so the limit is not part of the cache's key."""
-    key = (config.domain_path, config.max_depth, config.margin, config.tie_prefix, config.symmetric)
+    limit, so the limit is not part of the cache's key. The robot is checked against the domain before planning
+    (every quantity bound) and against the solved bounds after (every commanded joint inside its range)."""
+    key = (config.domain_path, config.max_depth, config.margin, config.tie_prefix, config.symmetric, config.robot)
     if key not in _PROBLEMS:
+        spec = robot_spec(config.robot)
+        model = load_model(spec.scene)
+        check_model(spec, model, spec.scene)
         domain = load_domain(config.domain_path)
+        check_domain(spec, domain)
         plan = find_loop_plan(domain, max_depth=config.max_depth, time_limit_s=plan_time_limit_s)
         constraints = solve_plan(domain, plan, margin=config.margin, tie_prefix=config.tie_prefix,
                                  symmetric=config.symmetric)  # fmt: skip
+        check_ranges(spec, model, constraints, domain)
         if len(_PROBLEMS) >= 4:
             _PROBLEMS.pop(next(iter(_PROBLEMS)))  # the oldest
         _PROBLEMS[key] = GaitProblem(domain, plan, constraints)
@@ -128,8 +150,15 @@ def attempt_perturbation(seed: int, config: GaitConfig) -> tuple[float, float]:
 
 
 @lru_cache(maxsize=8)
-def _robot(mass_scale: float, friction_scale: float, realism: RealismConfig) -> Biped:
-    return Biped(BipedConfig(mass_scale=mass_scale, friction_scale=friction_scale, realism=realism))
+def _robot(robot: str, mass_scale: float, friction_scale: float, realism: RealismConfig) -> Robot:
+    spec = robot_spec(robot)
+    return Robot(RobotConfig(robot=spec, mass_scale=mass_scale, friction_scale=friction_scale, realism=realism))
+
+
+def controller_config(config: GaitConfig) -> ControllerConfig:
+    """The trial as the configuration and its robot set it: target, time limit, the robot's joint speed."""
+    speed = robot_spec(config.robot).default_speed_rad_s
+    return ControllerConfig(target_m=config.target_m, time_limit_s=config.time_limit_s, default_speed=speed)
 
 
 def build_runner(config: GaitConfig, seed: int) -> tuple[ParameterSpace, PlanController]:
@@ -137,10 +166,9 @@ def build_runner(config: GaitConfig, seed: int) -> tuple[ParameterSpace, PlanCon
     p = problem(config)
     plan, constraints = p.plan, p.constraints
     space = constraints.space if config.constrained else constraints.space.box_space()
-    biped = _robot(*attempt_perturbation(seed, config), config.realism)
-    biped.reseed(seed)  # the realism's trial k of this attempt draws from (seed, k), whatever ran before in the process
-    runner = PlanController(biped, plan, constraints, target_m=config.target_m, time_limit_s=config.time_limit_s)
-    return space, runner
+    robot = _robot(config.robot, *attempt_perturbation(seed, config), config.realism)
+    robot.reseed(seed)  # the realism's trial k of this attempt draws from (seed, k), whatever ran before in the process
+    return space, PlanController(robot, plan, constraints, controller_config(config))
 
 
 def start_point(space: ParameterSpace, params: Mapping[str, float]) -> np.ndarray:

@@ -1,118 +1,60 @@
-"""The simulated Cycloid-II-like biped: AX-12 position servos with a moving-speed limit, foot-pad sensors.
+"""A simulated robot from its description: AX-12 position servos with a moving-speed limit, foot sensors.
 
-Joints are addressed by name; the gait domain's quantities (``theta(Hip.x, Left)``, ``Force(Left)`` ...)
-map onto joints and sensors through the explicit registries :data:`QUANTITY_JOINTS` and
-:data:`QUANTITY_SENSORS`. ``docs/biped.md`` documents the model's figures, sign conventions and sources.
+The robot is data (:class:`~planlearn.gait.robot_spec.RobotSpec`, one of :data:`planlearn.gait.robots.ROBOTS` or a
+user's description file): :class:`Robot` compiles its MJCF scene, checks that the description's joints, sensors
+and bodies are there (:func:`planlearn.gait.binding.check_model`) and maps the gait domain's quantities
+(``theta(Hip.x, Left)``, ``Force(Left)`` ...) onto joints and sensors through the description's binding.
+``Biped`` is a two-footed :class:`Robot` (the cycloid, the default robot), ``BipedConfig`` the historical name of
+:class:`RobotConfig`, and the module constants below are the cycloid's binding. ``docs/biped.md`` documents the
+biped's figures, sign conventions and sources; ``docs/own-robot.md`` how to bring another robot.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from planlearn.gait.realism import Realism, RealismConfig, RealismSnapshot
-from planlearn.gait.servos import AX12_MAX_SPEED, AX12_STALL_TORQUE, ax12_kp, configure_servos, ramp_tick, ramp_ticks
+from planlearn.gait.binding import check_model
+from planlearn.gait.realism import Realism
+from planlearn.gait.robot_config import RobotConfig, RobotSnapshot
+from planlearn.gait.robot_readings import RobotReadings
+from planlearn.gait.robots import MODELS, robot_spec
+from planlearn.gait.servos import AX12_MAX_SPEED, configure_servos, ramp_tick, ramp_ticks
 from planlearn.sim import Sim, Snapshot, load_model, require_names
 
-MODELS = Path(__file__).resolve().parent / "models"
+__all__ = [
+    "AX12_MAX_SPEED", "CORNERS", "JOINTS", "MODELS", "PAD_SENSORS", "QUANTITY_JOINTS", "QUANTITY_SENSORS",
+    "SCENE_XML", "SIDES", "Biped", "BipedConfig", "BipedSnapshot", "Robot", "RobotConfig", "RobotSnapshot",
+]  # fmt: skip
+
+# The cycloid biped's binding, as constants (the hardware layer and the Gymnasium environment drive the biped).
+_CYCLOID = robot_spec("cycloid")
 SCENE_XML = MODELS / "scene.xml"
-
-SIDES = ("Left", "Right")
-_PREFIX = {"Left": "l", "Right": "r"}
-_JOINT_SUFFIXES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-JOINTS: tuple[str, ...] = tuple(f"{p}_{j}" for p in ("l", "r") for j in _JOINT_SUFFIXES)
-CORNERS = ("fl", "fr", "bl", "br")  # front-left, front-right, back-left, back-right of each pad
-PAD_SENSORS: dict[str, tuple[str, ...]] = {s: tuple(f"{_PREFIX[s]}_{c}" for c in CORNERS) for s in SIDES}
-
-# A joint quantity is a signed set of joints: commanding value v sets joint j to sign_j * v, and reading it
-# averages sign_j * q_j. The lateral hip angle "toward leg s" rolls both hips by +v and both ankles by -v
-# (soles stay flat); toward the right leg is the same motion reversed, so theta(Hip.y, Right) =
-# -theta(Hip.y, Left). Hip.z (yaw) is not in the paper's domain; it is bound so the yaws can be held.
-_LATERAL = (("l_hip_roll", 1.0), ("r_hip_roll", 1.0), ("l_ankle_roll", -1.0), ("r_ankle_roll", -1.0))
-QUANTITY_JOINTS: dict[str, tuple[tuple[str, float], ...]] = {
-    "theta(Hip.y, Left)": _LATERAL,
-    "theta(Hip.y, Right)": tuple((j, -s) for j, s in _LATERAL),
-    "theta(Hip.x, Left)": (("l_hip_pitch", 1.0),),
-    "theta(Knee.x, Left)": (("l_knee", 1.0),),
-    "theta(Ankle.x, Left)": (("l_ankle_pitch", 1.0),),
-    "theta(Hip.z, Left)": (("l_hip_yaw", 1.0),),
-    "theta(Hip.x, Right)": (("r_hip_pitch", 1.0),),
-    "theta(Knee.x, Right)": (("r_knee", 1.0),),
-    "theta(Ankle.x, Right)": (("r_ankle_pitch", 1.0),),
-    "theta(Hip.z, Right)": (("r_hip_yaw", 1.0),),
-}
-# Force(s) is the sum of the four corner sensors of pad s, in N.
-QUANTITY_SENSORS: dict[str, tuple[str, ...]] = {f"Force({s})": PAD_SENSORS[s] for s in SIDES}
+SIDES: tuple[str, ...] = _CYCLOID.foot_names  # ("Left", "Right")
+JOINTS: tuple[str, ...] = _CYCLOID.joints
+CORNERS: tuple[str, ...] = _CYCLOID.feet[0].labels  # front-left, front-right, back-left, back-right of each pad
+PAD_SENSORS: dict[str, tuple[str, ...]] = {f.name: f.sensors for f in _CYCLOID.feet}
+QUANTITY_JOINTS: dict[str, tuple[tuple[str, float], ...]] = dict(_CYCLOID.quantity_joints)
+QUANTITY_SENSORS: dict[str, tuple[str, ...]] = dict(_CYCLOID.quantity_sensors)
 
 
-@dataclass(frozen=True)
-class BipedConfig:
-    """How to build and run one biped. The scales perturb the compiled model (robustness trials)."""
-
-    scene_path: str = str(SCENE_XML)
-    keyframe: str = "stand"  # "stand" (crouched) or "stand_straight"
-    control_period: float = 0.01  # s, one tick: the PC-to-servo command rate over the tether
-    timestep: float | None = None  # s, physics step; None keeps the scene's (5 ms)
-    kp: float = ax12_kp(8)  # 36.6 N m/rad; the factory slope 32 (9.2 N m/rad) cannot hold one-leg stance
-    max_torque: float = AX12_STALL_TORQUE  # N m
-    max_speed: float = AX12_MAX_SPEED  # rad/s, ceiling for commanded moving speeds
-    # Servo joint properties; None keeps the MJCF's (docs/biped.md derives those).
-    armature: float | None = None  # kg m^2, reflected rotor inertia
-    damping: float | None = None  # N m s/rad, back-EMF
-    frictionloss: float | None = None  # N m, gear-train dry friction
-    mass_scale: float = 1.0
-    friction_scale: float = 1.0
-    settle_time: float = 0.5  # s held in the standing pose after reset, so trials start at rest
-    fall_height: float = 0.12  # m: torso origin (hip height, 0.177 crouched) below this is a fall
-    fall_tilt: float = 0.8  # rad: torso z axis further than this from vertical is a fall
-    zero_force: float = 0.05  # N: a pad reading at or below this is "no contact"
-    realism: RealismConfig = dataclasses.field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt
-
-    @classmethod
-    def from_seed(cls, seed: int, mass_sd: float = 0.05, friction_sd: float = 0.05, **overrides: object) -> BipedConfig:
-        """A config whose mass and friction scales are drawn N(1, sd) (clipped to [0.5, 1.5]) from ``seed``."""
-        mass, friction = np.random.default_rng(seed).normal(1.0, [mass_sd, friction_sd])
-        return cls(
-            mass_scale=float(np.clip(mass, 0.5, 1.5)),
-            friction_scale=float(np.clip(friction, 0.5, 1.5)),
-            **overrides,  # type: ignore[arg-type]
-        )
-
-
-@dataclass(frozen=True, eq=False)
-class BipedSnapshot:
-    """Physics state plus the servo command state: restoring it replays a trial bit-exactly."""
-
-    sim: Snapshot
-    target: np.ndarray
-    setpoint: np.ndarray
-    speed: np.ndarray
-    origin: tuple[float, float]
-    realism: RealismSnapshot | None = None
-
-
-class Biped:
+class Robot(RobotReadings):
     """One simulated robot. ``command`` sets servo goals and speeds, ``tick`` advances one control period."""
 
-    def __init__(self, config: BipedConfig | None = None) -> None:
-        self.config = config = config or BipedConfig()
+    def __init__(self, config: RobotConfig | None = None) -> None:
+        self.config = config = config or RobotConfig()
+        self.spec = spec = config.robot
         model = load_model(config.scene_path)
+        check_model(spec, model, config.scene_path)
         if config.timestep is not None:
             model.opt.timestep = config.timestep
         self.sim = Sim(model)
         self.model, self.data = model, self.sim.data
-        self._qadr = self.sim.joint_qpos_index(JOINTS)
-        self._act = self.sim.actuator_index(JOINTS)
-        self._jindex = {name: i for i, name in enumerate(JOINTS)}
-        self._pad_adr = {s: self.sim.sensor_index(PAD_SENSORS[s]) for s in SIDES}
-        self._feet = [self.sim.body_id(f"{_PREFIX[s]}_foot") for s in SIDES]
-        self._torso = self.sim.body_id("torso")
+        joints = self.joints = spec.joints
+        self._look_up()
         self._lo = model.actuator_ctrlrange[self._act, 0].copy()
         self._hi = model.actuator_ctrlrange[self._act, 1].copy()
         steps = config.control_period / model.opt.timestep
@@ -123,13 +65,15 @@ class Biped:
                 f"{model.opt.timestep} s physics steps"
             )
         props = {f"dof_{f}": getattr(config, f) for f in ("armature", "damping", "frictionloss")}
-        configure_servos(model, self._act, self.sim.joint_dof_index(JOINTS), config.kp, config.max_torque, props)
+        configure_servos(model, self._act, self.sim.joint_dof_index(joints), config.gain, config.max_torque, props)
         self._nominal_mass = model.body_mass.copy()
         self._nominal_inertia = model.body_inertia.copy()
         self._nominal_friction = model.geom_friction.copy()
-        (key,) = require_names(model, mujoco.mjtObj.mjOBJ_KEY, [config.keyframe])
+        (key,) = require_names(model, mujoco.mjtObj.mjOBJ_KEY, [config.stand_key])
         self._stand = model.key_qpos[key][self._qadr].copy()
-        n = len(JOINTS)
+        self._fall_height, self._fall_tilt = config.fall_height_m, config.fall_tilt_rad
+        self._how = spec.progress
+        n = len(joints)
         self._target, self._setpoint = self._stand.copy(), self._stand.copy()
         self._speed = np.full(n, config.max_speed)
         # the ramp's per-tick move and its negative (both set by _servos_changed), and its workspace
@@ -140,9 +84,10 @@ class Biped:
         self._ctrl = self.data.ctrl
         self._origin = (0.0, 0.0)  # COM x and feet-midpoint x at reset
         self._settled: Snapshot | None = None
+        pads = np.concatenate([self._pad_adr[f.name] for f in spec.feet])
         self.realism = (  # None unless an effect is on: the default path is exactly the plain servo model
-            Realism(config.realism, model, self.data, self._qadr, self._act,
-                    np.concatenate([self._pad_adr[s] for s in SIDES]), self._torso, config.kp, config.control_period)
+            Realism(config.realism, model, self.data, self._qadr, self._act, pads, self._torso, config.gain,
+                    config.control_period)
             if config.realism.enabled else None
         )  # fmt: skip
         self._stream, self._trial = 0, 0  # the realism's trial k of stream s (reseed)
@@ -150,6 +95,20 @@ class Biped:
         self.reset()
 
     # ---- model set-up ---------------------------------------------------------------------------------
+    def _look_up(self) -> None:
+        """The description's joints, actuators, sensors and bodies as model indices (once, not per tick)."""
+        spec, sim = self.spec, self.sim
+        self._qadr = sim.joint_qpos_index(spec.joints)
+        self._act = sim.actuator_index(spec.joints)
+        self._jindex = {name: i for i, name in enumerate(spec.joints)}
+        self._pad_adr = {f.name: sim.sensor_index(f.sensors) for f in spec.feet}
+        # each foot's readings within the realism's concatenation of every foot's sensors, in the feet's order
+        ends = np.cumsum([0] + [len(f.sensors) for f in spec.feet]).tolist()
+        self._pad_span = {f.name: (ends[i], ends[i + 1]) for i, f in enumerate(spec.feet)}
+        self._forces = tuple((f.force, f.name) for f in spec.feet)
+        self._feet = [sim.body_id(f.body) for f in spec.feet]
+        self._torso = sim.body_id(spec.torso)
+
     def perturb(self, mass_scale: float = 1.0, friction_scale: float = 1.0) -> None:
         """Scale every body's mass (and inertia) and every geom's friction relative to the nominal model."""
         if not (mass_scale > 0 and friction_scale > 0):
@@ -180,7 +139,7 @@ class Biped:
         """
         r = self.realism
         if self._settled is None:
-            self.sim.reset(self.config.keyframe)
+            self.sim.reset(self.config.stand_key)
             self._hold_stand()
             if r is not None:
                 r.begin_trial(self._stream, -1, self.total_mass)  # the nominal settling: no push, no tilt
@@ -214,13 +173,13 @@ class Biped:
         np.multiply(self._speed, self.config.control_period, out=self._step)
         np.negative(self._step, out=self._neg_step)
 
-    def snapshot(self) -> BipedSnapshot:
+    def snapshot(self) -> RobotSnapshot:
         r = None if self.realism is None else self.realism.snapshot()
-        return BipedSnapshot(
+        return RobotSnapshot(
             self.sim.snapshot(), self._target.copy(), self._setpoint.copy(), self._speed.copy(), self._origin, r
         )
 
-    def restore(self, snap: BipedSnapshot) -> None:
+    def restore(self, snap: RobotSnapshot) -> None:
         self.sim.restore(snap.sim)
         self._target[:], self._setpoint[:], self._speed[:] = snap.target, snap.setpoint, snap.speed
         self._servos_changed()
@@ -259,10 +218,11 @@ class Biped:
     def quantity_targets(self, values: Mapping[str, float]) -> dict[str, float]:
         """Joint goals that realise domain quantities; two quantities may not disagree on one joint."""
         out: dict[str, float] = {}
+        binding = self.spec.quantity_joints
         for quantity, value in values.items():
-            if quantity not in QUANTITY_JOINTS:
-                raise KeyError(f"no joint binding for quantity {quantity!r}; known: {sorted(QUANTITY_JOINTS)}")
-            for joint, sign in QUANTITY_JOINTS[quantity]:
+            if quantity not in binding:
+                raise KeyError(f"no joint binding for quantity {quantity!r}; known: {sorted(binding)}")
+            for joint, sign in binding[quantity]:
                 goal = sign * float(value)
                 if joint in out and abs(out[joint] - goal) > 1e-12:
                     raise ValueError(f"quantities disagree on joint {joint!r}: {out[joint]} vs {goal}")
@@ -291,108 +251,22 @@ class Biped:
         for _ in range(max(1, round(seconds / self.config.control_period))):
             self.tick()
 
-    # ---- reading state --------------------------------------------------------------------------------
-    def _index(self, name: str) -> int:
-        try:
-            return self._jindex[name]
-        except KeyError:
-            raise KeyError(f"no servo joint {name!r}; known: {list(JOINTS)}") from None
 
-    def _read(self) -> np.ndarray:
-        """The servos' present positions as the controller reads them (the realism's read-back, if on)."""
-        r = self.realism
-        return self.data.qpos[self._qadr] if r is None or not r.config.reads else r.read
+class Biped(Robot):
+    """A two-footed robot, the cycloid by default: :meth:`foot_forces` is its (left, right) pair, as the hardware
+    interface (:mod:`planlearn.hardware.interface`) has it."""
 
-    def _pad(self, side: str) -> np.ndarray:
-        adr, r = self._pad_adr[side], self.realism  # the realism's readings: the left pad's four, then the right's
-        return self.data.sensordata[adr] if r is None or not r.config.sensors else r.pads[SIDES.index(side) * 4 :][:4]
-
-    def joint_angles(self) -> dict[str, float]:
-        return dict(zip(JOINTS, self._read().tolist(), strict=True))
-
-    def joint_angle(self, name: str) -> float:
-        return float(self._read()[self._index(name)])
-
-    def targets(self) -> dict[str, float]:
-        return dict(zip(JOINTS, self._target.tolist(), strict=True))
-
-    def setpoints(self) -> dict[str, float]:
-        return dict(zip(JOINTS, self._setpoint.tolist(), strict=True))
-
-    def setpoints_reached(self, joints: tuple[str, ...] | None = None) -> bool:
-        """Every (named) setpoint has finished ramping to its goal."""
-        idx = slice(None) if joints is None else [self._index(j) for j in joints]
-        return bool(np.all(self._setpoint[idx] == self._target[idx]))
-
-    def at_targets(self, tol: float = 0.05, joints: tuple[str, ...] | None = None) -> bool:
-        """Setpoints have reached their goals and the measured angles are within ``tol`` rad of them.
-
-        Loaded joints rest a little off their goal (a P servo needs an error to make torque: up to
-        ~0.03 rad under one-leg stance at the default gain), so a tight ``tol`` may never be met.
-        """
-        idx = slice(None) if joints is None else [self._index(j) for j in joints]
-        err = np.abs(self._read()[idx] - self._target[idx])
-        return self.setpoints_reached(joints) and bool(np.all(err <= tol))
-
-    def quantity(self, name: str) -> float:
-        """A domain quantity's current value (joint quantities average their signed joints)."""
-        if name in QUANTITY_SENSORS:
-            return self.foot_force(name.removeprefix("Force(").removesuffix(")"))
-        if name not in QUANTITY_JOINTS:
-            raise KeyError(f"unknown quantity {name!r}")
-        pairs = QUANTITY_JOINTS[name]
-        return sum(sign * self.joint_angle(j) for j, sign in pairs) / len(pairs)
-
-    def foot_force(self, side: str) -> float:
-        return float(self._pad(side).sum())
+    def __init__(self, config: RobotConfig | None = None) -> None:
+        config = config or RobotConfig()
+        if len(config.robot.feet) != 2:
+            raise ValueError(f"{config.robot.name} has {len(config.robot.feet)} feet, not two: use Robot")
+        super().__init__(config)
 
     def foot_forces(self) -> tuple[float, float]:
-        """(left, right) pad forces in N as the controller reads them, each the sum of its four corner sensors."""
-        return float(self._pad("Left").sum()), float(self._pad("Right").sum())
+        left, right = super().foot_forces()
+        return left, right
 
-    def corner_forces(self, side: str) -> dict[str, float]:
-        return dict(zip(CORNERS, self._pad(side).tolist(), strict=True))
 
-    def in_contact(self, side: str) -> bool:
-        return self.foot_force(side) > self.config.zero_force
-
-    def com(self) -> np.ndarray:
-        """Whole-robot centre of mass, world frame, m."""
-        return self.data.subtree_com[self._torso].copy()
-
-    def _com_x(self) -> float:
-        return self._subtree_com.item(self._torso, 0)
-
-    def _feet_x(self) -> float:
-        left, right = self._feet
-        return (self._xpos.item(left, 0) + self._xpos.item(right, 0)) / 2  # what np.mean of the two gives
-
-    def forward_distance(self) -> float:
-        """x travel of the centre of mass since reset, m."""
-        return self._com_x() - self._origin[0]
-
-    def feet_distance(self) -> float:
-        """x travel of the midpoint between the feet since reset, m (a fall barely moves it)."""
-        return self._feet_x() - self._origin[1]
-
-    def progress(self) -> float:
-        """Distance walked, m: the smaller of COM travel and feet travel.
-
-        Why both: falling forward carries the COM ~15 cm without a step, and a foot flung forward moves
-        the feet's midpoint without the body; neither is walking. This is the score a trial should report.
-        """
-        return min(self._com_x() - self._origin[0], self._feet_x() - self._origin[1])  # the two distances
-
-    def torso_height(self) -> float:
-        return self._xpos.item(self._torso, 2)
-
-    def torso_tilt(self) -> float:
-        """Angle between the torso's z axis and the vertical, rad."""
-        return math.acos(min(1.0, max(-1.0, self._xmat.item(self._torso, 8))))
-
-    def fallen(self) -> bool:
-        return self.torso_height() < self.config.fall_height or self.torso_tilt() > self.config.fall_tilt
-
-    def failure(self) -> str | None:
-        """Why the physics can no longer be trusted, or ``None``: the caller ends the trial."""
-        return self.sim.failure()
+# The historical names of the config and snapshot (the cycloid biped is the default robot).
+BipedConfig = RobotConfig
+BipedSnapshot = RobotSnapshot

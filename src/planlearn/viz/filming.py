@@ -1,6 +1,7 @@
-"""Filming the robots: one plan-controller trial of the biped, or a controller driving the rover over a step field.
+"""Filming the robots: one plan-controller trial of a gait robot, or a controller driving the rover over a step field.
 
-Built on :mod:`planlearn.viz.video`: :func:`record_gait_trial` films one trial of the plan controller on the biped;
+Built on :mod:`planlearn.viz.video`: :func:`record_gait_trial` films one trial of the plan controller on the
+configuration's robot (the biped by default);
 :func:`record_terrain_run` films a controller of :mod:`planlearn.terrain.control.policies` driving the rover, through
 the same run loop as the evaluation (``drive_run``), frames within each one-second action.
 """
@@ -17,9 +18,10 @@ import numpy as np
 
 from planlearn.gait.analysis import reference_point
 from planlearn.gait.controller import PlanController
-from planlearn.gait.experiment import GaitConfig, attempt_perturbation, problem
+from planlearn.gait.experiment import GaitConfig, attempt_perturbation, controller_config, problem
 from planlearn.gait.hillclimb import TrialOutcome
-from planlearn.gait.robot import Biped, BipedConfig
+from planlearn.gait.robot import Robot, RobotConfig
+from planlearn.gait.robots import robot_spec
 from planlearn.sim import require_names
 from planlearn.sim.render import FollowCamera
 from planlearn.sim.simulation import STATE_SPEC
@@ -39,15 +41,15 @@ DEFAULT_VIDEO = VideoConfig()  # frozen: one shared default
 
 
 # ---- gait trials -------------------------------------------------------------------------------------------
-class _FilmedBiped(Biped):
-    """A biped that calls ``on_tick()`` after every reset and control tick: how a recorder sees a plan trial.
+class _FilmedRobot(Robot):
+    """A robot that calls ``on_tick()`` after every reset and control tick: how a recorder sees a plan trial.
 
     ``PlanController`` has no per-tick hook; the controller only calls ``reset()`` and ``tick()``, so overriding
     those is enough and leaves the physics untouched (the hook only reads the state).
     """
 
-    def __init__(self, config: BipedConfig | None = None) -> None:
-        self.on_tick: Callable[[], object] | None = None  # before Biped.__init__, which calls reset()
+    def __init__(self, config: RobotConfig | None = None) -> None:
+        self.on_tick: Callable[[], object] | None = None  # before Robot.__init__, which calls reset()
         super().__init__(config)
 
     def reset(self) -> None:
@@ -83,7 +85,7 @@ def record_gait_trial(
     video: VideoConfig = DEFAULT_VIDEO,
     camera: FollowCamera = BIPED_CAMERA,
 ) -> GaitVideo:
-    """Film one trial of the plan on the biped of attempt ``seed`` (its mass and friction perturbation).
+    """Film one trial of the plan on the robot of attempt ``seed`` (its mass and friction perturbation).
 
     ``assignment`` gives the plan's parameters, e.g. an attempt's ``best_params``; ``None`` runs the hand-tuned
     reference gait. The trial is the one learning would run: same plan, robot, target and time limit, and the
@@ -95,8 +97,8 @@ def record_gait_trial(
     if assignment is None:
         assignment = reference_assignment(config)
     mass, friction = attempt_perturbation(seed, config)
-    biped = _FilmedBiped(BipedConfig(mass_scale=mass, friction_scale=friction))
-    runner = PlanController(biped, plan, constraints, target_m=config.target_m, time_limit_s=config.time_limit_s)
+    biped = _FilmedRobot(RobotConfig(robot=robot_spec(config.robot), mass_scale=mass, friction_scale=friction))
+    runner = PlanController(biped, plan, constraints, controller_config(config))
 
     def caption(data: mujoco.MjData) -> str:
         action = runner.log[-1][0] if runner.log else "stand"

@@ -1,0 +1,41 @@
+"""The second robot (``--only gait-quadruped``): the paper's experiment on the quadruped's crawl, and how much its
+planner does. The planner, constraint solver and learner are the biped's, unchanged; only the robot description,
+its MJCF and its domain differ (docs/own-robot.md)."""
+
+from __future__ import annotations
+
+import statistics
+from pathlib import Path
+
+from planlearn.gait.analysis import format_space_report, space_report
+from planlearn.gait.experiment import GaitConfig, format_table, run_experiment
+from planlearn.gait.hillclimb import HillClimbConfig
+from planlearn.gait.robots import robot_spec
+
+
+def bench_gait_quadruped(
+    workdir: Path, workers: int = 2, attempts: int = 15, seed: int = 0, max_trials: int = 300, samples: int = 100
+) -> str:
+    """15 held-out attempts (seeds 0-14) within 300 trials each; the experiment file in ``workdir`` resumes."""
+    spec = robot_spec("quadruped")
+    config = GaitConfig.for_robot("quadruped", hill=HillClimbConfig(max_trials=max_trials))
+    workdir.mkdir(parents=True, exist_ok=True)
+    out = run_experiment(attempts, seed, config, workers=workers, json_path=workdir / "quadruped.json", progress=False)
+    space = space_report(config, samples=samples, seed=seed, workers=workers)
+    summary, records = out["summary"], out["attempts"]
+    per_attempt = [r["wall_time_s"] for r in records]
+    failed = [r["seed"] for r in records if not r["success"]]
+    return (
+        f"## Gait: the quadruped's crawl ({attempts} attempts, target {spec.target_m:g} m in {spec.time_limit_s:g} s)\n"
+        "\n"
+        f"Commands ({workers} processes): `.venv/bin/planlearn gait experiment --robot quadruped --attempts {attempts}"
+        f" --seed {seed} --max-trials {max_trials} --workers {workers}`; `.venv/bin/planlearn gait space --robot"
+        f" quadruped --samples {samples}`. The issue's target: at least 12 of 15 attempts within 300 trials.\n\n"
+        f"```\n{format_table({'planlearn (plan-constrained, quadruped)': summary})}\n```\n\n"
+        "Trial statistics are over the successful attempts"
+        + (f"; failed: seeds {', '.join(map(str, failed))}" if failed else "; every attempt succeeded")
+        + ".\n\n"
+        f"```\n{format_space_report(space)}\n```\n\n"
+        f"- Wall time: {sum(per_attempt):.0f} s of attempts in all (median {statistics.median(per_attempt):.1f} s"
+        f" per attempt); this run {out['wall_time_s']:.0f} s.\n"
+    )

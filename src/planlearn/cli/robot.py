@@ -1,0 +1,79 @@
+"""``planlearn robot …``: ``check`` (what to run first with a new robot) and ``timing`` (the bus's tick time)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from planlearn.cli.argtypes import positive_float, positive_int
+from planlearn.errors import OptionError
+
+MAX_MOVE_DEG = 15.0  # a check moves a joint "a few degrees": more is a typo, not a check
+MAX_CHECK_SPEED = 2.0  # rad/s
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from planlearn.gait.robot import JOINTS
+    from planlearn.hardware.check import check_robot, format_report
+    from planlearn.hardware.dynamixel import open_robot
+    from planlearn.hardware.faults import RobotInterrupted
+    from planlearn.hardware.robot_file import load_robot_file
+
+    if args.move_deg > MAX_MOVE_DEG:
+        raise OptionError(f"--move-deg {args.move_deg:g}: at most {MAX_MOVE_DEG:g} degrees")
+    if args.speed > MAX_CHECK_SPEED:
+        raise OptionError(f"--speed {args.speed:g}: at most {MAX_CHECK_SPEED:g} rad/s for a check")
+    unknown = sorted(set(args.joint or ()) - set(JOINTS))
+    if unknown:
+        raise OptionError(f"--joint {unknown[0]}: not a joint of the biped; known: {', '.join(JOINTS)}")
+    robot_file = load_robot_file(args.robot_file)
+    robot = open_robot(robot_file, connect=False)
+    try:
+        joints = tuple(args.joint) if args.joint else None
+        report = check_robot(robot, move=args.move or bool(joints), joints=joints, move_rad=math.radians(args.move_deg),
+                             speed_rad_s=args.speed)  # fmt: skip
+    except RobotInterrupted as exc:
+        print(f"planlearn: {exc}", file=sys.stderr)
+        raise
+    finally:
+        robot.close()
+    print(format_report(report))
+    return 0 if report.ok else 1
+
+
+def cmd_timing(args: argparse.Namespace) -> int:
+    from planlearn.hardware.robot_file import load_robot_file
+    from planlearn.hardware.timing import format_budget, measure_ticks, paper_budget
+
+    if args.ticks > 1000:  # the measurement holds still with the fall check stretched to 10 s of ticks
+        raise OptionError(f"--ticks {args.ticks}: at most 1000")
+    robot = load_robot_file(args.robot_file)
+    budget = paper_budget(len(robot.joints), robot.bus.baud_rate, robot.bus.return_delay_us, robot.control.period_s,
+                          robot.control.position_reads_per_tick)  # fmt: skip
+    print("on paper:")
+    print(format_budget(budget))
+    measured = measure_ticks(robot, args.ticks)
+    where = "the emulated bus" if robot.emulated else robot.bus.port
+    print(f"measured on {where}, {measured.ticks} ticks holding still: median {measured.median_s * 1e3:.2f} ms, "
+          f"90th percentile {measured.p90_s * 1e3:.2f} ms, max {measured.max_s * 1e3:.2f} ms, "
+          f"{measured.bytes_per_tick:.0f} bytes per tick")  # fmt: skip
+    return 0
+
+
+def add_robot_parser(sub: argparse._SubParsersAction) -> None:
+    robot = sub.add_parser("robot", help="a real AX-12 robot (or the emulated bus): check it, time its bus")
+    cmds = robot.add_subparsers(dest="robot", required=True)
+
+    p = cmds.add_parser("check", help="ping every servo, read positions, voltages, temperatures and foot sensors")
+    p.add_argument("robot_file", help="the robot file (TOML, docs/hardware.md)")
+    p.add_argument("--move", action="store_true", help="also move each joint a few degrees at low speed and back")
+    p.add_argument("--joint", action="append", metavar="NAME", help="move only this joint (repeatable; implies --move)")
+    p.add_argument("--move-deg", type=positive_float, default=5.0, help="how far to move (degrees, default 5)")
+    p.add_argument("--speed", type=positive_float, default=0.2, help="moving speed for --move (rad/s, default 0.2)")
+    p.set_defaults(handler=cmd_check)
+
+    p = cmds.add_parser("timing", help="the bus time of one control tick: on paper, and measured holding still")
+    p.add_argument("robot_file", help="the robot file (TOML, docs/hardware.md)")
+    p.add_argument("--ticks", type=positive_int, default=200, help="ticks to time (default 200, at most 1000)")
+    p.set_defaults(handler=cmd_timing)

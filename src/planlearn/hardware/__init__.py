@@ -1,0 +1,73 @@
+"""The real robot: Dynamixel AX-12 servos and a foot-sensor board over Protocol 1.0 (docs/hardware.md).
+
+:func:`load_robot_file` reads and checks a robot file; :func:`open_robot` opens its bus (or an
+:class:`EmulatedBus` for ``port = "emulated"``) and gives a :class:`DynamixelRobot`, which has the simulated biped's
+control surface (:class:`RobotInterface`) with the limits of :mod:`planlearn.hardware.safety` enforced;
+:func:`check_robot` is ``planlearn robot check``. The names load on first use (the emulator needs a POSIX pty).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from planlearn._lazy import lazy_face
+
+if TYPE_CHECKING:
+    from planlearn.hardware.check import CheckReport, check_robot, format_report
+    from planlearn.hardware.dynamixel import DynamixelRobot, open_robot
+    from planlearn.hardware.emulator import EmulatedBus
+    from planlearn.hardware.faults import (
+        CommunicationFault,
+        FallDetected,
+        RobotFault,
+        RobotInterrupted,
+        ServoFault,
+        UnsafeCommand,
+    )
+    from planlearn.hardware.interface import HardwareRobot, RobotInterface
+    from planlearn.hardware.robot_file import RobotFile, load_robot_file, parse_robot_file
+    from planlearn.hardware.timing import measure_ticks, paper_budget
+
+_EXPORTS = {
+    "CheckReport": "planlearn.hardware.check",
+    "check_robot": "planlearn.hardware.check",
+    "format_report": "planlearn.hardware.check",
+    "DynamixelRobot": "planlearn.hardware.dynamixel",
+    "open_robot": "planlearn.hardware.dynamixel",
+    "EmulatedBus": "planlearn.hardware.emulator",
+    "CommunicationFault": "planlearn.hardware.faults",
+    "FallDetected": "planlearn.hardware.faults",
+    "RobotFault": "planlearn.hardware.faults",
+    "RobotInterrupted": "planlearn.hardware.faults",
+    "ServoFault": "planlearn.hardware.faults",
+    "UnsafeCommand": "planlearn.hardware.faults",
+    "HardwareRobot": "planlearn.hardware.interface",
+    "RobotInterface": "planlearn.hardware.interface",
+    "RobotFile": "planlearn.hardware.robot_file",
+    "load_robot_file": "planlearn.hardware.robot_file",
+    "parse_robot_file": "planlearn.hardware.robot_file",
+    "measure_ticks": "planlearn.hardware.timing",
+    "paper_budget": "planlearn.hardware.timing",
+}
+__getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
+__all__ = [
+    "CheckReport",
+    "CommunicationFault",
+    "DynamixelRobot",
+    "EmulatedBus",
+    "FallDetected",
+    "HardwareRobot",
+    "RobotFault",
+    "RobotFile",
+    "RobotInterface",
+    "RobotInterrupted",
+    "ServoFault",
+    "UnsafeCommand",
+    "check_robot",
+    "format_report",
+    "load_robot_file",
+    "measure_ticks",
+    "open_robot",
+    "paper_budget",
+    "parse_robot_file",
+]

@@ -1,0 +1,183 @@
+"""``planlearn robot check``: what a user runs first with a new robot. Ping every id of the robot file, read each
+servo's control table (position, voltage, temperature, torque, error bits, return delay, angle limits) and the
+foot-sensor board, optionally move each joint a few degrees at low speed and back, and say what is wrong.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from planlearn.hardware import protocol as p
+from planlearn.hardware.dynamixel import SERVO_MODELS, DynamixelRobot
+from planlearn.hardware.faults import CommunicationFault, RobotFault
+from planlearn.hardware.robot_file import CORNER_SENSORS, JointConfig
+
+
+@dataclass(frozen=True)
+class ServoRow:
+    joint: str
+    servo_id: int
+    model: str = "-"
+    position_rad: float | None = None
+    voltage_v: float | None = None
+    temperature_c: float | None = None
+    torque_on: bool | None = None
+    error: str = "-"
+    move: str = ""
+
+
+@dataclass(frozen=True)
+class SensorRow:
+    board_id: int
+    model: str = "-"
+    forces_n: dict[str, float] = field(default_factory=dict)  # by corner sensor (l_fl …)
+    error: str = "-"
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    robot: str
+    port: str
+    baud_rate: int
+    servos: tuple[ServoRow, ...]
+    sensors: SensorRow
+    problems: tuple[str, ...]  # one line each; empty: the robot is ready
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+
+def _servo_row(robot: DynamixelRobot, j: JointConfig, problems: list[str]) -> ServoRow:
+    bus, who = robot.bus, f"servo {j.servo_id} ({j.name})"
+    try:
+        model = bus.ping(j.servo_id)
+        table, error = bus.read_status(j.servo_id, 0, p.CONTROL_TABLE_SIZE)
+    except RobotFault as exc:  # no answer, or an error bit on the ping
+        problems.append(str(exc))
+        return ServoRow(j.name, j.servo_id, error="no answer" if isinstance(exc, CommunicationFault) else "error")
+    name = SERVO_MODELS.get(model, f"model {model}")
+    if model not in SERVO_MODELS:
+        problems.append(f"{who} is {name}, not an AX-12")
+    if error:
+        problems.append(f"{who} reports {p.describe_error(error)}")
+    delay_us = 2 * table[p.RETURN_DELAY_TIME]
+    if delay_us != robot.config.bus.return_delay_us:
+        problems.append(f"{who} has a return delay of {delay_us} us; the robot file says return_delay_us = "
+                        f"{robot.config.bus.return_delay_us} (set register 5, or change the file)")  # fmt: skip
+    cw, ccw = p.unword(table, p.CW_ANGLE_LIMIT), p.unword(table, p.CCW_ANGLE_LIMIT)
+    lo, hi = j.raw_bounds()
+    if lo < cw or hi > ccw:
+        problems.append(f"{who}'s own angle limits {cw} … {ccw} are tighter than the robot file's {lo} … {hi}: "
+                        "the servo will refuse goals near them")  # fmt: skip
+    voltage, temperature = table[p.PRESENT_VOLTAGE] * p.VOLTAGE_UNIT_V, float(table[p.PRESENT_TEMPERATURE])
+    safety = robot.config.safety
+    if voltage < safety.min_voltage_v:
+        problems.append(f"{who} sees {voltage:.1f} V, below min_voltage_v {safety.min_voltage_v:g}")
+    if temperature > safety.max_temperature_c:
+        problems.append(f"{who} is at {temperature:.0f} °C, above max_temperature_c {safety.max_temperature_c:g}")
+    position = j.from_raw(p.unword(table, p.PRESENT_POSITION))
+    if not j.min_rad - 0.05 <= position <= j.max_rad + 0.05:
+        problems.append(f"{who} is at {position:+.3f} rad, outside its limits [{j.min_rad}, {j.max_rad}]: "
+                        "check zero_offset_rad and direction")  # fmt: skip
+    return ServoRow(j.name, j.servo_id, name, position, voltage, temperature, bool(table[p.TORQUE_ENABLE]),
+                    p.describe_error(error))  # fmt: skip
+
+
+def _sensor_row(robot: DynamixelRobot, problems: list[str]) -> SensorRow:
+    board = robot.config.foot_sensors
+    try:
+        model = robot.bus.ping(board.servo_id)
+        data, error = robot.bus.read_status(board.servo_id, p.FOOT_FORCES, 2 * p.FOOT_CHANNELS)
+    except RobotFault as exc:
+        problems.append(str(exc))
+        return SensorRow(board.servo_id, error="no answer")
+    if model != p.FOOT_BOARD_MODEL_NUMBER:
+        problems.append(f"id {board.servo_id} is model {model}, not the foot-sensor board "
+                        f"({p.FOOT_BOARD_MODEL_NUMBER}, docs/hardware.md)")  # fmt: skip
+    if error:
+        problems.append(f"the foot-sensor board reports {p.describe_error(error)}")
+    forces = {c: p.unword(data, 2 * k) * p.FOOT_FORCE_UNIT_N for k, c in enumerate(board.channels)}
+    return SensorRow(board.servo_id, "foot-sensor board", forces, p.describe_error(error))
+
+
+def _move_one(robot: DynamixelRobot, j: JointConfig, delta_rad: float, speed_rad_s: float, timeout_s: float) -> str:
+    start = robot.joint_angle(j.name)
+    goal = start + delta_rad if start + delta_rad <= j.max_rad else start - delta_rad
+    if not j.min_rad <= goal <= j.max_rad:
+        return "skipped: too close to both limits"
+    legs = ((goal, "there"), (start, "back"))
+    for target, leg in legs:
+        robot.command({j.name: target}, {j.name: speed_rad_s})
+        ticks = round(timeout_s / robot.config.control.period_s)
+        for _ in range(ticks):
+            robot.tick()
+            if robot.at_targets(0.03, (j.name,)):
+                break
+        else:
+            at = robot.joint_angle(j.name)
+            return f"did not get {leg} ({math.degrees(target):+.1f}° asked, {math.degrees(at):+.1f}° reached)"
+    return f"ok: {math.degrees(goal - start):+.1f}° and back"
+
+
+def check_robot(
+    robot: DynamixelRobot,
+    *,
+    move: bool = False,
+    joints: tuple[str, ...] | None = None,
+    move_rad: float = math.radians(5.0),
+    speed_rad_s: float = 0.2,
+    timeout_s: float = 3.0,
+) -> CheckReport:
+    """Ping and read everything (the robot's port open, not necessarily connected); with ``move``, move each joint
+    (or those named) by ``move_rad`` at ``speed_rad_s`` and back, holding the others, then torque off."""
+    problems: list[str] = []
+    rows = [_servo_row(robot, j, problems) for j in robot.config.joints]
+    sensors = _sensor_row(robot, problems)
+    if move and not problems:
+        moved: dict[str, str] = {}
+        try:
+            robot.connect()
+            robot.hold()
+            for j in robot.config.joints:
+                if joints is None or j.name in joints:
+                    moved[j.name] = _move_one(robot, j, move_rad, speed_rad_s, timeout_s)
+        except RobotFault as exc:
+            problems.append(f"moving stopped: {exc}")
+        finally:
+            robot.torque_off()
+        problems.extend(f"{name}: {result}" for name, result in moved.items() if not result.startswith(("ok", "skip")))
+        rows = [replace(r, move=moved.get(r.joint, r.move)) for r in rows]
+    elif move:
+        problems.append("not moving any joint: fix the problems above first")
+    cfg = robot.config
+    return CheckReport(cfg.name, robot.bus.port_name, cfg.bus.baud_rate, tuple(rows), sensors, tuple(problems))
+
+
+def _cell(value: float | None, fmt: str) -> str:
+    return "-" if value is None else format(value, fmt)
+
+
+def format_report(report: CheckReport) -> str:
+    """The check as a table, then the foot sensors, then the problems (or "ready")."""
+    head = ("joint", "id", "model", "pos (deg)", "volt (V)", "temp (°C)", "torque", "error", "move")
+    body = [
+        (r.joint, str(r.servo_id), r.model,
+         _cell(None if r.position_rad is None else math.degrees(r.position_rad), "+.1f"),
+         _cell(r.voltage_v, ".1f"), _cell(r.temperature_c, ".0f"),
+         "-" if r.torque_on is None else ("on" if r.torque_on else "off"), r.error, r.move)
+        for r in report.servos
+    ]  # fmt: skip
+    widths = [max(len(row[k]) for row in (head, *body)) for k in range(len(head))]
+    lines = [f"robot {report.robot!r} on {report.port} at {report.baud_rate} baud"]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip() for row in (head, *body)]
+    s = report.sensors
+    forces = "  ".join(f"{c} {s.forces_n[c]:.2f}" for c in CORNER_SENSORS if c in s.forces_n) or "-"
+    lines.append(f"foot sensors (id {s.board_id}, {s.model}, error {s.error}): {forces} N")
+    if report.ok:
+        lines.append("ready: every servo and the foot-sensor board answered, no error bits")
+    else:
+        lines.append(f"{len(report.problems)} problem(s):")
+        lines += [f"  - {problem}" for problem in report.problems]
+    return "\n".join(lines)

@@ -1,0 +1,381 @@
+"""The robot over a Dynamixel bus: :class:`DynamixelRobot` has the simulated biped's control surface
+(:class:`~planlearn.hardware.interface.RobotInterface`), so the plan controller can drive either.
+
+One control tick is one SYNC_WRITE of goal position and moving speed (four adjacent registers) for all twelve
+servos, then a READ of each servo's present position (the AX-12 has no bulk or sync read), one of the foot-sensor
+board, and one servo's voltage and temperature in turn; with ``pace`` the tick then waits for the period's end.
+The moving-speed ramp is modelled on the PC as the simulator models it (:func:`~planlearn.gait.servos.ramp_tick`),
+so ``setpoints``/``ramp_ticks``/``at_targets`` mean what they mean on the biped.
+
+Everything that talks to the servos runs inside :class:`~planlearn.hardware.safety.TorqueGuard`; a fall (both pads
+unloaded, :class:`~planlearn.hardware.safety.FallMonitor`) switches torque off and ``fallen()`` turns true, and no
+goal is sent again until ``reset()`` (on some firmwares a goal write switches torque back on).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from planlearn.gait.robot import CORNERS, JOINTS, PAD_SENSORS, QUANTITY_JOINTS, SIDES
+from planlearn.gait.servos import ramp_tick, ramp_ticks
+from planlearn.hardware import protocol as p
+from planlearn.hardware.bus import DynamixelBus
+from planlearn.hardware.faults import CommunicationFault, RobotFault
+from planlearn.hardware.robot_file import CORNER_SENSORS, RobotFile
+from planlearn.hardware.safety import (
+    CommandFilter,
+    FallMonitor,
+    TorqueGuard,
+    check_health,
+    force_torque_off,
+    torque_limit_raw,
+)
+
+if TYPE_CHECKING:
+    from planlearn.gait.robot import Biped
+    from planlearn.hardware.emulator import EmulatedBus
+    from planlearn.hardware.interface import HardwareRobot, RobotInterface
+
+SERVO_MODELS = {12: "AX-12", 18: "AX-18"}  # the same control table
+
+
+class DynamixelRobot:
+    """The robot file's robot on its bus. ``connect()`` first; ``reset()`` before each trial; ``close()`` at the end.
+
+    ``live_progress`` (m, from a live tracker) feeds ``progress()``; ``before_reset`` runs at the start of each
+    ``reset()`` (the emulator's operator); ``on_close`` after the port closes.
+    """
+
+    def __init__(
+        self,
+        robot: RobotFile,
+        bus: DynamixelBus | None = None,
+        *,
+        live_progress: Callable[[], float] | None = None,
+        before_reset: Callable[[], None] | None = None,
+        on_close: Callable[[], None] | None = None,
+    ) -> None:
+        self.config = robot
+        names = {j.servo_id: j.name for j in robot.joints} | {robot.foot_sensors.servo_id: "foot sensors"}
+        self.bus = bus or DynamixelBus(robot.bus.port, robot.bus.baud_rate, robot.bus.retries, names)
+        self.bus.names.update(names)
+        self.filter = CommandFilter(robot)
+        self.guard = TorqueGuard(self.torque_off)
+        self.emulator: EmulatedBus | None = None
+        self._joints = robot.joints
+        self._index = {name: i for i, name in enumerate(JOINTS)}
+        self._period = robot.control.period_s
+        n = len(JOINTS)
+        stand = np.array([j.stand_rad for j in self._joints])
+        self._present, self._target, self._setpoint = stand.copy(), stand.copy(), stand.copy()
+        self._speed = np.full(n, robot.control.stand_speed_rad_s)
+        self._step, self._neg_step, self._scratch = np.empty(n), np.empty(n), np.empty(n)
+        self._servos_changed()
+        self._forces = np.zeros(len(CORNER_SENSORS))  # N, in CORNER_SENSORS order
+        self._channel = [CORNER_SENSORS.index(c) for c in robot.foot_sensors.channels]
+        self._pad = {s: [CORNER_SENSORS.index(c) for c in PAD_SENSORS[s]] for s in SIDES}
+        self._fall = FallMonitor(robot.safety, self._period)
+        self._ticks, self._fell, self._in_reset = 0, False, False
+        self._read_cursor = self._health_cursor = 0
+        self._deadline: float | None = None
+        self.overruns = 0  # paced ticks that took longer than the period
+        self.torque_on = False
+        self.health: dict[int, tuple[float, float]] = {}  # servo id → last (voltage V, temperature °C)
+        self._live_progress, self._origin = live_progress, 0.0
+        self._before_reset, self._on_close = before_reset, on_close
+
+    # ---- life ---------------------------------------------------------------------------------------------------
+    def connect(self) -> None:
+        """Open the port, find every servo and the sensor board, write compliance and torque limit, read the pose."""
+        if not self.bus.is_open:
+            self.bus.open()
+        missing, wrong = [], []
+        for j in self._joints:
+            try:
+                model = self.bus.ping(j.servo_id)
+            except CommunicationFault:
+                missing.append(f"{j.servo_id} ({j.name})")
+                continue
+            if model not in SERVO_MODELS:
+                wrong.append(f"{j.servo_id} ({j.name}) is model {model}")
+        board = self.config.foot_sensors.servo_id
+        try:
+            if (model := self.bus.ping(board)) != p.FOOT_BOARD_MODEL_NUMBER:
+                wrong.append(f"{board} (foot sensors) is model {model}, not the sensor board")
+        except CommunicationFault:
+            missing.append(f"{board} (foot sensors)")
+        if missing or wrong:
+            found = [f"no answer from id {', '.join(missing)}"] if missing else []
+            where = f" on {self.bus.port_name}: check power, wiring and ids (`planlearn robot check`)"
+            raise CommunicationFault("; ".join([*found, *wrong]) + where)
+        with self.guard:
+            limit = p.word(torque_limit_raw(self.config.safety))
+            for j in self._joints:
+                c = j.compliance
+                self.bus.write(j.servo_id, p.CW_COMPLIANCE_MARGIN, bytes((c.margin, c.margin, c.slope, c.slope)))
+                self.bus.write(j.servo_id, p.PUNCH, p.word(c.punch))
+                self.bus.write(j.servo_id, p.TORQUE_LIMIT, limit)
+            self.torque_on = any(self.bus.read(j.servo_id, p.TORQUE_ENABLE, 1)[0] for j in self._joints)
+            self._read_positions(all_joints=True)
+            self._read_feet()
+            self._target[:] = self._setpoint[:] = self._present
+
+    def close(self) -> None:
+        """Torque off, then close the port. A torque-off that cannot be confirmed is an error (after closing) unless
+        torque was already off: the guard has then said so."""
+        problem = force_torque_off(self.torque_off) if self.bus.is_open else None
+        try:
+            self.bus.close()
+        finally:
+            if self._on_close is not None:
+                self._on_close()
+        if problem is not None and self.torque_on:
+            raise CommunicationFault(f"closing {self.bus.port_name}: torque off could not be confirmed ({problem}): "
+                                     "cut the servo power")  # fmt: skip
+
+    def __enter__(self) -> DynamixelRobot:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ---- torque -------------------------------------------------------------------------------------------------
+    def torque_off(self) -> None:
+        """Every servo limp: one broadcast WRITE of torque enable 0, sent twice (no status packet confirms it)."""
+        for _ in range(2):
+            self.bus.broadcast_write(p.TORQUE_ENABLE, b"\x00")
+        self.torque_on = False
+
+    def hold(self) -> None:
+        """Torque on where the servos are: each goal is first set to its present position, so nothing jumps."""
+        with self.guard:
+            self._read_positions(all_joints=True)
+            speed = p.word(self.filter.speed_raw(self.config.control.stand_speed_rad_s))
+            for i, j in enumerate(self._joints):
+                goal = self.filter.goal(j.name, self._present[i])
+                self.bus.write(j.servo_id, p.GOAL_POSITION, p.word(self.filter.goal_raw(j.name, goal)) + speed)
+                self._target[i] = self._setpoint[i] = goal
+            for j in self._joints:
+                self.bus.write(j.servo_id, p.TORQUE_ENABLE, b"\x01")
+            self.torque_on, self._fell = True, False
+            self._fall.reset()
+
+    def reset(self) -> None:
+        """Torque on, a slow move to the standing pose, then time and progress start at 0."""
+        if self._before_reset is not None:
+            self._before_reset()
+        self._in_reset = True
+        try:
+            self.hold()
+            stand = {j.name: j.stand_rad for j in self._joints}
+            self.command(stand, dict.fromkeys(stand, self.config.control.stand_speed_rad_s))
+            deadline = self._ticks + round(self.config.control.stand_timeout_s / self._period)
+            while not self.at_targets(0.05) and self._ticks < deadline:
+                self.tick()
+            if not self.at_targets(0.05):
+                off = {n: round(a - stand[n], 3) for n, a in self.joint_angles().items() if abs(a - stand[n]) > 0.05}
+                with self.guard:
+                    timeout = self.config.control.stand_timeout_s
+                    raise RobotFault(f"the robot did not reach its standing pose in {timeout} s; off by (rad): {off}")
+        finally:
+            self._in_reset = False
+        self._ticks, self._deadline = 0, None
+        self._fall.reset()
+        self._origin = self._live_progress() if self._live_progress is not None else 0.0
+
+    # ---- commanding ---------------------------------------------------------------------------------------------
+    def command(self, targets: Mapping[str, float], speeds: Mapping[str, float] | None = None) -> None:
+        """Goals clamped to the limits, speeds to the servo range; a NaN, infinity or non-positive speed anywhere
+        refuses the whole command (nothing is kept) and ends the trial with torque off."""
+        speeds = speeds or {}
+        unknown = set(speeds) - set(targets)
+        if unknown:
+            raise KeyError(f"speeds given for joints without a target: {sorted(unknown)}")
+        with self.guard:
+            top = self.config.max_speed
+            checked = [
+                (self._joint_index(n), self.filter.goal(n, v), self.filter.speed(n, speeds.get(n, top)))
+                for n, v in targets.items()
+            ]
+        for i, goal, speed in checked:
+            self._target[i], self._speed[i] = goal, speed
+        self._servos_changed()
+
+    def quantity_targets(self, values: Mapping[str, float]) -> dict[str, float]:
+        """Joint goals that realise domain quantities (the biped's binding); two may not disagree on one joint."""
+        out: dict[str, float] = {}
+        for quantity, value in values.items():
+            if quantity not in QUANTITY_JOINTS:
+                raise KeyError(f"no joint binding for quantity {quantity!r}; known: {sorted(QUANTITY_JOINTS)}")
+            for joint, sign in QUANTITY_JOINTS[quantity]:
+                goal = sign * float(value)
+                if joint in out and abs(out[joint] - goal) > 1e-12:
+                    raise ValueError(f"quantities disagree on joint {joint!r}: {out[joint]} vs {goal}")
+                out[joint] = goal
+        return out
+
+    def tick(self) -> None:
+        if not self.torque_on:  # limp (after a fall, or never held): time passes, readings go on, no goals go out
+            with self.guard:
+                self._read_positions()
+                self._read_feet()
+            self._finish_tick()
+            return
+        with self.guard:
+            goals = zip(self._joints, self._target.tolist(), self._speed.tolist(), strict=True)
+            rows = {j.servo_id: self.filter.row(j.name, goal, speed) for j, goal, speed in goals}
+            self.bus.sync_write(p.GOAL_POSITION, 4, rows)
+            ramp_tick(self._setpoint, self._target, self._neg_step, self._step, self._scratch)
+            self._read_positions()
+            self._read_feet()
+            self._read_health()
+        self._finish_tick()
+        if not self._in_reset and self._fall.update(*self.foot_forces()):
+            self._fell = True
+            self.torque_off()
+
+    def _finish_tick(self) -> None:
+        self._ticks += 1
+        if not self.config.control.pace:
+            return
+        now = time.monotonic()
+        self._deadline = (now if self._deadline is None else self._deadline) + self._period
+        if self._deadline > now:
+            time.sleep(self._deadline - now)
+        else:  # late: start the next period now rather than trying to catch up
+            self.overruns += 1
+            self._deadline = now
+
+    # ---- reading --------------------------------------------------------------------------------------------------
+    def _read_positions(self, all_joints: bool = False) -> None:
+        n = len(self._joints)
+        k = n if all_joints else self.config.control.position_reads_per_tick
+        for step in range(k):
+            i = (self._read_cursor + step) % n
+            j = self._joints[i]
+            self._present[i] = j.from_raw(self.bus.read_word(j.servo_id, p.PRESENT_POSITION))
+        self._read_cursor = (self._read_cursor + k) % n
+
+    def _read_feet(self) -> None:
+        data = self.bus.read(self.config.foot_sensors.servo_id, p.FOOT_FORCES, 2 * p.FOOT_CHANNELS)
+        for k, corner in enumerate(self._channel):
+            self._forces[corner] = p.unword(data, 2 * k) * p.FOOT_FORCE_UNIT_N
+
+    def _read_health(self) -> None:
+        j = self._joints[self._health_cursor]
+        self._health_cursor = (self._health_cursor + 1) % len(self._joints)
+        data = self.bus.read(j.servo_id, p.PRESENT_VOLTAGE, 2)
+        voltage, temperature = data[0] * p.VOLTAGE_UNIT_V, float(data[1])
+        self.health[j.servo_id] = (voltage, temperature)
+        check_health(self.config.safety, j.servo_id, j.name, voltage, temperature)
+
+    def _joint_index(self, name: str) -> int:
+        try:
+            return self._index[name]
+        except KeyError:
+            raise KeyError(f"no servo joint {name!r}; known: {list(JOINTS)}") from None
+
+    def _servos_changed(self) -> None:
+        np.multiply(self._speed, self._period, out=self._step)
+        np.negative(self._step, out=self._neg_step)
+
+    @property
+    def time(self) -> float:
+        return self._ticks * self._period
+
+    def joint_angles(self) -> dict[str, float]:
+        return dict(zip(JOINTS, self._present.tolist(), strict=True))
+
+    def joint_angle(self, name: str) -> float:
+        return float(self._present[self._joint_index(name)])
+
+    def targets(self) -> dict[str, float]:
+        return dict(zip(JOINTS, self._target.tolist(), strict=True))
+
+    def setpoints(self) -> dict[str, float]:
+        return dict(zip(JOINTS, self._setpoint.tolist(), strict=True))
+
+    def ramp_ticks(self, joints: tuple[str, ...]) -> int:
+        idx = [self._joint_index(j) for j in joints]
+        return ramp_ticks(self._setpoint[idx], self._target[idx], self._step[idx])
+
+    def setpoints_reached(self, joints: tuple[str, ...] | None = None) -> bool:
+        idx = slice(None) if joints is None else [self._joint_index(j) for j in joints]
+        return bool(np.all(self._setpoint[idx] == self._target[idx]))
+
+    def at_targets(self, tol: float = 0.05, joints: tuple[str, ...] | None = None) -> bool:
+        idx = slice(None) if joints is None else [self._joint_index(j) for j in joints]
+        err = np.abs(self._present[idx] - self._target[idx])
+        return self.setpoints_reached(joints) and bool(np.all(err <= tol))
+
+    def binds(self, quantity: str) -> bool:
+        """Does the binding realise this joint quantity?"""
+        return quantity in QUANTITY_JOINTS
+
+    def sensor_values(self) -> dict[str, float]:
+        """The domain's sensor quantities as read at the last tick: ``{"Force(Left)": N, "Force(Right)": N}``."""
+        return {f"Force({side})": self.foot_force(side) for side in SIDES}
+
+    def quantity(self, name: str) -> float:
+        if name.startswith("Force("):
+            return self.foot_force(name.removeprefix("Force(").removesuffix(")"))
+        pairs = QUANTITY_JOINTS[name]
+        return sum(sign * self.joint_angle(j) for j, sign in pairs) / len(pairs)
+
+    def foot_force(self, side: str) -> float:
+        return float(self._forces[self._pad[side]].sum())
+
+    def foot_forces(self) -> tuple[float, float]:
+        return self.foot_force("Left"), self.foot_force("Right")
+
+    def corner_forces(self, side: str) -> dict[str, float]:
+        return dict(zip(CORNERS, self._forces[self._pad[side]].tolist(), strict=True))
+
+    def progress(self) -> float:
+        return self._live_progress() - self._origin if self._live_progress is not None else 0.0
+
+    def fallen(self) -> bool:
+        return self._fell
+
+    def failure(self) -> str | None:
+        return None  # a robot fault raises (torque off first) instead
+
+
+def open_robot(
+    robot: RobotFile, *, connect: bool = True, emulator_model: str | None = None, biped: Biped | None = None
+) -> DynamixelRobot:
+    """The robot of a robot file, its port open (and connected, unless ``connect=False``). ``port = "emulated"``
+    starts an :class:`~planlearn.hardware.emulator.EmulatedBus` first (its servos following ``biped``, e.g. an
+    attempt's perturbed one, with the biped model); closing the robot stops it."""
+    emulator = None
+    if robot.emulated:
+        from planlearn.hardware.emulator import EmulatedBus
+
+        emulator = EmulatedBus(robot, emulator_model, biped=biped).start()
+        bus = DynamixelBus(emulator.port_name, robot.bus.baud_rate, robot.bus.retries)
+        live = emulator.progress if emulator.follows_biped else None  # the simulator as a camera tracker
+        out = DynamixelRobot(robot, bus, live_progress=live, before_reset=emulator.operator_reset,
+                             on_close=emulator.stop)  # fmt: skip
+        out.emulator = emulator
+    else:
+        out = DynamixelRobot(robot)
+    try:
+        out.bus.open()
+        if connect:
+            out.connect()
+    except BaseException:
+        out.bus.close()
+        if emulator is not None:
+            emulator.stop()
+        raise
+    return out
+
+
+if TYPE_CHECKING:  # mypy checks that both robots have the interface the plan controller uses
+
+    def _conforms(sim: Biped, hw: DynamixelRobot) -> tuple[RobotInterface, HardwareRobot]:
+        return sim, hw

@@ -1,0 +1,259 @@
+"""An emulated Dynamixel bus on a pseudo-terminal: the Robotis SDK opens its name like a USB adapter's.
+
+A thread serves the pty's master side: it frames the instruction bytes (``protocol.PacketReader``), answers PING,
+READ and WRITE with status packets and applies SYNC_WRITE and broadcast WRITE, for the robot file's twelve
+:class:`~planlearn.hardware.virtual_devices.VirtualAX12` and its foot-sensor board. A corrupt instruction gets the
+checksum error bit back; a partial packet is dropped after an inter-byte gap.
+
+Timing is the wire's: each instruction's bytes, the device's return delay and the status packet's bytes take
+``bytes * 10 bits / baud`` on a virtual bus clock, and the reply is written once that clock has passed (one sleep
+per reply), so a control tick costs what it would at the robot file's baud rate, plus this machine's latency.
+
+Faults for tests: :meth:`EmulatedBus.silence` (a servo stops answering; it still obeys, its replies are lost),
+:meth:`~EmulatedBus.corrupt` (bad checksums on replies), :meth:`~EmulatedBus.set_error` (an overload or overheating
+bit in every status packet), :meth:`~EmulatedBus.set_foot_forces` (unloaded pads: a fall).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import select
+import threading
+import time
+import tty
+from types import TracebackType
+from typing import TYPE_CHECKING
+
+from planlearn.hardware import protocol as p
+from planlearn.hardware.robot_file import RobotFile
+
+if TYPE_CHECKING:
+    from planlearn.gait.robot import Biped
+from planlearn.hardware.virtual_devices import (
+    BipedModel,
+    Device,
+    FirstOrderModel,
+    VirtualAX12,
+    VirtualFootBoard,
+)
+
+INTER_BYTE_GAP_S = 0.01  # a partial packet older than this is dropped, so one corrupt length byte cannot wedge the bus
+_POLL_S = 0.01  # how often the serving thread looks at its stop flag while idle
+
+
+class EmulatedBus:
+    """``with EmulatedBus(robot) as bus:`` serves ``bus.port_name`` until the block ends.
+
+    ``model`` is ``"first-order"`` or ``"biped"`` (default: the robot file's ``[emulator] model``); the biped model
+    builds a :class:`~planlearn.gait.robot.Biped` (or takes ``biped``). ``wire_timing=False`` answers at once (the
+    fuzz tests); the default keeps the baud rate's timing.
+    """
+
+    def __init__(
+        self,
+        robot: RobotFile,
+        model: str | None = None,
+        *,
+        biped: Biped | None = None,
+        wire_timing: bool = True,
+    ) -> None:
+        self.robot = robot
+        self.byte_s = 10.0 / robot.bus.baud_rate
+        self.wire_timing = wire_timing
+        self.servos: dict[int, VirtualAX12] = {}
+        for j in robot.joints:
+            servo = VirtualAX12(j.servo_id, robot.bus.return_delay_us, j.raw_bounds())
+            servo.set_position(j.goal_raw(j.stand_rad))
+            servo.table[p.GOAL_POSITION : p.GOAL_POSITION + 2] = p.word(j.goal_raw(j.stand_rad))
+            self.servos[j.servo_id] = servo
+        self.board = VirtualFootBoard(robot.foot_sensors.servo_id, robot.foot_sensors.channels)
+        self.devices: dict[int, Device] = {**self.servos, self.board.servo_id: self.board}
+        self.model: FirstOrderModel | BipedModel
+        if (model or robot.emulator.model) == "biped":
+            if biped is None:
+                from planlearn.gait.robot import Biped
+
+                biped = Biped()
+            self.model = BipedModel(robot, self.servos, self.board, biped)
+        else:
+            self.model = FirstOrderModel(self.servos.values(), robot.emulator.time_constant_s)
+        self.lock = threading.Lock()  # the serving thread and a test's fault injection share the devices
+        self.instructions = 0  # instruction packets served
+        self.sync_writes = 0
+        self.corrupt_instructions = 0
+        self._master, self._slave = os.openpty()
+        tty.setraw(self._slave)  # no echo, no newline translation: the bytes go through as they are
+        self.port_name = os.ttyname(self._slave)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._serve, name="emulated-dynamixel-bus", daemon=True)
+        self._bus_free_at = 0.0
+        self.error: BaseException | None = None  # what ended the serving thread, if anything did
+
+    # ---- life -------------------------------------------------------------------------------------------------------
+    def start(self) -> EmulatedBus:
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=2.0)
+        for fd in (self._master, self._slave):
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        self._master = self._slave = -1
+
+    def __enter__(self) -> EmulatedBus:
+        return self.start()
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.stop()
+
+    # ---- faults and the operator ---------------------------------------------------------------------------------
+    def silence(self, device_id: int, silent: bool = True) -> None:
+        with self.lock:
+            self.devices[device_id].silent = silent
+
+    def corrupt(self, device_id: int, replies: int = -1) -> None:
+        """The next ``replies`` status packets of the device get a wrong checksum (-1: every one, 0: none)."""
+        with self.lock:
+            self.devices[device_id].corrupt_replies = replies
+
+    def set_error(self, device_id: int, bits: int) -> None:
+        """OR ``bits`` (:class:`~planlearn.hardware.protocol.ErrorBit`) into every status packet of the device."""
+        with self.lock:
+            self.devices[device_id].error_bits = int(bits)
+
+    def set_foot_forces(self, corners: dict[str, float]) -> None:
+        with self.lock:
+            self.board.set_forces(corners)
+
+    def operator_reset(self) -> None:
+        """The operator stands the robot up between trials (the biped model's reset; the first-order model's
+        servos stay where they are)."""
+        with self.lock:
+            if isinstance(self.model, BipedModel):
+                self.model.operator_reset()
+
+    @property
+    def follows_biped(self) -> bool:
+        return isinstance(self.model, BipedModel)
+
+    def progress(self) -> float:
+        """The simulated biped's distance walked, m (a stand-in for a camera tracker); 0 for the first-order model."""
+        with self.lock:
+            return self.model.biped.progress() if isinstance(self.model, BipedModel) else 0.0
+
+    def torque_enabled(self) -> dict[int, bool]:
+        with self.lock:
+            return {i: s.torque_enabled for i, s in self.servos.items()}
+
+    # ---- serving ---------------------------------------------------------------------------------------------------
+    def _serve(self) -> None:
+        reader = p.PacketReader()
+        last_byte = time.monotonic()
+        try:
+            while not self._stop.is_set():
+                ready, _, _ = select.select([self._master], [], [], _POLL_S)
+                now = time.monotonic()
+                if reader.pending and now - last_byte > INTER_BYTE_GAP_S:
+                    reader.clear()
+                if not ready:
+                    continue
+                try:
+                    data = os.read(self._master, 4096)
+                except OSError:  # EIO: no slave side open at the moment (the client closed the port)
+                    time.sleep(_POLL_S)
+                    continue
+                last_byte = now
+                reader.feed(data)
+                while (frame := reader.next_frame()) is not None:
+                    self._handle(frame)
+        except BaseException as exc:  # a bug here would otherwise look like servos that stopped answering
+            self.error = exc
+            raise
+
+    def _wire(self, n_bytes: int, extra_s: float = 0.0) -> None:
+        """``n_bytes`` on the bus after ``extra_s`` of idle line: the bus clock advances (no sleep yet)."""
+        now = time.perf_counter()
+        self._bus_free_at = max(now, self._bus_free_at) + extra_s + n_bytes * self.byte_s
+
+    def _sleep_until_free(self) -> None:
+        """Wait until the bus clock has passed: one sleep per reply, as each sleep overshoots a little."""
+        if self.wire_timing:
+            wait = self._bus_free_at - time.perf_counter()
+            if wait > 0:
+                time.sleep(wait)
+
+    def _handle(self, frame: bytes) -> None:
+        self.instructions += 1
+        try:
+            packet = p.decode_instruction(frame)
+        except p.PacketError:
+            self.corrupt_instructions += 1
+            self._wire(len(frame))
+            with self.lock:
+                device = self.devices.get(frame[2])
+                if device is None or device.silent:
+                    return
+                status = self._status(device, p.ErrorBit.CHECKSUM, b"")  # the servo says it got a bad checksum
+            self._send(status, device.return_delay_s)
+            return
+        self._wire(len(frame))
+        with self.lock:
+            self.model.advance()
+            if packet.servo_id == p.BROADCAST_ID:
+                self._broadcast(packet)
+                return
+            device = self.devices.get(packet.servo_id)
+            if device is None:
+                return
+            error, data = self._execute(device, packet)
+            if device.silent or not device.replies_to(packet.instruction):
+                return
+            status = self._status(device, error, data)
+        self._send(status, device.return_delay_s)
+
+    def _execute(self, device: Device, packet: p.InstructionPacket) -> tuple[int, bytes]:
+        params, code = packet.params, packet.instruction
+        if code == p.Instruction.PING and not params:
+            return 0, b""
+        if code == p.Instruction.READ and len(params) == 2:
+            return device.read(params[0], params[1])
+        if code == p.Instruction.WRITE and len(params) >= 2:
+            return device.write(params[0], params[1:]), b""
+        return p.ErrorBit.INSTRUCTION, b""
+
+    def _broadcast(self, packet: p.InstructionPacket) -> None:
+        params = packet.params
+        if packet.instruction == p.Instruction.WRITE and len(params) >= 2:
+            for device in self.devices.values():
+                device.write(params[0], params[1:])
+        elif packet.instruction == p.Instruction.SYNC_WRITE and len(params) >= 2:
+            address, length = params[0], params[1]
+            rows = params[2:]
+            if length == 0 or len(rows) % (length + 1):
+                return  # a malformed sync write: the firmware ignores it
+            for k in range(0, len(rows), length + 1):
+                target = self.devices.get(rows[k])
+                if target is not None:
+                    target.write(address, rows[k + 1 : k + 1 + length])
+            self.sync_writes += 1
+            self.model.on_sync_write()
+
+    def _status(self, device: Device, error: int, data: bytes) -> bytes:
+        status = p.StatusPacket(device.servo_id, (error | device.error_bits) & 0x7F, data).encode()
+        if device.corrupt_replies:
+            status = status[:-1] + bytes(((status[-1] + 1) & 0xFF,))
+            if device.corrupt_replies > 0:
+                device.corrupt_replies -= 1
+        return status
+
+    def _send(self, status: bytes, return_delay_s: float) -> None:
+        self._wire(len(status), return_delay_s)
+        self._sleep_until_free()
+        with contextlib.suppress(OSError):  # the client went away mid-exchange
+            os.write(self._master, status)

@@ -1,0 +1,321 @@
+"""The robot file (TOML): the bus, each joint's servo and calibration, the limits, the foot-sensor board.
+
+Read once, checked at the boundary: every problem is one :class:`~planlearn.errors.InputError` line naming the file,
+the key (``joints.l_knee.max_rad``) and what was expected; unknown keys are refused, so a typo is not a silent
+default. The joints must be exactly the simulated biped's (:data:`planlearn.gait.robot.JOINTS`), each servo id
+once, every limit inside the AX-12's 300 degrees. docs/hardware.md has a full example and each key's meaning.
+
+Calibration: a joint at ``q`` rad puts its servo at ``zero_offset_rad + direction * q`` (servo angle 0 = position
+512, the middle of the 300 degrees), so ``zero_offset_rad`` is the servo angle of the joint's zero.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from planlearn.errors import InputError, SourceLocation
+from planlearn.gait.robot import JOINTS, PAD_SENSORS, SIDES
+from planlearn.gait.servos import AX12_MAX_SPEED
+from planlearn.hardware import protocol as p
+
+EMULATED = "emulated"  # the port name that starts the emulated bus (emulator.py) instead of opening a device
+EMULATOR_MODELS = ("first-order", "biped")
+BAUD_RATES = (9600, 19200, 57600, 115200, 500000, 1000000)  # what both the AX-12 and the Robotis SDK can do
+CORNER_SENSORS: tuple[str, ...] = tuple(s for side in SIDES for s in PAD_SENSORS[side])  # l_fl … r_br
+
+
+@dataclass(frozen=True)
+class Compliance:
+    margin: int = 1  # position units either side of the goal with no torque (registers 26, 27)
+    slope: int = 32  # position units over which torque ramps to the limit (28, 29): the servo's P gain
+    punch: int = 32  # minimum current (register 48)
+
+
+@dataclass(frozen=True)
+class JointConfig:
+    name: str
+    servo_id: int
+    zero_offset_rad: float
+    direction: int  # +1 or -1
+    min_rad: float
+    max_rad: float
+    stand_rad: float  # the standing pose a reset moves to
+    compliance: Compliance
+
+    def servo_angle(self, joint_rad: float) -> float:
+        return self.zero_offset_rad + self.direction * joint_rad
+
+    def joint_angle(self, servo_rad: float) -> float:
+        return (servo_rad - self.zero_offset_rad) * self.direction
+
+    def goal_raw(self, joint_rad: float) -> int:
+        """The goal-position value of a joint angle (no clamping here: see safety.py)."""
+        return p.angle_to_position(self.servo_angle(joint_rad))
+
+    def from_raw(self, raw: int) -> float:
+        return self.joint_angle(p.position_to_angle(raw))
+
+    def raw_bounds(self) -> tuple[int, int]:
+        """(lowest, highest) goal-position value of the limits (a direction of -1 swaps the ends)."""
+        a, b = self.goal_raw(self.min_rad), self.goal_raw(self.max_rad)
+        return min(a, b), max(a, b)
+
+
+@dataclass(frozen=True)
+class BusConfig:
+    port: str
+    baud_rate: int = 1_000_000
+    retries: int = 1  # a failed read or write is tried this many more times before it is a fault
+    return_delay_us: int = 0  # what register 5 should hold (2 us units on the servo); `robot check` compares
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    period_s: float = 0.01
+    pace: bool = True  # wait out each period (a real robot); false runs ticks as fast as the bus allows
+    stand_speed_rad_s: float = 0.5  # how fast a reset moves to the standing pose
+    stand_timeout_s: float = 5.0
+    position_reads_per_tick: int = 12  # fewer reads the joints round-robin (a slow USB adapter, docs/hardware.md)
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    torque_limit: float = 1.0  # fraction of the maximum torque (register 34)
+    max_speed_rad_s: float = AX12_MAX_SPEED  # the register allows 11.9 rad/s; the AX-12 makes 6.18 at 12 V
+    max_temperature_c: float = 65.0  # ends the trial before the servo's own 70 degree shutdown
+    min_voltage_v: float = 9.0
+    fall_force_n: float = 0.5  # both pads below this …
+    fall_time_s: float = 0.3  # … for this long is a fall
+
+
+@dataclass(frozen=True)
+class FootSensorConfig:
+    servo_id: int
+    channels: tuple[str, ...] = CORNER_SENSORS  # the corner sensor of board channel k
+
+
+@dataclass(frozen=True)
+class EmulatorConfig:
+    model: str = "first-order"
+    time_constant_s: float = 0.03  # the first-order model's lag behind its moving-speed ramp
+
+
+@dataclass(frozen=True)
+class RobotFile:
+    path: str
+    name: str
+    bus: BusConfig
+    control: ControlConfig
+    safety: SafetyConfig
+    joints: tuple[JointConfig, ...]  # in JOINTS order
+    foot_sensors: FootSensorConfig
+    emulator: EmulatorConfig
+
+    @property
+    def max_speed(self) -> float:
+        """rad/s: the robot interface's speed ceiling (``BipedConfig.max_speed`` on the simulated biped)."""
+        return self.safety.max_speed_rad_s
+
+    @property
+    def emulated(self) -> bool:
+        return self.bus.port == EMULATED
+
+    def joint(self, name: str) -> JointConfig:
+        for j in self.joints:
+            if j.name == name:
+                return j
+        raise KeyError(f"no joint {name!r} in {self.path}; known: {list(JOINTS)}")
+
+
+# ---- reading ----------------------------------------------------------------------------------------------------
+class _Table:
+    """One TOML table and its dotted key path, so every error names the key."""
+
+    def __init__(self, where: SourceLocation, data: Mapping[str, Any], key: str, known: tuple[str, ...]) -> None:
+        self.where, self.data, self.key = where, data, key
+        unknown = sorted(set(data) - set(known))
+        if unknown:
+            raise self.error(unknown[0], f"unknown key; expected one of {', '.join(known)}")
+
+    def error(self, name: str, message: str) -> InputError:
+        return InputError(self.where, f"{self.key}{name}: {message}")
+
+    def _get(self, name: str, default: Any) -> Any:
+        if name not in self.data:
+            if default is None:
+                raise self.error(name, "missing")
+            return default
+        return self.data[name]
+
+    def number(self, name: str, default: float | None = None, lo: float = -math.inf, hi: float = math.inf) -> float:
+        v = self._get(name, default)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise self.error(name, f"expected a number, got {v!r}")
+        if not lo <= v <= hi:
+            raise self.error(name, f"expected a number in [{lo:g}, {hi:g}], got {v!r}")
+        return float(v)
+
+    def positive(self, name: str, default: float | None = None, hi: float = math.inf) -> float:
+        v = self.number(name, default)
+        if not 0 < v <= hi:
+            raise self.error(name, f"expected a positive number up to {hi:g}, got {v!r}")
+        return v
+
+    def integer(self, name: str, default: int | None = None, lo: int = 0, hi: int = 2**31) -> int:
+        v = self._get(name, default)
+        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+            raise self.error(name, f"expected an integer in {lo} … {hi}, got {v!r}")
+        return v
+
+    def boolean(self, name: str, default: bool) -> bool:
+        v = self._get(name, default)
+        if not isinstance(v, bool):
+            raise self.error(name, f"expected true or false, got {v!r}")
+        return v
+
+    def text(self, name: str, default: str | None = None) -> str:
+        v = self._get(name, default)
+        if not isinstance(v, str) or not v:
+            raise self.error(name, f"expected a non-empty string, got {v!r}")
+        return v
+
+    def table(self, name: str, known: tuple[str, ...], required: bool = False) -> _Table:
+        v = self.data.get(name, None)
+        if v is None and required:
+            raise self.error(name, "missing table")
+        if v is not None and not isinstance(v, dict):
+            raise self.error(name, f"expected a table, got {v!r}")
+        return _Table(self.where, v or {}, f"{self.key}{name}.", known)
+
+
+def load_robot_file(path: str | Path) -> RobotFile:
+    where = SourceLocation(str(path))
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(where, "no such robot file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(where, f"cannot read the robot file: {exc}") from None
+    return parse_robot_file(text, str(path))
+
+
+def parse_robot_file(text: str, name: str = "<robot file>") -> RobotFile:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:  # "… (at line 3, column 7)": the location goes first, as elsewhere
+        found = re.search(r"\(at line (\d+), column (\d+)\)", str(exc))
+        line, col = (int(found[1]), int(found[2])) if found else (0, 0)
+        message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(exc))
+        raise InputError(SourceLocation(name, line, col), f"not valid TOML: {message}") from None
+    top = _Table(SourceLocation(name), data, "", _TOP_KEYS)
+    bus = _bus(top.table("bus", ("port", "baud_rate", "protocol", "retries", "return_delay_us"), required=True))
+    compliance = _compliance(top.table("compliance", _COMPLIANCE_KEYS), Compliance())
+    joints = _joints(top, compliance)
+    foot = _foot(top.table("foot_sensors", ("id", "channels"), required=True), joints)
+    emulator = top.table("emulator", ("model", "time_constant_s"))
+    model = emulator.text("model", "first-order")
+    if model not in EMULATOR_MODELS:
+        raise emulator.error("model", f"expected one of {', '.join(EMULATOR_MODELS)}, got {model!r}")
+    return RobotFile(
+        path=name,
+        name=top.text("name", Path(name).stem),
+        bus=bus,
+        control=_control(top.table("control", _CONTROL_KEYS), len(joints)),
+        safety=_safety(top.table("safety", _SAFETY_KEYS)),
+        joints=joints,
+        foot_sensors=foot,
+        emulator=EmulatorConfig(model, emulator.positive("time_constant_s", 0.03, hi=10.0)),
+    )
+
+
+_TOP_KEYS = ("name", "bus", "control", "safety", "compliance", "joints", "foot_sensors", "emulator")
+_CONTROL_KEYS = ("period_s", "pace", "stand_speed_rad_s", "stand_timeout_s", "position_reads_per_tick")
+_SAFETY_KEYS = ("torque_limit", "max_speed_rad_s", "max_temperature_c", "min_voltage_v", "fall_force_n", "fall_time_s")
+_COMPLIANCE_KEYS = ("margin", "slope", "punch")
+_JOINT_KEYS = ("id", "zero_offset_rad", "direction", "min_rad", "max_rad", "stand_rad", "compliance")
+
+
+def _bus(t: _Table) -> BusConfig:
+    if t.number("protocol", 1.0) != 1.0:
+        raise t.error("protocol", f"expected 1.0 (the AX-12 speaks Dynamixel Protocol 1.0), got {t.data['protocol']}")
+    baud = t.integer("baud_rate", 1_000_000, 1, 10**7)
+    if baud not in BAUD_RATES:
+        raise t.error("baud_rate", f"expected one of {', '.join(map(str, BAUD_RATES))}, got {baud}")
+    return BusConfig(t.text("port"), baud, t.integer("retries", 1, 0, 5), t.integer("return_delay_us", 0, 0, 508))
+
+
+def _control(t: _Table, n_joints: int) -> ControlConfig:
+    return ControlConfig(
+        period_s=t.positive("period_s", 0.01, hi=1.0),
+        pace=t.boolean("pace", True),
+        stand_speed_rad_s=t.positive("stand_speed_rad_s", 0.5, hi=2.0),  # a reset is slow on purpose
+        stand_timeout_s=t.positive("stand_timeout_s", 5.0, hi=60.0),
+        position_reads_per_tick=t.integer("position_reads_per_tick", n_joints, 1, n_joints),
+    )
+
+
+def _safety(t: _Table) -> SafetyConfig:
+    return SafetyConfig(
+        torque_limit=t.positive("torque_limit", 1.0, hi=1.0),
+        max_speed_rad_s=t.positive("max_speed_rad_s", AX12_MAX_SPEED, hi=p.SPEED_MAX_RAW * p.SPEED_UNIT_RAD_S),
+        max_temperature_c=t.positive("max_temperature_c", 65.0, hi=70.0),
+        min_voltage_v=t.positive("min_voltage_v", 9.0, hi=12.0),
+        fall_force_n=t.number("fall_force_n", 0.5, lo=0.0, hi=100.0),
+        fall_time_s=t.positive("fall_time_s", 0.3, hi=10.0),
+    )
+
+
+def _compliance(t: _Table, base: Compliance) -> Compliance:
+    slope = t.integer("slope", base.slope, 2, 128)
+    if slope not in p.COMPLIANCE_SLOPES:
+        raise t.error("slope", f"expected one of {', '.join(map(str, p.COMPLIANCE_SLOPES))}, got {slope}")
+    return Compliance(t.integer("margin", base.margin, 0, 254), slope, t.integer("punch", base.punch, 32, 1023))
+
+
+def _joints(top: _Table, compliance: Compliance) -> tuple[JointConfig, ...]:
+    table = top.table("joints", JOINTS, required=True)
+    missing = [j for j in JOINTS if j not in table.data]
+    if missing:
+        raise table.error(missing[0], f"missing; the robot file needs every joint of the biped: {', '.join(JOINTS)}")
+    out: list[JointConfig] = []
+    seen: dict[int, str] = {}
+    for name in JOINTS:
+        t = table.table(name, _JOINT_KEYS)
+        servo_id = t.integer("id", None, 0, p.MAX_ID)
+        if servo_id in seen:
+            raise t.error("id", f"servo id {servo_id} is already the id of joint {seen[servo_id]}")
+        seen[servo_id] = name
+        direction = t.integer("direction", 1, -1, 1)
+        if direction == 0:
+            raise t.error("direction", "expected 1 or -1, got 0")
+        zero = t.number("zero_offset_rad", 0.0, p.SERVO_MIN_RAD, p.SERVO_MAX_RAD)
+        lo, hi = t.number("min_rad"), t.number("max_rad")
+        if lo >= hi:
+            raise t.error("max_rad", f"expected more than min_rad {lo}, got {hi}")
+        for key, q in (("min_rad", lo), ("max_rad", hi)):
+            servo = zero + direction * q
+            if not p.SERVO_MIN_RAD <= servo <= p.SERVO_MAX_RAD:
+                raise t.error(key, f"servo angle {servo:.3f} rad (zero_offset_rad + direction * {q}) is outside "
+                                   f"the AX-12's [{p.SERVO_MIN_RAD:.3f}, {p.SERVO_MAX_RAD:.3f}] rad")  # fmt: skip
+        stand = t.number("stand_rad", min(max(0.0, lo), hi), lo, hi)
+        own = _compliance(t.table("compliance", _COMPLIANCE_KEYS), compliance)
+        out.append(JointConfig(name, servo_id, zero, direction, lo, hi, stand, own))
+    return tuple(out)
+
+
+def _foot(t: _Table, joints: tuple[JointConfig, ...]) -> FootSensorConfig:
+    servo_id = t.integer("id", None, 0, p.MAX_ID)
+    for j in joints:
+        if j.servo_id == servo_id:
+            raise t.error("id", f"id {servo_id} is already the servo id of joint {j.name}")
+    channels = t.data.get("channels", list(CORNER_SENSORS))
+    if not (isinstance(channels, list) and sorted(map(str, channels)) == sorted(CORNER_SENSORS)):
+        raise t.error("channels", f"expected the eight corner sensors in board-channel order, each once "
+                                  f"({', '.join(CORNER_SENSORS)}), got {channels!r}")  # fmt: skip
+    return FootSensorConfig(servo_id, tuple(channels))

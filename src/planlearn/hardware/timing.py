@@ -1,0 +1,112 @@
+"""Bus timing: the bytes of one control tick on paper, and the tick time measured on a bus (emulated or real).
+
+On paper (Protocol 1.0, 10 bits a byte on the wire): the SYNC_WRITE of goal position and moving speed is
+``8 + n * (1 + 4)`` bytes with no reply; each position READ is an 8-byte instruction and an 8-byte status packet,
+plus the servo's return delay; the foot-sensor READ is 8 + 22 bytes; one servo's voltage and temperature, 8 + 8.
+``planlearn robot timing ROBOT_FILE`` prints both figures (docs/hardware.md, "Bus timing").
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass, replace
+
+from planlearn.hardware import protocol as p
+from planlearn.hardware.dynamixel import open_robot
+from planlearn.hardware.robot_file import RobotFile
+
+BITS_PER_BYTE = 10  # start bit, 8 data bits, stop bit
+
+
+@dataclass(frozen=True)
+class BusBudget:
+    servos: int
+    baud_rate: int
+    return_delay_us: float
+    period_s: float
+    sync_write_bytes: int
+    position_read_bytes: int  # all servos, instructions and status packets
+    sensor_read_bytes: int
+    health_read_bytes: int
+    replies: int  # status packets, each after one return delay
+
+    @property
+    def total_bytes(self) -> int:
+        return self.sync_write_bytes + self.position_read_bytes + self.sensor_read_bytes + self.health_read_bytes
+
+    @property
+    def wire_s(self) -> float:
+        return self.total_bytes * BITS_PER_BYTE / self.baud_rate
+
+    @property
+    def tick_s(self) -> float:
+        return self.wire_s + self.replies * self.return_delay_us * 1e-6
+
+    @property
+    def period_fraction(self) -> float:
+        return self.tick_s / self.period_s
+
+
+def paper_budget(servos: int = 12, baud_rate: int = 1_000_000, return_delay_us: float = 0.0, period_s: float = 0.01,
+                 reads_per_tick: int | None = None) -> BusBudget:  # fmt: skip
+    reads = servos if reads_per_tick is None else reads_per_tick
+    read = 8 + (p.MIN_PACKET + 2)  # READ of 2 bytes: instruction + status
+    return BusBudget(
+        servos=servos,
+        baud_rate=baud_rate,
+        return_delay_us=return_delay_us,
+        period_s=period_s,
+        sync_write_bytes=8 + servos * (1 + 4),
+        position_read_bytes=reads * read,
+        sensor_read_bytes=8 + p.MIN_PACKET + 2 * p.FOOT_CHANNELS,
+        health_read_bytes=read,
+        replies=reads + 2,
+    )
+
+
+def format_budget(b: BusBudget) -> str:
+    ms = 1e3 * BITS_PER_BYTE / b.baud_rate
+    return "\n".join([
+        f"one control tick, {b.servos} servos at {b.baud_rate} baud, return delay {b.return_delay_us:g} us:",
+        f"  sync write goal+speed   {b.sync_write_bytes:4d} bytes  {b.sync_write_bytes * ms:6.2f} ms",
+        f"  position reads          {b.position_read_bytes:4d} bytes  {b.position_read_bytes * ms:6.2f} ms",
+        f"  foot-sensor read        {b.sensor_read_bytes:4d} bytes  {b.sensor_read_bytes * ms:6.2f} ms",
+        f"  voltage/temp (1 servo)  {b.health_read_bytes:4d} bytes  {b.health_read_bytes * ms:6.2f} ms",
+        f"  return delays           {b.replies:4d} x {b.return_delay_us:g} us"
+        f"   {b.replies * b.return_delay_us / 1e3:6.2f} ms",
+        f"  total                   {b.total_bytes:4d} bytes  {b.tick_s * 1e3:6.2f} ms"
+        f" = {100 * b.period_fraction:.0f}% of the {b.period_s * 1e3:g} ms period",
+    ])  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TickTiming:
+    ticks: int
+    median_s: float
+    p90_s: float
+    max_s: float
+    bytes_per_tick: float
+
+
+def measure_ticks(robot_file: RobotFile, ticks: int = 200) -> TickTiming:
+    """Hold the robot where it stands and time ``ticks`` unpaced control ticks (wall clock, per tick). Pacing is
+    off and the fall time at its longest, so that a robot hanging in its harness is timed too."""
+    robot_file = replace(robot_file, control=replace(robot_file.control, pace=False),
+                         safety=replace(robot_file.safety, fall_time_s=10.0))  # fmt: skip
+    robot = open_robot(robot_file)
+    try:
+        robot.hold()
+        robot.tick()  # the first tick pays for warming up
+        sent, received = robot.bus.bytes_sent, robot.bus.bytes_received
+        durations = []
+        for _ in range(ticks):
+            start = time.perf_counter()
+            robot.tick()
+            durations.append(time.perf_counter() - start)
+        moved = (robot.bus.bytes_sent - sent) + (robot.bus.bytes_received - received)
+    finally:
+        robot.close()
+    durations.sort()
+    return TickTiming(ticks, statistics.median(durations), durations[int(0.9 * (ticks - 1))], durations[-1],
+                      moved / ticks)  # fmt: skip

@@ -1,0 +1,85 @@
+"""``planlearn robot check`` (and ``robot timing``) against the emulated bus: the table, the problems, the exit code."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+from planlearn.cli.main import main
+from planlearn.gait.robot import JOINTS
+from planlearn.hardware import protocol as p
+from planlearn.hardware.check import check_robot, format_report
+from planlearn.hardware.dynamixel import open_robot
+from planlearn.hardware.robot_file import RobotFile
+
+
+@pytest.fixture
+def first_order_file(tmp_path: Path, example_text: str) -> Path:
+    path = tmp_path / "robot.toml"
+    path.write_text(example_text.replace('model = "biped"', 'model = "first-order"'), encoding="utf-8")
+    return path
+
+
+def test_a_healthy_robot_is_ready(robot_file: RobotFile) -> None:
+    with open_robot(robot_file, connect=False) as robot:
+        report = check_robot(robot)
+    assert report.ok and [r.joint for r in report.servos] == list(JOINTS)
+    knee = report.servos[JOINTS.index("l_knee")]
+    assert (knee.model, knee.voltage_v, knee.temperature_c, knee.torque_on, knee.error) == ("AX-12", 12.0, 35, False,
+                                                                                             "none")  # fmt: skip
+    assert knee.position_rad == pytest.approx(0.5, abs=0.01) and sum(report.sensors.forces_n.values()) > 19
+    text = format_report(report)
+    assert re.search(r"^l_knee +4 +AX-12 +\+28\.\d +12\.0 +35 +off +none$", text, re.M), text
+    assert text.endswith("no error bits")
+
+
+def test_the_problems_are_listed_one_line_each(robot_file: RobotFile) -> None:
+    with open_robot(robot_file, connect=False) as robot:
+        assert robot.emulator is not None
+        robot.emulator.silence(6)
+        robot.emulator.set_error(2, p.ErrorBit.OVERHEATING)
+        robot.emulator.servos[3].table[p.RETURN_DELAY_TIME] = 250
+        robot.emulator.servos[4].table[p.PRESENT_VOLTAGE] = 85
+        report = check_robot(robot, move=True)
+    assert not report.ok and report.servos[5].error == "no answer" and report.servos[1].error == "error"
+    text = "\n".join(report.problems)
+    assert "servo 6 (l_ankle_roll): ping: there is no status packet (2 tries)" in text
+    assert "servo 2 (l_hip_roll) reports overheating" in text
+    assert "servo 3 (l_hip_pitch) has a return delay of 500 us; the robot file says return_delay_us = 0" in text
+    assert "servo 4 (l_knee) sees 8.5 V, below min_voltage_v 9" in text
+    assert report.problems[-1] == "not moving any joint: fix the problems above first"
+
+
+def test_moving_a_joint_there_and_back(robot_file: RobotFile) -> None:
+    with open_robot(robot_file, connect=False) as robot:
+        report = check_robot(robot, move=True, joints=("l_knee",), speed_rad_s=1.5, move_rad=math.radians(3))
+        robot.bus.read(100, p.MODEL_NUMBER, 2)  # the broadcast torque-off has no reply: this exchange follows it
+        assert robot.emulator is not None and not any(robot.emulator.torque_enabled().values())
+    assert report.ok, report.problems
+    assert report.servos[JOINTS.index("l_knee")].move == "ok: +3.0° and back"
+    assert report.servos[0].move == ""
+
+
+def test_the_command_prints_the_table_and_exits_0(first_order_file: Path, capsys) -> None:
+    assert main(["robot", "check", str(first_order_file)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("robot 'cycloid-emulated' on /dev/") and "foot sensors (id 100" in out
+
+
+def test_the_command_refuses_bad_input_in_one_line(tmp_path: Path, capsys) -> None:
+    assert main(["robot", "check", str(tmp_path / "none.toml")]) == 2
+    assert capsys.readouterr().err.strip() == f"planlearn: error: {tmp_path / 'none.toml'}: no such robot file"
+    assert main(["robot", "check", "x.toml", "--move-deg", "40"]) == 2
+    assert "--move-deg 40: at most 15 degrees" in capsys.readouterr().err
+    assert main(["robot", "check", "x.toml", "--joint", "l_elbow"]) == 2
+    assert "--joint l_elbow: not a joint of the biped" in capsys.readouterr().err
+
+
+def test_robot_timing_prints_paper_and_measured(first_order_file: Path, capsys) -> None:
+    assert main(["robot", "timing", str(first_order_file), "--ticks", "10"]) == 0
+    out = capsys.readouterr().out
+    assert "total                    306 bytes    3.06 ms = 31% of the 10 ms period" in out
+    assert "measured on the emulated bus, 10 ticks holding still" in out and "306 bytes per tick" in out

@@ -1,0 +1,39 @@
+"""One robot interface: the simulated biped and the Dynamixel robot both have it; the hardware package sits above
+gait/ and nothing below imports it."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+from planlearn.gait.robot import Biped
+from planlearn.hardware.dynamixel import DynamixelRobot
+from planlearn.hardware.interface import HardwareRobot, RobotInterface
+
+SRC = Path(__file__).resolve().parents[2] / "src" / "planlearn"
+ALLOWED = ("planlearn.errors", "planlearn.io", "planlearn.sim", "planlearn.gait", "planlearn.hardware",
+           "planlearn._lazy")  # fmt: skip
+
+
+def test_both_robots_have_the_interface(robot: DynamixelRobot) -> None:
+    assert isinstance(robot, RobotInterface) and isinstance(robot, HardwareRobot)
+    assert isinstance(Biped(), RobotInterface)
+
+
+def _imports(path: Path) -> set[str]:
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found.add(node.module)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+    return {m for m in found if m.startswith("planlearn")}
+
+
+def test_hardware_imports_only_the_floors_below_and_nothing_below_imports_it() -> None:
+    for path in (SRC / "hardware").glob("*.py"):
+        wrong = [m for m in _imports(path) if not m.startswith(ALLOWED)]
+        assert not wrong, (path.name, wrong)
+    for room in ("gait", "terrain", "sim", "envs", "interop", "viz"):
+        for path in (SRC / room).rglob("*.py"):
+            assert not any(m.startswith("planlearn.hardware") for m in _imports(path)), path

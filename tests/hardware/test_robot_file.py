@@ -1,0 +1,97 @@
+"""The robot file: the example loads; every mistake is one line naming the file, the key and what was expected."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from planlearn.errors import InputError
+from planlearn.gait.robot import JOINTS
+from planlearn.hardware import protocol as p
+from planlearn.hardware.robot_file import load_robot_file, parse_robot_file
+
+
+def test_the_example_has_every_joint_with_its_calibration(example_text: str) -> None:
+    rf = parse_robot_file(example_text, "cycloid.toml")
+    assert [j.name for j in rf.joints] == list(JOINTS) and rf.emulated and rf.bus.baud_rate == 1_000_000
+    knee = rf.joint("r_knee")
+    assert (knee.servo_id, knee.direction, knee.zero_offset_rad, knee.compliance.slope) == (10, -1, 0.6, 8)
+    assert knee.from_raw(knee.goal_raw(0.5)) == pytest.approx(0.5, abs=p.POSITION_UNIT_RAD)
+    lo, hi = knee.raw_bounds()
+    assert 0 <= lo < hi <= 1023 and rf.foot_sensors.servo_id == 100
+
+
+def _edit(text: str, old: str, new: str) -> str:
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+def _joint_block(text: str, name: str) -> tuple[int, int]:
+    start = text.index(f"[joints.{name}]")
+    end = text.find("\n[", start + 1)
+    return start, end
+
+
+def _error(text: str) -> str:
+    with pytest.raises(InputError) as info:
+        parse_robot_file(text, "robot.toml")
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("robot.toml")
+    return message
+
+
+CASES = [
+    ("baud_rate = 1000000", "baud_rate = 1000001", "bus.baud_rate: expected one of"),
+    ("protocol = 1.0 ", "protocol = 2.0 ", "bus.protocol: expected 1.0"),
+    ('\nport = "emulated"', "\nport = 3", "bus.port: expected a non-empty string"),
+    ("torque_limit = 1.0", "torque_limit = 1.5", "safety.torque_limit: expected a positive number up to 1"),
+    ("period_s = 0.01", "period_s = -0.01", "control.period_s: expected a positive number"),
+    ("pace = false", 'pace = "no"', "control.pace: expected true or false"),
+    ("slope = 8 ", "slope = 7 ", "compliance.slope: expected one of 2, 4, 8"),
+    ("id = 100", "id = 3", "foot_sensors.id: id 3 is already the servo id of joint l_hip_pitch"),
+    ('"l_fl", "l_fr"', '"l_fl", "l_fl"', "foot_sensors.channels: expected the eight corner sensors"),
+    ('model = "biped"', 'model = "mujoco"', "emulator.model: expected one of first-order, biped"),
+    ("[emulator]", "[emulater]", "emulater: unknown key; expected one of"),
+    ("id = 2\n", "id = 1\n", "joints.l_hip_roll.id: servo id 1 is already the id of joint l_hip_yaw"),
+    ("id = 12\n", "id = 254\n", "joints.r_ankle_roll.id: expected an integer in 0 … 253"),
+    ("min_rad = -0.05\nmax_rad = 2.3", "min_rad = -0.05\nmax_rad = 3.5", "joints.l_knee.max_rad: servo angle 2.900"),
+    ("min_rad = -1.2\nmax_rad = 1.2", "min_rad = 1.2\nmax_rad = 1.2", "joints.l_ankle_pitch.max_rad: expected more"),
+    ("direction = 1\nmin_rad = -0.5", "direction = 0\nmin_rad = -0.5", "joints.l_hip_yaw.direction: expected 1 or -1"),
+    ("stand_rad = 0.5\n", "stand_rad = 2.5\n", "joints.l_knee.stand_rad: expected a number in [-0.05, 2.3]"),
+    ("zero_offset_rad = -0.6", "zero_ofset_rad = -0.6", "joints.l_knee.zero_ofset_rad: unknown key"),
+    ("min_rad = -0.5\nmax_rad = 0.5", "min_rad = true\nmax_rad = 0.5", "joints.l_hip_yaw.min_rad: expected a number"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "words"), CASES, ids=[c[2].split(":")[0] for c in CASES])
+def test_each_mistake_is_one_line_naming_the_key(example_text: str, old: str, new: str, words: str) -> None:
+    assert words in _error(_edit(example_text, old, new))
+
+
+def test_a_missing_joint_or_table_is_named(example_text: str) -> None:
+    start, end = _joint_block(example_text, "r_knee")
+    without_knee = example_text[:start] + example_text[end:]
+    assert "joints.r_knee: missing; the robot file needs every joint" in _error(without_knee)
+    start, end = example_text.index("[foot_sensors]"), example_text.index("\n[", example_text.index("[foot_sensors]"))
+    assert "foot_sensors: missing table" in _error(example_text[:start] + example_text[end:])
+    assert "joints.l_elbow: unknown key" in _error(example_text + "\n[joints.l_elbow]\nid = 40\n")
+
+
+def test_not_toml_names_the_line_and_column(example_text: str) -> None:
+    message = _error(_edit(example_text, "retries = 1", "retries = = 1"))
+    assert re.match(r"robot\.toml:\d+:\d+: not valid TOML", message)
+
+
+def test_a_missing_file_is_named(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match=r"nope\.toml: no such robot file"):
+        load_robot_file(tmp_path / "nope.toml")
+
+
+def test_the_documented_example_is_a_valid_robot_file() -> None:
+    docs = Path(__file__).resolve().parents[2] / "docs" / "hardware.md"
+    block = docs.read_text(encoding="utf-8").split("```toml\n", 1)[1].split("```", 1)[0]
+    rf = parse_robot_file(block, "hardware.md")
+    assert not rf.emulated and rf.control.pace and rf.joint("r_ankle_roll").compliance.slope == 16
+    assert rf.joint("r_ankle_roll").compliance.margin == 1 and rf.safety.torque_limit == 0.9
