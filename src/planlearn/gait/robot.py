@@ -21,6 +21,7 @@ from planlearn.gait.binding import check_model
 from planlearn.gait.realism import Realism
 from planlearn.gait.robot_config import RobotConfig, RobotSnapshot
 from planlearn.gait.robot_readings import RobotReadings
+from planlearn.gait.robot_spec import joint_goals
 from planlearn.gait.robots import MODELS, robot_spec
 from planlearn.gait.servos import AX12_MAX_SPEED, configure_servos, ramp_tick, ramp_ticks
 from planlearn.sim import Sim, Snapshot, load_model, require_names
@@ -217,17 +218,7 @@ class Robot(RobotReadings):
 
     def quantity_targets(self, values: Mapping[str, float]) -> dict[str, float]:
         """Joint goals that realise domain quantities; two quantities may not disagree on one joint."""
-        out: dict[str, float] = {}
-        binding = self.spec.quantity_joints
-        for quantity, value in values.items():
-            if quantity not in binding:
-                raise KeyError(f"no joint binding for quantity {quantity!r}; known: {sorted(binding)}")
-            for joint, sign in binding[quantity]:
-                goal = sign * float(value)
-                if joint in out and abs(out[joint] - goal) > 1e-12:
-                    raise ValueError(f"quantities disagree on joint {joint!r}: {out[joint]} vs {goal}")
-                out[joint] = goal
-        return out
+        return joint_goals(self.spec.quantity_joints, values)
 
     def tick(self) -> None:
         """One control period: each setpoint moves toward its goal by at most speed * period, then the

@@ -244,3 +244,18 @@ def _feet(t: _Table) -> tuple[Foot, ...]:
             raise f.error("force", f"{force} is already the reading of feet.{other}")
         feet.append(Foot(name, force, sensors, labels, f.text("body")))
     return tuple(feet)
+
+
+def joint_goals(binding: Mapping[str, Binding], values: Mapping[str, float]) -> dict[str, float]:
+    """Joint goals that realise domain quantities through a binding (each quantity a signed set of joints); two
+    quantities may not disagree on one joint. The simulated robot and the hardware backend both command this way."""
+    out: dict[str, float] = {}
+    for quantity, value in values.items():
+        if quantity not in binding:
+            raise KeyError(f"no joint binding for quantity {quantity!r}; known: {sorted(binding)}")
+        for joint, sign in binding[quantity]:
+            goal = sign * float(value)
+            if joint in out and abs(out[joint] - goal) > 1e-12:
+                raise ValueError(f"quantities disagree on joint {joint!r}: {out[joint]} vs {goal}")
+            out[joint] = goal
+    return out

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from planlearn.gait.robot import CORNERS, JOINTS, PAD_SENSORS, QUANTITY_JOINTS, SIDES
+from planlearn.gait.robot_spec import joint_goals
 from planlearn.gait.servos import ramp_tick, ramp_ticks
 from planlearn.hardware import protocol as p
 from planlearn.hardware.bus import DynamixelBus
@@ -207,16 +208,7 @@ class DynamixelRobot:
 
     def quantity_targets(self, values: Mapping[str, float]) -> dict[str, float]:
         """Joint goals that realise domain quantities (the biped's binding); two may not disagree on one joint."""
-        out: dict[str, float] = {}
-        for quantity, value in values.items():
-            if quantity not in QUANTITY_JOINTS:
-                raise KeyError(f"no joint binding for quantity {quantity!r}; known: {sorted(QUANTITY_JOINTS)}")
-            for joint, sign in QUANTITY_JOINTS[quantity]:
-                goal = sign * float(value)
-                if joint in out and abs(out[joint] - goal) > 1e-12:
-                    raise ValueError(f"quantities disagree on joint {joint!r}: {out[joint]} vs {goal}")
-                out[joint] = goal
-        return out
+        return joint_goals(QUANTITY_JOINTS, values)
 
     def tick(self) -> None:
         if not self.torque_on:  # limp (after a fall, or never held): time passes, readings go on, no goals go out
