@@ -92,3 +92,26 @@ def test_map_terms_and_evaluation():
 def test_nonlinear_scaling_is_refused():
     with pytest.raises(TypeError):
         v(HIP) * v(KNEE)  # type: ignore[operator]
+
+
+def test_a_literal_pickled_into_another_process_hashes_as_that_process_hashes_it() -> None:
+    # str hashes differ between processes (PYTHONHASHSEED): a hash carried along in the pickle would miss there
+    import pickle
+    import subprocess
+    import sys
+
+    lit = Literal.compare(LinearExpr.var(Term("theta", ("Hip.x", "Left"))), ">=", LinearExpr.const(Fraction(7, 20)))
+    hash(lit)  # computed (and kept) here first
+    code = (
+        "import pickle, sys\n"
+        "from fractions import Fraction\n"
+        "from planlearn.gait.expr import LinearExpr, Literal, Term\n"
+        "lit = pickle.loads(sys.stdin.buffer.read())\n"
+        "theta = LinearExpr.var(Term('theta', ('Hip.x', 'Left')))\n"
+        "same = Literal.compare(theta, '>=', LinearExpr.const(Fraction(7, 20)))\n"
+        "print(lit in {same}, hash(lit) == hash(same))\n"
+    )
+    for seed in ("1", "2"):
+        out = subprocess.run([sys.executable, "-c", code], input=pickle.dumps(lit), capture_output=True, check=True,
+                             env={"PYTHONHASHSEED": seed, "PATH": ""})  # fmt: skip
+        assert out.stdout.decode().split() == ["True", "True"]

@@ -29,6 +29,21 @@ def _fraction(value: Number | float | str) -> Fraction:
     return Fraction(value)
 
 
+class HashOnce:
+    """A frozen dataclass hashed once: the planner keys its memo tables by literals, tuples of them and actions,
+    and hashing a literal's exact fractions again on every lookup was most of the planning time. The hash is kept
+    beside the fields, never pickled (a str's hash differs between processes) and recomputed after unpickling."""
+
+    def _hash_once(self, *fields: object) -> int:
+        h = self.__dict__.get("_hash")
+        if h is None:
+            h = self.__dict__["_hash"] = hash(fields)  # not a field: equality and repr are the dataclass's
+        return h
+
+    def __getstate__(self) -> dict[str, object]:
+        return {k: v for k, v in self.__dict__.items() if k != "_hash"}
+
+
 def format_number(value: Fraction) -> str:
     """A short decimal rendering: 0.35, -1, 2."""
     if value.denominator == 1:
@@ -37,11 +52,14 @@ def format_number(value: Fraction) -> str:
 
 
 @dataclass(frozen=True)
-class Term:
+class Term(HashOnce):
     """A functor applied to constant or variable arguments, e.g. ``theta(Hip.y, a)`` or ``eps``."""
 
     functor: str
     args: tuple[Arg, ...] = ()
+
+    def __hash__(self) -> int:
+        return self._hash_once(self.functor, self.args)
 
     def __str__(self) -> str:
         if self.functor == "rate" and len(self.args) == 1:
@@ -76,11 +94,14 @@ def _sort_key(term: Term) -> str:
 
 
 @dataclass(frozen=True)
-class LinearExpr:
+class LinearExpr(HashOnce):
     """``sum(coefficient * term) + constant``; terms sorted by name, no zero coefficients."""
 
     terms: tuple[tuple[Term, Fraction], ...] = ()
     constant: Fraction = Fraction(0)
+
+    def __hash__(self) -> int:
+        return self._hash_once(self.terms, self.constant)
 
     @staticmethod
     def of(coefficients: Mapping[Term, Number | float], constant: Number | float = 0) -> LinearExpr:
@@ -187,11 +208,14 @@ _REVERSED = {">": "<", ">=": "<=", "=": "="}
 
 
 @dataclass(frozen=True)
-class Literal:
+class Literal(HashOnce):
     """``expr op 0`` with op in {>, >=, =}, normalised: the first term's coefficient is ±1 (+1 for =)."""
 
     expr: LinearExpr
     op: str
+
+    def __hash__(self) -> int:
+        return self._hash_once(self.expr, self.op)
 
     def __post_init__(self) -> None:
         expr, op = self.expr, self.op

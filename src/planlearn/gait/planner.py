@@ -19,7 +19,7 @@ from z3 import ArithRef  # in Reasoner's body, the name z3 is its method
 
 from planlearn.errors import InputError, PlanlearnError
 from planlearn.gait.domain import ActionSchema, Domain
-from planlearn.gait.expr import LinearExpr, Literal, Term, rate_of
+from planlearn.gait.expr import HashOnce, LinearExpr, Literal, Term, rate_of
 from planlearn.gait.solvers import check, z3_literal
 from planlearn.search import find_loop
 
@@ -45,7 +45,7 @@ class SetCommand:
 
 
 @dataclass(frozen=True)
-class GroundAction:
+class GroundAction(HashOnce):
     """An action with constants for its parameters; ``index`` > 0 once it is an instance in a plan."""
 
     name: str
@@ -56,6 +56,10 @@ class GroundAction:
     sets: tuple[SetCommand, ...]
     rate_constraints: tuple[Literal, ...]  # over rate(q) terms, over rate variables once instantiated
     index: int = 0
+
+    def __hash__(self) -> int:
+        return self._hash_once(self.name, self.args, self.forward, self.pre, self.add, self.sets,
+                               self.rate_constraints, self.index)  # fmt: skip
 
     @property
     def signature(self) -> str:
@@ -181,6 +185,7 @@ class Reasoner:
     def __init__(self, domain: Domain) -> None:
         self.domain = domain
         self._vars: dict[Term, z3.ArithRef] = {}
+        self._z3: dict[Literal, z3.BoolRef] = {}
         self.solver = z3.Solver()
         for lit in domain.bound_literals:
             self.solver.add(self.z3(lit))
@@ -189,7 +194,11 @@ class Reasoner:
         self._applied: dict[tuple[tuple[Literal, ...], GroundAction], State | None] = {}
 
     def z3(self, lit: Literal) -> z3.BoolRef:
-        return z3_literal(lit, self._var)
+        """The literal as a z3 constraint, built once (building z3 terms is slow; a search meets each literal in
+        many states)."""
+        if lit not in self._z3:
+            self._z3[lit] = z3_literal(lit, self._var)
+        return self._z3[lit]
 
     def _var(self, term: Term) -> ArithRef:
         if term not in self._vars:
