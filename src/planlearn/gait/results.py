@@ -93,3 +93,12 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
         "mean": statistics.fmean(trials) if trials else None,
         "median": statistics.median(trials) if trials else None,
     }
+
+
+def best_attempt(attempts: Iterable[Mapping[str, Any]]) -> Mapping[str, Any]:
+    """The best of a run's attempts, the one ``--init-from`` starts from: a success in the fewest trials, else the
+    longest walk. ValueError for no attempts."""
+    rows = list(attempts)
+    if not rows:
+        raise ValueError("no attempts")
+    return min(rows, key=lambda a: (not a["success"], a["trials"] if a["success"] else -a["best_distance_m"]))
