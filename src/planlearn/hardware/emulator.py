@@ -159,9 +159,11 @@ class EmulatedBus:
             while not self._stop.is_set():
                 ready, _, _ = select.select([self._master], [], [], _POLL_S)
                 now = time.monotonic()
-                if reader.pending and now - last_byte > INTER_BYTE_GAP_S:
-                    reader.clear()
                 if not ready:
+                    # the gap is judged on an idle line only: bytes already waiting are the packet's rest, however
+                    # long this thread was held back before it could read them (a loaded machine)
+                    if reader.pending and now - last_byte > INTER_BYTE_GAP_S:
+                        reader.clear()
                     continue
                 try:
                     data = os.read(self._master, 4096)
