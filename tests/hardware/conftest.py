@@ -1,5 +1,6 @@
 """The hardware tests' robot: the shipped example robot file on the emulated bus, with the first-order servo model
-(no physics: fast) unless a test asks for the biped."""
+(no physics: fast) unless a test asks for the biped; and :class:`SimRobot`, a hardware robot's stand-in without a
+bus for the learning tests."""
 
 from __future__ import annotations
 
@@ -9,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from planlearn.gait.experiment import GaitConfig
+from planlearn.gait.hillclimb import HillClimbConfig
+from planlearn.gait.robot import Biped
 from planlearn.hardware.dynamixel import DynamixelRobot, open_robot
 from planlearn.hardware.emulator import EmulatedBus
 from planlearn.hardware.robot_file import RobotFile, load_robot_file
@@ -41,3 +45,50 @@ def robot(robot_file: RobotFile) -> Iterator[DynamixelRobot]:
 def bus(robot: DynamixelRobot) -> EmulatedBus:
     assert robot.emulator is not None
     return robot.emulator
+
+
+class SimRobot(Biped):
+    """A stand-in for a hardware robot without a bus: the simulated biped (fast, deterministic trials) with torque
+    off counted, and a fault or Ctrl-C at a chosen tick of a chosen trial."""
+
+    def __init__(self, fail_at: tuple[int, int] | None = None, error: BaseException | None = None) -> None:
+        self._fail_at, self._error, self._ticks = fail_at, error, 0
+        self.trials = 0
+        super().__init__()  # stands the biped up: a reset that is no trial
+        self.torque_offs = self.trials = self.closed = 0
+
+    def reset(self) -> None:
+        super().reset()
+        self.trials += 1
+        self._ticks = 0
+
+    def tick(self) -> None:
+        self._ticks += 1
+        if self._fail_at == (self.trials, self._ticks):
+            assert self._error is not None
+            raise self._error
+        super().tick()
+
+    def torque_off(self) -> None:
+        self.torque_offs += 1
+
+    def close(self) -> None:
+        self.closed += 1
+
+
+@pytest.fixture
+def short_trials() -> GaitConfig:
+    """Trials of 2 simulated seconds (none reaches the target), four of them: a whole run in about a second."""
+    return GaitConfig(time_limit_s=2.0, hill=HillClimbConfig(max_trials=4))
+
+
+@pytest.fixture(scope="session")
+def sim_robot() -> type[SimRobot]:
+    """The :class:`SimRobot` class (test modules cannot import this conftest by name)."""
+    return SimRobot
+
+
+@pytest.fixture(scope="session")
+def example_robot_file() -> RobotFile:
+    """The shipped example as it is: the emulated bus following the biped."""
+    return load_robot_file(EXAMPLE)

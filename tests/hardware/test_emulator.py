@@ -113,7 +113,9 @@ def test_the_biped_model_ticks_once_per_goal_sync_write(robot_file: RobotFile) -
         before = bus.model.biped.time  # type: ignore[union-attr]
         for _ in range(30):
             group.txPacket()
-        ph.read2ByteTxRx(port, 1, p.PRESENT_POSITION)
+        for _ in range(20):  # the emulator works through 30 physics ticks first: on a busy machine that can take
+            if ph.read2ByteTxRx(port, 1, p.PRESENT_POSITION)[1] == sdk.COMM_SUCCESS:  # longer than one time-out
+                break
         assert bus.model.ticks == 30 and bus.model.biped.time == pytest.approx(before + 0.3)  # type: ignore[union-attr]
         raw = ph.read2ByteTxRx(port, knee.servo_id, p.PRESENT_POSITION)[0]
         assert knee.from_raw(raw) == pytest.approx(knee.stand_rad + 0.3, abs=0.05)

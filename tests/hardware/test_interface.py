@@ -1,23 +1,26 @@
-"""One robot interface: the simulated biped and the Dynamixel robot both have it; the hardware package sits above
-gait/ and nothing below imports it."""
+"""One robot interface: the simulated biped and the Dynamixel robot both have it (it is defined in gait/, where the
+plan controller is; hardware/interface.py re-exports it); the hardware package sits above gait/ and nothing below
+imports it."""
 
 from __future__ import annotations
 
 import ast
 from pathlib import Path
 
+from planlearn.gait import robot_interface
 from planlearn.gait.robot import Biped
 from planlearn.hardware.dynamixel import DynamixelRobot
 from planlearn.hardware.interface import HardwareRobot, RobotInterface
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "planlearn"
-ALLOWED = ("planlearn.errors", "planlearn.io", "planlearn.sim", "planlearn.gait", "planlearn.hardware",
-           "planlearn._lazy")  # fmt: skip
+ALLOWED = ("planlearn.errors", "planlearn.io", "planlearn.locks", "planlearn.records", "planlearn.sim",
+           "planlearn.gait", "planlearn.hardware", "planlearn._lazy")  # fmt: skip
 
 
 def test_both_robots_have_the_interface(robot: DynamixelRobot) -> None:
     assert isinstance(robot, RobotInterface) and isinstance(robot, HardwareRobot)
     assert isinstance(Biped(), RobotInterface)
+    assert RobotInterface is robot_interface.RobotInterface  # one protocol, not a copy
 
 
 def _imports(path: Path) -> set[str]:

@@ -1,6 +1,6 @@
 """The plan controller drives the Dynamixel robot as it drives the simulated biped: over the SDK and the emulated bus
 whose servos follow the MuJoCo biped, the reference gait's first two seconds are the simulator's, action for action.
-(Phase 1 of issue 12: the controller is used as it is; wiring `gait learn --robot` is phase 2.)"""
+(The controller is typed on the robot interface, so both are a ``PlanController`` without a cast.)"""
 
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ def test_the_reference_gait_over_the_bus_is_the_simulators(gait_problem, biped_r
     plan, constraints = gait_problem.plan, gait_problem.constraints
     assignment = constraints.space.to_assignment(reference_point(constraints.space.free))
     sim = PlanController(Biped(), plan, constraints, time_limit_s=2.0)
-    bus = PlanController(biped_robot, plan, constraints, time_limit_s=2.0)  # type: ignore[arg-type]
+    bus = PlanController(biped_robot, plan, constraints, time_limit_s=2.0)
     sim_outcome, bus_outcome = sim.run(assignment), bus.run(assignment)
     assert [(label, round(t, 2)) for label, t, *_ in bus.log] == [(label, round(t, 2)) for label, t, *_ in sim.log]
     assert bus_outcome.reason == sim_outcome.reason == "time limit"
@@ -53,6 +53,6 @@ def test_an_overload_mid_trial_ends_it_with_torque_off(gait_problem, biped_robot
 
     monkeypatch.setattr(biped_robot, "tick", tick_then_overload)
     with pytest.raises(ServoFault, match=f"servo 10 \\(r_knee\\) reports overload; {TORQUE_OFF}"):
-        PlanController(biped_robot, plan, constraints, time_limit_s=2.0).run(assignment)  # type: ignore[arg-type]
+        PlanController(biped_robot, plan, constraints, time_limit_s=2.0).run(assignment)
     biped_robot.bus.read(100, p.MODEL_NUMBER, 2)  # after the broadcast torque-off, in order
     assert not any(emulator.torque_enabled().values())

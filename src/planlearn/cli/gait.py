@@ -1,4 +1,5 @@
-"""``planlearn gait …``: plan, learn, experiment, space, video and export-scene."""
+"""``planlearn gait …``: plan, learn, experiment, space, video and export-scene. ``gait learn --robot`` with a
+hardware robot file learns on that robot (``cli/robot.py``, :mod:`planlearn.hardware.learning`)."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from planlearn.cli.argtypes import (
     positive_int,
 )
 from planlearn.cli.gait_compare import add_compare_parser
-from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config
+from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config, robot_kind
 from planlearn.cli.options import (
     add_executor_options,
     add_video_config_options,
@@ -72,6 +73,8 @@ def plan_config(args: argparse.Namespace) -> GaitConfig:
     target and time limit unless the options give them."""
     from planlearn.gait.experiment import GaitConfig
 
+    if robot_kind(args.robot) == "hardware":
+        raise OptionError(f"--robot {args.robot}: a hardware robot file; only `gait learn` runs on a robot")
     domain = {} if args.domain is None else {"domain_path": args.domain}
     return GaitConfig.for_robot(
         args.robot,
@@ -157,22 +160,31 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
+    """One attempt in the simulator, or on the robot of a hardware robot file (resumable with --json)."""
+    from planlearn.cli.robot import learn_on_robot
     from planlearn.gait.experiment import run_attempt
+    from planlearn.gait.robots import DEFAULT_ROBOT
 
     def show(trial: Trial) -> None:
         o = trial.outcome
         best = trial.best_distance_m
-        print(f"trial {trial.index:4d}  distance {o.distance_m:6.3f} m  best {best:6.3f} m  {o.reason}")
+        print(f"trial {trial.index:4d}  distance {o.distance_m:6.3f} m  best {best:6.3f} m  {o.reason}", flush=True)
 
+    robot_file = args.robot if robot_kind(args.robot) == "hardware" else None
+    if robot_file is not None:  # the robot's joints are the cycloid biped's: its domain, plan and space
+        args = argparse.Namespace(**{**vars(args), "robot": DEFAULT_ROBOT})
     config = gait_config(args)
     planned(args)
     check_learning(args, config)
-    rec = run_attempt(args.seed, config, on_trial=show)
+    if robot_file is not None:
+        rec = learn_on_robot(args, config, robot_file, show)
+    else:
+        rec = run_attempt(args.seed, config, on_trial=show)
     verdict = "reached the target" if rec.success else "did not reach the target"
     print(f"seed {rec.seed}: {verdict} after {rec.trials} trials; best distance {rec.best_distance_m:.3f} m")
     for name, value in rec.best_params.items():
         print(f"  {name:60s} {value: .4f}")
-    if args.json:
+    if args.json and robot_file is None:  # on the robot the learning state is the record, saved after each trial
         atomic_write_json(args.json, rec.to_json())
     if args.video:
         film_attempt(args, rec, config)
@@ -317,7 +329,9 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     add_gait_options(p)
     add_learning_options(p)
     p.add_argument("--seed", type=non_negative_int, default=0)
-    p.add_argument("--json", default=None, type=output_file, help="write the attempt's record here")
+    p.add_argument("--json", default=None, type=output_file, help="write the attempt's record here; on a robot "
+                   "the learning state, saved after every trial: an existing one is resumed")  # fmt: skip
+    p.add_argument("--no-pause", action="store_true", help="on a robot: no pause between trials for the operator")
     add_video_option(p)
     p.set_defaults(handler=cmd_learn)
 

@@ -2,7 +2,8 @@
 
 ``gait learn``, ``experiment``, ``space`` and ``compare`` take them; the preset's names are repeated here (not
 imported from ``planlearn.gait.realism``) so that ``planlearn --help`` stays quick. ``--robot`` names a robot of
-``planlearn.gait.robots.ROBOTS`` or a robot description file (docs/own-robot.md).
+``planlearn.gait.robots.ROBOTS`` or a robot description file (docs/own-robot.md); for ``gait learn`` it may also be
+a hardware robot file (a TOML file with a ``[bus]`` table, docs/hardware.md): :func:`robot_kind` tells which.
 """
 
 from __future__ import annotations
@@ -10,11 +11,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import tomllib
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import non_negative_float, non_negative_int, positive_float
-from planlearn.errors import OptionError
+from planlearn.errors import InputError, OptionError
 from planlearn.gait.robots import DEFAULT_ROBOT, ROBOTS
 
 if TYPE_CHECKING:
@@ -78,11 +80,41 @@ def robot_arg(value: str) -> str:
     return str(path.resolve())
 
 
+# keys only a simulated robot's description has (docs/own-robot.md); both kinds of file have name and joints
+_DESCRIPTION_KEYS = frozenset({"scene", "mjcf", "domain", "keyframe", "torso", "servos", "binding", "feet", "fall",
+                               "trial"})  # fmt: skip
+
+
+def robot_kind(robot: str) -> str:
+    """``--robot``'s kind: ``"hardware"`` for a robot file with a ``[bus]`` table (docs/hardware.md), ``"simulated"``
+    for a registered name or a robot description (read and checked here: its own errors); a file that is neither
+    (not TOML, or neither's keys) is one line saying so."""
+    if robot in ROBOTS:
+        return "simulated"
+    try:
+        data = tomllib.loads(Path(robot).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        data = None
+    if data is not None and isinstance(data.get("bus"), dict):
+        return "hardware"
+    from planlearn.gait.robots import robot_spec
+
+    try:
+        robot_spec(robot)
+    except InputError as exc:
+        if data is not None and _DESCRIPTION_KEYS & data.keys():
+            raise  # a description with a mistake: its own line
+        raise InputError(exc.location, "neither a hardware robot file (a [bus] table, docs/hardware.md) nor a robot "
+                         f"description (docs/own-robot.md): {exc.message}") from None  # fmt: skip
+    return "simulated"
+
+
 def add_robot_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--robot", type=robot_arg, default=DEFAULT_ROBOT, metavar="NAME|FILE",
         help=f"the robot: {', '.join(ROBOTS)} (default {DEFAULT_ROBOT}) or a robot description file "
-        "(docs/own-robot.md); the domain, target and time limit default to the robot's own",
+        "(docs/own-robot.md); the domain, target and time limit default to the robot's own; for `gait learn` also "
+        "a hardware robot file (docs/hardware.md): learning on the robot",
     )  # fmt: skip
 
 

@@ -1,13 +1,21 @@
-"""``planlearn robot …``: ``check`` (what to run first with a new robot) and ``timing`` (the bus's tick time)."""
+"""``planlearn robot …``: ``check`` (what to run first with a new robot) and ``timing`` (the bus's tick time); and
+``gait learn --robot robot.toml``'s run on the robot (:func:`learn_on_robot`, called by ``cli/gait.py``)."""
 
 from __future__ import annotations
 
 import argparse
 import math
 import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import positive_float, positive_int
 from planlearn.errors import OptionError
+
+if TYPE_CHECKING:
+    from planlearn.gait.experiment import AttemptRecord, GaitConfig
+    from planlearn.gait.hillclimb import Trial
 
 MAX_MOVE_DEG = 15.0  # a check moves a joint "a few degrees": more is a typo, not a check
 MAX_CHECK_SPEED = 2.0  # rad/s
@@ -59,6 +67,34 @@ def cmd_timing(args: argparse.Namespace) -> int:
           f"90th percentile {measured.p90_s * 1e3:.2f} ms, max {measured.max_s * 1e3:.2f} ms, "
           f"{measured.bytes_per_tick:.0f} bytes per tick")  # fmt: skip
     return 0
+
+
+def learn_on_robot(
+    args: argparse.Namespace, config: GaitConfig, robot_path: str, show: Callable[[Trial], None]
+) -> AttemptRecord:
+    """``gait learn --robot robot.toml``: the attempt on the robot, its state in ``--json`` (resumed when there).
+    A fault or Ctrl-C is one line saying which trial stopped and what the file keeps (torque is off)."""
+    from planlearn.hardware.faults import RobotInterrupted
+    from planlearn.hardware.learning import RobotRun, default_pause, default_tracker
+    from planlearn.hardware.learning import learn_on_robot as learn
+    from planlearn.hardware.robot_file import load_robot_file
+
+    robot_file = load_robot_file(robot_path)
+    run = RobotRun(robot_file, config, args.seed, Path(args.json) if args.json else None)
+    tracker = default_tracker(robot_file)
+    where = "the emulated bus" if robot_file.emulated else robot_file.bus.port
+    print(f"learning on robot '{robot_file.name}' ({where}); distances from the {tracker.name}", flush=True)
+
+    def resumed(n: int) -> None:
+        print(f"resuming {args.json}: its {n} trial(s) are replayed from the file, then the robot goes on", flush=True)
+
+    try:
+        result = learn(run, tracker=tracker, pause=default_pause(robot_file, args.no_pause), on_trial=show,
+                       on_resume=resumed)  # fmt: skip
+    except RobotInterrupted as exc:
+        print(f"planlearn: {exc}", file=sys.stderr)
+        raise
+    return result.attempt
 
 
 def add_robot_parser(sub: argparse._SubParsersAction) -> None:

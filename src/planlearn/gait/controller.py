@@ -9,18 +9,24 @@ waits for the force-sensor part of its precondition (``Force(y) > Force(x) + eps
 read from the robot's feet) — that is how the plan responds to the foot sensors — with a time-out after
 which it goes on regardless. The prefix runs once, then the loop repeats until the target, a fall, a
 physics failure or the time limit. The robot's binding (its description) maps quantities onto joints.
+
+The controller drives any :class:`~planlearn.gait.robot_interface.RobotInterface`: the simulated robot, or the
+Dynamixel robot of ``planlearn.hardware`` (``PlanController[Biped]``, ``PlanController[DynamixelRobot]``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
+from typing import Generic, TypeVar
 
 from planlearn.gait.constraints import PlanConstraints, StepInfo
 from planlearn.gait.expr import Literal
 from planlearn.gait.hillclimb import TrialOutcome
 from planlearn.gait.planner import LoopPlan
-from planlearn.gait.robot import Robot
+from planlearn.gait.robot_interface import RobotInterface
+
+R = TypeVar("R", bound=RobotInterface)  # the robot a controller drives: its own type, so callers keep its extras
 
 
 @dataclass(frozen=True)
@@ -50,12 +56,12 @@ def _literal_holds(lit: Literal, values: Mapping[str, float], tol: float) -> boo
     return abs(v) <= tol
 
 
-class PlanController:
+class PlanController(Generic[R]):
     """Runs a solved loop plan on one robot; ``run(assignment)`` is one trial."""
 
     def __init__(
         self,
-        biped: Robot,
+        biped: R,
         plan: LoopPlan,
         constraints: PlanConstraints,
         config: ControllerConfig | None = None,

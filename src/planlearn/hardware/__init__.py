@@ -3,7 +3,9 @@
 :func:`load_robot_file` reads and checks a robot file; :func:`open_robot` opens its bus (or an
 :class:`EmulatedBus` for ``port = "emulated"``) and gives a :class:`DynamixelRobot`, which has the simulated biped's
 control surface (:class:`RobotInterface`) with the limits of :mod:`planlearn.hardware.safety` enforced;
-:func:`check_robot` is ``planlearn robot check``. The names load on first use (the emulator needs a POSIX pty).
+:func:`check_robot` is ``planlearn robot check``; :func:`learn_on_robot` is ``gait learn --robot robot.toml`` (a
+:class:`Tracker` for each trial's distance, the learning state saved after every trial). The names load on first use
+(the emulator needs a POSIX pty).
 """
 
 from __future__ import annotations
@@ -25,8 +27,10 @@ if TYPE_CHECKING:
         UnsafeCommand,
     )
     from planlearn.hardware.interface import HardwareRobot, RobotInterface
+    from planlearn.hardware.learning import RobotRun, RobotRunResult, TrialStopped, learn_on_robot
     from planlearn.hardware.robot_file import RobotFile, load_robot_file, parse_robot_file
     from planlearn.hardware.timing import measure_ticks, paper_budget
+    from planlearn.hardware.tracker import CameraTracker, LiveTracker, OperatorTracker, Tracker
 
 _EXPORTS = {
     "CheckReport": "planlearn.hardware.check",
@@ -43,28 +47,44 @@ _EXPORTS = {
     "UnsafeCommand": "planlearn.hardware.faults",
     "HardwareRobot": "planlearn.hardware.interface",
     "RobotInterface": "planlearn.hardware.interface",
+    "RobotRun": "planlearn.hardware.learning",
+    "RobotRunResult": "planlearn.hardware.learning",
+    "TrialStopped": "planlearn.hardware.learning",
+    "learn_on_robot": "planlearn.hardware.learning",
     "RobotFile": "planlearn.hardware.robot_file",
     "load_robot_file": "planlearn.hardware.robot_file",
     "parse_robot_file": "planlearn.hardware.robot_file",
     "measure_ticks": "planlearn.hardware.timing",
     "paper_budget": "planlearn.hardware.timing",
+    "CameraTracker": "planlearn.hardware.tracker",
+    "LiveTracker": "planlearn.hardware.tracker",
+    "OperatorTracker": "planlearn.hardware.tracker",
+    "Tracker": "planlearn.hardware.tracker",
 }
 __getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
 __all__ = [
+    "CameraTracker",
     "CheckReport",
     "CommunicationFault",
     "DynamixelRobot",
     "EmulatedBus",
     "FallDetected",
     "HardwareRobot",
+    "LiveTracker",
+    "OperatorTracker",
     "RobotFault",
     "RobotFile",
     "RobotInterface",
     "RobotInterrupted",
+    "RobotRun",
+    "RobotRunResult",
     "ServoFault",
+    "Tracker",
+    "TrialStopped",
     "UnsafeCommand",
     "check_robot",
     "format_report",
+    "learn_on_robot",
     "load_robot_file",
     "measure_ticks",
     "open_robot",

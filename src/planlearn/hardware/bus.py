@@ -7,7 +7,9 @@ servo at a time: a READ instruction and its status packet each (docs/hardware.md
 The SDK's reads spin on a serial port opened with ``timeout=0``; :class:`_WaitingPort` gives the port a short read
 time-out instead, so a read waits in the kernel for the status packet's bytes. That frees the CPU (two cores are
 shared with the simulator on a laptop) and, against the emulated bus, lets the emulator's thread run while the
-caller waits instead of fighting it for the interpreter lock. The SDK's own packet time-out still applies.
+caller waits instead of fighting it for the interpreter lock. The SDK's own packet time-out still applies; on the
+emulated bus it gets :data:`EMULATED_REPLY_SLACK_MS` more, since the emulated servos are a thread of this process and
+a busy machine can hold that thread back for longer than a real servo ever takes to answer.
 """
 
 from __future__ import annotations
@@ -21,6 +23,9 @@ from planlearn.hardware.faults import CommunicationFault
 from planlearn.hardware.safety import check_error
 
 READ_WAIT_S = 0.002  # longest a single port read blocks; the SDK loops until its packet time-out
+# Added to the SDK's packet time-out (bytes × byte time + 34 ms) on the emulated bus only: a scheduler stall of the
+# emulator's thread (a loaded 2-core machine) is not a lost packet. A silent emulated servo still fails every try.
+EMULATED_REPLY_SLACK_MS = 250.0
 
 
 def sdk() -> Any:
@@ -34,7 +39,7 @@ def sdk() -> Any:
     return dynamixel_sdk
 
 
-def _waiting_port(port_name: str) -> Any:
+def _waiting_port(port_name: str, slack_ms: float = 0.0) -> Any:
     dxl = sdk()
 
     class _WaitingPort(dxl.PortHandler):  # type: ignore[name-defined]
@@ -43,14 +48,26 @@ def _waiting_port(port_name: str) -> Any:
             self.ser.timeout = READ_WAIT_S
             return ok
 
+        def setPacketTimeout(self, packet_length: int) -> None:
+            super().setPacketTimeout(packet_length)
+            self.packet_timeout += slack_ms
+
     return _WaitingPort(port_name)
 
 
 class DynamixelBus:
     """One serial port, Protocol 1.0. ``names`` (id → joint name) makes every message say which servo it means."""
 
-    def __init__(self, port_name: str, baud_rate: int, retries: int = 1, names: Mapping[int, str] | None = None):
+    def __init__(
+        self,
+        port_name: str,
+        baud_rate: int,
+        retries: int = 1,
+        names: Mapping[int, str] | None = None,
+        reply_slack_ms: float = 0.0,
+    ) -> None:
         self.port_name, self.baud_rate, self.retries = port_name, baud_rate, retries
+        self.reply_slack_ms = reply_slack_ms  # added to the SDK's packet time-out (the emulated bus's)
         self.names = dict(names or {})
         self._dxl = sdk()
         self._port: Any = None
@@ -65,7 +82,7 @@ class DynamixelBus:
 
     # ---- the port ---------------------------------------------------------------------------------------------
     def open(self) -> None:
-        port = _waiting_port(self.port_name)
+        port = _waiting_port(self.port_name, self.reply_slack_ms)
         try:
             opened = port.openPort() and port.setBaudRate(self.baud_rate)
         except Exception as exc:  # pyserial's SerialException (an OSError on POSIX), or a bad name

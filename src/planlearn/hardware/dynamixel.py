@@ -24,7 +24,7 @@ from planlearn.gait.robot import CORNERS, JOINTS, PAD_SENSORS, QUANTITY_JOINTS, 
 from planlearn.gait.robot_spec import joint_goals
 from planlearn.gait.servos import ramp_tick, ramp_ticks
 from planlearn.hardware import protocol as p
-from planlearn.hardware.bus import DynamixelBus
+from planlearn.hardware.bus import EMULATED_REPLY_SLACK_MS, DynamixelBus
 from planlearn.hardware.faults import CommunicationFault, RobotFault
 from planlearn.hardware.robot_file import CORNER_SENSORS, RobotFile
 from planlearn.hardware.safety import (
@@ -338,23 +338,30 @@ class DynamixelRobot:
 
 
 def open_robot(
-    robot: RobotFile, *, connect: bool = True, emulator_model: str | None = None, biped: Biped | None = None
+    robot: RobotFile,
+    *,
+    connect: bool = True,
+    emulator_model: str | None = None,
+    biped: Biped | None = None,
+    live_progress: Callable[[], float] | None = None,
 ) -> DynamixelRobot:
     """The robot of a robot file, its port open (and connected, unless ``connect=False``). ``port = "emulated"``
     starts an :class:`~planlearn.hardware.emulator.EmulatedBus` first (its servos following ``biped``, e.g. an
-    attempt's perturbed one, with the biped model); closing the robot stops it."""
+    attempt's perturbed one, with the biped model; the emulator's distance is then the live tracker); closing the
+    robot stops it. ``live_progress`` is a camera tracker's distance (m) on a real port."""
     emulator = None
     if robot.emulated:
         from planlearn.hardware.emulator import EmulatedBus
 
         emulator = EmulatedBus(robot, emulator_model, biped=biped).start()
-        bus = DynamixelBus(emulator.port_name, robot.bus.baud_rate, robot.bus.retries)
+        bus = DynamixelBus(emulator.port_name, robot.bus.baud_rate, robot.bus.retries,
+                           reply_slack_ms=EMULATED_REPLY_SLACK_MS)  # fmt: skip
         live = emulator.progress if emulator.follows_biped else None  # the simulator as a camera tracker
         out = DynamixelRobot(robot, bus, live_progress=live, before_reset=emulator.operator_reset,
                              on_close=emulator.stop)  # fmt: skip
         out.emulator = emulator
     else:
-        out = DynamixelRobot(robot)
+        out = DynamixelRobot(robot, live_progress=live_progress)
     try:
         out.bus.open()
         if connect:

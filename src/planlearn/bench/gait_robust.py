@@ -1,0 +1,109 @@
+"""``--only gait-robust``: the learners on a robot nobody tuned on, on held-out seeds (issue 11 §2).
+
+Four robots: the nominal one; every mass ×1.2 and friction ×0.7; the AX-12 servo and foot-sensor realism with a
+push and a floor tilt per trial (``--robot-noise ax12``, magnitudes in docs/biped.md); and both. On each, every
+learner of :func:`~planlearn.bench.gait_compare.compared_optimizers` on the plan-constrained space (one ``gait
+compare`` file per robot, resumable). Then transfer, as a user going from simulator to robot: ``gait experiment``
+on the nominal robot, and on the perturbed one starting from the nominal run's best (``--init-from``).
+
+The seeds (1000–1014) were never used to develop or tune a learner; the paper's experiment and the comparison use
+seeds 0–14.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from planlearn.bench.gait_compare import compared_optimizers
+from planlearn.gait.compare import CompareConfig, run_comparison
+from planlearn.gait.experiment import GaitConfig, run_experiment
+from planlearn.gait.realism import AX12_REALISM
+from planlearn.gait.results import best_attempt
+
+HELD_OUT_SEED = 1000
+PERTURBED: dict[str, Any] = {"mass_scale": 1.2, "friction_scale": 0.7}
+# name: (what the column says, the command line's options, the configuration's settings)
+ROBOTS: dict[str, tuple[str, str, dict[str, Any]]] = {
+    "nominal": ("nominal", "", {}),
+    "perturbed": ("mass ×1.2, friction ×0.7", " --mass-scale 1.2 --friction-scale 0.7", PERTURBED),
+    "noise": ("AX-12 noise, push, tilt", " --robot-noise ax12", {"realism": AX12_REALISM}),
+    "both": ("perturbed and noise", " --mass-scale 1.2 --friction-scale 0.7 --robot-noise ax12",
+             {**PERTURBED, "realism": AX12_REALISM}),
+}  # fmt: skip
+
+
+def _cell(summary: Mapping[str, Any]) -> str:
+    """ "15/15, 6.2 (4)": successes, then the mean (median) trials of the successes."""
+    if not summary["successes"]:
+        return f"0/{summary['attempts']}"
+    return f"{summary['successes']}/{summary['attempts']}, {summary['mean']:.1f} ({summary['median']:g})"
+
+
+def robustness_table(work: Path, workers: int, attempts: int, max_trials: int) -> tuple[str, list[str]]:
+    """Every learner on every robot: the Markdown table and the commands that made it."""
+    optimizers = compared_optimizers()
+    columns: dict[str, dict[str, Any]] = {}
+    commands = []
+    for name, (_, flags, settings) in ROBOTS.items():
+        config = CompareConfig(optimizers, ("constrained",), max_trials, GaitConfig(**settings))
+        path = work / f"compare-{name}.json"
+        columns[name] = run_comparison(attempts, HELD_OUT_SEED, config, workers, path, progress=False)["summary"]
+        commands.append(
+            f"`.venv/bin/planlearn gait compare --optimizers {' '.join(optimizers)} --spaces constrained"
+            f" --attempts {attempts} --seed {HELD_OUT_SEED} --max-trials {max_trials}{flags} --json {path}`"
+        )
+    head = "| learner | " + " | ".join(label for label, _, _ in ROBOTS.values()) + " |"
+    lines = [head, "|---|" + "---:|" * len(ROBOTS)]
+    for o in optimizers:
+        cells = [_cell(columns[name][f"{o}/constrained"]) for name in ROBOTS]
+        lines.append(f"| {o} | " + " | ".join(cells) + " |")
+    return "\n".join(lines), commands
+
+
+def transfer_table(work: Path, workers: int, attempts: int, max_trials: int) -> tuple[str, list[str]]:
+    """Each learner: the perturbed robot learned from scratch, and from the nominal run's best."""
+    lines = ["| learner | nominal best (its trials) | perturbed, from scratch | perturbed, from the nominal best |",
+             "|---|---:|---:|---:|"]  # fmt: skip
+    commands = []
+    for o in compared_optimizers():
+        hill = dataclasses.replace(GaitConfig().hill, max_trials=max_trials)
+        nominal_path, transfer_path = work / f"nominal-{o}.json", work / f"transfer-{o}.json"
+        nominal = run_experiment(attempts, HELD_OUT_SEED, GaitConfig(optimizer=o, hill=hill), workers, nominal_path,
+                                 progress=False)  # fmt: skip
+        best = best_attempt(nominal["attempts"])
+        start = tuple((str(k), float(v)) for k, v in best["best_params"].items())
+        scratch = GaitConfig(optimizer=o, hill=hill, **PERTURBED)
+        runs = [run_experiment(attempts, HELD_OUT_SEED, c, workers, p, progress=False)["summary"]
+                for c, p in ((scratch, work / f"scratch-{o}.json"),
+                             (dataclasses.replace(scratch, start=start), transfer_path))]  # fmt: skip
+        lines.append(f"| {o} | seed {best['seed']} ({best['trials']}) | {_cell(runs[0])} | {_cell(runs[1])} |")
+        base = f".venv/bin/planlearn gait experiment --optimizer {o} --attempts {attempts} --seed {HELD_OUT_SEED}"
+        base += f" --max-trials {max_trials}"
+        commands.append(f"`{base} --json {nominal_path}`, then `{base} --mass-scale 1.2 --friction-scale 0.7"
+                        f" --init-from {nominal_path} --json {transfer_path}`")  # fmt: skip
+    return "\n".join(lines), commands
+
+
+def bench_gait_robust(work: Path, workers: int = 2, attempts: int = 15, max_trials: int = 150) -> str:
+    work.mkdir(parents=True, exist_ok=True)
+    robust, robust_commands = robustness_table(work, workers, attempts, max_trials)
+    transfer, transfer_commands = transfer_table(work, workers, attempts, max_trials)
+    last = HELD_OUT_SEED + attempts - 1
+    return (
+        f"## Gait: the learners on a robot nobody tuned on (held-out seeds {HELD_OUT_SEED}–{last})\n\n"
+        "Command: `.venv/bin/python -m planlearn.bench --only gait-robust` (resumable), which runs\n"
+        + "".join(f"- {c}\n" for c in robust_commands)
+        + f"\nEach cell: attempts that walked 0.5 m within {max_trials} trials, then the mean (median) trials of"
+        " those successes. The targets (issue 11 §2): 15/15 on the perturbed robot, ≥ 14/15 with the noise on;"
+        " for the default learner 15/15 on every robot with a mean ≤ 10.\n\n"
+        f"{robust}\n\n"
+        "### Transfer: the perturbed robot from the nominal robot's best\n\n"
+        + "".join(f"- {c}\n" for c in transfer_commands)
+        + "\nThe nominal best is the nominal run's success in the fewest trials (what `--init-from` takes); the"
+        " 'from scratch' column is the same perturbed experiment without it (its first trial is the learner's own"
+        " point).\n\n"
+        f"{transfer}\n"
+    )

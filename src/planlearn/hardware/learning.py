@@ -1,0 +1,247 @@
+"""Learning a gait on the robot: ``gait learn --robot robot.toml`` (docs/hardware.md, "Learning on the robot").
+
+The attempt is the simulator's (:func:`planlearn.gait.experiment.run_attempt`): the same plan, constraints, search
+space and seeded learner; only each trial runs elsewhere. A trial on the robot:
+
+1. before every trial but the session's first, the pause for the operator to reset the robot (none on the emulated
+   bus, or with ``--no-pause``);
+2. the plan controller runs inside the torque guard; the robot goes limp at its end (in its harness);
+3. the tracker gives its outcome (the operator's answer, or a camera's live distance);
+4. the learning state is saved (:mod:`planlearn.hardware.run_state`).
+
+A robot fault ends the run with :class:`TrialStopped` (Ctrl-C with :class:`RobotInterrupted`), torque off and
+every finished trial saved. A resume re-runs the same seeded learner with an ``evaluate`` that answers the recorded
+trials from the file, checking that the learner proposes exactly the recorded parameters, then goes on with the
+robot — so the resumed run is the run that was interrupted, trial for trial. The robot is opened at the first trial
+the file does not have (a finished run's file replays without a robot).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from planlearn.errors import InputError, PlanlearnError
+from planlearn.gait.controller import PlanController
+from planlearn.gait.experiment import (
+    AttemptRecord,
+    GaitConfig,
+    attempt_perturbation,
+    controller_config,
+    problem,
+    start_point,
+)
+from planlearn.gait.hillclimb import ClimbResult, Trial, TrialOutcome
+from planlearn.gait.optimizers import SearchSettings, run_optimizer
+from planlearn.gait.parameter_space import ParameterSpace
+from planlearn.hardware.faults import RobotFault, RobotInterrupted
+from planlearn.hardware.interface import HardwareRobot
+from planlearn.hardware.robot_file import RobotFile
+from planlearn.hardware.run_state import RunState
+from planlearn.hardware.safety import TorqueGuard
+from planlearn.hardware.tracker import LiveTracker, OperatorPause, OperatorTracker, Tracker
+from planlearn.locks import exclusive
+
+Pause = Callable[[int], None]  # before trial k (1-based): wait until the robot is ready
+
+
+class TrialStopped(PlanlearnError):
+    """A robot fault ended a trial (torque is off); the message says which trial, why, and what the file keeps."""
+
+
+@dataclass(frozen=True)
+class RobotRun:
+    """What one learning run on a robot is: the robot file, the attempt's configuration (on the cycloid biped's
+    domain and space) and seed, and the state file (None: nothing saved, no resume)."""
+
+    robot_file: RobotFile
+    config: GaitConfig
+    seed: int
+    json_path: Path | None = None
+
+
+@dataclass(frozen=True)
+class RobotRunResult:
+    attempt: AttemptRecord
+    record: dict[str, Any]  # what the state file holds at the end
+    resumed_trials: int  # trials answered from the file
+
+
+def live_tracking(robot_file: RobotFile) -> bool:
+    """Does the robot measure its own distance as it walks? The emulated bus following the biped does."""
+    return robot_file.emulated and robot_file.emulator.model == "biped"
+
+
+def default_tracker(robot_file: RobotFile, input: TextIO | None = None, output: TextIO | None = None) -> Tracker:
+    """The emulated bus's live distance with ``port = "emulated"`` (biped model), else the operator's prompt."""
+    if live_tracking(robot_file):
+        return LiveTracker()
+    return OperatorTracker(input or sys.stdin, output or sys.stdout)
+
+
+def default_pause(
+    robot_file: RobotFile, no_pause: bool = False, input: TextIO | None = None, output: TextIO | None = None
+) -> Pause | None:
+    """The operator's pause between trials; none on the emulated bus (its operator stands the biped up)."""
+    if no_pause or robot_file.emulated:
+        return None
+    return OperatorPause(input or sys.stdin, output or sys.stdout)
+
+
+def open_for_learning(run: RobotRun) -> HardwareRobot:
+    """The robot file's robot, connected; on the emulated bus its servos follow the attempt's biped (perturbed and
+    seeded as ``gait learn`` would simulate it)."""
+    from planlearn.hardware.dynamixel import open_robot
+
+    if not run.robot_file.emulated:
+        return open_robot(run.robot_file)
+    from planlearn.gait.robot import Biped, RobotConfig
+
+    mass, friction = attempt_perturbation(run.seed, run.config)
+    biped = Biped(RobotConfig(mass_scale=mass, friction_scale=friction, realism=run.config.realism))
+    biped.reseed(run.seed)
+    return open_robot(run.robot_file, biped=biped)
+
+
+class _Session:
+    """One command's share of a run: replays the file's trials, then runs the rest on the robot."""
+
+    def __init__(self, run: RobotRun, state: RunState, tracker: Tracker, pause: Pause | None,
+                 opener: Callable[[], HardwareRobot]) -> None:  # fmt: skip
+        self.run, self.state, self.tracker, self.pause, self.opener = run, state, tracker, pause, opener
+        gait = problem(run.config)
+        self.plan, self.constraints = gait.plan, gait.constraints
+        space = gait.constraints.space
+        self.space: ParameterSpace = space if run.config.constrained else space.box_space()
+        self.recorded = len(state.trials)
+        self.asked = 0
+        self.robot: HardwareRobot | None = None
+        self.controller: PlanController[HardwareRobot] | None = None
+        self.t0 = time.perf_counter()
+
+    def evaluate(self, x: np.ndarray) -> TrialOutcome:
+        self.asked += 1
+        if self.asked <= self.recorded:
+            return self._replay(self.asked, x)
+        return self._on_robot(self.asked, x)
+
+    def _replay(self, index: int, x: np.ndarray) -> TrialOutcome:
+        recorded = self.state.trials[index - 1]
+        if recorded.params != tuple(map(float, x)):
+            where = self.run.json_path or "the run file"
+            raise InputError(where, f"was made with other settings: its trial {index} ran other parameters than "
+                             "this run's learner proposes (another seed, learner or planlearn version?); use "
+                             "another --json")  # fmt: skip
+        return recorded.outcome
+
+    def _connect(self) -> PlanController[HardwareRobot]:
+        if self.controller is None:
+            self.robot = robot = self.opener()
+            self.controller = PlanController(robot, self.plan, self.constraints, controller_config(self.run.config))
+        return self.controller
+
+    def _on_robot(self, index: int, x: np.ndarray) -> TrialOutcome:
+        first = self.controller is None
+        controller = self._connect()
+        robot = controller.biped
+        if not first and self.pause is not None:
+            self.pause(index)
+        try:
+            with TorqueGuard(robot.torque_off):
+                run = controller.run(self.space.to_assignment(x))
+                robot.torque_off()  # limp in the harness while the operator measures and resets
+        except RobotFault as exc:
+            raise TrialStopped(f"trial {index} stopped: {exc}; {self._kept(index)}") from None
+        except RobotInterrupted as exc:
+            raise RobotInterrupted(f"trial {index} stopped: {exc}; {self._kept(index)}") from None
+        outcome = self.tracker.measure(index, run, self.run.config.target_m)
+        self.state.add(x, outcome)
+        self.state.save(self.record(None).to_json(), finished=False)
+        return outcome
+
+    def _kept(self, index: int) -> str:
+        path = self.run.json_path
+        if path is None:
+            return "nothing was saved (no --json)"
+        before = f"trials 1–{index - 1}" if index > 2 else "trial 1" if index == 2 else "no trial yet"
+        return f"{path} keeps {before}: the same command resumes from there"
+
+    def record(self, result: ClimbResult | None) -> AttemptRecord:
+        """The attempt so far (``result`` None: from the trials, as the learner would report them now)."""
+        mass, friction = attempt_perturbation(self.run.seed, self.run.config)
+        trials = self.state.trials
+        if result is None:
+            i, best = self.state.best()
+            success, n, restarts = bool(trials) and trials[-1].outcome.success, len(trials), 0
+            params = trials[i].params if i >= 0 else ()
+        else:
+            success, n, best, params, restarts = (result.success, result.trials, result.best_distance_m,
+                                                  result.best_params, result.restarts)  # fmt: skip
+        best_params = self.space.to_assignment(np.asarray(params)) if len(params) else {}
+        wall = self.state.earlier_wall_time_s + time.perf_counter() - self.t0
+        return AttemptRecord(self.run.seed, success, n, float(best), best_params,
+                             tuple(t.outcome.distance_m for t in trials), mass, friction, wall, restarts)  # fmt: skip
+
+    def close(self) -> None:
+        if self.robot is not None:
+            self.robot.close()
+
+
+def run_settings(run: RobotRun, tracker: Tracker) -> dict[str, Any]:
+    """The settings besides the configuration that a resume must match."""
+    return {"seed": run.seed, "robot_file": run.robot_file.name, "tracker": tracker.name}
+
+
+def learn_on_robot(
+    run: RobotRun,
+    *,
+    tracker: Tracker | None = None,
+    pause: Pause | None = None,
+    opener: Callable[[], HardwareRobot] | None = None,
+    on_trial: Callable[[Trial], None] | None = None,
+    on_resume: Callable[[int], None] | None = None,
+) -> RobotRunResult:
+    """One learning attempt on the robot, resumed from ``run.json_path`` when it has trials (same settings
+    required; ``on_resume`` hears how many). ``tracker`` defaults to :func:`default_tracker`; ``opener`` (a test's
+    fake robot) to :func:`open_for_learning`."""
+    tracker = tracker or default_tracker(run.robot_file)
+    with _held(run.json_path):
+        state = RunState.open(run.json_path, run.config.to_json(), run_settings(run, tracker))
+        if state.trials and on_resume is not None:
+            on_resume(len(state.trials))
+        session = _Session(run, state, tracker, pause, opener or (lambda: open_for_learning(run)))
+        try:
+            result = _optimise(session, on_trial)
+        finally:
+            session.close()
+        attempt = session.record(result)
+        state.save(attempt.to_json(), finished=True)
+        return RobotRunResult(attempt, state.to_json(attempt.to_json(), True), session.recorded)
+
+
+def _optimise(session: _Session, on_trial: Callable[[Trial], None] | None) -> ClimbResult:
+    config = session.run.config
+    start = None if config.start is None else tuple(map(float, start_point(session.space, dict(config.start))))
+    settings = SearchSettings(config.hill.max_trials, config.hill, start)
+    result = run_optimizer(config.optimizer, session.space, session.evaluate, session.run.seed, settings, on_trial)
+    if session.asked < session.recorded:
+        where = session.run.json_path or "the run file"
+        raise InputError(where, f"was made with other settings: it has {session.recorded} trials, this run's "
+                         f"learner stopped after {session.asked}; use another --json")  # fmt: skip
+    return result
+
+
+@contextlib.contextmanager
+def _held(path: Path | None) -> Iterator[None]:
+    if path is None:
+        yield
+        return
+    with exclusive(path):
+        yield
