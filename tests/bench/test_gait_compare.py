@@ -20,3 +20,31 @@ def test_the_section_is_registered_and_reports_every_cell(monkeypatch: pytest.Mo
     assert command in text and "--attempts 2 --seed 0 --max-trials 5" in text
     assert all(f"| {o} | {s} |" in text for o in ("hill-climb", "random") for s in ("constrained", "symmetric", "box"))
     assert (tmp_path / "work" / "compare.json").exists() and (tmp_path / "work" / "compare.compare.png").exists()
+
+
+def test_gp_runs_the_constrained_space_and_its_box_rows_are_the_files(monkeypatch, tmp_path: Path) -> None:
+    # no GP fitting here (torch is optional): the comparisons are replaced, the section's own job is the merging
+    from planlearn.io import atomic_write_json
+
+    def summary(successes: int) -> dict:
+        return {"attempts": 2, "successes": successes, "mean": 3.0 if successes else None, "median": None,
+                "mean_at_budget": 4.0, "wall_time_s": 1.0, "parameters": 7}  # fmt: skip
+
+    asked = []
+
+    def fake_comparison(attempts, seed, config, workers, json_path, progress):
+        asked.append((config.optimizers, config.spaces))
+        cells = {f"{o}/{s}": [] for o in config.optimizers for s in config.spaces}
+        return {"cells": cells, "summary": {c: summary(2) for c in cells}, "max_trials": 5, "wall_time_s": 1.0}
+
+    monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
+    monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
+    monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
+    (tmp_path / "work").mkdir()
+    atomic_write_json(
+        tmp_path / "work" / "compare.json", {"summary": {"gp/box": summary(0), "gp/constrained": summary(1)}}
+    )
+    text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)
+    assert asked == [(("random",), ("constrained", "symmetric", "box")), (("gp",), ("constrained",))]
+    assert "| gp | constrained | 7 | 2/2 |" in text  # this run's, not the file's older summary
+    assert "| gp | box | 7 | 0/2 |" in text and "--optimizers gp --spaces constrained" in text
