@@ -13,7 +13,7 @@ def _summary(successes: int, mean: float | None) -> dict[str, Any]:
 
 
 def test_the_section_runs_each_robot_and_transfers_from_the_nominal_best(monkeypatch, tmp_path) -> None:
-    monkeypatch.setattr(gait_robust, "compared_optimizers", lambda: ("hill-climb", "tpe"))
+    monkeypatch.setattr(gait_robust, "learners", lambda: ("hill-climb", "tpe"))
     compared: list[Any] = []
 
     def fake_comparison(attempts, seed, config, workers, path, progress):

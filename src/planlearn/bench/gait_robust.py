@@ -2,9 +2,13 @@
 
 Four robots: the nominal one; every mass ×1.2 and friction ×0.7; the AX-12 servo and foot-sensor realism with a
 push and a floor tilt per trial (``--robot-noise ax12``, magnitudes in docs/biped.md); and both. On each, every
-learner of :func:`~planlearn.bench.gait_compare.compared_optimizers` on the plan-constrained space (one ``gait
+learner of :data:`~planlearn.bench.gait_compare.OPTIMIZERS` on the plan-constrained space (one ``gait
 compare`` file per robot, resumable). Then transfer, as a user going from simulator to robot: ``gait experiment``
 on the nominal robot, and on the perturbed one starting from the nominal run's best (``--init-from``).
+
+The learners are the four that need no torch; the GP sampler is left out here: on these seeds one of its attempts
+ran past 14 minutes (each proposal, and each proposal rejected as infeasible, refits and optimises its acquisition),
+where the others' take seconds. Its nominal figures are in the comparison (seeds 0–14).
 
 The seeds (1000–1014) were never used to develop or tune a learner; the paper's experiment and the comparison use
 seeds 0–14.
@@ -17,7 +21,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from planlearn.bench.gait_compare import compared_optimizers
+from planlearn.bench.gait_compare import OPTIMIZERS
 from planlearn.gait.compare import CompareConfig, run_comparison
 from planlearn.gait.experiment import GaitConfig, run_experiment
 from planlearn.gait.realism import AX12_REALISM
@@ -35,6 +39,11 @@ ROBOTS: dict[str, tuple[str, str, dict[str, Any]]] = {
 }  # fmt: skip
 
 
+def learners() -> tuple[str, ...]:
+    """The learners of both tables: the four without torch."""
+    return OPTIMIZERS
+
+
 def _cell(summary: Mapping[str, Any]) -> str:
     """ "15/15, 6.2 (4)": successes, then the mean (median) trials of the successes."""
     if not summary["successes"]:
@@ -44,7 +53,7 @@ def _cell(summary: Mapping[str, Any]) -> str:
 
 def robustness_table(work: Path, workers: int, attempts: int, max_trials: int) -> tuple[str, list[str]]:
     """Every learner on every robot: the Markdown table and the commands that made it."""
-    optimizers = compared_optimizers()
+    optimizers = learners()
     columns: dict[str, dict[str, Any]] = {}
     commands = []
     for name, (_, flags, settings) in ROBOTS.items():
@@ -68,7 +77,7 @@ def transfer_table(work: Path, workers: int, attempts: int, max_trials: int) -> 
     lines = ["| learner | nominal best (its trials) | perturbed, from scratch | perturbed, from the nominal best |",
              "|---|---:|---:|---:|"]  # fmt: skip
     commands = []
-    for o in compared_optimizers():
+    for o in learners():
         hill = dataclasses.replace(GaitConfig().hill, max_trials=max_trials)
         nominal_path, transfer_path = work / f"nominal-{o}.json", work / f"transfer-{o}.json"
         nominal = run_experiment(attempts, HELD_OUT_SEED, GaitConfig(optimizer=o, hill=hill), workers, nominal_path,
