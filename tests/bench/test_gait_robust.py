@@ -15,19 +15,20 @@ def _summary(successes: int, mean: float | None) -> dict[str, Any]:
 def test_the_section_runs_each_robot_and_transfers_from_the_nominal_best(monkeypatch, tmp_path) -> None:
     monkeypatch.setattr(gait_robust, "learners", lambda: ("hill-climb", "tpe"))
     compared: list[Any] = []
+    best = {"seed": 1001, "success": True, "trials": 2, "best_distance_m": 0.6, "best_params": {"a": 0.25}}
+    worse = {"seed": 1000, "success": True, "trials": 7, "best_distance_m": 0.7, "best_params": {"a": 0.5}}
 
     def fake_comparison(attempts, seed, config, workers, path, progress):
         compared.append(config.gait)
         ok = 3 if config.gait.mass_scale == 1.0 else 2
-        return {"summary": {f"{o}/constrained": _summary(ok, 4.0) for o in config.optimizers}}
+        cells = {f"{o}/constrained": [worse, best] for o in config.optimizers}
+        return {"cells": cells, "summary": {c: _summary(ok, 4.0) for c in cells}}
 
     experiments: list[Any] = []
 
     def fake_experiment(attempts, seed, config, workers, path, progress):
         experiments.append(config)
-        best = {"seed": 1001, "success": True, "trials": 2, "best_distance_m": 0.6, "best_params": {"a": 0.25}}
-        worse = {"seed": 1000, "success": True, "trials": 7, "best_distance_m": 0.7, "best_params": {"a": 0.5}}
-        return {"attempts": [worse, best], "summary": _summary(1 if config.start is None else 3, 9.0)}
+        return {"attempts": [], "summary": _summary(3, 9.0)}
 
     monkeypatch.setattr(gait_robust, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_robust, "run_experiment", fake_experiment)
@@ -35,9 +36,9 @@ def test_the_section_runs_each_robot_and_transfers_from_the_nominal_best(monkeyp
     assert [(c.mass_scale, c.friction_scale, c.realism.enabled) for c in compared] == [
         (1.0, 1.0, False), (1.2, 0.7, False), (1.0, 1.0, True), (1.2, 0.7, True)]  # fmt: skip
     assert "| hill-climb | 3/3, 4.0 (4) | 2/3, 4.0 (4) | 3/3, 4.0 (4) | 2/3, 4.0 (4) |" in text
-    # per learner: nominal, perturbed from scratch, perturbed from the nominal best (seed 1001's parameters)
-    assert [(c.optimizer, c.mass_scale, c.start) for c in experiments[:3]] == [
-        ("hill-climb", 1.0, None), ("hill-climb", 1.2, None), ("hill-climb", 1.2, (("a", 0.25),))]  # fmt: skip
-    assert "| tpe | seed 1001 (2) | 1/3, 9.0 (9) | 3/3, 9.0 (9) |" in text
-    assert "--robot-noise ax12" in text and f"--init-from {tmp_path / 'nominal-tpe.json'}" in text
+    # per learner only the run from the nominal best is new: on the perturbed robot, from seed 1001's parameters
+    assert [(c.optimizer, c.mass_scale, c.start) for c in experiments] == [
+        ("hill-climb", 1.2, (("a", 0.25),)), ("tpe", 1.2, (("a", 0.25),))]  # fmt: skip
+    assert "| tpe | seed 1001 (2) | 2/3, 4.0 (4) | 3/3, 9.0 (9) |" in text  # scratch: the perturbed comparison's
+    assert "--robot-noise ax12" in text and "--init-from nominal-tpe.json" in text
     assert "gait-robust" in registry.SECTIONS

@@ -89,7 +89,7 @@ def test_the_hill_climber_cell_is_the_experiments_attempt() -> None:
     from planlearn.gait.experiment import GaitConfig, run_attempt
     from planlearn.gait.hillclimb import HillClimbConfig
 
-    gait = GaitConfig(time_limit_s=20.0, hill=HillClimbConfig(max_trials=4))
+    gait = GaitConfig(time_limit_s=20.0, hill=HillClimbConfig(max_trials=4), optimizer="hill-climb")
     cell = compare.run_cell_attempt("hill-climb", "constrained", 1, CompareConfig(max_trials=4, gait=gait))
     experiment = run_attempt(1, gait).to_json()
     assert cell["distances_m"] == experiment["distances_m"] and cell["best_params"] == experiment["best_params"]

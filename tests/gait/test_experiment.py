@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -48,6 +49,11 @@ def test_resuming_with_another_configuration_is_refused(tmp_path) -> None:
     other = GaitConfig(time_limit_s=4.0, constrained=False, hill=HillClimbConfig(max_trials=3))
     with pytest.raises(InputError, match=r"other settings \(constrained: True in the file, False now\)"):
         run_experiment(1, seed=0, config=other, workers=1, json_path=out, progress=False)
+    paper = tmp_path / "paper.json"  # a file of the hill climber (as every file before the default changed)
+    run_experiment(1, seed=0, config=dataclasses.replace(QUICK, optimizer="hill-climb"), workers=1,
+                   json_path=paper, progress=False)  # fmt: skip
+    with pytest.raises(InputError, match=r"other settings \(optimizer: .*tpe"):
+        run_experiment(1, seed=0, config=QUICK, workers=1, json_path=paper, progress=False)
     out.write_text("{ not json")
     with pytest.raises(InputError, match=r"out\.json:1:3"):
         run_experiment(1, seed=0, config=QUICK, workers=1, json_path=out, progress=False)
@@ -111,13 +117,16 @@ def _run_one(out: str) -> None:
 
 
 def test_the_learner_and_its_start_are_recorded_only_when_not_the_papers() -> None:
-    from planlearn.cli.gait import gait_config_from_json
+    from planlearn.gait.experiment import GaitConfig
 
-    assert "optimizer" not in QUICK.to_json() and "start" not in QUICK.to_json(), "old files still resume"
+    paper = dataclasses.replace(QUICK, optimizer="hill-climb")
+    assert "optimizer" not in paper.to_json() and "start" not in paper.to_json(), "old files still resume"
+    assert QUICK.optimizer == "tpe" and QUICK.to_json()["optimizer"] == "tpe"  # the default learner is recorded
+    assert GaitConfig.from_json(paper.to_json()) == paper  # a file that names no learner is the hill climber's
     told = GaitConfig(optimizer="random", start=(("a", 1.0), ("b", 2.0)))
     saved = json.loads(json.dumps(told.to_json()))
     assert saved["optimizer"] == "random" and saved["start"] == {"a": 1.0, "b": 2.0}
-    assert gait_config_from_json(saved) == told
+    assert GaitConfig.from_json(saved) == told
 
 
 def test_another_learner_through_the_experiment_is_that_learner() -> None:
@@ -139,7 +148,7 @@ def test_another_learner_through_the_experiment_is_that_learner() -> None:
 
 
 def test_the_robot_is_recorded_only_when_not_the_biped_and_brings_its_own_trial() -> None:
-    from planlearn.cli.gait import gait_config_from_json
+    from planlearn.gait.experiment import GaitConfig
     from planlearn.gait.robots import robot_spec
 
     assert "robot" not in GaitConfig().to_json(), "files written before robots existed still resume"
@@ -147,7 +156,7 @@ def test_the_robot_is_recorded_only_when_not_the_biped_and_brings_its_own_trial(
     spec = robot_spec("quadruped")
     assert (quad.domain_path, quad.target_m, quad.time_limit_s) == (spec.domain, 0.3, 60.0)
     saved = json.loads(json.dumps(quad.to_json()))
-    assert saved["robot"] == "quadruped" and gait_config_from_json(saved) == quad
+    assert saved["robot"] == "quadruped" and GaitConfig.from_json(saved) == quad
     assert GaitConfig.for_robot("quadruped", target_m=0.2).target_m == 0.2
 
 

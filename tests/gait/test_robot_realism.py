@@ -241,10 +241,9 @@ def test_cli_preset_and_overrides() -> None:
 
 
 def test_experiment_records_the_realism_only_when_on() -> None:
-    from planlearn.cli.gait import gait_config_from_json
     from planlearn.gait.experiment import GaitConfig
 
     assert "realism" not in GaitConfig().to_json()  # files written before the realism existed still resume
     on = GaitConfig(realism=dataclasses.replace(AX12_REALISM, seed=5))
     assert on.to_json()["realism"]["seed"] == 5
-    assert gait_config_from_json(on.to_json()) == on
+    assert GaitConfig.from_json(on.to_json()) == on

@@ -1,5 +1,8 @@
 """The emulated bus answers the real Robotis SDK over its pty: ping, read, write, sync write, broadcast; corrupt
-instructions, corrupt replies, a silent servo and error bits; the biped model ticks with each sync write."""
+instructions, corrupt replies, a silent servo and error bits; the biped model ticks with each sync write.
+
+The SDK's port is :func:`~planlearn.hardware.bus.waiting_port`, as the backend opens it: the plain one spins on
+its reads and, in this one process, starves the emulator's thread on a loaded machine (timed-out reads)."""
 
 from __future__ import annotations
 
@@ -10,6 +13,7 @@ import dynamixel_sdk as sdk
 import pytest
 
 from planlearn.hardware import protocol as p
+from planlearn.hardware.bus import EMULATED_REPLY_SLACK_MS, waiting_port
 from planlearn.hardware.emulator import EmulatedBus
 from planlearn.hardware.robot_file import RobotFile
 
@@ -17,7 +21,7 @@ from planlearn.hardware.robot_file import RobotFile
 @pytest.fixture
 def emulated(robot_file: RobotFile) -> Iterator[tuple[EmulatedBus, Any, Any]]:
     with EmulatedBus(robot_file) as bus:
-        port = sdk.PortHandler(bus.port_name)
+        port = waiting_port(bus.port_name, EMULATED_REPLY_SLACK_MS)  # the SDK's port, waiting instead of spinning
         assert port.openPort() and port.setBaudRate(robot_file.bus.baud_rate)
         try:
             yield bus, port, sdk.PacketHandler(1.0)
@@ -100,7 +104,7 @@ def test_the_first_order_servo_moves_toward_its_goal(emulated: tuple[EmulatedBus
 
 def test_the_biped_model_ticks_once_per_goal_sync_write(robot_file: RobotFile) -> None:
     with EmulatedBus(robot_file, "biped") as bus:
-        port = sdk.PortHandler(bus.port_name)
+        port = waiting_port(bus.port_name, EMULATED_REPLY_SLACK_MS)  # the SDK's port, waiting instead of spinning
         port.openPort()
         ph = sdk.PacketHandler(1.0)
         knee = bus.robot.joint("l_knee")

@@ -214,8 +214,10 @@ def test_an_overload_over_the_emulated_bus_leaves_every_servo_limp(robot_file: R
     assert json.loads(path.read_text())["history"][0]["distance_m"] == pytest.approx(0.12)
 
 
-# The simulator learns seed 35 in 1 trial, 36 in 2 (seeds 0–39 measured: only 2, 6 and 35 learn in one trial, and 35
-# with the most room, 0.514 m; over the bus 35 walks 0.513 m in 24–37 s of wall time).
+# The paper's hill climber learns seed 35 in 1 trial, 36 in 2 (seeds 0–39 measured: only 2, 6 and 35 learn in one
+# trial, and 35 with the most room, 0.514 m; over the bus 35 walks 0.513 m in 24–37 s of wall time). The test runs
+# the hill climber by name: the learner is not under test here (every learner drives the same trials), and the
+# default one (tpe) learns no seed of 0–79 in one trial with room (44: 0.505 m), which would make this test minutes.
 E2E_SEED, E2E_NEIGHBOUR = 35, 36
 
 
@@ -233,13 +235,13 @@ def test_gait_learn_learns_over_the_emulated_bus_within_the_simulators_spread(
     from planlearn.cli.gait import init_params
     from planlearn.cli.main import main
 
-    config = GaitConfig(hill=HillClimbConfig(max_trials=5))
+    config = GaitConfig(hill=HillClimbConfig(max_trials=5), optimizer="hill-climb")
     sim = [run_attempt(seed, config) for seed in (E2E_SEED, E2E_NEIGHBOUR)]
     assert all(r.success for r in sim), "the simulator no longer learns these seeds in 5 trials: pick others"
     low, high = min(r.trials for r in sim), max(r.trials for r in sim)
     path = tmp_path / "run.json"
     argv = ["gait", "learn", "--robot", example_robot_file.path, "--seed", str(E2E_SEED), "--max-trials", "5",
-            "--json", str(path)]  # fmt: skip
+            "--optimizer", "hill-climb", "--json", str(path)]  # fmt: skip
     assert main(argv) == 0
     record = json.loads(path.read_text())
     assert record["success"] and low <= record["trials"] <= high, (record["distances_m"], low, high)

@@ -128,11 +128,11 @@ def test_cli_pieces_wire_up(run_dir: Path, capsys: pytest.CaptureFixture[str]) -
 
 
 def test_an_experiments_config_round_trips_for_filming() -> None:
-    from planlearn.cli.gait import gait_config_from_json
+    from planlearn.gait.experiment import GaitConfig
     from planlearn.gait.hillclimb import HillClimbConfig
 
     config = GaitConfig(time_limit_s=12.0, perturb_sd=0.05, hill=HillClimbConfig(max_trials=40, restart_after=9))
-    assert gait_config_from_json(json.loads(json.dumps(config.to_json()))) == config
+    assert GaitConfig.from_json(json.loads(json.dumps(config.to_json()))) == config
 
 
 def test_an_evaluation_in_a_reality_gap_says_so(run_dir: Path, evaluation_json) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from planlearn.gait.analysis import format_space_report, space_report
 from planlearn.gait.experiment import PAPER_ROW, GaitConfig, format_table, run_experiment
 from planlearn.gait.hillclimb import HillClimbConfig
+from planlearn.gait.optimizers import DEFAULT_OPTIMIZER
 
 
 def _trials_ratio(constrained: dict, unconstrained: dict, budget: int) -> str:
@@ -22,13 +23,15 @@ def _trials_ratio(constrained: dict, unconstrained: dict, budget: int) -> str:
 
 
 def bench_gait(attempts: int = 15, seed: int = 0, ablation_budget: int = 1500) -> str:
+    paper = "hill-climb"  # the paper's learner throughout; the default learner is the last row
     runs = {
-        "plan-constrained": GaitConfig(),
-        "plan-constrained, restart after 25": GaitConfig(hill=HillClimbConfig(restart_after=25)),
-        "unconstrained, budget 150": GaitConfig(constrained=False),
+        "plan-constrained": GaitConfig(optimizer=paper),
+        "plan-constrained, restart after 25": GaitConfig(optimizer=paper, hill=HillClimbConfig(restart_after=25)),
+        "unconstrained, budget 150": GaitConfig(optimizer=paper, constrained=False),
         f"unconstrained, budget {ablation_budget}": GaitConfig(
-            constrained=False, hill=HillClimbConfig(max_trials=ablation_budget)
+            optimizer=paper, constrained=False, hill=HillClimbConfig(max_trials=ablation_budget)
         ),
+        f"plan-constrained, {DEFAULT_OPTIMIZER}": GaitConfig(optimizer=DEFAULT_OPTIMIZER),
     }
     rows, times = {}, {}
     for name, config in runs.items():
@@ -41,9 +44,11 @@ def bench_gait(attempts: int = 15, seed: int = 0, ablation_budget: int = 1500) -
     timing = ", ".join(f"{name} {t:.0f} s" for name, t in times.items())
     return (
         f"## Gait: the paper's experiment ({attempts} attempts)\n\n"
-        f"Commands (2 processes): `.venv/bin/planlearn gait experiment --attempts {attempts} --seed {seed}`;"
-        f" the ablation adds `--unconstrained` (and `--max-trials {ablation_budget}`); restarts against local"
-        " maxima (beyond the paper) add `--restart-after 25`.\n\n"
+        f"Commands (2 processes): `.venv/bin/planlearn gait experiment --optimizer hill-climb --attempts {attempts}"
+        f" --seed {seed}` (the paper's hill climber); the ablation adds `--unconstrained` (and `--max-trials"
+        f" {ablation_budget}`); restarts against local maxima (beyond the paper) add `--restart-after 25`; the last"
+        f" row is planlearn's default learner, `--optimizer {DEFAULT_OPTIMIZER}` (`gait experiment` without"
+        " `--optimizer`).\n\n"
         f"```\n{format_table(rows)}\n```\n\n"
         "Trial statistics are over the successful attempts, as the paper reports them.\n\n"
         f"- Wall time: {timing} (target for the 15-attempt experiment: ≤ 5 minutes).\n"

@@ -51,15 +51,15 @@ def _cell(summary: Mapping[str, Any]) -> str:
     return f"{summary['successes']}/{summary['attempts']}, {summary['mean']:.1f} ({summary['median']:g})"
 
 
-def robustness_table(work: Path, workers: int, attempts: int, max_trials: int) -> tuple[str, list[str]]:
-    """Every learner on every robot: the Markdown table and the commands that made it."""
+def robustness_table(work: Path, workers: int, attempts: int, max_trials: int) -> tuple[str, list[str], dict]:
+    """Every learner on every robot: the Markdown table, the commands that made it, and each robot's comparison."""
     optimizers = learners()
-    columns: dict[str, dict[str, Any]] = {}
+    runs: dict[str, dict[str, Any]] = {}
     commands = []
     for name, (_, flags, settings) in ROBOTS.items():
         config = CompareConfig(optimizers, ("constrained",), max_trials, GaitConfig(**settings))
         path = work / f"compare-{name}.json"
-        columns[name] = run_comparison(attempts, HELD_OUT_SEED, config, workers, path, progress=False)["summary"]
+        runs[name] = run_comparison(attempts, HELD_OUT_SEED, config, workers, path, progress=False)
         commands.append(
             f"`.venv/bin/planlearn gait compare --optimizers {' '.join(optimizers)} --spaces constrained"
             f" --attempts {attempts} --seed {HELD_OUT_SEED} --max-trials {max_trials}{flags} --json {path}`"
@@ -67,39 +67,40 @@ def robustness_table(work: Path, workers: int, attempts: int, max_trials: int) -
     head = "| learner | " + " | ".join(label for label, _, _ in ROBOTS.values()) + " |"
     lines = [head, "|---|" + "---:|" * len(ROBOTS)]
     for o in optimizers:
-        cells = [_cell(columns[name][f"{o}/constrained"]) for name in ROBOTS]
+        cells = [_cell(runs[name]["summary"][f"{o}/constrained"]) for name in ROBOTS]
         lines.append(f"| {o} | " + " | ".join(cells) + " |")
-    return "\n".join(lines), commands
+    return "\n".join(lines), commands, runs
 
 
-def transfer_table(work: Path, workers: int, attempts: int, max_trials: int) -> tuple[str, list[str]]:
-    """Each learner: the perturbed robot learned from scratch, and from the nominal run's best."""
+def transfer_table(
+    work: Path, workers: int, attempts: int, max_trials: int, runs: Mapping[str, Any]
+) -> tuple[str, list[str]]:  # fmt: skip
+    """Each learner on the perturbed robot from the nominal run's best, beside the same from scratch. The nominal
+    run and the from-scratch one are the comparison's cells (the attempts ``gait experiment --optimizer o`` runs on
+    these seeds); only the runs from the nominal best are new."""
     lines = ["| learner | nominal best (its trials) | perturbed, from scratch | perturbed, from the nominal best |",
              "|---|---:|---:|---:|"]  # fmt: skip
     commands = []
+    hill = dataclasses.replace(GaitConfig().hill, max_trials=max_trials)
     for o in learners():
-        hill = dataclasses.replace(GaitConfig().hill, max_trials=max_trials)
-        nominal_path, transfer_path = work / f"nominal-{o}.json", work / f"transfer-{o}.json"
-        nominal = run_experiment(attempts, HELD_OUT_SEED, GaitConfig(optimizer=o, hill=hill), workers, nominal_path,
-                                 progress=False)  # fmt: skip
-        best = best_attempt(nominal["attempts"])
+        best = best_attempt(runs["nominal"]["cells"][f"{o}/constrained"])
         start = tuple((str(k), float(v)) for k, v in best["best_params"].items())
-        scratch = GaitConfig(optimizer=o, hill=hill, **PERTURBED)
-        runs = [run_experiment(attempts, HELD_OUT_SEED, c, workers, p, progress=False)["summary"]
-                for c, p in ((scratch, work / f"scratch-{o}.json"),
-                             (dataclasses.replace(scratch, start=start), transfer_path))]  # fmt: skip
-        lines.append(f"| {o} | seed {best['seed']} ({best['trials']}) | {_cell(runs[0])} | {_cell(runs[1])} |")
+        transfer_path = work / f"transfer-{o}.json"
+        config = GaitConfig(optimizer=o, hill=hill, start=start, **PERTURBED)
+        moved = run_experiment(attempts, HELD_OUT_SEED, config, workers, transfer_path, progress=False)["summary"]
+        scratch = runs["perturbed"]["summary"][f"{o}/constrained"]
+        lines.append(f"| {o} | seed {best['seed']} ({best['trials']}) | {_cell(scratch)} | {_cell(moved)} |")
         base = f".venv/bin/planlearn gait experiment --optimizer {o} --attempts {attempts} --seed {HELD_OUT_SEED}"
         base += f" --max-trials {max_trials}"
-        commands.append(f"`{base} --json {nominal_path}`, then `{base} --mass-scale 1.2 --friction-scale 0.7"
-                        f" --init-from {nominal_path} --json {transfer_path}`")  # fmt: skip
+        commands.append(f"`{base} --json nominal-{o}.json`, then `{base} --mass-scale 1.2 --friction-scale 0.7"
+                        f" --init-from nominal-{o}.json --json {transfer_path}`")  # fmt: skip
     return "\n".join(lines), commands
 
 
 def bench_gait_robust(work: Path, workers: int = 2, attempts: int = 15, max_trials: int = 150) -> str:
     work.mkdir(parents=True, exist_ok=True)
-    robust, robust_commands = robustness_table(work, workers, attempts, max_trials)
-    transfer, transfer_commands = transfer_table(work, workers, attempts, max_trials)
+    robust, robust_commands, runs = robustness_table(work, workers, attempts, max_trials)
+    transfer, transfer_commands = transfer_table(work, workers, attempts, max_trials, runs)
     last = HELD_OUT_SEED + attempts - 1
     return (
         f"## Gait: the learners on a robot nobody tuned on (held-out seeds {HELD_OUT_SEED}–{last})\n\n"

@@ -1,6 +1,6 @@
 """``make demo`` (``planlearn demo``): the main job at a small, quick scale, printing its result tables.
 
-The gait part runs four learning attempts of the paper's experiment; the terrain part instructs on a few training
+The gait part runs four learning attempts of the paper's experiment with the default learner; the terrain part instructs on a few training
 fields, runs a DAgger round and evaluates the tree beside the instructor, always-forward and random on a few
 held-out fields, then drives the envisaging rover beside that tree on a few rubble fields (a couple of minutes on 2
 cores). Both start afresh under ``runs/``; the figures are a smoke test,
@@ -34,7 +34,8 @@ def gait_demo(attempts: int, workers: int = 2) -> None:
     print(f"\n== Gait: {attempts} learning attempts on the simulated biped ({workers} processes) ==")
     (GAIT_DIR / "gait.json").unlink(missing_ok=True)  # a demo runs afresh; experiments resume
     out = run_experiment(attempts, seed=0, config=config, workers=workers, json_path=GAIT_DIR / "gait.json")
-    print(format_table({"planlearn (plan-constrained)": out["summary"], "paper (Cycloid II, §6)": PAPER_ROW}))
+    name = f"planlearn ({config.optimizer}, plan-constrained)"
+    print(format_table({name: out["summary"], "paper (Cycloid II, §6)": PAPER_ROW}))
     print("\nper attempt:")
     for r in out["attempts"]:
         print(

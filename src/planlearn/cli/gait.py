@@ -28,7 +28,8 @@ from planlearn.cli.options import (
 )
 from planlearn.errors import InputError, OptionError
 from planlearn.gait.hillclimb import HillClimbConfig
-from planlearn.gait.optimizers import OPTIMIZERS
+from planlearn.gait.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
+from planlearn.gait.results import best_attempt
 from planlearn.io import atomic_write_json, read_json
 
 # The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
@@ -56,12 +57,17 @@ def add_gait_options(p: argparse.ArgumentParser) -> None:
 def add_learning_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--unconstrained", action="store_true", help="ablation: joint-limit box, no plan constraints")
     p.add_argument("--max-trials", type=positive_int, default=150, help="trial budget per attempt")
-    p.add_argument("--noise", type=positive_float, default=0.1, help="Gaussian sd as a fraction of each bound width")
+    p.add_argument("--noise", type=positive_float, default=None,
+                   help="hill-climb: its Gaussian sd as a fraction of each bound width (default 0.1)")  # fmt: skip
     p.add_argument(
-        "--restart-after", type=positive_int, default=None, help="restart after N trials without improvement"
+        "--restart-after",
+        type=positive_int,
+        default=None,
+        help="hill-climb: restart after N trials without improvement",
     )
-    p.add_argument("--optimizer", default="hill-climb", choices=list(OPTIMIZERS),
-                   help="the learner (default: the paper's hill climber; `gait compare` measures them)")  # fmt: skip
+    p.add_argument("--optimizer", default=DEFAULT_OPTIMIZER, choices=list(OPTIMIZERS),
+                   help=f"the learner (default {DEFAULT_OPTIMIZER}, the best measured; the paper's is hill-climb; "
+                        "`gait compare` measures them)")  # fmt: skip
     p.add_argument("--init-from", default=None, metavar="JSON",
                    help="start from the best parameters of a `gait learn --json` record or a `gait experiment "
                         "--json` file (its best attempt), e.g. learned on the nominal robot")  # fmt: skip
@@ -97,7 +103,9 @@ def gait_config(args: argparse.Namespace) -> GaitConfig:
         mass_scale=args.mass_scale,
         friction_scale=args.friction_scale,
         perturb_sd=args.perturb_sd,
-        hill=HillClimbConfig(max_trials=args.max_trials, noise_frac=args.noise, restart_after=args.restart_after),
+        hill=HillClimbConfig(
+            max_trials=args.max_trials, noise_frac=_hill_noise(args), restart_after=args.restart_after
+        ),
         realism=realism_config(args),
         optimizer=args.optimizer,
         start=None if args.init_from is None else init_params(args.init_from),
@@ -127,13 +135,21 @@ def init_params(path: str) -> tuple[tuple[str, float], ...]:
     return tuple((str(k), float(v)) for k, v in params.items())
 
 
+def _hill_noise(args: argparse.Namespace) -> float:
+    return HillClimbConfig().noise_frac if args.noise is None else args.noise
+
+
 def check_learning(args: argparse.Namespace, config: GaitConfig) -> None:
-    """Refuse a learner that cannot run here, or an --init-from point that is not in this run's space, before any
-    trial (one line)."""
+    """Refuse a learner that cannot run here, the hill climber's options with another learner, or an --init-from
+    point that is not in this run's space, before any trial (one line)."""
     from planlearn.gait.experiment import problem, start_point
     from planlearn.gait.optimizers import check_optimizers
 
     check_optimizers([config.optimizer])
+    hill_only = [flag for flag, given in (("--noise", args.noise), ("--restart-after", args.restart_after)) if given]
+    if hill_only and config.optimizer != "hill-climb":
+        raise OptionError(f"{' and '.join(hill_only)}: the hill climber's; add --optimizer hill-climb "
+                          f"(the learner is {config.optimizer})")  # fmt: skip
     if config.start is None:
         return
     space = problem(config).constraints.space
@@ -210,7 +226,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
             args.video, best["best_params"], seed=int(best["seed"]), config=config, video=video_config(args)
         )
         say_video(filmed.video, f"best attempt, seed {best['seed']}: {filmed.outcome.distance_m:.3f} m")
-    name = "planlearn (unconstrained" if args.unconstrained else "planlearn (plan-constrained"
+    name = f"planlearn ({config.optimizer}, " + ("unconstrained" if args.unconstrained else "plan-constrained")
     name += ")" if config.robot == DEFAULT_ROBOT else f", {robot_spec(config.robot).name})"
     print(format_table({name: out["summary"], "paper (Cycloid II, §6)": PAPER_ROW}))
     print(f"trials statistics are over successful attempts; wall time {out['wall_time_s']:.1f} s")
@@ -286,21 +302,11 @@ def say_video(info: VideoInfo, what: str) -> None:
 
 
 def gait_config_from_json(obj: Mapping[str, Any], where: str = "experiment JSON") -> GaitConfig:
-    """The ``GaitConfig`` an experiment JSON records (``"config"``), so its trials are replayed as run."""
+    """The ``GaitConfig`` an experiment JSON records (``"config"``); a bad value is one line naming the file."""
     from planlearn.gait.experiment import GaitConfig
 
-    known = {f.name for f in dataclasses.fields(GaitConfig)}
-    values = {k: v for k, v in obj.items() if k in known}
     try:
-        if isinstance(values.get("hill"), Mapping):
-            values["hill"] = HillClimbConfig(**values["hill"])
-        if "realism" in values:
-            from planlearn.gait.realism import RealismConfig
-
-            values["realism"] = RealismConfig.from_json(values["realism"])
-        if isinstance(values.get("start"), Mapping):
-            values["start"] = tuple((str(k), float(v)) for k, v in values["start"].items())
-        return GaitConfig(**values)
+        return GaitConfig.from_json(obj)
     except (TypeError, ValueError) as exc:
         raise InputError(where, f"config: {exc}") from None
 
@@ -314,7 +320,7 @@ def pick_attempt(attempts: Sequence[Mapping[str, Any]], seed: int | None, where:
             if int(a["seed"]) == seed:
                 return a
         raise InputError(where, f"has no attempt with seed {seed}; seeds: {[a['seed'] for a in attempts]}")
-    return min(attempts, key=lambda a: (not a["success"], a["trials"] if a["success"] else -a["best_distance_m"]))
+    return best_attempt(attempts)
 
 
 # ---- the parsers ---------------------------------------------------------------------------------------------

@@ -57,7 +57,9 @@ class CompareConfig:
     def settings(self) -> dict[str, Any]:
         """What every attempt depends on: the gait configuration, with the budget as the hill climber's."""
         hill = dataclasses.replace(self.gait.hill, max_trials=self.max_trials)
-        return dataclasses.replace(self.gait, hill=hill).to_json()
+        out = dataclasses.replace(self.gait, hill=hill).to_json()
+        out.pop("optimizer", None)  # each cell names its own learner; the configuration's is not used
+        return out
 
 
 def cell_name(optimizer: str, space: str) -> str:

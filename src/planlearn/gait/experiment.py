@@ -26,7 +26,7 @@ from planlearn.gait.controller import ControllerConfig, PlanController
 from planlearn.gait.domain import DEFAULT_DOMAIN, Domain
 from planlearn.gait.domain_parser import load_domain
 from planlearn.gait.hillclimb import ClimbResult, HillClimbConfig, Trial, TrialOutcome
-from planlearn.gait.optimizers import SearchSettings, run_optimizer
+from planlearn.gait.optimizers import DEFAULT_OPTIMIZER, SearchSettings, run_optimizer
 from planlearn.gait.parameter_space import ParameterSpace
 from planlearn.gait.planner import LoopPlan, find_loop_plan
 from planlearn.gait.realism import RealismConfig
@@ -57,7 +57,7 @@ class GaitConfig:
     perturb_sd: float = 0.0  # per-attempt random perturbation of mass and friction (relative sd)
     hill: HillClimbConfig = field(default_factory=HillClimbConfig)
     realism: RealismConfig = field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt (off)
-    optimizer: str = "hill-climb"  # the learner, by its name in gait.optimizers.OPTIMIZERS (max_trials: hill's)
+    optimizer: str = DEFAULT_OPTIMIZER  # the learner, by its name in gait.optimizers.OPTIMIZERS (max_trials: hill's)
     # The first trial's parameters by name (the free ones of the space; e.g. the best of a run on another robot:
     # ``gait learn --init-from run.json``); None: the learner's own first point.
     start: tuple[tuple[str, float], ...] | None = None
@@ -72,6 +72,22 @@ class GaitConfig:
         settings.setdefault("time_limit_s", spec.time_limit_s)
         return cls(robot=robot, **settings)
 
+    @classmethod
+    def from_json(cls, obj: Mapping[str, Any]) -> GaitConfig:
+        """The configuration ``to_json`` wrote (other keys ignored), so a file's trials are replayed as run; a
+        learner not recorded is the hill climber's, as in files from before learners had names. A bad value is a
+        TypeError or ValueError."""
+        known = {f.name for f in dataclasses.fields(cls)}
+        values = {k: v for k, v in obj.items() if k in known}
+        values.setdefault("optimizer", "hill-climb")
+        if isinstance(values.get("hill"), Mapping):
+            values["hill"] = HillClimbConfig(**values["hill"])
+        if "realism" in values:
+            values["realism"] = RealismConfig.from_json(values["realism"])
+        if isinstance(values.get("start"), Mapping):
+            values["start"] = tuple((str(k), float(v)) for k, v in values["start"].items())
+        return cls(**values)
+
     def to_json(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)
         # recorded only when not the defaults, so files written before these existed still resume
@@ -79,7 +95,7 @@ class GaitConfig:
             del d["robot"]
         if not self.realism.enabled:
             del d["realism"]
-        if self.optimizer == "hill-climb":
+        if self.optimizer == "hill-climb":  # files from before learners had names are the hill climber's
             del d["optimizer"]
         if self.start is None:
             del d["start"]

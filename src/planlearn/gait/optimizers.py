@@ -3,7 +3,8 @@
 - ``hill-climb``: the paper's Algorithm 2 (:func:`planlearn.gait.hillclimb.hill_climb`, unchanged).
 - ``random``: uniform feasible points of the space (``sample_feasible``), independent of the trials so far.
 - ``cma-es``: the ``cma`` package's CMA-ES in the space's bounds, scaled to the unit cube.
-- ``tpe``: optuna's TPESampler; ``gp``: optuna's GPSampler (it needs torch).
+- ``tpe``: optuna's TPESampler (:data:`DEFAULT_OPTIMIZER`, the best measured); ``gp``: optuna's GPSampler (it
+  needs torch).
 
 Every learner gets the same protocol: a trial is one ``evaluate`` (one run of the plan controller), the attempt
 stops at the first success or after ``max_trials``, and the seed fixes every random choice (same seed, same
@@ -255,6 +256,11 @@ def _gp(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on
 OPTIMIZERS: Mapping[str, Optimizer] = MappingProxyType(
     {"hill-climb": _hill_climb, "random": _random, "cma-es": _cma_es, "tpe": _tpe, "gp": _gp}
 )
+# The default learner of `gait learn|experiment`: the best measured on the default configuration among the learners
+# that need nothing optional (docs/BENCHMARKS.md, "the learners compared" and "a robot nobody tuned on"): mean trials
+# with failures at the budget of 150, seeds 0-14: tpe 15.1, random 15.9, cma-es 23.1, the paper's hill climber 34.2;
+# held-out seeds 1000-1014: tpe 11.3, cma-es 16.3, random 16.5, hill-climb 33.7. The hill climber stays by name.
+DEFAULT_OPTIMIZER = "tpe"
 # the packages each learner needs beyond planlearn's own (checked before any trial)
 NEEDS: Mapping[str, tuple[str, ...]] = MappingProxyType(
     {"cma-es": ("cma",), "tpe": ("optuna",), "gp": ("optuna", "torch")}

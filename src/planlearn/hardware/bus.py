@@ -39,7 +39,9 @@ def sdk() -> Any:
     return dynamixel_sdk
 
 
-def _waiting_port(port_name: str, slack_ms: float = 0.0) -> Any:
+def waiting_port(port_name: str, slack_ms: float = 0.0) -> Any:
+    """The SDK's ``PortHandler`` whose reads wait in the kernel (``READ_WAIT_S``) instead of spinning, and whose
+    packet time-out is ``slack_ms`` longer (the emulated bus's :data:`EMULATED_REPLY_SLACK_MS`)."""
     dxl = sdk()
 
     class _WaitingPort(dxl.PortHandler):  # type: ignore[name-defined]
@@ -82,7 +84,7 @@ class DynamixelBus:
 
     # ---- the port ---------------------------------------------------------------------------------------------
     def open(self) -> None:
-        port = _waiting_port(self.port_name, self.reply_slack_ms)
+        port = waiting_port(self.port_name, self.reply_slack_ms)
         try:
             opened = port.openPort() and port.setBaudRate(self.baud_rate)
         except Exception as exc:  # pyserial's SerialException (an OSError on POSIX), or a bad name
