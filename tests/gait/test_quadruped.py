@@ -148,5 +148,5 @@ def test_the_bench_section_is_registered_and_names_its_commands(monkeypatch, tmp
     monkeypatch.setattr(gait_quadruped, "space_report", lambda *a, **k: space)
     text = gait_quadruped.bench_gait_quadruped(tmp_path, workers=1, attempts=1, samples=2)
     assert text.startswith("## Gait: the quadruped's crawl (1 attempts, target 0.3 m in 60 s)")
-    assert "`.venv/bin/planlearn gait experiment --robot quadruped --attempts 1 --seed 0 --max-trials 300" in text
+    assert "`.venv/bin/planlearn gait experiment --robot quadruped --optimizer hill-climb --attempts 1 --seed 0" in text
     assert "learned parameters (free)               4" in text and "every attempt succeeded" in text

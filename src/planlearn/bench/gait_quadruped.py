@@ -18,7 +18,8 @@ def bench_gait_quadruped(
 ) -> str:
     """15 held-out attempts (seeds 0-14) within 300 trials each; the experiment file in ``workdir`` resumes."""
     spec = robot_spec("quadruped")
-    config = GaitConfig.for_robot("quadruped", hill=HillClimbConfig(max_trials=max_trials))
+    # the paper's hill climber, as the section's figures of record were measured (before tpe was the default)
+    config = GaitConfig.for_robot("quadruped", hill=HillClimbConfig(max_trials=max_trials), optimizer="hill-climb")
     workdir.mkdir(parents=True, exist_ok=True)
     out = run_experiment(attempts, seed, config, workers=workers, json_path=workdir / "quadruped.json", progress=False)
     space = space_report(config, samples=samples, seed=seed, workers=workers)
@@ -28,9 +29,10 @@ def bench_gait_quadruped(
     return (
         f"## Gait: the quadruped's crawl ({attempts} attempts, target {spec.target_m:g} m in {spec.time_limit_s:g} s)\n"
         "\n"
-        f"Commands ({workers} processes): `.venv/bin/planlearn gait experiment --robot quadruped --attempts {attempts}"
-        f" --seed {seed} --max-trials {max_trials} --workers {workers}`; `.venv/bin/planlearn gait space --robot"
-        f" quadruped --samples {samples}`. The issue's target: at least 12 of 15 attempts within 300 trials.\n\n"
+        f"Commands ({workers} processes): `.venv/bin/planlearn gait experiment --robot quadruped --optimizer hill-climb"
+        f" --attempts {attempts} --seed {seed} --max-trials {max_trials} --workers {workers}`;"
+        f" `.venv/bin/planlearn gait space --robot quadruped --samples {samples}`. The issue's target: at least 12 of"
+        " 15 attempts within 300 trials.\n\n"
         f"```\n{format_table({'planlearn (plan-constrained, quadruped)': summary})}\n```\n\n"
         "Trial statistics are over the successful attempts"
         + (f"; failed: seeds {', '.join(map(str, failed))}" if failed else "; every attempt succeeded")

@@ -1,9 +1,9 @@
 """``make demo`` (``planlearn demo``): the main job at a small, quick scale, printing its result tables.
 
-The gait part runs four learning attempts of the paper's experiment with the default learner; the terrain part instructs on a few training
-fields, runs a DAgger round and evaluates the tree beside the instructor, always-forward and random on a few
-held-out fields, then drives the envisaging rover beside that tree on a few rubble fields (a couple of minutes on 2
-cores). Both start afresh under ``runs/``; the figures are a smoke test,
+The gait part runs four learning attempts of the paper's experiment with the default learner; the terrain part
+instructs on a few training fields, runs a DAgger round and evaluates the tree beside the instructor,
+always-forward and random on a few held-out fields, then drives the envisaging rover beside that tree on a few
+rubble fields (a couple of minutes on 2 cores). Both start afresh under ``runs/``; the figures are a smoke test,
 not the benchmark (``make bench``).
 """
 
