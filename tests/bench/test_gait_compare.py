@@ -22,8 +22,8 @@ def test_the_section_is_registered_and_reports_every_cell(monkeypatch: pytest.Mo
     assert (tmp_path / "work" / "compare.json").exists() and (tmp_path / "work" / "compare.compare.png").exists()
 
 
-def test_gp_runs_the_constrained_space_and_its_box_rows_are_the_files(monkeypatch, tmp_path: Path) -> None:
-    # no GP fitting here (torch is optional): the comparisons are replaced, the section's own job is the merging
+def test_gp_rows_are_the_files_attempts_as_far_as_they_went(monkeypatch, tmp_path: Path) -> None:
+    # no GP fitting here (torch is optional): the comparison is replaced, the section's own job is the merging
     from planlearn.io import atomic_write_json
 
     def summary(successes: int) -> dict:
@@ -41,10 +41,9 @@ def test_gp_runs_the_constrained_space_and_its_box_rows_are_the_files(monkeypatc
     monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
     (tmp_path / "work").mkdir()
-    atomic_write_json(
-        tmp_path / "work" / "compare.json", {"summary": {"gp/box": summary(0), "gp/constrained": summary(1)}}
-    )
+    recorded = {"gp/box": summary(0), "gp/constrained": summary(1)}
+    atomic_write_json(tmp_path / "work" / "compare.json", {"summary": recorded})
     text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)
-    assert asked == [(("random",), ("constrained", "symmetric", "box")), (("gp",), ("constrained",))]
-    assert "| gp | constrained | 7 | 2/2 |" in text  # this run's, not the file's older summary
-    assert "| gp | box | 7 | 0/2 |" in text and "--optimizers gp --spaces constrained" in text
+    assert asked == [(("random",), ("constrained", "symmetric", "box"))]  # no GP attempt is run
+    assert "| gp | constrained | 7 | 1/2 |" in text and "| gp | box | 7 | 0/2 |" in text
+    assert "--optimizers gp --spaces constrained symmetric box" in text and "not a full run" in text

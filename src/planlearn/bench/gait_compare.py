@@ -5,9 +5,11 @@ installed) on every search space (the plan-constrained one, the tie-only ablatio
 each on the same seeds, the budget of the paper's experiment. Resumable: the attempts are kept in
 ``runs/gait-compare/compare.json``, so an interrupted ``make bench`` goes on where it stopped.
 
-The GP sampler runs its 15 attempts on the constrained space only: on the 13- and 43-parameter boxes one attempt of
-150 failing trials costs it 2.5–6 minutes of fitting (30× the other learners'), and its first seven attempts there
-(0 successes, as every learner's) are reported as far as they went, from the same file.
+The GP sampler's rows are the attempts it finished in this file, not a full run: each proposal (and each proposal
+rejected as infeasible) refits the GP and optimises its acquisition, so an attempt that has not succeeded early
+slows down trial after trial. On the boxes one failing attempt of 150 trials cost it 2.5–6 minutes (30× the other
+learners'); on the constrained space it finished seeds 0–5 within seconds each, and seeds 6 and 7 had each run
+over half an hour when they were stopped (their trial counts unknown). The command to run it is in the section.
 """
 
 from __future__ import annotations
@@ -23,7 +25,6 @@ from planlearn.io import read_json
 from planlearn.viz.gait_compare_plots import write_comparison_plot
 
 OPTIMIZERS = ("hill-climb", "random", "cma-es", "tpe")
-GP_SPACES = ("constrained",)  # the spaces where the GP sampler runs every attempt (see the module's docstring)
 
 
 def compared_optimizers() -> tuple[str, ...]:
@@ -31,12 +32,12 @@ def compared_optimizers() -> tuple[str, ...]:
     return (*OPTIMIZERS, "gp") if importlib.util.find_spec("torch") is not None else OPTIMIZERS
 
 
-def _gp_partial_cells(json_path: Path, max_trials: int) -> dict[str, Any]:
-    """The GP sampler's cells off ``GP_SPACES`` as far as the file has them (the summaries it records)."""
+def _gp_cells(json_path: Path) -> dict[str, Any]:
+    """The GP sampler's cells as far as the file has them (the summaries it records)."""
     if not json_path.exists():
         return {}
     summary = read_json(json_path, allow_nan=True).get("summary", {})
-    return {c: s for c, s in summary.items() if c.startswith("gp/") and c.split("/", 1)[1] not in GP_SPACES}
+    return {cell: s for cell, s in summary.items() if cell.startswith("gp/")}
 
 
 def bench_gait_compare(
@@ -51,20 +52,17 @@ def bench_gait_compare(
     out = run_comparison(attempts, seed, config, workers=workers, json_path=json_path, progress=False)
     summary, wall = dict(out["summary"]), out["wall_time_s"]
     commands = [_command(plain, spaces, attempts, seed, max_trials, json_path, workers)]
-    plotted = dict(out)
-    if "gp" in optimizers:
-        gp = CompareConfig(optimizers=("gp",), spaces=GP_SPACES, max_trials=max_trials, gait=GaitConfig())
-        gp_out = run_comparison(attempts, seed, gp, workers=workers, json_path=json_path, progress=False)
-        summary |= gp_out["summary"] | _gp_partial_cells(json_path, max_trials)
-        wall += gp_out["wall_time_s"]
-        plotted["cells"] = out["cells"] | gp_out["cells"]
-        commands.append(_command(("gp",), GP_SPACES, attempts, seed, max_trials, json_path, workers))
-    figure = write_comparison_plot(json_path, plotted)
+    if "gp" in optimizers:  # its rows as far as they went (the module's docstring says why)
+        summary |= _gp_cells(json_path)
+        commands.append(_command(("gp",), spaces, attempts, seed, max_trials, json_path, workers))
+    figure = write_comparison_plot(json_path, out)
     gp_note = (
         " optuna's GP sampler (`gp`) is left out: it needs torch (`pip install torch`)."
         if "gp" not in optimizers
-        else f" `gp` ran its {attempts} attempts on the constrained space only; its box rows are the attempts it"
-        " finished there before that was stopped (2.5–6 minutes of GP fitting per failing attempt)."
+        else " The `gp` rows are the attempts it finished, not a full run: on the constrained space seeds 0–5 (in"
+        " seconds each); seeds 6 and 7 had each run over half an hour, trials unknown, when they were stopped, so"
+        " its mean is over its easy seeds; on the boxes the first seven seeds (2.5–6 minutes of GP fitting per"
+        " failing attempt)."
     )
     return (
         f"## Gait: the learners compared on the plan-constrained space and its ablations ({attempts} attempts)\n\n"
