@@ -1,5 +1,5 @@
 """``python -m planlearn``: the ``planlearn`` command."""
 
-from planlearn.cli.main import main
+from planlearn.cli.main import command
 
-raise SystemExit(main())
+raise SystemExit(command())

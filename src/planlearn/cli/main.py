@@ -10,6 +10,7 @@ and says it is one (exit 1).
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import traceback
 from collections.abc import Sequence
@@ -38,6 +39,15 @@ def build_parser() -> argparse.ArgumentParser:
     add_robot_parser(sub)
     add_demo_parser(sub)
     return parser
+
+
+def command() -> int:
+    """The ``planlearn`` executable and ``python -m planlearn``: :func:`main`, then SIGINT ignored while the
+    interpreter shuts down. The command has finished and its output is complete; a Ctrl-C in the shutdown would
+    otherwise end the process by signal, with no message. (Not in ``main``: tests call it in their own process.)"""
+    code = main()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:
