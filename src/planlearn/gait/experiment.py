@@ -200,6 +200,13 @@ def start_point(space: ParameterSpace, params: Mapping[str, float]) -> np.ndarra
     return x
 
 
+def search_settings(config: GaitConfig, space: ParameterSpace) -> SearchSettings:
+    """What the learner of an attempt is given: the budget, the hill climber's settings and the start point (the
+    configuration's ``start`` as a point of ``space``; a ValueError when it is not one)."""
+    start = None if config.start is None else tuple(map(float, start_point(space, dict(config.start))))
+    return SearchSettings(config.hill.max_trials, config.hill, start)
+
+
 def run_attempt(seed: int, config: GaitConfig, on_trial: Callable[[Trial], None] | None = None) -> AttemptRecord:
     t0 = time.perf_counter()
     space, runner = build_runner(config, seed)
@@ -208,8 +215,7 @@ def run_attempt(seed: int, config: GaitConfig, on_trial: Callable[[Trial], None]
     def evaluate(x: np.ndarray) -> TrialOutcome:
         return runner.run(space.to_assignment(x))
 
-    start = None if config.start is None else tuple(map(float, start_point(space, dict(config.start))))
-    settings = SearchSettings(config.hill.max_trials, config.hill, start)
+    settings = search_settings(config, space)
     # the hill climber through the registry is Algorithm 2 with default_rng([seed, 0]), as before it was there
     result: ClimbResult = run_optimizer(config.optimizer, space, evaluate, seed, settings, on_trial)
     return AttemptRecord(

@@ -21,7 +21,7 @@ from __future__ import annotations
 import contextlib
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -36,10 +36,10 @@ from planlearn.gait.experiment import (
     attempt_perturbation,
     controller_config,
     problem,
-    start_point,
+    search_settings,
 )
 from planlearn.gait.hillclimb import ClimbResult, Trial, TrialOutcome
-from planlearn.gait.optimizers import SearchSettings, run_optimizer
+from planlearn.gait.optimizers import run_optimizer
 from planlearn.gait.parameter_space import ParameterSpace
 from planlearn.hardware.faults import RobotFault, RobotInterrupted
 from planlearn.hardware.interface import HardwareRobot
@@ -212,7 +212,7 @@ def learn_on_robot(
     required; ``on_resume`` hears how many). ``tracker`` defaults to :func:`default_tracker`; ``opener`` (a test's
     fake robot) to :func:`open_for_learning`."""
     tracker = tracker or default_tracker(run.robot_file)
-    with _held(run.json_path):
+    with exclusive(run.json_path) if run.json_path else contextlib.nullcontext():  # one writer per file
         state = RunState.open(run.json_path, run.config.to_json(), run_settings(run, tracker))
         if state.trials and on_resume is not None:
             on_resume(len(state.trials))
@@ -228,20 +228,10 @@ def learn_on_robot(
 
 def _optimise(session: _Session, on_trial: Callable[[Trial], None] | None) -> ClimbResult:
     config = session.run.config
-    start = None if config.start is None else tuple(map(float, start_point(session.space, dict(config.start))))
-    settings = SearchSettings(config.hill.max_trials, config.hill, start)
+    settings = search_settings(config, session.space)
     result = run_optimizer(config.optimizer, session.space, session.evaluate, session.run.seed, settings, on_trial)
     if session.asked < session.recorded:
         where = session.run.json_path or "the run file"
         raise InputError(where, f"was made with other settings: it has {session.recorded} trials, this run's "
                          f"learner stopped after {session.asked}; use another --json")  # fmt: skip
     return result
-
-
-@contextlib.contextmanager
-def _held(path: Path | None) -> Iterator[None]:
-    if path is None:
-        yield
-        return
-    with exclusive(path):
-        yield
