@@ -8,6 +8,7 @@ import numpy as np
 from planlearn.gait.compare import TrialSetup
 from planlearn.gait.experiment import GaitConfig
 from planlearn.gait.hillclimb import TrialOutcome
+from planlearn.gait.parameter_space import ParameterSpace
 
 GOAL = np.array([0.5, 0.3, 0.1])
 
@@ -45,3 +46,15 @@ def fake_setup(space_name: str, seed: int, gait: GaitConfig) -> TrialSetup:
     """``compare.trial_setup``'s stand-in: the ball for every space (the box a little harder to solve)."""
     del seed, gait
     return TrialSetup(Ball(), peak(0.9 if space_name == "constrained" else 0.97), (1.0, 1.0))
+
+
+def polytope(g: np.ndarray, h: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> ParameterSpace:
+    """A space whose free parameters are all its parameters, feasible where ``g x <= h`` within the bounds."""
+    k = len(lower)
+    names = tuple(f"p{i}" for i in range(k))
+    g = np.r_[g, np.eye(k), -np.eye(k)]
+    h = np.r_[h, upper, -lower]
+    return ParameterSpace(
+        names, names, lower, upper, lower, upper, np.eye(k), np.zeros(k), names,
+        g, h, np.zeros((0, k)), np.zeros(0), g, h, param_bounds=np.c_[lower, upper],
+    )  # fmt: skip

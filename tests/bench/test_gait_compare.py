@@ -22,7 +22,7 @@ def test_the_section_is_registered_and_reports_every_cell(monkeypatch: pytest.Mo
     assert (tmp_path / "work" / "compare.json").exists() and (tmp_path / "work" / "compare.compare.png").exists()
 
 
-def test_gp_rows_are_the_files_attempts_as_far_as_they_went(monkeypatch, tmp_path: Path) -> None:
+def test_gp_runs_the_constrained_space_and_reports_the_boxes_as_far_as_the_file_went(monkeypatch, tmp_path) -> None:
     # no GP fitting here (torch is optional): the comparison is replaced, the section's own job is the merging
     from planlearn.io import atomic_write_json
 
@@ -31,19 +31,23 @@ def test_gp_rows_are_the_files_attempts_as_far_as_they_went(monkeypatch, tmp_pat
                 "mean_at_budget": 4.0, "wall_time_s": 1.0, "parameters": 7}  # fmt: skip
 
     asked = []
+    work = tmp_path / "work"
 
     def fake_comparison(attempts, seed, config, workers, json_path, progress):
         asked.append((config.optimizers, config.spaces))
         cells = {f"{o}/{s}": [] for o in config.optimizers for s in config.spaces}
+        if config.optimizers == ("gp",):  # the file now has the constrained cell in full
+            atomic_write_json(json_path, {"summary": {"gp/box": summary(0), "gp/constrained": summary(2)}})
         return {"cells": cells, "summary": {c: summary(2) for c in cells}, "max_trials": 5, "wall_time_s": 1.0}
 
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
     monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
-    (tmp_path / "work").mkdir()
-    recorded = {"gp/box": summary(0), "gp/constrained": summary(1)}
-    atomic_write_json(tmp_path / "work" / "compare.json", {"summary": recorded})
-    text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)
-    assert asked == [(("random",), ("constrained", "symmetric", "box"))]  # no GP attempt is run
-    assert "| gp | constrained | 7 | 1/2 |" in text and "| gp | box | 7 | 0/2 |" in text
-    assert "--optimizers gp --spaces constrained symmetric box" in text and "not a full run" in text
+    work.mkdir()
+    atomic_write_json(work / "compare.json", {"summary": {"gp/box": summary(0)}})
+    text = gait_compare.bench_gait_compare(work, workers=1, attempts=2, max_trials=5)
+    # the GP runs on the constrained space only (its cube: nothing rejected); the boxes are the file's
+    assert asked == [(("random",), ("constrained", "symmetric", "box")), (("gp",), ("constrained",))]
+    assert "| gp | constrained | 7 | 2/2 |" in text and "| gp | box | 7 | 0/2 |" in text
+    assert "--optimizers gp --spaces constrained --attempts" in text and "not a full run" in text
+    assert "--optimizers gp --spaces symmetric box" in text

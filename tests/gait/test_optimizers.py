@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 
-from fake_gait import Ball, peak
+from fake_gait import Ball, peak, polytope
 from planlearn.errors import MissingDependencyError, OptionError
 from planlearn.gait import optimizers
 from planlearn.gait.hillclimb import HillClimbConfig, hill_climb
@@ -118,3 +120,17 @@ def test_unknown_or_uninstallable_learners_are_one_line(monkeypatch: pytest.Monk
     )
     with pytest.raises(MissingDependencyError, match=r"the gp optimiser needs torch.*pip install"):
         run_optimizer("gp", Ball(), peak(), 0, SearchSettings(max_trials=2))
+
+
+@pytest.mark.skipif(importlib.util.find_spec("torch") is None, reason="the gp learner needs torch (pip install torch)")
+def test_the_gp_learner_searches_a_polytope_in_its_cube_and_rejects_nothing() -> None:
+    # the box [-1, 1]^3 cut by x + y + z <= 1: the peak (sum 0.9) is inside, near the cut
+    space = polytope(np.ones((1, 3)), np.array([1.0]), -np.ones(3), np.ones(3))
+    start = (0.0, 0.0, 0.0)
+    res = run_optimizer("gp", space, peak(0.8), 3, SearchSettings(max_trials=40, start=start))
+    assert res.history[0].params == start
+    assert res.success, "a GP finds a broad peak in 40 trials"
+    assert all(space.is_feasible(np.array(t.params)) for t in res.history)
+    assert sum(t.redraws for t in res.history) == 0
+    again = run_optimizer("gp", space, peak(0.8), 3, SearchSettings(max_trials=40, start=start))
+    assert again.history == res.history

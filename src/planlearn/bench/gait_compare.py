@@ -5,15 +5,16 @@ installed) on every search space (the plan-constrained one, the tie-only ablatio
 each on the same seeds, the budget of the paper's experiment. Resumable: the attempts are kept in
 ``runs/gait-compare/compare.json``, so an interrupted ``make bench`` goes on where it stopped.
 
-The GP sampler's rows are the attempts it finished in this file, not a full run: each proposal (and each proposal
-rejected as infeasible) refits the GP and optimises its acquisition, so an attempt that has not succeeded early
-slows down trial after trial. On the boxes one failing attempt of 150 trials cost it 2.5–6 minutes (30× the other
-learners'); on the constrained space it finished seeds 0–5 within seconds each, and seeds 6 and 7 had each run
-over half an hour when they were stopped (their trial counts unknown). The command to run it is in the section.
+The GP sampler searches the constrained space in its unit cube (``gait.cube_map``: every proposal feasible), so its
+constrained row is a full run like the others'. On the boxes its rows are the attempts it finished in this file, not
+a full run: each proposal refits the GP in 13 or 43 dimensions, so an attempt that has not succeeded early slows down
+trial after trial (a failing attempt of 150 trials cost it 2.5–6 minutes, 30× the other learners'). The command to
+run them is in the section.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 from pathlib import Path
 from typing import Any
@@ -52,17 +53,19 @@ def bench_gait_compare(
     out = run_comparison(attempts, seed, config, workers=workers, json_path=json_path, progress=False)
     summary, wall = dict(out["summary"]), out["wall_time_s"]
     commands = [_command(plain, spaces, attempts, seed, max_trials, json_path, workers)]
-    if "gp" in optimizers:  # its rows as far as they went (the module's docstring says why)
+    if "gp" in optimizers:  # a full run on the constrained space; on the boxes as far as the file has them
+        gp_config = dataclasses.replace(config, optimizers=("gp",), spaces=("constrained",))
+        run_comparison(attempts, seed, gp_config, workers=workers, json_path=json_path, progress=False)
         summary |= _gp_cells(json_path)
-        commands.append(_command(("gp",), spaces, attempts, seed, max_trials, json_path, workers))
+        commands.append(_command(("gp",), ("constrained",), attempts, seed, max_trials, json_path, workers))
+        commands.append(_command(("gp",), spaces[1:], attempts, seed, max_trials, json_path, workers))
     figure = write_comparison_plot(json_path, out)
     gp_note = (
         " optuna's GP sampler (`gp`) is left out: it needs torch (`pip install torch`)."
         if "gp" not in optimizers
-        else " The `gp` rows are the attempts it finished, not a full run: on the constrained space seeds 0–5 (in"
-        " seconds each); seeds 6 and 7 had each run over half an hour, trials unknown, when they were stopped, so"
-        " its mean is over its easy seeds; on the boxes the first seven seeds (2.5–6 minutes of GP fitting per"
-        " failing attempt)."
+        else " The `gp` rows of the two boxes are the attempts it finished, not a full run (the first seven seeds;"
+        " 2.5–6 minutes of GP fitting per failing attempt); on the constrained space it searches the space's unit"
+        " cube, every proposal feasible, and its row is a full run."
     )
     return (
         f"## Gait: the learners compared on the plan-constrained space and its ablations ({attempts} attempts)\n\n"

@@ -2,13 +2,13 @@
 
 Four robots: the nominal one; every mass ×1.2 and friction ×0.7; the AX-12 servo and foot-sensor realism with a
 push and a floor tilt per trial (``--robot-noise ax12``, magnitudes in docs/biped.md); and both. On each, every
-learner of :data:`~planlearn.bench.gait_compare.OPTIMIZERS` on the plan-constrained space (one ``gait
+learner of :func:`~planlearn.bench.gait_compare.compared_optimizers` on the plan-constrained space (one ``gait
 compare`` file per robot, resumable). Then transfer, as a user going from simulator to robot: ``gait experiment``
 on the nominal robot, and on the perturbed one starting from the nominal run's best (``--init-from``).
 
-The learners are the four that need no torch; the GP sampler is left out here: on these seeds one of its attempts
-ran past 14 minutes (each proposal, and each proposal rejected as infeasible, refits and optimises its acquisition),
-where the others' take seconds. Its nominal figures are in the comparison (seeds 0–14).
+The learners are the four that need no torch and, where torch is installed, optuna's GP sampler (in the
+constrained space's unit cube, so it rejects nothing; before, one of its attempts ran past 14 minutes re-proposing
+rejected points).
 
 The seeds (1000–1014) were never used to develop or tune a learner; the paper's experiment and the comparison use
 seeds 0–14.
@@ -21,7 +21,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from planlearn.bench.gait_compare import OPTIMIZERS
+from planlearn.bench.gait_compare import compared_optimizers
 from planlearn.gait.compare import CompareConfig, run_comparison
 from planlearn.gait.experiment import GaitConfig, run_experiment
 from planlearn.gait.realism import AX12_REALISM
@@ -40,8 +40,8 @@ ROBOTS: dict[str, tuple[str, str, dict[str, Any]]] = {
 
 
 def learners() -> tuple[str, ...]:
-    """The learners of both tables: the four without torch."""
-    return OPTIMIZERS
+    """The learners of both tables: the four without torch, and gp where torch is installed."""
+    return compared_optimizers()
 
 
 def _cell(summary: Mapping[str, Any]) -> str:

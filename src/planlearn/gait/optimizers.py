@@ -30,7 +30,7 @@ import importlib.util
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -44,6 +44,9 @@ from planlearn.gait.hillclimb import (
     TrialOutcome,
     hill_climb,
 )
+
+if TYPE_CHECKING:  # the command line reads the names here: the solvers load only when a learner runs
+    from planlearn.gait.cube_map import CubeMap
 
 MAX_REDRAWS = 10_000
 Evaluate = Callable[[np.ndarray], TrialOutcome]
@@ -200,7 +203,8 @@ def _cma_es(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings
 
 class _Optuna:
     """An optuna study in memory, asked one trial at a time (``study.ask``/``study.tell``); a rejected candidate is
-    told as failed, which the samplers leave out of their model."""
+    told as failed, which the samplers leave out of their model. With a ``cube`` the study searches the unit cube
+    that names the space's feasible points (:class:`~planlearn.gait.cube_map.CubeMap`) and nothing is rejected."""
 
     def __init__(
         self,
@@ -208,29 +212,44 @@ class _Optuna:
         rng: np.random.Generator,
         make_sampler: Callable[[int], Any],
         start: np.ndarray | None = None,
+        cube: CubeMap | None = None,
     ) -> None:
         import optuna
 
         optuna.logging.set_verbosity(optuna.logging.ERROR)
-        self.optuna, self.space, self.rng = optuna, space, rng
+        self.optuna, self.space, self.rng, self.cube = optuna, space, rng, cube
         self.study = optuna.create_study(direction="maximize", sampler=make_sampler(library_seed(rng)))
         dist = optuna.distributions.FloatDistribution
         self.distributions: dict[str, optuna.distributions.BaseDistribution] = {
             f"x{i:02d}": dist(float(lo), float(hi)) for i, (lo, hi) in enumerate(self._bounds())
         }
         self.trial: Any = None
+        self.start = start
         if start is not None:  # optuna asks an enqueued trial first, with exactly these values
-            self.study.enqueue_trial(dict(zip(self.distributions, map(float, start), strict=True)))
+            first = start if cube is None else cube.cube(start)
+            self.study.enqueue_trial(dict(zip(self.distributions, map(float, first), strict=True)))
 
     def _bounds(self) -> Iterable[tuple[float, float]]:
+        if self.cube is not None:
+            return [(0.0, 1.0)] * self.cube.dimension
         return zip(np.asarray(self.space.lower, float), np.asarray(self.space.upper, float), strict=True)
 
+    def _asked(self) -> np.ndarray:
+        self.trial = self.study.ask(self.distributions)
+        return np.array([self.trial.params[k] for k in self.distributions])
+
     def ask(self) -> tuple[np.ndarray, int]:
+        if self.cube is not None:
+            u = self._asked()
+            if self.start is not None:  # the start itself, not its image through the margin
+                x, self.start = self.start, None
+                return np.asarray(x, float), 0
+            return self.cube.point(u), 0
+
         def draw() -> np.ndarray:
             if self.trial is not None:  # the previous candidate was rejected
                 self.study.tell(self.trial, state=self.optuna.trial.TrialState.FAIL)
-            self.trial = self.study.ask(self.distributions)
-            return np.array([self.trial.params[k] for k in self.distributions])
+            return self._asked()
 
         return _rejecting(self.space, draw, self.rng)
 
@@ -247,9 +266,16 @@ def _tpe(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, o
 
 
 def _gp(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
+    """optuna's GPSampler; on a polytope (not a box) in its cube, since a GP told only that a rejected candidate
+    failed proposes it again, refitting each time (two attempts ran over half an hour that way)."""
     import optuna
 
-    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.GPSampler(seed=k), s.start_point(space))
+    from planlearn.gait.cube_map import CubeMap
+    from planlearn.gait.parameter_space import ParameterSpace
+
+    cube = CubeMap(space) if isinstance(space, ParameterSpace) and not space.is_box else None
+    sampler = lambda k: optuna.samplers.GPSampler(seed=k)  # noqa: E731
+    proposer = _Optuna(space, rng_of(seed), sampler, s.start_point(space), cube)
     return drive(space, proposer, evaluate, s.max_trials, on_trial)
 
 

@@ -76,6 +76,11 @@ class ParameterSpace:
         """Existential variables (initial values) that the equalities fix in terms of free parameters."""
         return self.pinned
 
+    @property
+    def is_box(self) -> bool:
+        """Whether the feasible set is its bounds' box (every inequality bounds one free parameter)."""
+        return not self.residual and bool(np.all(np.count_nonzero(self.G, axis=1) <= 1))
+
     def is_feasible(self, x: np.ndarray) -> bool | np.ndarray:
         """Exact membership test for one point (bool) or a batch of rows (bool array)."""
         pts = np.atleast_2d(np.asarray(x, dtype=float))
