@@ -26,6 +26,7 @@ from planlearn.bench import (
     terrain_diagnostics,
     terrain_envisage,
     terrain_gap,
+    terrain_hills,
     terrain_mapping,
     terrain_nist,
     terrain_scene,
@@ -101,6 +102,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-envisage-settings": _with_workdir(terrain_envisage.bench_settings, "terrain-mix"),
         "terrain-envisage": _with_workdir(terrain_envisage.bench_envisage, "terrain-mix"),
         "terrain-nist-fields": _with_workdir(terrain_nist.bench_nist_fields, "terrain-mix"),
+        "terrain-varied-hills": _with_workdir(terrain_hills.bench_varied_hills, "terrain-mix"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
     }

@@ -182,13 +182,11 @@ def bench_settings(
     )
 
 
-def bench_envisage(
-    work: Path, workers: int = 2, n_fields: int = 50, n_courses: int = 20, model: Path | None = None
-) -> str:
-    """Envisage beside the mix-trained tree, the instructor and always-forward on every held-out pattern."""
-    tree, path = mix_tree(work, workers, model)
-    groups = {p: sources_from_seeds(n_fields, HELD_OUT_SEED, p) for p in PATTERNS}
-    groups["mixed 3-pallet courses"] = sources_from_seeds(n_courses, HELD_OUT_SEED, MIX, FieldConfig(pallets=3))
+def compared_rows(
+    groups: dict[str, list[FieldSource]], tree: TreeModel, workers: int
+) -> tuple[list[str], list[str], list[EnvisageRun]]:
+    """For each group of fields: the success row (envisage, real time, the compared controllers, the ratio), the
+    decision and map row, and envisage's runs."""
     rows, map_rows, all_runs = [], [], []
     default = EnvisageConfig(map=MapConfig(unit_m=UNIT_M))
     for name, sources in groups.items():
@@ -202,6 +200,17 @@ def bench_envisage(
         cells = " | ".join(_rate(others[c]["successes"], n) for c in COMPARED)
         rows.append(f"| {name} | {_rate(wins, n)} | {_rate(timed_wins, n)} | {cells} | {ratio} |")
         map_rows.append(f"| {name} | {decision_cells(runs)} | {decision_cells(timed)} | {map_cells(runs)} |")
+    return rows, map_rows, all_runs
+
+
+def bench_envisage(
+    work: Path, workers: int = 2, n_fields: int = 50, n_courses: int = 20, model: Path | None = None
+) -> str:
+    """Envisage beside the mix-trained tree, the instructor and always-forward on every held-out pattern."""
+    tree, path = mix_tree(work, workers, model)
+    groups = {p: sources_from_seeds(n_fields, HELD_OUT_SEED, p) for p in PATTERNS}
+    groups["mixed 3-pallet courses"] = sources_from_seeds(n_courses, HELD_OUT_SEED, MIX, FieldConfig(pallets=3))
+    rows, map_rows, all_runs = compared_rows(groups, tree, workers)
     return (
         f"## Terrain: the envisaging rover on held-out fields (seeds {HELD_OUT_SEED}–)\n\n"
         f"Command: `{PY} --only terrain-envisage` (the tree: `{path}`, {tree.n_leaves} leaves, trained on the mix "

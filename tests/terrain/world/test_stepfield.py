@@ -46,6 +46,17 @@ def test_topographies_have_their_shape() -> None:
     assert pinnacle[5:7, 5:7].max() == pytest.approx(0.2) and pinnacle[0, 0] < 0.1
 
 
+def test_the_varied_diagonal_hill_is_a_new_field_for_every_seed_the_diagonal_hill_is_two() -> None:
+    fields = {generate("diagonal-hill", s).fingerprint() for s in range(20)}
+    varied = [generate("diagonal-hill-varied", s).heights_m for s in range(20)]
+    assert len(fields) == 2, "the NIST diagonal hill is one shape along either diagonal"
+    assert len({h.tobytes() for h in varied}) == 20
+    for heights in varied:
+        assert heights.max() >= 0.15 and heights.min() == 0.0, "a ridge of 3 or 4 units with floor beside it"
+        ridge = heights.argmax(axis=1)
+        assert abs(int(ridge[-1]) - int(ridge[0])) >= 3, "the crest runs across the pallet, not along it"
+
+
 def test_pallets_in_a_row_make_a_longer_course() -> None:
     course = generate("random", 3, FieldConfig(pallets=3))
     assert (course.rows, course.cols) == (36, 12)

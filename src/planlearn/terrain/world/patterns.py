@@ -2,8 +2,10 @@
 
 A pattern is ``f(rng, (rows, cols), max_units) -> int array``; the caller clips to ``[0, max_units]`` and scales
 by the unit. Rows run along the direction of travel, columns across. The NIST topographies are deterministic
-shapes; the seed only varies where their ridge or peak sits, so that a training set of them is not one field
-repeated. ``random`` is the one the paper's experiments are about; ``rubble`` is an earlier, harder calibration.
+shapes; the seed only varies where their ridge or peak sits, and little: ``diagonal-hill`` has two fields in all,
+``perpendicular-hill`` three, ``pinnacle`` and ``valley`` nine each. ``diagonal-hill-varied`` moves the ridge with
+the seed (a new field per seed), so that held-out diagonal hills are not the training ones. ``random`` is the one
+the paper's experiments are about; ``rubble`` is an earlier, harder calibration.
 """
 
 from __future__ import annotations
@@ -52,6 +54,23 @@ def diagonal_hill(rng: np.random.Generator, shape: tuple[int, int], max_units: i
     distance = np.abs(i - j) / np.sqrt(2)  # from the ridge line, in posts
     half = (rows - 1) / np.sqrt(2) / 2
     return np.rint(max_units * np.clip(1 - distance / half, 0, 1)).astype(np.int64)
+
+
+def diagonal_hill_varied(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> np.ndarray:
+    """The diagonal hill with its ridge moved by the seed, so that held-out fields are not the training ones:
+    ``diagonal-hill`` has two fields in all (one per diagonal). The ridge's slant is 0.6–1.4 times the pallet's
+    diagonal, its line is shifted across by up to a quarter of the pallet, its crest is the tallest post or one unit
+    lower, and it runs along either diagonal; its width is the diagonal hill's."""
+    rows, cols = shape
+    slant = rng.uniform(0.6, 1.4) * (cols - 1) / max(rows - 1, 1)  # columns the ridge crosses per row
+    offset = rng.uniform(-0.25, 0.25) * (cols - 1)
+    crest = max_units - int(rng.integers(0, 2))
+    sign = 1.0 if rng.integers(2) else -1.0
+    i, j = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    ridge = (cols - 1) / 2 + offset + sign * slant * (i - (rows - 1) / 2)
+    distance = np.abs(j - ridge) / np.sqrt(1 + slant**2)  # across the ridge line, in posts
+    half = (rows - 1) / np.sqrt(2) / 2
+    return np.rint(crest * np.clip(1 - distance / half, 0, 1)).astype(np.int64)
 
 
 def _pyramid(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> np.ndarray:
@@ -121,6 +140,7 @@ PATTERNS: dict[str, Pattern] = {
     "flat": flat,
     "perpendicular-hill": perpendicular_hill,
     "diagonal-hill": diagonal_hill,
+    "diagonal-hill-varied": diagonal_hill_varied,
     "pinnacle": pinnacle,
     "valley": valley,
     "random": random,
