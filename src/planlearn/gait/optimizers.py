@@ -21,6 +21,9 @@ and the gait is at its least stable, and because telling CMA-ES a repaired point
 update; rejection keeps each learner's distribution, conditioned on feasibility. It is cheap here: 44 % of the
 constrained space's bounding box is feasible. After ``MAX_REDRAWS`` rejections in a row the candidate is a
 uniform feasible point (counted in ``Trial.redraws``) so that a learner stuck outside the polytope cannot hang.
+The GP is the exception: told only that a rejected candidate failed, it proposes the same point again (refitting
+each time: attempts ran over half an hour), so on a polytope it searches the unit cube of
+:class:`~planlearn.gait.cube_map.CubeMap`, where every point is feasible.
 """
 
 from __future__ import annotations
