@@ -214,10 +214,10 @@ def test_an_overload_over_the_emulated_bus_leaves_every_servo_limp(robot_file: R
     assert json.loads(path.read_text())["history"][0]["distance_m"] == pytest.approx(0.12)
 
 
-# The paper's hill climber learns seed 35 in 1 trial, 36 in 2 (seeds 0–39 measured: only 2, 6 and 35 learn in one
-# trial, and 35 with the most room, 0.514 m; over the bus 35 walks 0.513 m in 24–37 s of wall time). The test runs
-# the hill climber by name: the learner is not under test here (every learner drives the same trials), and the
-# default one (tpe) learns no seed of 0–79 in one trial with room (44: 0.505 m), which would make this test minutes.
+# The walk is short (0.15 m within 15 s a trial) because the bus runs in real time: 0.5 m took 24–37 s of wall time
+# for one trial, the slowest test of make test; this takes about 8 s. With it the paper's hill climber learns seed
+# 35 in 1 trial (0.165 m) and 36 in 4 (seeds 30–59 measured: only 35 and 36 learn within 5 trials). The test runs
+# the hill climber by name: the learner is not under test here (every learner drives the same trials).
 E2E_SEED, E2E_NEIGHBOUR = 35, 36
 
 
@@ -229,23 +229,24 @@ def test_gait_learn_learns_over_the_emulated_bus_within_the_simulators_spread(
     at 1 Mbps timing, twelve virtual AX-12s following the MuJoCo biped, the emulator's distance as the tracker.
 
     The criterion, computed here in the simulator: the bus run succeeds, and its trial count lies within the
-    simulator's trial counts for the same seed and the next one (35: 1 trial, 36: 2). It fails if the bus run does
+    simulator's trial counts for the same seed and the next one (35: 1 trial, 36: 4). It fails if the bus run does
     not learn in the 5-trial budget or needs more trials than the simulator needs for either seed. Then the finished
     file resumes without the robot and is an ``--init-from``."""
     from planlearn.cli.gait import init_params
     from planlearn.cli.main import main
 
-    config = GaitConfig(hill=HillClimbConfig(max_trials=5), optimizer="hill-climb")
+    # a short walk (0.15 m in at most 15 s a trial): the bus runs in real time, so this is the test's cost
+    config = GaitConfig(hill=HillClimbConfig(max_trials=5), optimizer="hill-climb", target_m=0.15, time_limit_s=15.0)
     sim = [run_attempt(seed, config) for seed in (E2E_SEED, E2E_NEIGHBOUR)]
     assert all(r.success for r in sim), "the simulator no longer learns these seeds in 5 trials: pick others"
     low, high = min(r.trials for r in sim), max(r.trials for r in sim)
     path = tmp_path / "run.json"
     argv = ["gait", "learn", "--robot", example_robot_file.path, "--seed", str(E2E_SEED), "--max-trials", "5",
-            "--optimizer", "hill-climb", "--json", str(path)]  # fmt: skip
+            "--optimizer", "hill-climb", "--target-m", "0.15", "--time-limit-s", "15", "--json", str(path)]  # fmt: skip
     assert main(argv) == 0
     record = json.loads(path.read_text())
     assert record["success"] and low <= record["trials"] <= high, (record["distances_m"], low, high)
-    assert record["distances_m"][-1] >= 0.5 and record["robot_file"] == "cycloid-emulated"
+    assert record["distances_m"][-1] >= 0.15 and record["robot_file"] == "cycloid-emulated"
     assert "distances from the camera" in capsys.readouterr().out
     assert main(argv) == 0 and "resuming" in capsys.readouterr().out  # replayed from the file, no robot
     assert dict(init_params(str(path))) == pytest.approx(record["best_params"])
