@@ -119,7 +119,7 @@ def _room(name: str) -> str:
 
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
-GROUND = {"errors", "io", "locks", "records", "search", "parallel", "sim", "_lazy"}
+GROUND = {"errors", "io", "locks", "records", "search", "parallel", "sim", "toml_table", "_lazy"}
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
 ALLOWED: dict[str, set[str]] = {
     "_lazy": set(),
@@ -130,6 +130,7 @@ ALLOWED: dict[str, set[str]] = {
     "search": set(),
     "parallel": {"errors"},
     "sim": {"errors"},
+    "toml_table": {"errors"},
     "gait": GROUND,
     "hardware": GROUND | {"gait"},  # the real robot: the plan controller's interface, above the simulated biped
     **{room: GROUND | {"terrain"} | set(TERRAIN_ROOMS[:i]) for i, room in enumerate(TERRAIN_ROOMS)},

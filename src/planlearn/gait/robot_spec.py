@@ -18,9 +18,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
 
 from planlearn.errors import InputError, SourceLocation
+from planlearn.toml_table import TomlTable
 
 Binding = tuple[tuple[str, float], ...]  # (joint, sign) pairs: commanding v sets joint j to sign_j * v
 PROGRESS_MEASURES = ("com-and-feet", "com", "feet")  # see RobotSpec.progress
@@ -82,64 +82,6 @@ class RobotSpec:
 
 
 # ---- reading --------------------------------------------------------------------------------------------------
-class _Table:
-    """One TOML table and its dotted key, so every error names the key; unknown keys are refused."""
-
-    def __init__(self, where: SourceLocation, data: Mapping[str, Any], key: str, known: tuple[str, ...] | None) -> None:
-        self.where, self.data, self.key = where, data, key
-        unknown = sorted(set(data) - set(known)) if known is not None else []
-        if unknown:
-            raise self.error(unknown[0], f"unknown key; expected one of {', '.join(known or ())}")
-
-    def error(self, name: str, message: str) -> InputError:
-        return InputError(self.where, f"{self.key}{_quoted(name)}: {message}")
-
-    def get(self, name: str, default: Any = None) -> Any:
-        if name not in self.data:
-            if default is None:
-                raise self.error(name, "missing")
-            return default
-        return self.data[name]
-
-    def number(self, name: str, default: float | None = None, lo: float = -math.inf, hi: float = math.inf) -> float:
-        v = self.get(name, default)
-        if isinstance(v, bool) or not isinstance(v, int | float) or not (math.isfinite(v) and lo <= v <= hi):
-            raise self.error(name, f"expected a number in [{lo:g}, {hi:g}], got {v!r}")
-        return float(v)
-
-    def text(self, name: str, default: str | None = None) -> str:
-        v = self.get(name, default)
-        if not isinstance(v, str) or not v:
-            raise self.error(name, f"expected a non-empty string, got {v!r}")
-        return v
-
-    def names(self, name: str) -> tuple[str, ...]:
-        v = self.get(name)
-        if not isinstance(v, list) or not v or not all(isinstance(s, str) and s for s in v):
-            raise self.error(name, f"expected a non-empty list of names, got {v!r}")
-        if len(set(v)) != len(v):
-            raise self.error(name, f"{next(s for s in v if v.count(s) > 1)!r} is listed twice")
-        return tuple(v)
-
-    def path(self, name: str) -> str:
-        """A file named relative to the description file, which must exist."""
-        p = Path(self.where.path).parent / self.text(name)
-        if not p.is_file():
-            raise self.error(name, f"no such file {p}")
-        return str(p.resolve())
-
-    def table(self, name: str, known: tuple[str, ...] | None) -> _Table:
-        v = self.get(name)
-        if not isinstance(v, dict) or not v:
-            raise self.error(name, f"expected a non-empty table, got {v!r}")
-        return _Table(self.where, v, f"{self.key}{_quoted(name)}.", known)
-
-
-def _quoted(key: str) -> str:
-    """A key as TOML writes it in a dotted path: bare if it can be, else in double quotes."""
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else f'"{key}"'
-
-
 _TOP = ("name", "scene", "mjcf", "domain", "keyframe", "torso", "joints", "servos", "binding", "feet", "fall", "trial")
 _FOOT = ("force", "sensors", "labels", "body")
 _QUANTITY = re.compile(r"[A-Za-z_]\w*(\([^()]*\))?")  # a domain term as the domain prints it: theta(Hip.x, Left)
@@ -161,13 +103,13 @@ def load_robot_spec(path: str | Path) -> RobotSpec:
         line, col = (int(found[1]), int(found[2])) if found else (0, 0)
         message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(exc))
         raise InputError(SourceLocation(str(path), line, col), f"not valid TOML: {message}") from None
-    return _spec(_Table(where, data, "", _TOP))
+    return _spec(TomlTable(where, data, _TOP))
 
 
-def _spec(top: _Table) -> RobotSpec:
+def _spec(top: TomlTable) -> RobotSpec:
     joints = top.names("joints")
     servos, fall, trial = (top.table(k, ks) for k, ks in _SECTIONS)
-    slope = servos.number("compliance_slope", 32, 1, 254)
+    slope = servos.number_in("compliance_slope", 32, 1, 254)
     if slope != int(slope):
         raise servos.error("compliance_slope", f"expected a whole number of position units, got {slope:g}")
     progress = trial.text("progress", "com-and-feet")
@@ -185,12 +127,12 @@ def _spec(top: _Table) -> RobotSpec:
         torso=top.text("torso"),
         keyframe=top.text("keyframe"),
         compliance_slope=int(slope),
-        fall_height_m=fall.number("height_m", lo=0.0, hi=10.0),
-        fall_tilt_rad=fall.number("tilt_rad", lo=0.0, hi=math.pi),
-        zero_force_n=trial.number("zero_force_n", 0.05, lo=0.0, hi=100.0),
-        target_m=trial.number("target_m", lo=1e-3, hi=100.0),
-        time_limit_s=trial.number("time_limit_s", lo=0.1, hi=3600.0),
-        default_speed_rad_s=trial.number("default_speed_rad_s", 0.5, lo=0.01, hi=10.0),
+        fall_height_m=fall.number_in("height_m", lo=0.0, hi=10.0),
+        fall_tilt_rad=fall.number_in("tilt_rad", lo=0.0, hi=math.pi),
+        zero_force_n=trial.number_in("zero_force_n", 0.05, lo=0.0, hi=100.0),
+        target_m=trial.number_in("target_m", lo=1e-3, hi=100.0),
+        time_limit_s=trial.number_in("time_limit_s", lo=0.1, hi=3600.0),
+        default_speed_rad_s=trial.number_in("default_speed_rad_s", 0.5, lo=0.01, hi=10.0),
         progress=progress,
     )
 
@@ -202,7 +144,7 @@ _SECTIONS = (
 )
 
 
-def _binding(t: _Table, joints: tuple[str, ...]) -> tuple[tuple[str, Binding], ...]:
+def _binding(t: TomlTable, joints: tuple[str, ...]) -> tuple[tuple[str, Binding], ...]:
     out: list[tuple[str, Binding]] = []
     for quantity in t.data:
         if not _QUANTITY.fullmatch(quantity.replace(" ", "")):
@@ -228,7 +170,7 @@ def _canonical(term: str) -> str:
     return f"{head.strip()}({', '.join(a.strip() for a in args.rstrip(')').split(','))})" if args else head.strip()
 
 
-def _feet(t: _Table) -> tuple[Foot, ...]:
+def _feet(t: TomlTable) -> tuple[Foot, ...]:
     feet: list[Foot] = []
     for name in t.data:
         f = t.table(name, _FOOT)

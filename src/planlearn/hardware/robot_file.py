@@ -11,18 +11,16 @@ Calibration: a joint at ``q`` rad puts its servo at ``zero_offset_rad + directio
 
 from __future__ import annotations
 
-import math
 import re
 import tomllib
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from planlearn.errors import InputError, SourceLocation
 from planlearn.gait.robot import JOINTS, PAD_SENSORS, SIDES
 from planlearn.gait.servos import AX12_MAX_SPEED
 from planlearn.hardware import protocol as p
+from planlearn.toml_table import TomlTable
 
 EMULATED = "emulated"  # the port name that starts the emulated bus (emulator.py) instead of opening a device
 EMULATOR_MODELS = ("first-order", "biped")
@@ -134,66 +132,6 @@ class RobotFile:
 
 
 # ---- reading ----------------------------------------------------------------------------------------------------
-class _Table:
-    """One TOML table and its dotted key path, so every error names the key."""
-
-    def __init__(self, where: SourceLocation, data: Mapping[str, Any], key: str, known: tuple[str, ...]) -> None:
-        self.where, self.data, self.key = where, data, key
-        unknown = sorted(set(data) - set(known))
-        if unknown:
-            raise self.error(unknown[0], f"unknown key; expected one of {', '.join(known)}")
-
-    def error(self, name: str, message: str) -> InputError:
-        return InputError(self.where, f"{self.key}{name}: {message}")
-
-    def _get(self, name: str, default: Any) -> Any:
-        if name not in self.data:
-            if default is None:
-                raise self.error(name, "missing")
-            return default
-        return self.data[name]
-
-    def number(self, name: str, default: float | None = None, lo: float = -math.inf, hi: float = math.inf) -> float:
-        v = self._get(name, default)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise self.error(name, f"expected a number, got {v!r}")
-        if not lo <= v <= hi:
-            raise self.error(name, f"expected a number in [{lo:g}, {hi:g}], got {v!r}")
-        return float(v)
-
-    def positive(self, name: str, default: float | None = None, hi: float = math.inf) -> float:
-        v = self.number(name, default)
-        if not 0 < v <= hi:
-            raise self.error(name, f"expected a positive number up to {hi:g}, got {v!r}")
-        return v
-
-    def integer(self, name: str, default: int | None = None, lo: int = 0, hi: int = 2**31) -> int:
-        v = self._get(name, default)
-        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-            raise self.error(name, f"expected an integer in {lo} … {hi}, got {v!r}")
-        return v
-
-    def boolean(self, name: str, default: bool) -> bool:
-        v = self._get(name, default)
-        if not isinstance(v, bool):
-            raise self.error(name, f"expected true or false, got {v!r}")
-        return v
-
-    def text(self, name: str, default: str | None = None) -> str:
-        v = self._get(name, default)
-        if not isinstance(v, str) or not v:
-            raise self.error(name, f"expected a non-empty string, got {v!r}")
-        return v
-
-    def table(self, name: str, known: tuple[str, ...], required: bool = False) -> _Table:
-        v = self.data.get(name, None)
-        if v is None and required:
-            raise self.error(name, "missing table")
-        if v is not None and not isinstance(v, dict):
-            raise self.error(name, f"expected a table, got {v!r}")
-        return _Table(self.where, v or {}, f"{self.key}{name}.", known)
-
-
 def load_robot_file(path: str | Path) -> RobotFile:
     where = SourceLocation(str(path))
     try:
@@ -213,12 +151,12 @@ def parse_robot_file(text: str, name: str = "<robot file>") -> RobotFile:
         line, col = (int(found[1]), int(found[2])) if found else (0, 0)
         message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(exc))
         raise InputError(SourceLocation(name, line, col), f"not valid TOML: {message}") from None
-    top = _Table(SourceLocation(name), data, "", _TOP_KEYS)
-    bus = _bus(top.table("bus", ("port", "baud_rate", "protocol", "retries", "return_delay_us"), required=True))
-    compliance = _compliance(top.table("compliance", _COMPLIANCE_KEYS), Compliance())
+    top = TomlTable(SourceLocation(name), data, _TOP_KEYS)
+    bus = _bus(top.section("bus", ("port", "baud_rate", "protocol", "retries", "return_delay_us"), required=True))
+    compliance = _compliance(top.section("compliance", _COMPLIANCE_KEYS), Compliance())
     joints = _joints(top, compliance)
-    foot = _foot(top.table("foot_sensors", ("id", "channels"), required=True), joints)
-    emulator = top.table("emulator", ("model", "time_constant_s"))
+    foot = _foot(top.section("foot_sensors", ("id", "channels"), required=True), joints)
+    emulator = top.section("emulator", ("model", "time_constant_s"))
     model = emulator.text("model", "first-order")
     if model not in EMULATOR_MODELS:
         raise emulator.error("model", f"expected one of {', '.join(EMULATOR_MODELS)}, got {model!r}")
@@ -226,8 +164,8 @@ def parse_robot_file(text: str, name: str = "<robot file>") -> RobotFile:
         path=name,
         name=top.text("name", Path(name).stem),
         bus=bus,
-        control=_control(top.table("control", _CONTROL_KEYS), len(joints)),
-        safety=_safety(top.table("safety", _SAFETY_KEYS)),
+        control=_control(top.section("control", _CONTROL_KEYS), len(joints)),
+        safety=_safety(top.section("safety", _SAFETY_KEYS)),
         joints=joints,
         foot_sensors=foot,
         emulator=EmulatorConfig(model, emulator.positive("time_constant_s", 0.03, hi=10.0)),
@@ -241,7 +179,7 @@ _COMPLIANCE_KEYS = ("margin", "slope", "punch")
 _JOINT_KEYS = ("id", "zero_offset_rad", "direction", "min_rad", "max_rad", "stand_rad", "compliance")
 
 
-def _bus(t: _Table) -> BusConfig:
+def _bus(t: TomlTable) -> BusConfig:
     if t.number("protocol", 1.0) != 1.0:
         raise t.error("protocol", f"expected 1.0 (the AX-12 speaks Dynamixel Protocol 1.0), got {t.data['protocol']}")
     baud = t.integer("baud_rate", 1_000_000, 1, 10**7)
@@ -250,7 +188,7 @@ def _bus(t: _Table) -> BusConfig:
     return BusConfig(t.text("port"), baud, t.integer("retries", 1, 0, 5), t.integer("return_delay_us", 0, 0, 508))
 
 
-def _control(t: _Table, n_joints: int) -> ControlConfig:
+def _control(t: TomlTable, n_joints: int) -> ControlConfig:
     return ControlConfig(
         period_s=t.positive("period_s", 0.01, hi=1.0),
         pace=t.boolean("pace", True),
@@ -260,7 +198,7 @@ def _control(t: _Table, n_joints: int) -> ControlConfig:
     )
 
 
-def _safety(t: _Table) -> SafetyConfig:
+def _safety(t: TomlTable) -> SafetyConfig:
     return SafetyConfig(
         torque_limit=t.positive("torque_limit", 1.0, hi=1.0),
         max_speed_rad_s=t.positive("max_speed_rad_s", AX12_MAX_SPEED, hi=p.SPEED_MAX_RAW * p.SPEED_UNIT_RAD_S),
@@ -271,22 +209,22 @@ def _safety(t: _Table) -> SafetyConfig:
     )
 
 
-def _compliance(t: _Table, base: Compliance) -> Compliance:
+def _compliance(t: TomlTable, base: Compliance) -> Compliance:
     slope = t.integer("slope", base.slope, 2, 128)
     if slope not in p.COMPLIANCE_SLOPES:
         raise t.error("slope", f"expected one of {', '.join(map(str, p.COMPLIANCE_SLOPES))}, got {slope}")
     return Compliance(t.integer("margin", base.margin, 0, 254), slope, t.integer("punch", base.punch, 32, 1023))
 
 
-def _joints(top: _Table, compliance: Compliance) -> tuple[JointConfig, ...]:
-    table = top.table("joints", JOINTS, required=True)
+def _joints(top: TomlTable, compliance: Compliance) -> tuple[JointConfig, ...]:
+    table = top.section("joints", JOINTS, required=True)
     missing = [j for j in JOINTS if j not in table.data]
     if missing:
         raise table.error(missing[0], f"missing; the robot file needs every joint of the biped: {', '.join(JOINTS)}")
     out: list[JointConfig] = []
     seen: dict[int, str] = {}
     for name in JOINTS:
-        t = table.table(name, _JOINT_KEYS)
+        t = table.section(name, _JOINT_KEYS)
         servo_id = t.integer("id", None, 0, p.MAX_ID)
         if servo_id in seen:
             raise t.error("id", f"servo id {servo_id} is already the id of joint {seen[servo_id]}")
@@ -304,12 +242,12 @@ def _joints(top: _Table, compliance: Compliance) -> tuple[JointConfig, ...]:
                 raise t.error(key, f"servo angle {servo:.3f} rad (zero_offset_rad + direction * {q}) is outside "
                                    f"the AX-12's [{p.SERVO_MIN_RAD:.3f}, {p.SERVO_MAX_RAD:.3f}] rad")  # fmt: skip
         stand = t.number("stand_rad", min(max(0.0, lo), hi), lo, hi)
-        own = _compliance(t.table("compliance", _COMPLIANCE_KEYS), compliance)
+        own = _compliance(t.section("compliance", _COMPLIANCE_KEYS), compliance)
         out.append(JointConfig(name, servo_id, zero, direction, lo, hi, stand, own))
     return tuple(out)
 
 
-def _foot(t: _Table, joints: tuple[JointConfig, ...]) -> FootSensorConfig:
+def _foot(t: TomlTable, joints: tuple[JointConfig, ...]) -> FootSensorConfig:
     servo_id = t.integer("id", None, 0, p.MAX_ID)
     for j in joints:
         if j.servo_id == servo_id:
