@@ -41,6 +41,7 @@ def test_gp_runs_the_constrained_space_and_reports_the_boxes_as_far_as_the_file_
         return {"cells": cells, "summary": {c: summary(2) for c in cells}, "max_trials": 5, "wall_time_s": 1.0}
 
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
+    monkeypatch.setattr("planlearn.gait.compare.check_optimizers", lambda names: None)  # gp without torch here
     monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
     work.mkdir()
