@@ -3,7 +3,9 @@ parameters from a constraint solver, and trial and error within them on a simula
 
 The pipeline: :func:`load_domain` → :func:`find_loop_plan` → :func:`solve_plan` → :func:`run_attempt` (hill
 climbing, each trial a :class:`PlanController` run on the :class:`Biped`); :func:`problem` is the first three,
-cached; :func:`run_experiment` is the paper's experiment of many attempts. The names load on first use.
+cached; :func:`run_experiment` is the paper's experiment of many attempts. The registries: ``ROBOTS`` (by name,
+:func:`robot_spec`), ``OPTIMIZERS`` (:func:`run_optimizer`), ``SPACES`` (:func:`search_space`). The names load on
+first use.
 """
 
 from __future__ import annotations
@@ -19,9 +21,12 @@ if TYPE_CHECKING:
     from planlearn.gait.domain_parser import load_domain, parse_domain
     from planlearn.gait.experiment import AttemptRecord, GaitConfig, GaitProblem, problem, run_attempt, run_experiment
     from planlearn.gait.hillclimb import HillClimbConfig, hill_climb
+    from planlearn.gait.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS, run_optimizer
     from planlearn.gait.parameter_space import ParameterSpace
     from planlearn.gait.planner import LoopPlan, find_loop_plan
     from planlearn.gait.robot import Biped, BipedConfig
+    from planlearn.gait.robots import DEFAULT_ROBOT, ROBOTS, robot_spec
+    from planlearn.gait.search_spaces import SPACES, search_space
 
 _EXPORTS = {
     "PlanConstraints": "planlearn.gait.constraints",
@@ -42,12 +47,25 @@ _EXPORTS = {
     "ParameterSpace": "planlearn.gait.parameter_space",
     "LoopPlan": "planlearn.gait.planner",
     "find_loop_plan": "planlearn.gait.planner",
+    "DEFAULT_OPTIMIZER": "planlearn.gait.optimizers",
+    "OPTIMIZERS": "planlearn.gait.optimizers",
+    "run_optimizer": "planlearn.gait.optimizers",
     "Biped": "planlearn.gait.robot",
     "BipedConfig": "planlearn.gait.robot",
+    "DEFAULT_ROBOT": "planlearn.gait.robots",
+    "ROBOTS": "planlearn.gait.robots",
+    "robot_spec": "planlearn.gait.robots",
+    "SPACES": "planlearn.gait.search_spaces",
+    "search_space": "planlearn.gait.search_spaces",
 }
 __getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
 __all__ = [
     "DEFAULT_DOMAIN",
+    "DEFAULT_OPTIMIZER",
+    "DEFAULT_ROBOT",
+    "OPTIMIZERS",
+    "ROBOTS",
+    "SPACES",
     "AttemptRecord",
     "Biped",
     "BipedConfig",
@@ -64,7 +82,10 @@ __all__ = [
     "load_domain",
     "parse_domain",
     "problem",
+    "robot_spec",
     "run_attempt",
     "run_experiment",
+    "run_optimizer",
+    "search_space",
     "solve_plan",
 ]
