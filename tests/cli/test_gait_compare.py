@@ -48,3 +48,25 @@ def test_bad_names_and_missing_packages_are_one_line(no_physics, monkeypatch: py
     assert main(["gait", "compare", "--optimizers", "gp", "--attempts", "1", "--workers", "1"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("planlearn: error: the gp optimiser needs torch") and err.count("\n") == 1
+
+
+def test_the_robot_is_named_and_brings_its_own_domain_target_and_time_limit(no_physics, tmp_path: Path) -> None:
+    from planlearn.cli.gait_compare import compare_config
+    from planlearn.cli.main import build_parser
+    from planlearn.gait.robots import robot_spec
+
+    def config(*extra: str):
+        return compare_config(build_parser().parse_args(["gait", "compare", *extra])).gait
+
+    quad, spec = config("--robot", "quadruped"), robot_spec("quadruped")
+    assert (quad.robot, quad.domain_path, quad.target_m, quad.time_limit_s) == (
+        "quadruped",
+        spec.domain,
+        spec.target_m,
+        spec.time_limit_s,
+    )
+    assert config("--robot", "quadruped", "--target-m", "0.2").target_m == 0.2
+    cycloid = config()  # the default is the paper's robot, as the comparison files of before were made
+    assert (cycloid.robot, cycloid.target_m, cycloid.time_limit_s) == ("cycloid", 0.5, 60.0)
+    hardware = Path(__file__).resolve().parents[2] / "docs" / "cycloid-emulated.toml"
+    assert main(["gait", "compare", "--robot", str(hardware), "--attempts", "1"]) == 2

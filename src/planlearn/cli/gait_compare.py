@@ -6,9 +6,9 @@ import argparse
 from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import non_negative_int, output_file, positive_float, positive_int
-from planlearn.cli.gait_options import add_trial_options, realism_config
+from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config, robot_kind
 from planlearn.cli.options import add_executor_options, with_executor
-from planlearn.gait.domain import DEFAULT_DOMAIN
+from planlearn.errors import OptionError
 from planlearn.gait.optimizers import OPTIMIZERS
 from planlearn.gait.search_spaces import SPACES
 
@@ -22,11 +22,14 @@ def compare_config(args: argparse.Namespace) -> CompareConfig:
     from planlearn.gait.experiment import GaitConfig
     from planlearn.gait.hillclimb import HillClimbConfig
 
-    gait = GaitConfig(
-        domain_path=args.domain,
+    if robot_kind(args.robot) == "hardware":
+        raise OptionError(f"--robot {args.robot}: a hardware robot file; `gait compare` runs on simulated robots")
+    own = {k: v for k, v in (("domain_path", args.domain), ("target_m", args.target_m),
+                             ("time_limit_s", args.time_limit_s)) if v is not None}  # fmt: skip
+    gait = GaitConfig.for_robot(
+        args.robot,
+        **own,
         max_depth=args.max_depth,
-        target_m=args.target_m,
-        time_limit_s=args.time_limit_s,
         mass_scale=args.mass_scale,
         friction_scale=args.friction_scale,
         perturb_sd=args.perturb_sd,
@@ -76,10 +79,11 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
         "--json", default=None, type=output_file,
         help="results file (every finished attempt; a rerun with the same settings resumes and may add cells)",
     )  # fmt: skip
-    p.add_argument("--domain", default=str(DEFAULT_DOMAIN), help="action-domain file (default: walking)")
+    add_robot_option(p)
+    p.add_argument("--domain", default=None, help="action-domain file (default: the robot's own)")
     p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
     p.add_argument("--plan-time-limit-s", type=positive_float, default=120.0, help="give up the loop search after")
     p.add_argument("--noise", type=positive_float, default=0.1, help="the hill climber's sd, a fraction of each width")
-    add_trial_options(p)
+    add_trial_options(p, robot_defaults=True)
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_compare))
