@@ -146,7 +146,20 @@ def test_the_bench_section_is_registered_and_names_its_commands(monkeypatch, tmp
     space = {"plan_actions": 22, "learned_parameters": 4, "ablation_parameters": 42, "volume_fraction": 0.1,
              "volume_fraction_stderr": 0.001, "constrained": random, "unconstrained": random}  # fmt: skip
     monkeypatch.setattr(gait_quadruped, "space_report", lambda *a, **k: space)
+    asked = []
+
+    def comparison(attempts, seed, config, workers, json_path, progress):
+        asked.append((config.optimizers, config.spaces, config.gait.robot, config.max_trials))
+        cell = {"attempts": 1, "successes": 1, "mean": 2.0, "median": 2, "mean_at_budget": 2.0, "wall_time_s": 1.0,
+                "parameters": 4}  # fmt: skip
+        return {"summary": {f"{o}/constrained": cell for o in config.optimizers}}
+
+    monkeypatch.setattr(gait_quadruped, "run_comparison", comparison)
+    monkeypatch.setattr(gait_quadruped, "compared_optimizers", lambda: ("random", "tpe"))
     text = gait_quadruped.bench_gait_quadruped(tmp_path, workers=1, attempts=1, samples=2)
+    assert asked == [(("random", "tpe"), ("constrained",), "quadruped", 300)]
+    assert "gait compare --robot quadruped --optimizers random tpe --spaces constrained" in text
+    assert "| tpe | constrained | 4 | 1/1 |" in text
     assert text.startswith("## Gait: the quadruped's crawl (1 attempts, target 0.3 m in 60 s)")
     assert "`.venv/bin/planlearn gait experiment --robot quadruped --optimizer hill-climb --attempts 1 --seed 0" in text
     assert "learned parameters (free)               4" in text and "every attempt succeeded" in text

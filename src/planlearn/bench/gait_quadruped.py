@@ -1,13 +1,16 @@
-"""The second robot (``--only gait-quadruped``): the paper's experiment on the quadruped's crawl, and how much its
-planner does. The planner, constraint solver and learner are the biped's, unchanged; only the robot description,
-its MJCF and its domain differ (docs/own-robot.md)."""
+"""The second robot (``--only gait-quadruped``): the paper's experiment on the quadruped's crawl, how much its
+planner does, and every learner in its constrained space (``gait compare --robot quadruped``, the same seeds). The
+planner, constraint solver and learners are the biped's, unchanged; only the robot description, its MJCF and its
+domain differ (docs/own-robot.md)."""
 
 from __future__ import annotations
 
 import statistics
 from pathlib import Path
 
+from planlearn.bench.gait_compare import compared_optimizers
 from planlearn.gait.analysis import format_space_report, space_report
+from planlearn.gait.compare import CompareConfig, format_markdown, run_comparison
 from planlearn.gait.experiment import GaitConfig, format_table, run_experiment
 from planlearn.gait.hillclimb import HillClimbConfig
 from planlearn.gait.robots import robot_spec
@@ -23,6 +26,9 @@ def bench_gait_quadruped(
     workdir.mkdir(parents=True, exist_ok=True)
     out = run_experiment(attempts, seed, config, workers=workers, json_path=workdir / "quadruped.json", progress=False)
     space = space_report(config, samples=samples, seed=seed, workers=workers)
+    learners = compared_optimizers()
+    compared = CompareConfig(learners, ("constrained",), max_trials, GaitConfig.for_robot("quadruped"))
+    comparison = run_comparison(attempts, seed, compared, workers, workdir / "compare.json", progress=False)
     summary, records = out["summary"], out["attempts"]
     per_attempt = [r["wall_time_s"] for r in records]
     failed = [r["seed"] for r in records if not r["success"]]
@@ -39,5 +45,9 @@ def bench_gait_quadruped(
         + ".\n\n"
         f"```\n{format_space_report(space)}\n```\n\n"
         f"- Wall time: {sum(per_attempt):.0f} s of attempts in all (median {statistics.median(per_attempt):.1f} s"
-        f" per attempt); this run {out['wall_time_s']:.0f} s.\n"
+        f" per attempt); this run {out['wall_time_s']:.0f} s.\n\n"
+        f"Every learner in the quadruped's constrained space: `.venv/bin/planlearn gait compare --robot quadruped"
+        f" --optimizers {' '.join(learners)} --spaces constrained --attempts {attempts} --seed {seed}"
+        f" --max-trials {max_trials} --json {workdir / 'compare.json'} --workers {workers}`\n\n"
+        f"{format_markdown(comparison['summary'], max_trials)}\n"
     )
