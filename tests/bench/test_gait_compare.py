@@ -38,7 +38,8 @@ def test_gp_runs_the_constrained_space_and_reports_the_boxes_as_far_as_the_file_
         cells = {f"{o}/{s}": [] for o in config.optimizers for s in config.spaces}
         if config.optimizers == ("gp",):  # the file now has the constrained cell in full
             atomic_write_json(json_path, {"summary": {"gp/box": summary(0), "gp/constrained": summary(2)}})
-        return {"cells": cells, "summary": {c: summary(2) for c in cells}, "max_trials": 5, "wall_time_s": 1.0}
+        return {"cells": cells, "summary": {c: summary(2) for c in cells}, "max_trials": 5, "wall_time_s": 1.0,
+                "attempts_run": 2}  # fmt: skip
 
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
     monkeypatch.setattr("planlearn.gait.compare.check_optimizers", lambda names: None)  # gp without torch here

@@ -29,9 +29,10 @@ def test_compare_prints_the_table_and_writes_the_file_and_figure(no_physics, tmp
     assert list(saved["cells"]) == ["hill-climb/box", "random/box"]
     assert [r["seed"] for r in saved["cells"]["random/box"]] == [3, 4]
     assert (tmp_path / "out.compare.png").stat().st_size > 1000
+    assert "for 4 attempts" in text
     # the same command again resumes (nothing to do); another budget is refused in one line
     assert main(argv) == 0
-    capsys.readouterr()
+    assert "for 0 attempts (the others from the file)" in capsys.readouterr().out
     assert main([*argv[:-6], "--max-trials", "21", "--workers", "1", "--json", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("planlearn: error: ") and "hill.max_trials: 20 in the file, 21 now" in err

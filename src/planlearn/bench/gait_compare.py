@@ -75,7 +75,8 @@ def bench_gait_compare(
         f"Attempt i of every cell runs on seed {seed}+i, so `hill-climb/constrained` is `gait experiment"
         " --optimizer hill-climb`'s own attempts. Trials statistics are over the successes; failures are counted at"
         f" the budget of {max_trials} in the column that says so; wall time is the attempts' own, summed (they run"
-        f" in parallel).{gp_note} Figure: `{figure}`. This run: {wall:.0f} s on {workers} processes.\n"
+        f" in parallel).{gp_note} Figure: `{figure}`. This run: {wall:.0f} s on {workers} processes for"
+        f" {out['attempts_run']} attempts, the others resumed from the file.\n"
     )
 
 

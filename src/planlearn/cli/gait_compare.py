@@ -51,7 +51,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     print(format_markdown(out["summary"], config.max_trials))
     print(
         f"\n{args.attempts} attempts per cell, attempt i on seed {args.seed}+i in every cell; trials statistics"
-        f" are over the successes; wall time {out['wall_time_s']:.1f} s"
+        f" are over the successes; this run {out['wall_time_s']:.1f} s for {out['attempts_run']} attempts (the"
+        f" others from the file)"
     )
     if args.json:
         print(f"figure: {write_comparison_plot(args.json, out)}")

@@ -228,7 +228,8 @@ def run_comparison(
         "max_trials": config.max_trials,
         "cells": cells,
         "summary": {cell: cell_summary(recs, config.max_trials) for cell, recs in cells.items()},
-        "wall_time_s": time.perf_counter() - t0,
+        "wall_time_s": time.perf_counter() - t0,  # this invocation's: a resumed run's is the new attempts' only
+        "attempts_run": len(todo),  # the rest came from the file
     }
 
 
