@@ -58,7 +58,8 @@ def bench_gait_compare(
         run_comparison(attempts, seed, gp_config, workers=workers, json_path=json_path, progress=False)
         summary |= _gp_cells(json_path)
         commands.append(_command(("gp",), ("constrained",), attempts, seed, max_trials, json_path, workers))
-        commands.append(_command(("gp",), spaces[1:], attempts, seed, max_trials, json_path, workers))
+        boxes = tuple(s for s in spaces if s != "constrained")
+        commands.append(_command(("gp",), boxes, attempts, seed, max_trials, json_path, workers))
     figure = write_comparison_plot(json_path, out)
     gp_note = (
         " optuna's GP sampler (`gp`) is left out: it needs torch (`pip install torch`)."
