@@ -277,8 +277,7 @@ def _gp(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on
     from planlearn.gait.parameter_space import ParameterSpace
 
     cube = CubeMap(space) if isinstance(space, ParameterSpace) and not space.is_box else None
-    sampler = lambda k: optuna.samplers.GPSampler(seed=k)  # noqa: E731
-    proposer = _Optuna(space, rng_of(seed), sampler, s.start_point(space), cube)
+    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.GPSampler(seed=k), s.start_point(space), cube)
     return drive(space, proposer, evaluate, s.max_trials, on_trial)
 
 
