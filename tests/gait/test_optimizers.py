@@ -11,9 +11,16 @@ from fake_gait import Ball, peak, polytope
 from planlearn.errors import MissingDependencyError, OptionError
 from planlearn.gait import optimizers
 from planlearn.gait.hillclimb import HillClimbConfig, hill_climb
-from planlearn.gait.optimizers import OPTIMIZERS, SearchSettings, check_optimizers, run_optimizer
+from planlearn.gait.optimizers import (
+    CENTRED_STARTUP,
+    OPTIMIZERS,
+    SearchSettings,
+    centred_points,
+    check_optimizers,
+    run_optimizer,
+)
 
-RUNNABLE = ("hill-climb", "random", "cma-es", "tpe")  # gp needs torch (tested below)
+RUNNABLE = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")  # gp needs torch (tested below)
 
 
 class CountingBall(Ball):
@@ -133,4 +140,27 @@ def test_the_gp_learner_searches_a_polytope_in_its_cube_and_rejects_nothing() ->
     assert all(space.is_feasible(np.array(t.params)) for t in res.history)
     assert sum(t.redraws for t in res.history) == 0
     again = run_optimizer("gp", space, peak(0.8), 3, SearchSettings(max_trials=40, start=start))
+    assert again.history == res.history
+
+
+def test_centred_points_start_at_the_centroid_then_stay_in_the_shrunk_space() -> None:
+    # the triangle x, y >= 0, x + y <= 1 (in the box [0, 1]^2): its centroid is (1/3, 1/3)
+    space = polytope(np.ones((1, 2)), np.array([1.0]), np.zeros(2), np.ones(2))
+    points = centred_points(space, np.random.default_rng(0), k=40, shrink=0.5)
+    c = points[0]
+    assert np.allclose(c, [1 / 3, 1 / 3], atol=0.02)
+    rest = np.array(points[1:])
+    assert all(space.is_feasible(x) for x in rest)
+    # the triangle shrunk by 0.5 about c: x, y >= c / 2, x + y <= (c_x + c_y) / 2 + 1 / 2
+    assert np.all(rest >= c / 2 - 1e-12) and np.all(rest.sum(axis=1) <= c.sum() / 2 + 0.5 + 1e-12)
+    assert rest[:, 0].max() - rest[:, 0].min() > 0.3, "spread over the shrunk triangle, not piled at its centre"
+
+
+def test_the_centred_learner_asks_the_centre_first_then_near_it_then_anywhere() -> None:
+    space, res = _run("tpe-centred", seed=3, max_trials=30, target=2.0)
+    norms = [float(np.linalg.norm(x)) for x in space.evaluated]
+    assert norms[0] < 0.06, "the ball's centroid is its centre"
+    assert max(norms[1:CENTRED_STARTUP]) <= 0.3 + 0.06, "the startup lies in the ball shrunk by 0.3"
+    assert max(norms[CENTRED_STARTUP:]) > 0.4, "then TPE searches the whole space"
+    again = _run("tpe-centred", seed=3, max_trials=30, target=2.0)[1]
     assert again.history == res.history

@@ -25,7 +25,7 @@ from planlearn.gait.search_spaces import SPACES
 from planlearn.io import read_json
 from planlearn.viz.gait_compare_plots import write_comparison_plot
 
-OPTIMIZERS = ("hill-climb", "random", "cma-es", "tpe")
+OPTIMIZERS = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")
 
 
 def compared_optimizers() -> tuple[str, ...]:

@@ -3,8 +3,8 @@
 - ``hill-climb``: the paper's Algorithm 2 (:func:`planlearn.gait.hillclimb.hill_climb`, unchanged).
 - ``random``: uniform feasible points of the space (``sample_feasible``), independent of the trials so far.
 - ``cma-es``: the ``cma`` package's CMA-ES in the space's bounds, scaled to the unit cube.
-- ``tpe``: optuna's TPESampler (:data:`DEFAULT_OPTIMIZER`, the best measured); ``gp``: optuna's GPSampler (it
-  needs torch).
+- ``tpe``: optuna's TPESampler; ``gp``: optuna's GPSampler (it needs torch).
+- ``tpe-centred``: the same TPE, its startup trials drawn near the space's centre (below).
 
 Every learner gets the same protocol: a trial is one ``evaluate`` (one run of the plan controller), the attempt
 stops at the first success or after ``max_trials``, and the seed fixes every random choice (same seed, same
@@ -24,6 +24,16 @@ uniform feasible point (counted in ``Trial.redraws``) so that a learner stuck ou
 The GP is the exception: told only that a rejected candidate failed, it proposes the same point again (refitting
 each time: attempts ran over half an hour), so on a polytope it searches the unit cube of
 :class:`~planlearn.gait.cube_map.CubeMap`, where every point is feasible.
+
+**The centre.** A point deep inside the constrained space meets every inequality of the plan (a stability
+precondition, an ordering of angles) with room to spare, so a gait there tolerates the robot's errors; a uniform
+point is most often near a face (in 7 dimensions most of the volume is), where it meets some of them only just.
+Measured on 500 uniform points of the biped's space: 15 % walk among the fifth nearest the centroid, 3–8 % in the
+other fifths. ``tpe-centred`` therefore asks first the space's centroid (the mean of uniform feasible points), then
+``CENTRED_STARTUP - 1`` uniform points of the space shrunk about it by ``CENTRED_SHRINK`` (``c + s (u - c)``: a
+homothety about an interior point keeps a convex space inside itself, so every one is feasible), and only then lets
+TPE search the whole space, told of every trial. Its generators are the attempt's: the centre's draws come from
+``default_rng([seed, 2])``, apart from the stream the other learners share.
 """
 
 from __future__ import annotations
@@ -52,6 +62,9 @@ if TYPE_CHECKING:  # the command line reads the names here: the solvers load onl
     from planlearn.gait.cube_map import CubeMap
 
 MAX_REDRAWS = 10_000
+CENTROID_SAMPLES = 2000  # the centroid's standard error is about 1 % of each parameter's width
+CENTRED_STARTUP = 10  # optuna's TPE starts from 10 independent trials by default; these are they
+CENTRED_SHRINK = 0.3  # measured on development seeds 200-229 against 0.5 (docs/BENCHMARKS.md)
 Evaluate = Callable[[np.ndarray], TrialOutcome]
 OnTrial = Callable[[Trial], None] | None
 
@@ -216,6 +229,7 @@ class _Optuna:
         make_sampler: Callable[[int], Any],
         start: np.ndarray | None = None,
         cube: CubeMap | None = None,
+        startup: Iterable[np.ndarray] = (),
     ) -> None:
         import optuna
 
@@ -231,6 +245,9 @@ class _Optuna:
         if start is not None:  # optuna asks an enqueued trial first, with exactly these values
             first = start if cube is None else cube.cube(start)
             self.study.enqueue_trial(dict(zip(self.distributions, map(float, first), strict=True)))
+        for x in startup:  # asked next, in order (in the cube: their images there)
+            u = x if cube is None else cube.cube(x)
+            self.study.enqueue_trial(dict(zip(self.distributions, map(float, u), strict=True)))
 
     def _bounds(self) -> Iterable[tuple[float, float]]:
         if self.cube is not None:
@@ -268,6 +285,37 @@ def _tpe(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, o
     return drive(space, proposer, evaluate, s.max_trials, on_trial)
 
 
+def centroid(space: SearchSpace, rng: np.random.Generator, n: int = CENTROID_SAMPLES) -> np.ndarray:
+    """The space's centre of mass, estimated as the mean of ``n`` uniform feasible points (inside a convex space:
+    a convex combination of its points)."""
+    return np.mean([space.sample_feasible(rng) for _ in range(n)], axis=0)
+
+
+def centred_points(
+    space: SearchSpace, rng: np.random.Generator, k: int = CENTRED_STARTUP, shrink: float = CENTRED_SHRINK
+) -> list[np.ndarray]:
+    """The centroid, then ``k - 1`` uniform points of the space shrunk about it by ``shrink``."""
+    c = centroid(space, rng)
+    points = [c]
+    for _ in range(k - 1):
+        u = np.asarray(space.sample_feasible(rng), float)
+        x = c + shrink * (u - c)
+        points.append(x if space.is_feasible(x) else u)  # only a rounding at a face could make it infeasible
+    return points
+
+
+def _tpe_centred(
+    space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial
+) -> ClimbResult:
+    import optuna
+
+    startup = centred_points(space, np.random.default_rng([seed, 2]))
+    proposer = _Optuna(
+        space, rng_of(seed), lambda k: optuna.samplers.TPESampler(seed=k), s.start_point(space), startup=startup
+    )
+    return drive(space, proposer, evaluate, s.max_trials, on_trial)
+
+
 def _gp(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial) -> ClimbResult:
     """optuna's GPSampler; on a polytope (not a box) in its cube, since a GP told only that a rejected candidate
     failed proposes it again, refitting each time (two attempts ran over half an hour that way)."""
@@ -282,7 +330,14 @@ def _gp(space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on
 
 
 OPTIMIZERS: Mapping[str, Optimizer] = MappingProxyType(
-    {"hill-climb": _hill_climb, "random": _random, "cma-es": _cma_es, "tpe": _tpe, "gp": _gp}
+    {
+        "hill-climb": _hill_climb,
+        "random": _random,
+        "cma-es": _cma_es,
+        "tpe": _tpe,
+        "gp": _gp,
+        "tpe-centred": _tpe_centred,
+    }
 )
 # The default learner of `gait learn|experiment`: the best measured on the default configuration among the learners
 # that need nothing optional (docs/BENCHMARKS.md, "the learners compared" and "a robot nobody tuned on"): mean trials
@@ -291,7 +346,7 @@ OPTIMIZERS: Mapping[str, Optimizer] = MappingProxyType(
 DEFAULT_OPTIMIZER = "tpe"
 # the packages each learner needs beyond planlearn's own (checked before any trial)
 NEEDS: Mapping[str, tuple[str, ...]] = MappingProxyType(
-    {"cma-es": ("cma",), "tpe": ("optuna",), "gp": ("optuna", "torch")}
+    {"cma-es": ("cma",), "tpe": ("optuna",), "gp": ("optuna", "torch"), "tpe-centred": ("optuna",)}
 )
 _INSTALL = {"torch": "pip install 'planlearn[rl]' (or pip install torch)"}
 
