@@ -121,7 +121,8 @@ def test_the_learner_and_its_start_are_recorded_only_when_not_the_papers() -> No
 
     paper = dataclasses.replace(QUICK, optimizer="hill-climb")
     assert "optimizer" not in paper.to_json() and "start" not in paper.to_json(), "old files still resume"
-    assert QUICK.optimizer == "tpe" and QUICK.to_json()["optimizer"] == "tpe"  # the default learner is recorded
+    # the default learner is recorded
+    assert QUICK.optimizer == "tpe-centred" and QUICK.to_json()["optimizer"] == "tpe-centred"
     assert GaitConfig.from_json(paper.to_json()) == paper  # a file that names no learner is the hill climber's
     told = GaitConfig(optimizer="random", start=(("a", 1.0), ("b", 2.0)))
     saved = json.loads(json.dumps(told.to_json()))

@@ -164,3 +164,12 @@ def test_the_centred_learner_asks_the_centre_first_then_near_it_then_anywhere() 
     assert max(norms[CENTRED_STARTUP:]) > 0.4, "then TPE searches the whole space"
     again = _run("tpe-centred", seed=3, max_trials=30, target=2.0)[1]
     assert again.history == res.history
+
+
+def test_the_centred_learner_centres_on_a_start_point_when_given_one() -> None:
+    start = np.array([0.45, 0.25, 0.1])  # a transferred gait: its neighbours are searched first
+    res = run_optimizer("tpe-centred", Ball(), peak(2.0), 3, SearchSettings(max_trials=12, start=tuple(start)))
+    points = np.array([t.params for t in res.history])
+    assert np.array_equal(points[0], start)
+    reach = 0.3 * (1.0 + np.linalg.norm(start))  # shrunk by 0.3 about the start, within the unit ball
+    assert np.all(np.linalg.norm(points[1:CENTRED_STARTUP] - start, axis=1) <= reach + 1e-9)

@@ -65,8 +65,9 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
         "compare", help="each optimiser on each search space: the same trials and seeds, a table and a figure"
     )
     p.add_argument(
-        "--optimizers", nargs="+", choices=list(OPTIMIZERS), default=["hill-climb", "random", "cma-es", "tpe"],
-        metavar="NAME", help=f"learners to compare: {', '.join(OPTIMIZERS)} (gp needs torch)",
+        "--optimizers", nargs="+", choices=list(OPTIMIZERS), metavar="NAME",
+        default=["hill-climb", "random", "cma-es", "tpe", "tpe-centred"],
+        help=f"learners to compare: {', '.join(OPTIMIZERS)} (gp needs torch)",
     )  # fmt: skip
     p.add_argument(
         "--spaces", nargs="+", choices=list(SPACES), default=list(SPACES), metavar="NAME",

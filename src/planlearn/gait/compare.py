@@ -41,7 +41,7 @@ LIBRARIES = ("cma", "optuna")
 
 @dataclass(frozen=True)
 class CompareConfig:
-    optimizers: tuple[str, ...] = ("hill-climb", "random", "cma-es", "tpe")
+    optimizers: tuple[str, ...] = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")
     spaces: tuple[str, ...] = ("constrained", "symmetric", "box")
     max_trials: int = 150
     gait: GaitConfig = field(default_factory=GaitConfig)  # the robot, the trial and the hill climber's settings

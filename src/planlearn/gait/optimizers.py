@@ -4,7 +4,8 @@
 - ``random``: uniform feasible points of the space (``sample_feasible``), independent of the trials so far.
 - ``cma-es``: the ``cma`` package's CMA-ES in the space's bounds, scaled to the unit cube.
 - ``tpe``: optuna's TPESampler; ``gp``: optuna's GPSampler (it needs torch).
-- ``tpe-centred``: the same TPE, its startup trials drawn near the space's centre (below).
+- ``tpe-centred``: the same TPE, its startup trials drawn near the space's centre (below);
+  :data:`DEFAULT_OPTIMIZER`, the best measured.
 
 Every learner gets the same protocol: a trial is one ``evaluate`` (one run of the plan controller), the attempt
 stops at the first success or after ``max_trials``, and the seed fixes every random choice (same seed, same
@@ -33,7 +34,8 @@ other fifths. ``tpe-centred`` therefore asks first the space's centroid (the mea
 ``CENTRED_STARTUP - 1`` uniform points of the space shrunk about it by ``CENTRED_SHRINK`` (``c + s (u - c)``: a
 homothety about an interior point keeps a convex space inside itself, so every one is feasible), and only then lets
 TPE search the whole space, told of every trial. Its generators are the attempt's: the centre's draws come from
-``default_rng([seed, 2])``, apart from the stream the other learners share.
+``default_rng([seed, 2])``, apart from the stream the other learners share. Given a start point (``--init-from``:
+a gait learned on another robot) it centres the startup on that point instead.
 """
 
 from __future__ import annotations
@@ -292,10 +294,15 @@ def centroid(space: SearchSpace, rng: np.random.Generator, n: int = CENTROID_SAM
 
 
 def centred_points(
-    space: SearchSpace, rng: np.random.Generator, k: int = CENTRED_STARTUP, shrink: float = CENTRED_SHRINK
+    space: SearchSpace,
+    rng: np.random.Generator,
+    k: int = CENTRED_STARTUP,
+    shrink: float = CENTRED_SHRINK,
+    centre: np.ndarray | None = None,
 ) -> list[np.ndarray]:
-    """The centroid, then ``k - 1`` uniform points of the space shrunk about it by ``shrink``."""
-    c = centroid(space, rng)
+    """The centroid (or ``centre``, a feasible point), then ``k - 1`` uniform points of the space shrunk about it by
+    ``shrink``."""
+    c = centroid(space, rng) if centre is None else np.asarray(centre, float)
     points = [c]
     for _ in range(k - 1):
         u = np.asarray(space.sample_feasible(rng), float)
@@ -307,12 +314,15 @@ def centred_points(
 def _tpe_centred(
     space: SearchSpace, evaluate: Evaluate, seed: int, s: SearchSettings, on_trial: OnTrial
 ) -> ClimbResult:
+    """With a start point (a gait learned elsewhere) the startup is centred on it instead: the start first, then
+    points of the space shrunk about it, which is where a transferred gait's neighbours are."""
     import optuna
 
-    startup = centred_points(space, np.random.default_rng([seed, 2]))
-    proposer = _Optuna(
-        space, rng_of(seed), lambda k: optuna.samplers.TPESampler(seed=k), s.start_point(space), startup=startup
-    )
+    start = s.start_point(space)
+    startup = centred_points(space, np.random.default_rng([seed, 2]), centre=start)
+    if start is not None:
+        startup = startup[1:]  # the start is asked first as every learner's start is
+    proposer = _Optuna(space, rng_of(seed), lambda k: optuna.samplers.TPESampler(seed=k), start, startup=startup)
     return drive(space, proposer, evaluate, s.max_trials, on_trial)
 
 
@@ -340,10 +350,11 @@ OPTIMIZERS: Mapping[str, Optimizer] = MappingProxyType(
     }
 )
 # The default learner of `gait learn|experiment`: the best measured on the default configuration among the learners
-# that need nothing optional (docs/BENCHMARKS.md, "the learners compared" and "a robot nobody tuned on"): mean trials
-# with failures at the budget of 150, seeds 0-14: tpe 15.1, random 15.9, cma-es 23.1, the paper's hill climber 34.2;
-# held-out seeds 1000-1014: tpe 11.3, cma-es 16.3, random 16.5, hill-climb 33.7. The hill climber stays by name.
-DEFAULT_OPTIMIZER = "tpe"
+# that need nothing optional (docs/BENCHMARKS.md, "the learners compared" and "a robot nobody tuned on"). Mean
+# trials, failures at the budget of 150, on held-out seeds 1000-1014, nominal / masses x1.2 and friction x0.7:
+# tpe-centred 4.7 / 5.2, tpe 11.3 / 11.5, cma-es 16.3 / 15.1, random 16.5 / 17.5, hill-climb 33.7 / 21.0. The hill
+# climber stays by name.
+DEFAULT_OPTIMIZER = "tpe-centred"
 # the packages each learner needs beyond planlearn's own (checked before any trial)
 NEEDS: Mapping[str, tuple[str, ...]] = MappingProxyType(
     {"cma-es": ("cma",), "tpe": ("optuna",), "gp": ("optuna", "torch"), "tpe-centred": ("optuna",)}
