@@ -6,10 +6,11 @@ from __future__ import annotations
 from typing import Any
 
 from planlearn.bench import gait_robust, registry
+from planlearn.gait.optimizers import DEFAULT_OPTIMIZER
 
 
 def _summary(successes: int, mean: float | None) -> dict[str, Any]:
-    return {"attempts": 3, "successes": successes, "mean": mean, "median": mean}
+    return {"attempts": 3, "successes": successes, "mean": mean, "median": mean, "max": 12}
 
 
 def test_the_section_runs_each_robot_and_transfers_from_the_nominal_best(monkeypatch, tmp_path) -> None:
@@ -37,8 +38,13 @@ def test_the_section_runs_each_robot_and_transfers_from_the_nominal_best(monkeyp
         (1.0, 1.0, False), (1.2, 0.7, False), (1.0, 1.0, True), (1.2, 0.7, True)]  # fmt: skip
     assert "| hill-climb | 3/3, 4.0 (4) | 2/3, 4.0 (4) | 3/3, 4.0 (4) | 2/3, 4.0 (4) |" in text
     # per learner only the run from the nominal best is new: on the perturbed robot, from seed 1001's parameters
-    assert [(c.optimizer, c.mass_scale, c.start) for c in experiments] == [
+    assert [(c.optimizer, c.mass_scale, c.start) for c in experiments[:2]] == [
         ("hill-climb", 1.2, (("a", 0.25),)), ("tpe", 1.2, (("a", 0.25),))]  # fmt: skip
+    # then the default learner on more seeds, nominal and perturbed, from scratch
+    assert [(c.optimizer, c.mass_scale, c.start) for c in experiments[2:]] == [
+        (DEFAULT_OPTIMIZER, 1.0, None), (DEFAULT_OPTIMIZER, 1.2, None)]  # fmt: skip
+    assert f"### The default learner ({DEFAULT_OPTIMIZER}) on 30 more seeds (5000–5029)" in text
+    assert "| mass ×1.2, friction ×0.7 | 3/3 | 9.0 | 9 | 12 |" in text
     assert "| tpe | seed 1001 (2) | 2/3, 4.0 (4) | 3/3, 9.0 (9) |" in text  # scratch: the perturbed comparison's
     assert "--robot-noise ax12" in text and "--init-from nominal-tpe.json" in text
     assert "gait-robust" in registry.SECTIONS

@@ -24,10 +24,12 @@ from typing import Any
 from planlearn.bench.gait_compare import compared_optimizers
 from planlearn.gait.compare import CompareConfig, run_comparison
 from planlearn.gait.experiment import GaitConfig, run_experiment
+from planlearn.gait.optimizers import DEFAULT_OPTIMIZER
 from planlearn.gait.realism import AX12_REALISM
 from planlearn.gait.results import best_attempt
 
 HELD_OUT_SEED = 1000
+MORE_SEED, MORE_ATTEMPTS = 5000, 30  # the default learner on seeds no learner was developed or chosen on
 PERTURBED: dict[str, Any] = {"mass_scale": 1.2, "friction_scale": 0.7}
 # name: (what the column says, the command line's options, the configuration's settings)
 ROBOTS: dict[str, tuple[str, str, dict[str, Any]]] = {
@@ -97,10 +99,29 @@ def transfer_table(
     return "\n".join(lines), commands
 
 
+def default_table(work: Path, workers: int, attempts: int = MORE_ATTEMPTS) -> tuple[str, list[str]]:
+    """The default learner (``gait experiment`` without ``--optimizer``) on more seeds, nominal and perturbed."""
+    lines = ["| robot | successes | mean trials | median | max |", "|---|---:|---:|---:|---:|"]
+    commands = []
+    for name in ("nominal", "perturbed"):
+        label, flags, settings = ROBOTS[name]
+        path = work / f"default-{name}.json"
+        summary = run_experiment(attempts, MORE_SEED, GaitConfig(**settings), workers, path, progress=False)["summary"]
+        if summary["successes"]:
+            stats = f"{summary['mean']:.1f} | {summary['median']:g} | {summary['max']}"
+        else:
+            stats = "– | – | –"
+        lines.append(f"| {label} | {summary['successes']}/{summary['attempts']} | {stats} |")
+        commands.append(f"`.venv/bin/planlearn gait experiment --attempts {attempts} --seed {MORE_SEED}{flags}"
+                        f" --json {path}`")  # fmt: skip
+    return "\n".join(lines), commands
+
+
 def bench_gait_robust(work: Path, workers: int = 2, attempts: int = 15, max_trials: int = 150) -> str:
     work.mkdir(parents=True, exist_ok=True)
     robust, robust_commands, runs = robustness_table(work, workers, attempts, max_trials)
     transfer, transfer_commands = transfer_table(work, workers, attempts, max_trials, runs)
+    more, more_commands = default_table(work, workers)
     last = HELD_OUT_SEED + attempts - 1
     return (
         f"## Gait: the learners on a robot nobody tuned on (held-out seeds {HELD_OUT_SEED}–{last})\n\n"
@@ -115,5 +136,9 @@ def bench_gait_robust(work: Path, workers: int = 2, attempts: int = 15, max_tria
         + "\nThe nominal best is the nominal run's success in the fewest trials (what `--init-from` takes); the"
         " 'from scratch' column is the same perturbed experiment without it (its first trial is the learner's own"
         " point).\n\n"
-        f"{transfer}\n"
+        f"{transfer}\n\n"
+        f"### The default learner ({DEFAULT_OPTIMIZER}) on {MORE_ATTEMPTS} more seeds"
+        f" ({MORE_SEED}–{MORE_SEED + MORE_ATTEMPTS - 1})\n\n"
+        + "".join(f"- {c}\n" for c in more_commands)
+        + f"\n{more}\n"
     )
