@@ -22,34 +22,27 @@ def test_the_section_is_registered_and_reports_every_cell(monkeypatch: pytest.Mo
     assert (tmp_path / "work" / "compare.json").exists() and (tmp_path / "work" / "compare.compare.png").exists()
 
 
-def test_gp_runs_the_constrained_space_and_reports_the_boxes_as_far_as_the_file_went(monkeypatch, tmp_path) -> None:
-    # no GP fitting here (torch is optional): the comparison is replaced, the section's own job is the merging
-    from planlearn.io import atomic_write_json
-
+def test_the_gp_runs_every_space_in_the_one_comparison(monkeypatch, tmp_path) -> None:
+    # no GP fitting here (torch is optional): the comparison is replaced, the section's own job is the table
     def summary(successes: int) -> dict:
         return {"attempts": 2, "successes": successes, "mean": 3.0 if successes else None, "median": None,
                 "mean_at_budget": 4.0, "wall_time_s": 1.0, "parameters": 7}  # fmt: skip
 
     asked = []
-    work = tmp_path / "work"
 
     def fake_comparison(attempts, seed, config, workers, json_path, progress):
         asked.append((config.optimizers, config.spaces))
         cells = {f"{o}/{s}": [] for o in config.optimizers for s in config.spaces}
-        if config.optimizers == ("gp",):  # the file now has the constrained cell in full
-            atomic_write_json(json_path, {"summary": {"gp/box": summary(0), "gp/constrained": summary(2)}})
-        return {"cells": cells, "summary": {c: summary(2) for c in cells}, "max_trials": 5, "wall_time_s": 1.0,
-                "attempts_run": 2}  # fmt: skip
+        return {"cells": cells, "summary": {c: summary(0 if c == "gp/box" else 2) for c in cells}, "max_trials": 5,
+                "wall_time_s": 1.0, "attempts_run": 2}  # fmt: skip
 
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
     monkeypatch.setattr("planlearn.gait.compare.check_optimizers", lambda names: None)  # gp without torch here
     monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
-    work.mkdir()
-    atomic_write_json(work / "compare.json", {"summary": {"gp/box": summary(0)}})
-    text = gait_compare.bench_gait_compare(work, workers=1, attempts=2, max_trials=5)
-    # the GP runs on the constrained space only (its cube: nothing rejected); the boxes are the file's
-    assert asked == [(("random",), ("constrained", "symmetric", "box")), (("gp",), ("constrained",))]
+    text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)
+    # one comparison: every learner, the GP too, on every space
+    assert asked == [(("random", "gp"), ("constrained", "symmetric", "box"))]
     assert "| gp | constrained | 7 | 2/2 |" in text and "| gp | box | 7 | 0/2 |" in text
-    assert "--optimizers gp --spaces constrained --attempts" in text and "not a full run" in text
-    assert "--optimizers gp --spaces symmetric box" in text
+    assert "--optimizers random gp --spaces constrained symmetric box --attempts 2" in text
+    assert "GP fitting" in text
