@@ -28,6 +28,7 @@ from planlearn.bench import (
     terrain_gap,
     terrain_hills,
     terrain_mapping,
+    terrain_mix_tree,
     terrain_nist,
     terrain_scene,
     video,
@@ -103,6 +104,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-envisage": _with_workdir(terrain_envisage.bench_envisage, "terrain-mix"),
         "terrain-nist-fields": _with_workdir(terrain_nist.bench_nist_fields, "terrain-mix"),
         "terrain-varied-hills": _with_workdir(terrain_hills.bench_varied_hills, "terrain-mix"),
+        "terrain-mix-tree": _with_workdir(terrain_mix_tree.bench_mix_tree, "terrain-mix"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
     }

@@ -44,7 +44,7 @@ from planlearn.io import atomic_write_json
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import CONTROLLERS, DEFAULT_CONTROLLERS, NoPathError
-from planlearn.terrain.learning.examples import read_examples
+from planlearn.terrain.learning.examples import read_example_sets
 from planlearn.terrain.learning.learners import LEARNERS
 from planlearn.terrain.learning.trees import TreeModel, format_rules, save_model
 from planlearn.terrain.learning.validation import cross_validate, train_summary
@@ -98,7 +98,7 @@ def cmd_instruct(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    data = read_examples(args.data)
+    data = read_example_sets(args.data)
     name, params = learner_params(args)
     model = LEARNERS[name](**params).fit(data.X, data.y, data.feature_names).model_
     save_model(model, args.out)
@@ -276,7 +276,13 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=with_executor(cmd_instruct))
 
     p = terrain.add_parser("train", help="learn a decision tree from examples; print its rules; save it as JSON")
-    p.add_argument("--data", required=True, help="examples CSV from `terrain instruct`")
+    p.add_argument(
+        "--data",
+        required=True,
+        nargs="+",
+        metavar="CSV",
+        help="examples CSVs from `terrain instruct` (and `terrain dagger`'s --dagger-out), as one set",
+    )
     p.add_argument("--out", required=True, type=output_file, help="model JSON to write")
     add_learner_options(p)
     p.add_argument("--cv", type=non_negative_int, default=5, help="folds of field-grouped cross-validation (0: none)")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from planlearn.errors import InputError
-from planlearn.terrain.learning.examples import read_examples
+from planlearn.terrain.learning.examples import read_example_sets, read_examples
 
 HEAD = "field,step,a,b,action\n"
 
@@ -61,3 +61,24 @@ def test_terrain_train_refuses_an_infinite_feature(tmp_path: Path, capsys: pytes
     assert main(["terrain", "train", "--data", str(path), "--out", str(tmp_path / "m.json"), "--cv", "0"]) != 0
     assert not (tmp_path / "m.json").exists()
     assert "examples.csv:3:4: b: 'inf' is not a finite number" in capsys.readouterr().err
+
+
+def test_several_files_are_one_set_in_order_and_other_columns_are_refused(tmp_path: Path) -> None:
+    first = csv(tmp_path, HEAD + "f,0,1,2,forward\nf,1,3,4,back\n")
+    (tmp_path / "dagger.csv").write_text(HEAD + "d/g,0,5,6,spin-left\n", encoding="utf-8")
+    data = read_example_sets([first, tmp_path / "dagger.csv"])
+    assert data.fields == ("f", "f", "d/g") and list(data.y) == ["forward", "back", "spin-left"]
+    assert data.X[2].tolist() == [5.0, 6.0]
+    (tmp_path / "other.csv").write_text("field,step,a,c,action\nf,0,1,2,forward\n", encoding="utf-8")
+    with pytest.raises(InputError, match=r"other\.csv:1: its feature columns are not those of .*examples\.csv"):
+        read_example_sets([first, tmp_path / "other.csv"])
+
+
+def test_terrain_train_learns_from_several_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from planlearn.cli.main import main
+
+    first = csv(tmp_path, HEAD + "".join(f"f,{i},{i},0,forward\n" for i in range(6)))
+    (tmp_path / "more.csv").write_text(HEAD + "".join(f"g,{i},{-i - 1},0,back\n" for i in range(6)), encoding="utf-8")
+    argv = ["terrain", "train", "--data", str(first), str(tmp_path / "more.csv"), "--out", str(tmp_path / "m.json")]
+    assert main([*argv, "--cv", "0", "--quiet", "--min-samples-leaf", "1"]) == 0
+    assert "12 examples from 2 fields" in capsys.readouterr().out

@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -122,3 +123,17 @@ def concat_examples(*parts: Examples) -> Examples:
         tuple(f for p in parts for f in p.fields),
         np.concatenate([p.steps for p in parts]),
     )
+
+
+def read_example_sets(paths: Sequence[str | Path]) -> Examples:
+    """Several examples CSVs (e.g. ``terrain instruct``'s and ``terrain dagger``'s) as one set, rows in order; a
+    file whose feature columns are not the first file's is an ``InputError`` naming it."""
+    if not paths:
+        raise ValueError("no examples files")
+    parts = [read_examples(p) for p in paths]
+    for path, part in zip(paths[1:], parts[1:], strict=True):
+        if part.feature_names != parts[0].feature_names:
+            raise InputError(
+                SourceLocation(str(path), 1), f"its feature columns are not those of {paths[0]}: cannot combine them"
+            )
+    return concat_examples(*parts)

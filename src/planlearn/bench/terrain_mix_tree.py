@@ -1,0 +1,68 @@
+"""``--only terrain-mix-tree``: the mix-trained tree with larger leaves, beside the recipe's (issue 10 §4).
+
+The pattern-mix recipe (``runs/terrain-mix``) trains its DAgger tree with at least 5 examples per leaf, as the
+random-field recipe does. On the mix that tree is 175 leaves deep in special cases and crosses fewer random fields
+than the random-field tree did. Here the same data (the recipe's ``examples.csv`` and ``dagger.csv``, nothing
+re-instructed) trains a tree with at least ``LEAF`` examples per leaf, and both trees drive the held-out fields of
+``terrain-envisage`` (seeds 30000–) beside the full-knowledge instructor. ``LEAF`` was chosen on development seeds
+41000–41049 and 42000–42049 of random fields (leaf 2, 5, 10, 20: 87 %, 90 %, 93 %, 95 %; 40 was smaller still and
+worse on rubble and varied hills); the held-out seeds here were not used to choose it. The envisaging rover's prior
+stays the recipe's tree (its figures in ``terrain-envisage`` are with that prior).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree
+from planlearn.terrain.control.evaluate import evaluate
+from planlearn.terrain.learning.examples import read_example_sets
+from planlearn.terrain.learning.learners import fit_tree
+from planlearn.terrain.learning.trees import TreeModel, load_model, save_model
+from planlearn.terrain.world.sources import sources_from_seeds
+
+LEAF = 20
+RECIPE_LEAF = 5
+PATTERNS = ("random", "diagonal-hill", "diagonal-hill-varied", "rubble")
+
+
+def leafier_tree(work: Path, leaf: int = LEAF) -> tuple[TreeModel, Path]:
+    """The recipe's DAgger data in ``work`` trained with at least ``leaf`` examples per leaf (kept in ``work``)."""
+    out = work / f"model-dagger-leaf{leaf}.json"
+    if not out.exists():
+        data = read_example_sets([work / "examples.csv", work / "dagger.csv"])
+        params = {"min_samples_leaf": leaf, "ccp_alpha": 0.0}  # the recipe's, but the leaf size
+        save_model(fit_tree(data.X, data.y, data.feature_names, "sklearn", params), out)
+    return load_model(out), out
+
+
+def _rate(summary: dict, n: int) -> str:
+    return f"{summary['successes']}/{n} = {summary['successes'] / n:.0%}"
+
+
+def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
+    recipe, recipe_path = mix_tree(work, workers)
+    leafy, leafy_path = leafier_tree(work)
+    rows = []
+    for pattern in PATTERNS:
+        sources = sources_from_seeds(n_fields, HELD_OUT_SEED, pattern)
+        both = evaluate(sources, leafy, ("tree", "instructor"), workers=workers)["summary"]
+        old = evaluate(sources, recipe, ("tree",), workers=workers)["summary"]["tree"]
+        inst = both["instructor"]["success_rate"]
+        ratios = " | ".join(f"{s['success_rate'] / inst:.2f}" if inst else "—" for s in (old, both["tree"]))
+        rows.append(f"| {pattern} | {_rate(old, n_fields)} | {_rate(both['tree'], n_fields)} |"
+                    f" {_rate(both['instructor'], n_fields)} | {ratios} |")  # fmt: skip
+    last = HELD_OUT_SEED + n_fields - 1
+    data = f"{work / 'examples.csv'} {work / 'dagger.csv'}"
+    return (
+        f"## Terrain: the mix-trained tree with larger leaves (held-out seeds {HELD_OUT_SEED}–{last})\n\n"
+        f"Command: `{PY} --only terrain-mix-tree`; the tree by hand: `.venv/bin/planlearn terrain train --data"
+        f" {data} --min-samples-leaf {LEAF} --out {leafy_path}` (the recipe's data: the mix {MIX}, 400 fields"
+        " and its DAgger rounds); each pattern's fields: `.venv/bin/planlearn terrain evaluate --model"
+        f" {leafy_path} --controllers tree instructor --pattern P --count {n_fields} --seed {HELD_OUT_SEED}`.\n\n"
+        f"| fields | tree, leaves ≥ {RECIPE_LEAF} (the recipe's, {recipe.n_leaves} leaves) | tree, leaves ≥ {LEAF}"
+        f" ({leafy.n_leaves} leaves) | instructor (knows the field) | ÷ instructor, ≥ {RECIPE_LEAF} | ÷ instructor,"
+        f" ≥ {LEAF} |\n|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
+        f"The recipe's tree is `{recipe_path}`. Targets (issue 10 §4): the mix-trained tree ≥ 0.9 × the instructor on"
+        " random and diagonal-hill held-out fields.\n"
+    )

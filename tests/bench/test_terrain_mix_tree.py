@@ -1,0 +1,51 @@
+"""The mix-tree section: the larger-leaved tree trained from the recipe's two files, and its table (no physics:
+the evaluations are replaced by summaries; the controllers themselves are tested in terrain/control)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from planlearn.bench import registry, terrain_mix_tree
+from planlearn.terrain.learning.trees import TreeModel
+
+HEAD = "field,step,a,b,action\n"
+
+
+def _work(tmp_path: Path) -> Path:
+    (tmp_path / "examples.csv").write_text(HEAD + "".join(f"f{i % 3},{i},{i},0,forward\n" for i in range(12)))
+    (tmp_path / "dagger.csv").write_text(HEAD + "".join(f"d{i % 2},{i},{-i - 1},1,back\n" for i in range(12)))
+    return tmp_path
+
+
+def test_the_larger_leaved_tree_learns_from_both_files_and_is_kept(tmp_path: Path) -> None:
+    work = _work(tmp_path)
+    tree, path = terrain_mix_tree.leafier_tree(work, leaf=4)
+    assert path == work / "model-dagger-leaf4.json" and path.exists()
+    assert set(tree.classes) == {"forward", "back"}, "rows of both files were learned"
+    (work / "dagger.csv").write_text(HEAD + "x,0,1,1,spin-left\n")  # a kept model is not retrained
+    again, _ = terrain_mix_tree.leafier_tree(work, leaf=4)
+    assert set(again.classes) == {"forward", "back"}
+
+
+def test_the_section_compares_both_trees_with_the_instructor(
+    monkeypatch: pytest.MonkeyPatch, small_tree: TreeModel, tmp_path: Path
+) -> None:
+    assert "terrain-mix-tree" in registry.SECTIONS
+    work = _work(tmp_path)
+    asked = []
+
+    def fake_evaluate(sources, model, controllers, workers):
+        asked.append((sources[0].pattern, model is small_tree, tuple(controllers), len(sources)))
+        rates = {"tree": 0.9 if model is small_tree else 0.6, "instructor": 1.0}
+        return {"summary": {c: {"successes": round(rates[c] * len(sources)), "success_rate": rates[c]}
+                            for c in controllers}}  # fmt: skip
+
+    monkeypatch.setattr(terrain_mix_tree, "evaluate", fake_evaluate)
+    monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda work, workers: (small_tree, work / "model-dagger.json"))
+    text = terrain_mix_tree.bench_mix_tree(work, workers=1, n_fields=10)
+    assert [a[0] for a in asked[::2]] == list(terrain_mix_tree.PATTERNS)
+    assert asked[:2] == [("random", False, ("tree", "instructor"), 10), ("random", True, ("tree",), 10)]
+    assert "| random | 9/10 = 90% | 6/10 = 60% | 10/10 = 100% | 0.90 | 0.60 |" in text
+    assert "--min-samples-leaf 20" in text and "--only terrain-mix-tree" in text
