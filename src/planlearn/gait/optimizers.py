@@ -66,7 +66,7 @@ if TYPE_CHECKING:  # the command line reads the names here: the solvers load onl
 MAX_REDRAWS = 10_000
 CENTROID_SAMPLES = 2000  # the centroid's standard error is about 1 % of each parameter's width
 CENTRED_STARTUP = 10  # optuna's TPE starts from 10 independent trials by default; these are they
-CENTRED_SHRINK = 0.3  # measured on development seeds 200-229 against 0.5 (docs/BENCHMARKS.md)
+CENTRED_SHRINK = 0.3  # chosen on development seeds 200-229 against 0.5 (docs/biped.md, "Comparing optimisers")
 Evaluate = Callable[[np.ndarray], TrialOutcome]
 OnTrial = Callable[[Trial], None] | None
 
@@ -244,10 +244,8 @@ class _Optuna:
         }
         self.trial: Any = None
         self.start = start
-        if start is not None:  # optuna asks an enqueued trial first, with exactly these values
-            first = start if cube is None else cube.cube(start)
-            self.study.enqueue_trial(dict(zip(self.distributions, map(float, first), strict=True)))
-        for x in startup:  # asked next, in order (in the cube: their images there)
+        # optuna asks enqueued trials first, in order, with exactly these values (in the cube: their images there)
+        for x in ([] if start is None else [start]) + list(startup):
             u = x if cube is None else cube.cube(x)
             self.study.enqueue_trial(dict(zip(self.distributions, map(float, u), strict=True)))
 
