@@ -99,7 +99,8 @@ def _pct(values: Sequence[float], q: float) -> float:
     return float(np.percentile(values, q)) if len(values) else math.nan
 
 
-def _rate(successes: int, n: int) -> str:
+def rate(successes: int, n: int) -> str:
+    """Successes of n as `k/n = p%` (a dash for no fields)."""
     return f"{successes}/{n} = {successes / n:.0%}" if n else "—"
 
 
@@ -167,8 +168,8 @@ def bench_settings(
         rubble, random = runs[:n_fields], runs[n_fields:]
         costs.append(action_cost_ms(runs))
         rows.append(
-            f"| {label} | {_rate(sum(r.success for r in rubble), n_fields)} | "
-            f"{_rate(sum(r.success for r in random), n_fields)} | {decision_cells(runs)} |"
+            f"| {label} | {rate(sum(r.success for r in rubble), n_fields)} | "
+            f"{rate(sum(r.success for r in random), n_fields)} | {decision_cells(runs)} |"
         )
     return (
         f"## Terrain: the envisaging rover's settings ({n_fields} rubble + {n_fields} random held-out fields, "
@@ -197,8 +198,8 @@ def compared_rows(
         n, wins, timed_wins = len(sources), sum(r.success for r in runs), sum(r.success for r in timed)
         inst = others["instructor"]["success_rate"]
         ratio = f"{wins / n / inst:.2f}" if inst else "—"
-        cells = " | ".join(_rate(others[c]["successes"], n) for c in COMPARED)
-        rows.append(f"| {name} | {_rate(wins, n)} | {_rate(timed_wins, n)} | {cells} | {ratio} |")
+        cells = " | ".join(rate(others[c]["successes"], n) for c in COMPARED)
+        rows.append(f"| {name} | {rate(wins, n)} | {rate(timed_wins, n)} | {cells} | {ratio} |")
         map_rows.append(f"| {name} | {decision_cells(runs)} | {decision_cells(timed)} | {map_cells(runs)} |")
     return rows, map_rows, all_runs
 

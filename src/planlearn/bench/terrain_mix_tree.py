@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree
+from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree, rate
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.learning.examples import read_example_sets
 from planlearn.terrain.learning.learners import fit_tree
@@ -36,10 +36,6 @@ def leafier_tree(work: Path, leaf: int = LEAF) -> tuple[TreeModel, Path]:
     return load_model(out), out
 
 
-def _rate(summary: dict, n: int) -> str:
-    return f"{summary['successes']}/{n} = {summary['successes'] / n:.0%}"
-
-
 def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
     recipe, recipe_path = mix_tree(work, workers)
     leafy, leafy_path = leafier_tree(work)
@@ -50,8 +46,8 @@ def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
         old = evaluate(sources, recipe, ("tree",), workers=workers)["summary"]["tree"]
         inst = both["instructor"]["success_rate"]
         ratios = " | ".join(f"{s['success_rate'] / inst:.2f}" if inst else "—" for s in (old, both["tree"]))
-        rows.append(f"| {pattern} | {_rate(old, n_fields)} | {_rate(both['tree'], n_fields)} |"
-                    f" {_rate(both['instructor'], n_fields)} | {ratios} |")  # fmt: skip
+        cells = " | ".join(rate(s["successes"], n_fields) for s in (old, both["tree"], both["instructor"]))
+        rows.append(f"| {pattern} | {cells} | {ratios} |")
     last = HELD_OUT_SEED + n_fields - 1
     data = f"{work / 'examples.csv'} {work / 'dagger.csv'}"
     return (
