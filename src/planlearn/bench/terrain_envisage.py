@@ -31,7 +31,8 @@ from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.control.policies import drive_run
 from planlearn.terrain.learning.trees import TreeModel, load_model, model_from_json, model_to_json
-from planlearn.terrain.world.mapping import MapConfig, map_accuracy
+from planlearn.terrain.world.map_accuracy import map_accuracy
+from planlearn.terrain.world.mapping import MapConfig
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.sources import FieldSource, PatternMix, sources_from_seeds
 from planlearn.terrain.world.stepfield import FieldConfig

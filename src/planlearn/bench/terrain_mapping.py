@@ -20,12 +20,12 @@ import numpy as np
 
 from planlearn.terrain.control.instructor import Instructor
 from planlearn.terrain.control.policies import ActionSequence, drive_run
+from planlearn.terrain.world.map_accuracy import map_accuracy
 from planlearn.terrain.world.mapping import (
     Footprint,
     MapConfig,
     PoseNoise,
     TerrainMap,
-    map_accuracy,
     tracked_chassis_pose,
 )
 from planlearn.terrain.world.rover import Outcome, Rover, RoverConfig, RoverSnapshot

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -9,7 +11,9 @@ from planlearn.terrain.control.envisage import PRIORS, EnvisageConfig, EnvisageP
 from planlearn.terrain.control.policies import drive_run
 from planlearn.terrain.learning.trees import TreeModel
 from planlearn.terrain.world.rover import ACTION_NAMES, Rover
-from planlearn.terrain.world.stepfield import StepField
+from planlearn.terrain.world.stepfield import FieldConfig, StepField
+
+UNIT = FieldConfig().unit_m
 
 QUICK = EnvisageConfig(budget=3)  # a few expansions per decision: the tests are about what it reads and records
 
@@ -77,7 +81,15 @@ def test_the_model_fills_unseen_cells_by_the_assumption() -> None:
         model = policy.model_rover(rover)
         filled = model.field.heights_m[~known]
         top = float(np.nanmax(policy.map.heights_m))
-        assert np.all(filled == (top if expect is None else expect))
+        # capped where the imager's rays flew lower over a cell (the map's ceilings), the assumption elsewhere
+        cap = np.floor(policy.map.ceiling_m[~known] / UNIT + 1e-9) * UNIT
+        np.testing.assert_allclose(filled, np.minimum(top if expect is None else expect, np.maximum(cap, 0.0)))
+        if expect is None:
+            assert np.any(filled < top) and np.any(filled == top), "rays capped some unseen cells, not all"
+        policy = EnvisagePolicy(rover, EnvisageConfig(unknown=unknown, map=replace(EnvisageConfig().map, carve=False)))
+        policy.sense(rover)
+        uncapped = policy.model_rover(rover).field.heights_m[~known]
+        assert np.all(uncapped == (top if expect is None else expect))
         np.testing.assert_allclose(model.field.heights_m[known], policy.map.heights_m[known])
         assert model.pose() == rover.pose(), "the model starts in the world rover's state"
 

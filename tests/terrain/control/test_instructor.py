@@ -11,6 +11,7 @@ from planlearn.terrain.control.instructor import (
     heuristic_actions,
     raw_physics_s,
     replay,
+    survives,
 )
 from planlearn.terrain.world.rover import ACTION_NAMES, Rover
 from planlearn.terrain.world.stepfield import StepField, generate
@@ -97,3 +98,26 @@ def test_a_prior_is_simulated_first_and_a_right_one_saves_expansions(short_flat:
     assert guided.expanded < plain.expanded, "plain A* (weight 1) expands the ties that a right prior cuts"
     with pytest.raises(ValueError, match="prior_discount"):
         Instructor(cfg).search(short_flat, prior=spin_first, prior_discount=1.0)
+
+
+def test_survives_finds_a_surviving_continuation_and_leaves_the_rover_where_it_was(short_flat: Rover) -> None:
+    short_flat.reset()
+    before = short_flat.snapshot().sim.state.copy()
+    assert survives(short_flat, 2) == (True, 2)  # forward, then forward again
+    np.testing.assert_array_equal(short_flat.snapshot().sim.state, before)
+    assert survives(short_flat, 0) == (True, 0)  # nothing to survive
+    short_flat.place(0.1, short_flat.field.width_m / 2 + 0.6)  # far off the side: every action ends off it
+    assert survives(short_flat, 1) == (False, 8)
+
+
+def test_a_local_goal_counts_only_where_the_rover_can_go_on_from_it() -> None:
+    rover = Rover(StepField(np.zeros((6, 12))))
+    rover.place(0.3, rover.field.width_m / 2 + 0.6)  # past the local goal, but every action from here fails
+    start = rover.snapshot()
+    reached = Instructor(InstructorConfig(budget=5)).search(rover, start=start, goal_x_m=0.2)
+    assert reached.found and reached.actions == ()
+    looked = Instructor(InstructorConfig(budget=5, goal_lookahead=1)).search(rover, start=start, goal_x_m=0.2)
+    assert looked.status == "exhausted" and looked.expanded == 1
+    assert looked.simulated_actions == 8  # the lookahead's eight, all failing; the dead end then has no children
+    with pytest.raises(ValueError, match="goal_lookahead"):
+        InstructorConfig(goal_lookahead=-1)

@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
+from planlearn.terrain.world.map_accuracy import map_accuracy
 from planlearn.terrain.world.mapping import (
     Footprint,
     MapConfig,
     PoseNoise,
     TerrainMap,
-    map_accuracy,
     sense_into_map,
     tracked_chassis_pose,
 )

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from planlearn.terrain.control.identification import IdentifyConfig, PhysicsIdentifier
-from planlearn.terrain.control.instructor import Instructor, InstructorConfig
+from planlearn.terrain.control.instructor import Instructor, InstructorConfig, survives
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
 from planlearn.terrain.learning.sensing import sense
 from planlearn.terrain.learning.trees import TreeModel
@@ -59,6 +59,9 @@ class EnvisageConfig:
     # 24 held-out fields as many crossings as 40, at 2.8 expansions per decision against 5.4 and a p95 of 1.7 s
     # against 2.3 s (terrain-envisage-settings).
     budget: int = 20
+    # The local goal counts only from a state that survives this many more actions in the model (the dive's end
+    # too): InstructorConfig.goal_lookahead.
+    goal_lookahead: int = 1
     weight: float = 2.0  # the instructor's heuristic weight
     horizon_m: float = 1.0  # the local goal is at most this far ahead of the rover
     min_known_share: float = 0.5  # a row of the corridor ahead counts as mapped when this share of it is known
@@ -110,7 +113,7 @@ class EnvisageConfig:
 
     @property
     def instructor(self) -> InstructorConfig:
-        return InstructorConfig(budget=self.budget, weight=self.weight)
+        return InstructorConfig(budget=self.budget, weight=self.weight, goal_lookahead=self.goal_lookahead)
 
 
 def envisage_json(config: EnvisageConfig) -> dict[str, Any]:
@@ -180,7 +183,8 @@ class EnvisagePolicy:
         """Fuse one frame of the rover's imager into the map, placed with the tracked pose; the returns counted."""
         frame = self._imager.capture(self._rng)
         position, rot = tracked_chassis_pose(rover)
-        return self.map.integrate(frame.points_m @ rot.T + position)
+        origin = None if frame.origin_m is None else rot @ frame.origin_m + position
+        return self.map.integrate(frame.points_m @ rot.T + position, origin)
 
     def model_rover(self, rover: Rover) -> Rover:
         """A rover on the map's field (the nominal physics), in the world rover's current state."""
@@ -235,7 +239,7 @@ class EnvisagePolicy:
         if self._tree is None:
             return None, 0
         start, previous, actions = model.snapshot(), self.previous, []
-        reached = False
+        reached, looked = False, 0
         for _ in range(self.config.dive_actions):
             action = self._tree_action(model, previous)
             previous = model.pose()
@@ -244,10 +248,10 @@ class EnvisagePolicy:
             if outcome.failed:
                 break
             if outcome.success or outcome.pose.x_m >= goal_x:
-                reached = True
+                reached, looked = (True, 0) if outcome.success else survives(model, self.config.goal_lookahead)
                 break
         model.restore(start)
-        return (actions if reached else None), len(actions)
+        return (actions if reached else None), len(actions) + looked
 
     def _tree_action(self, rover: Rover, previous: Pose | None) -> str:
         """The tree's action in the rover's state (a model's: it senses the envisaged terrain as it would the

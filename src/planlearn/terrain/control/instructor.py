@@ -54,6 +54,15 @@ class InstructorConfig:
     # with weight 2 the exact remaining distance breaks ties towards the action that advances most, instead of
     # towards whichever action comes first in the list (which biased the labels to forward-left).
     whole_actions: bool = False
+    # A nearer local goal (a receding-horizon search) counts only from a state some sequence of this many further
+    # actions survives: a rover planning to its map's edge otherwise ends in states that every action fails from,
+    # nose down off a ridge's end (docs/terrain.md, "Envisaging"). 0: reaching it is enough. The field's goal line
+    # is never checked: the run ends there.
+    goal_lookahead: int = 0
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.goal_lookahead, int) and self.goal_lookahead >= 0):
+            raise ValueError(f"InstructorConfig.goal_lookahead must be a whole number ≥ 0, got {self.goal_lookahead!r}")
 
 
 # A prior over actions: the action a policy would take in the rover's current state, given the pose before the
@@ -129,6 +138,30 @@ def heuristic_actions(outcome: Outcome, goal_x_m: float, advance_m: float, whole
     return float(math.ceil(h - 1e-9)) if whole else h
 
 
+def survives(rover: Rover, depth: int, order: tuple[str, ...] = SEARCH_ORDER) -> tuple[bool, int]:
+    """Whether some sequence of ``depth`` actions from the rover's current state ends without failing, and the
+    actions simulated to know (depth-first, ``order`` first: one per level when the first survives); the rover is
+    left where it was. A success (the goal line) survives whatever would follow."""
+    if depth <= 0:
+        return True, 0
+    snap, simulated = rover.snapshot(), 0
+    try:
+        for name in order:
+            rover.restore(snap)
+            outcome = rover.apply(name)
+            simulated += 1
+            if outcome.success:
+                return True, simulated
+            if not outcome.failed:
+                ok, more = survives(rover, depth - 1, order)
+                simulated += more
+                if ok:
+                    return True, simulated
+        return False, simulated
+    finally:
+        rover.restore(snap)
+
+
 class Instructor:
     """A* over action sequences on one rover's field. ``search()`` starts at the rover's start or a snapshot."""
 
@@ -170,6 +203,7 @@ class Instructor:
         yaw_cell = math.radians(cfg.cell_yaw_deg)
         stats: _SearchStats = {"actions": 0, "steps": 0, "max_adv": 0.0, "merged": 0}
         cells: set[tuple[int, int, int]] = set()
+        dead_ends: set[int] = set()  # nodes at the local goal that failed the lookahead: not expanded
         pruned: Counter[str] = Counter()
         physics: list[PhysicsRecord] = []
 
@@ -185,6 +219,8 @@ class Instructor:
             return liked, (liked, *(a for a in SEARCH_ORDER if a != liked))
 
         def successors(node: _Node) -> Iterator[tuple[str, _Node, float]]:
+            if id(node) in dead_ends:
+                return  # the lookahead found that every continuation fails
             x0 = node.outcome.pose.x_m
             liked, names = order(node)
             for name in names:
@@ -213,6 +249,13 @@ class Instructor:
             # A nearer local goal (a receding-horizon search) is reached by position; the field's line never is.
             local = goal_x_m is not None and goal_x_m < rover.goal_x_m
             reached = local and node.outcome.pose.x_m >= goal_x and not node.outcome.done
+            if reached and cfg.goal_lookahead > 0:
+                rover.restore(node.snap)
+                ok, simulated = survives(rover, cfg.goal_lookahead)
+                stats["actions"] += simulated
+                if not ok:
+                    dead_ends.add(id(node))
+                    return False
             return node.outcome.success or reached
 
         cells.add(key(root))

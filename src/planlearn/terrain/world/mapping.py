@@ -20,10 +20,14 @@ How a frame is fused (:meth:`TerrainMap.integrate`):
    median. A cell with ``min_returns`` returns is known; its height is snapped to ``unit_m`` if given, never below
    the floor; an unknown cell's is NaN, and :meth:`TerrainMap.to_field` fills it by a documented assumption.
 
+4. **Ceilings.** Given the imager's position, every ray also caps the cells it flew over on its way to its return
+   (:mod:`~planlearn.terrain.world.carving`): :meth:`TerrainMap.to_field` never fills an unknown cell above it. A
+   ridge's far side, which the imager cannot see, is bounded by the rays that grazed the crest towards the floor.
+
 :class:`TerrainMap` is a **mutable accumulator** (``copy()`` branches it); its properties return fresh read-only
 arrays. :func:`sense_into_map` takes a frame from a :class:`Rover` and places it with the *tracked* pose
-(:func:`tracked_chassis_pose`). :func:`map_accuracy` is the only place a map meets the true field. Measured
-choices: ``planlearn.bench.terrain_mapping`` and docs/terrain.md, "Mapping".
+(:func:`tracked_chassis_pose`). :mod:`~planlearn.terrain.world.map_accuracy` is the only place a map meets the true
+field. Measured choices: ``planlearn.bench.terrain_mapping`` and docs/terrain.md, "Mapping".
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.terrain.world.carving import ray_ceilings
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, FieldLimits, StepField
 
@@ -94,6 +99,7 @@ class MapConfig:
     min_returns: int = 2  # returns a cell needs to be known
     outlier_m: float = 0.03  # "max" only: returns farther than this from the cell's median are dropped first
     unit_m: float | None = None  # the height unit known cells are snapped to (None: not snapped)
+    carve: bool = True  # rays given with their origin cap unknown cells at the heights they flew over
 
     def __post_init__(self) -> None:
         if self.estimator not in ESTIMATORS:
@@ -131,6 +137,7 @@ class TerrainMap:
         self._z: list[np.ndarray | None] = [None] * n  # every counted return's height, per cell (row-major)
         self._estimate = np.full(n, np.nan)  # the estimator's value per cell with any return
         self._count = np.zeros(n, dtype=np.int64)
+        self._ceiling = np.full(n, np.inf)  # the least height a ray flew over per cell (carving.py)
         self.frames = 0  # integrate() calls
 
     def copy(self) -> TerrainMap:
@@ -139,16 +146,21 @@ class TerrainMap:
         out._z = list(self._z)  # the arrays are never written in place: sharing them is safe
         out._estimate = self._estimate.copy()
         out._count = self._count.copy()
+        out._ceiling = self._ceiling.copy()
         out.frames = self.frames
         return out
 
     # ---- fusing ----------------------------------------------------------------------------------------------
-    def integrate(self, points_world: np.ndarray) -> int:
+    def integrate(self, points_world: np.ndarray, origin_world: np.ndarray | None = None) -> int:
         """Fuse one frame's world-frame points ``(n, 3)``; the number of returns that counted (on the field and
-        clear of the edge margin). Non-finite points are dropped."""
+        clear of the edge margin). Non-finite points are dropped. With the imager's position ``origin_world``, the
+        rays also lower the ceilings of the cells they flew over (:mod:`~planlearn.terrain.world.carving`)."""
         fp, cfg = self.footprint, self.config
         pts = np.asarray(points_world, dtype=np.float64).reshape(-1, 3)
         self.frames += 1
+        if origin_world is not None and cfg.carve:
+            cells, z = ray_ceilings(pts, origin_world, fp.shape, fp.post_width_m)
+            np.minimum.at(self._ceiling, cells, z)
         w = fp.post_width_m
         with np.errstate(over="ignore", invalid="ignore"):
             pts = pts[np.isfinite(pts).all(axis=1)]
@@ -212,6 +224,11 @@ class TerrainMap:
         return _frozen(np.where(known, _snap(np.where(known, raw, 0.0), self.config.unit_m), np.nan))
 
     @property
+    def ceiling_m(self) -> np.ndarray:
+        """``(rows, cols)``: the least height (plus the tolerance) a ray flew over each cell at; inf where none did."""
+        return _frozen(self._ceiling.reshape(self.shape).copy())
+
+    @property
     def known_share(self) -> float:
         """Share of the field's posts that are known."""
         return float((self._count >= self.config.min_returns).mean())
@@ -225,7 +242,8 @@ class TerrainMap:
         - ``"neighbours"``: the tallest of its known 8-neighbours — a cell is mostly unseen because a taller
           neighbour shadows it, so this errs on the tall side — and 0 where no neighbour is known.
 
-        Heights above the footprint's ``FieldLimits.max_height_m`` are clipped to it.
+        Every fill is capped by the cell's ceiling (snapped down to the unit): a ray flew over it there. Heights above
+        the footprint's ``FieldLimits.max_height_m`` are clipped to it.
         """
         if unknown not in UNKNOWN_FILLS:
             raise ValueError(f"unknown-cell assumption {unknown!r}; known: {', '.join(UNKNOWN_FILLS)}")
@@ -244,6 +262,10 @@ class TerrainMap:
             heights[~known] = np.where(np.isfinite(around), around, 0.0)[~known]
         else:
             heights[~known] = 0.0
+        ceiling = self.ceiling_m
+        if self.config.unit_m is not None:  # a post under a ray is at most the whole unit below the ray's height
+            ceiling = np.floor(ceiling / self.config.unit_m + 1e-9) * self.config.unit_m
+        heights[~known] = np.minimum(heights, np.maximum(ceiling, 0.0))[~known]
         fp = self.footprint
         heights = np.minimum(heights, fp.limits.max_height_m)
         return StepField(heights, fp.post_width_m, fp.limits)
@@ -343,53 +365,5 @@ def sense_into_map(
     counted. Reads nothing of the field's heights."""
     frame = rover.range_image(rng)
     position, rot = tracked_chassis_pose(rover, rng, pose_noise)
-    return tmap.integrate(frame.points_m @ rot.T + position)
-
-
-# ---- measuring against the truth (the only place a map meets the true field) -----------------------------------
-@dataclass(frozen=True)
-class MapAccuracy:
-    """How a map's known cells compare with the true field's posts."""
-
-    cells: int  # posts in the field
-    seen: int  # known cells
-    within: int  # known cells whose height is within half a unit of the true post
-    too_high: int  # known cells more than half a unit above the true post (e.g. raised by a neighbour's face)
-    too_low: int  # and below it
-    max_abs_error_m: float  # over the known cells (NaN when none is)
-    unit_m: float
-
-    @property
-    def seen_share(self) -> float:
-        return self.seen / self.cells
-
-    @property
-    def within_share(self) -> float:
-        """Of the seen posts, the share within half a height unit (NaN when none was seen)."""
-        return self.within / self.seen if self.seen else math.nan
-
-
-def map_accuracy(tmap: TerrainMap, truth: StepField, unit_m: float) -> MapAccuracy:
-    """The map's known heights (snapped if it was told the unit) against the true field's, within ``unit_m / 2``."""
-    if not (_finite(unit_m) and unit_m > 0):
-        raise ValueError(f"the height unit must be a finite number > 0 (metres), got {unit_m!r}")
-    fp = tmap.footprint
-    if (truth.rows, truth.cols, truth.post_width_m) != (fp.rows, fp.cols, fp.post_width_m):
-        raise ValueError(
-            f"the map is of {tmap.footprint.rows} × {tmap.footprint.cols} posts of {tmap.footprint.post_width_m:g} m, "
-            f"the field {truth.rows} × {truth.cols} of {truth.post_width_m:g} m"
-        )
-    est = tmap.heights_m
-    known = np.isfinite(est)
-    signed = est[known] - truth.heights_m[known]
-    err = np.abs(signed)
-    tolerance = unit_m / 2 + 1e-9
-    return MapAccuracy(
-        cells=int(est.size),
-        seen=int(known.sum()),
-        within=int((err <= tolerance).sum()),
-        too_high=int((signed > tolerance).sum()),
-        too_low=int((signed < -tolerance).sum()),
-        max_abs_error_m=float(err.max()) if err.size else math.nan,
-        unit_m=float(unit_m),
-    )
+    origin = None if frame.origin_m is None else rot @ frame.origin_m + position
+    return tmap.integrate(frame.points_m @ rot.T + position, origin)

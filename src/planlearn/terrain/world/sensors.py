@@ -56,9 +56,11 @@ class RangeImage:
     range_m: np.ndarray  # (height_px, width_px)
     points_m: np.ndarray  # (n, 3) robot-frame x forward, y left, z up, row-major order of the valid pixels
     valid: np.ndarray  # (height_px, width_px) bool
+    # The imager's own position in the same robot frame (where every ray began); None for frames made elsewhere.
+    origin_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for array in (self.range_m, self.points_m, self.valid):
+        for array in (self.range_m, self.points_m, self.valid, *(() if self.origin_m is None else (self.origin_m,))):
             array.setflags(write=False)
 
 
@@ -120,7 +122,8 @@ class RangeImager:
         body_rot = data.xmat[self._frame_body].reshape(3, 3)
         points = (world - body_pos) @ body_rot  # row vectors: R^T (p - x)
         shape = (cfg.height_px, cfg.width_px)
-        return RangeImage(np.where(valid, dist, np.nan).reshape(shape), points, valid.reshape(shape))
+        origin_robot = (origin - body_pos) @ body_rot
+        return RangeImage(np.where(valid, dist, np.nan).reshape(shape), points, valid.reshape(shape), origin_robot)
 
 
 # ---- attitude ------------------------------------------------------------------------------------------------
