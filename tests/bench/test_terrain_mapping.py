@@ -16,4 +16,6 @@ def test_the_section_reports_each_variant() -> None:
     text = report(patterns=("random",), seeds=(7000,))
     assert "| random | median, margin 2 cm, ≥ 2 returns (default) |" in text
     assert "| random | default, 4 frames per action |" in text
+    assert "| random | default, no ceilings (rays do not cap unseen cells) |" in text
+    assert "unseen, filled within ½ unit" in text
     assert "terrain-mapping" in registry.SECTIONS

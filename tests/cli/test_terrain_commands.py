@@ -111,13 +111,14 @@ def test_evaluate_takes_the_envisaging_rovers_settings_and_records_them(tmp_path
     argv = ["terrain", "evaluate", "--fields", field, "--controllers", "envisage", "--workers", "1", "--quiet",
             "--envisage-budget", "2", "--envisage-deadline-s", "30", "--envisage-unknown", "floor",
             "--envisage-prior", "none", "--envisage-act-k", "2", "--no-envisage-identify", "--json", str(out),
-            "--no-plots"]  # fmt: skip
+            "--envisage-goal-lookahead", "0", "--no-envisage-carve", "--no-plots"]  # fmt: skip
     assert run(argv) == 0
     result = json.loads(out.read_text())
     settings = result["envisage"]
     assert (settings["budget"], settings["deadline_s"], settings["unknown"], settings["prior"], settings["act_k"]) == (
         2, 30.0, "floor", "none", 2)  # fmt: skip
     assert settings["identify"] is None
+    assert settings["goal_lookahead"] == 0 and settings["map"]["carve"] is False
     (run_,) = [f["controllers"]["envisage"] for f in result["fields"]]
     assert run_["decisions"] >= 1 and max(run_["expanded"]) <= 2, "the budget reached the rover"
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from planlearn.terrain.control.instructor import Instructor
 from planlearn.terrain.control.policies import ActionSequence, drive_run
-from planlearn.terrain.world.map_accuracy import map_accuracy
+from planlearn.terrain.world.map_accuracy import fill_accuracy, map_accuracy
 from planlearn.terrain.world.mapping import (
     Footprint,
     MapConfig,
@@ -58,6 +58,7 @@ def _variants(unit_m: float) -> tuple[Variant, ...]:
         Variant("median, margin 2 cm, ≥ 3 returns", replace(base, min_returns=3)),
         Variant(f"default, {SUBFRAMES} frames per action", base, SUBFRAMES),
         Variant("default, pose noise (5 mm, 0.5°, 0.5° sd)", base, 1, True),
+        Variant("default, no ceilings (rays do not cap unseen cells)", replace(base, carve=False)),
     )
 
 
@@ -70,17 +71,21 @@ class Frames:
 
     exact: tuple[np.ndarray, ...]
     noisy_pose: tuple[np.ndarray, ...]
+    origins: tuple[np.ndarray, ...]  # the imager's world position per frame (exact; the noisy pose's beside it)
+    noisy_origins: tuple[np.ndarray, ...]
     at_action_end: tuple[bool, ...]
     sense_ms: tuple[float, ...]  # capture + placement of each end-of-action frame
     actions: int
     success: bool
 
 
-def _world(rover: Rover, rng: np.random.Generator, pose_rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def _world(rover: Rover, rng: np.random.Generator, pose_rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """The frame's points and the imager's position in the world: with the tracked pose, then with pose noise."""
     frame = rover.range_image(rng)
+    origin = np.zeros(3) if frame.origin_m is None else frame.origin_m
     pos, rot = tracked_chassis_pose(rover)
     npos, nrot = tracked_chassis_pose(rover, pose_rng, POSE_NOISE)
-    return frame.points_m @ rot.T + pos, frame.points_m @ nrot.T + npos
+    return frame.points_m @ rot.T + pos, frame.points_m @ nrot.T + npos, rot @ origin + pos, nrot @ origin + npos
 
 
 def record_frames(pattern: str, seed: int, subframes: int = SUBFRAMES) -> Frames:
@@ -95,16 +100,20 @@ def record_frames(pattern: str, seed: int, subframes: int = SUBFRAMES) -> Frames
     pose_rng = np.random.default_rng([seed, 2])
     exact: list[np.ndarray] = []
     noisy: list[np.ndarray] = []
+    origins: list[np.ndarray] = []
+    noisy_origins: list[np.ndarray] = []
     ends: list[bool] = []
     sense_ms: list[float] = []
 
     def keep(r: Rover, end: bool) -> None:
         t0 = time.perf_counter()
-        a, b = _world(r, rng, pose_rng)
+        a, b, o, no = _world(r, rng, pose_rng)
         if end:
             sense_ms.append(1e3 * (time.perf_counter() - t0))
         exact.append(a)
         noisy.append(b)
+        origins.append(o)
+        noisy_origins.append(no)
         ends.append(end)
 
     def on_action(before: RoverSnapshot, action: str, outcome: Outcome) -> None:
@@ -122,7 +131,8 @@ def record_frames(pattern: str, seed: int, subframes: int = SUBFRAMES) -> Frames
     start = rover.reset()
     keep(rover, True)
     run = drive_run(rover, ActionSequence(actions), start, on_action=on_action)
-    return Frames(tuple(exact), tuple(noisy), tuple(ends), tuple(sense_ms), len(run.actions), run.final.success)
+    return Frames(tuple(exact), tuple(noisy), tuple(origins), tuple(noisy_origins), tuple(ends), tuple(sense_ms),
+                  len(run.actions), run.final.success)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -136,6 +146,39 @@ class Row:
     too_low: int
     update_ms_mean: float
     update_ms_p95: float
+    # the posts never seen, as the envisaging rover's model fills them (tallest known neighbour, capped by the
+    # ceilings when the map has them), against the truth: within half a unit, too high, too low (over all fields)
+    unseen_within: int = 0
+    unseen_high: int = 0
+    unseen_low: int = 0
+
+
+def _row(variant: Variant, pattern: str, records: Sequence[tuple[int, Frames]], unit_m: float) -> Row:
+    """One map configuration fed every run's frames: its accuracy over the seen posts and the unseen ones."""
+    seen, within, high, low, worst, times, shares = 0, 0, 0, 0, 1.0, [], []
+    unseen = np.zeros(3, dtype=np.int64)
+    for seed, frames in records:
+        field = generate(pattern, seed, FieldConfig())
+        tmap = TerrainMap(Footprint.of(field), variant.config)
+        points = frames.noisy_pose if variant.pose_noise else frames.exact
+        origins = frames.noisy_origins if variant.pose_noise else frames.origins
+        for pts, origin, end in zip(points, origins, frames.at_action_end, strict=True):
+            if not end and variant.frames_per_action == 1:
+                continue
+            t0 = time.perf_counter()
+            tmap.integrate(pts, origin)
+            times.append(1e3 * (time.perf_counter() - t0))
+        acc = map_accuracy(tmap, field, unit_m)
+        seen, within, high, low = seen + acc.seen, within + acc.within, high + acc.too_high, low + acc.too_low
+        shares.append(acc.seen_share)
+        if acc.seen:
+            worst = min(worst, acc.within_share)
+        fill = fill_accuracy(tmap, field, unit_m)
+        unseen += (fill.within, fill.too_high, fill.too_low)
+    return Row(
+        variant.label, pattern, float(np.mean(shares)), within / seen if seen else float("nan"), worst, high, low,
+        float(np.mean(times)), float(np.percentile(times, 95)), *(int(v) for v in unseen),
+    )  # fmt: skip
 
 
 def measure(
@@ -153,41 +196,13 @@ def measure(
         crossed = sum(f.success for _, f in records)
         actions = sum(f.actions for _, f in records)
         runs[pattern] = f"{crossed}/{len(records)} crossed, {actions} actions"
-        for variant in variants:
-            seen, within, high, low, worst, times = 0, 0, 0, 0, 1.0, []
-            shares = []
-            for seed, frames in records:
-                field = generate(pattern, seed, FieldConfig())
-                tmap = TerrainMap(Footprint.of(field), variant.config)
-                points = frames.noisy_pose if variant.pose_noise else frames.exact
-                for pts, end in zip(points, frames.at_action_end, strict=True):
-                    if not end and variant.frames_per_action == 1:
-                        continue
-                    t0 = time.perf_counter()
-                    tmap.integrate(pts)
-                    times.append(1e3 * (time.perf_counter() - t0))
-                acc = map_accuracy(tmap, field, unit_m)
-                seen += acc.seen
-                within += acc.within
-                high += acc.too_high
-                low += acc.too_low
-                shares.append(acc.seen_share)
-                if acc.seen:
-                    worst = min(worst, acc.within_share)
-            rows.append(
-                Row(
-                    variant.label,
-                    pattern,
-                    float(np.mean(shares)),
-                    within / seen if seen else float("nan"),
-                    worst,
-                    high,
-                    low,
-                    float(np.mean(times)),
-                    float(np.percentile(times, 95)),
-                )
-            )
+        rows += [_row(variant, pattern, records, unit_m) for variant in variants]
     return rows, sense, runs
+
+
+def _share(count: int, row: Row) -> str:
+    total = count + row.unseen_high + row.unseen_low
+    return f"{100 * count / total:.1f} %" if total else "—"
 
 
 def report(patterns: Sequence[str] = PATTERNS, seeds: Sequence[int] = SEEDS) -> str:
@@ -197,7 +212,7 @@ def report(patterns: Sequence[str] = PATTERNS, seeds: Sequence[int] = SEEDS) -> 
     table = "\n".join(
         f"| {r.pattern} | {r.label} | {100 * r.seen_share:.1f} % | {100 * r.within_share:.1f} % | "
         f"{100 * r.worst_within_share:.1f} % | {r.too_high} / {r.too_low} | {r.update_ms_mean:.2f} | "
-        f"{r.update_ms_p95:.2f} |"
+        f"{r.update_ms_p95:.2f} | {_share(r.unseen_within, r)} | {r.unseen_high} / {r.unseen_low} |"
         for r in rows
     )
     seeds_text = f"{seeds[0]}–{seeds[-1]}" if len(seeds) > 1 else f"{seeds[0]}"
@@ -211,10 +226,13 @@ def report(patterns: Sequence[str] = PATTERNS, seeds: Sequence[int] = SEEDS) -> 
         f"(SR-3000-like), a frame at the start and after each action ({runs_text}). Seen: known posts / all posts "
         "(mean over fields). Within ½ unit: of the seen posts, those whose height (snapped to 5 cm) is the true one, "
         "pooled over the fields, and the worst field; too high / low: seen posts off by more than half a unit, "
-        "over all fields. Update: one `TerrainMap.integrate` of one frame; taking the "
+        "over all fields. Unseen: the posts never seen, filled as envisage's model fills them (the tallest known "
+        "neighbour, capped by the map's ceilings where it has them), against the truth. "
+        "Update: one `TerrainMap.integrate` of one frame (its ceilings included); taking the "
         f"frame and placing it with the tracked pose cost {sense_text} more per frame.\n\n"
-        "| pattern | map | seen | within ½ unit | worst field | too high / low | update ms (mean) | update ms (p95) |\n"
-        "|---|---|---|---|---|---|---|---|\n"
+        "| pattern | map | seen | within ½ unit | worst field | too high / low | update ms (mean) | update ms (p95) | "
+        "unseen, filled within ½ unit | unseen too high / low |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n"
         f"{table}\n\n"
         f"Wall time {wall:.0f} s on one process."
     )

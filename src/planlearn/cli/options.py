@@ -200,6 +200,11 @@ def add_envisage_options(p: argparse.ArgumentParser) -> None:
                    help=f"how the tree (--model) guides the search (default {_ENVISAGE.prior})")  # fmt: skip
     g.add_argument("--envisage-act-k", type=positive_int, default=_ENVISAGE.act_k, metavar="K",
                    help=f"actions of each plan driven before planning again (default {_ENVISAGE.act_k})")  # fmt: skip
+    g.add_argument("--envisage-goal-lookahead", type=non_negative_int, default=_ENVISAGE.goal_lookahead, metavar="N",
+                   help="a local goal counts only where some N further actions survive in the model (default "
+                        f"{_ENVISAGE.goal_lookahead}; 0: reaching it is enough)")  # fmt: skip
+    g.add_argument("--envisage-carve", action=argparse.BooleanOptionalAction, default=_ENVISAGE.map.carve,
+                   help="cap the model's unseen cells at the heights the imager's rays flew over them")  # fmt: skip
     g.add_argument("--envisage-identify", action=argparse.BooleanOptionalAction,
                    default=_ENVISAGE.identify is not None,
                    help="learn the world's friction and mass from the rover's motion and plan with them")  # fmt: skip
@@ -210,6 +215,7 @@ def envisage_config(args: argparse.Namespace) -> EnvisageConfig:
     return replace(
         _ENVISAGE, budget=args.envisage_budget, deadline_s=args.envisage_deadline_s, horizon_m=args.envisage_horizon_m,
         unknown=args.envisage_unknown, prior=args.envisage_prior, act_k=args.envisage_act_k, identify=identify,
+        goal_lookahead=args.envisage_goal_lookahead, map=replace(_ENVISAGE.map, carve=args.envisage_carve),
     )  # fmt: skip
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from planlearn.terrain.world.mapping import TerrainMap
 from planlearn.terrain.world.stepfield import StepField
 
-__all__ = ["MapAccuracy", "map_accuracy"]
+__all__ = ["FillAccuracy", "MapAccuracy", "fill_accuracy", "map_accuracy"]
 
 
 @dataclass(frozen=True)
@@ -60,4 +60,28 @@ def map_accuracy(tmap: TerrainMap, truth: StepField, unit_m: float) -> MapAccura
         too_low=int((signed < -tolerance).sum()),
         max_abs_error_m=float(err.max()) if err.size else math.nan,
         unit_m=float(unit_m),
+    )
+
+
+@dataclass(frozen=True)
+class FillAccuracy:
+    """How a map's *unknown* cells, as ``TerrainMap.to_field`` fills them, compare with the true posts."""
+
+    unseen: int  # unknown cells
+    within: int  # filled within half a unit of the true post
+    too_high: int
+    too_low: int
+
+
+def fill_accuracy(tmap: TerrainMap, truth: StepField, unit_m: float, unknown: str = "neighbours") -> FillAccuracy:
+    """The unknown cells of the map filled by the ``unknown`` assumption (and the map's ceilings) against the truth."""
+    map_accuracy(tmap, truth, unit_m)  # the same checks of the unit and the grid
+    unseen = ~tmap.known
+    signed = tmap.to_field(unknown).heights_m[unseen] - truth.heights_m[unseen]
+    tolerance = unit_m / 2 + 1e-9
+    return FillAccuracy(
+        unseen=int(unseen.sum()),
+        within=int((np.abs(signed) <= tolerance).sum()),
+        too_high=int((signed > tolerance).sum()),
+        too_low=int((signed < -tolerance).sum()),
     )
