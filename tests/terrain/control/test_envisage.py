@@ -105,6 +105,13 @@ def test_the_local_goal_is_where_the_map_ends_within_the_horizon() -> None:
     near = EnvisagePolicy(rover, EnvisageConfig(horizon_m=0.2))
     near.sense(rover)
     assert near.goal_x_m(rover) == pytest.approx(start.pose.x_m + 0.2)
+    # every row mapped: the floor beyond the field is known, so the goal is the field's goal line (within the horizon)
+    whole = EnvisagePolicy(rover, EnvisageConfig(horizon_m=5.0))
+    fp, w = whole.footprint, rover.field.post_width_m
+    centres = [((r + 0.5) * w, (c + 0.5) * w - fp.width_m / 2, 0.0) for r in range(fp.rows) for c in range(fp.cols)]
+    whole.map.integrate(np.repeat(np.array(centres), whole.config.map.min_returns, axis=0))
+    assert whole.map.known.all() and whole.goal_x_m(rover) == pytest.approx(rover.goal_x_m)
+    assert rover.goal_x_m > rover.field.length_m + w  # beyond the last row and a post more
 
 
 def test_a_tree_prior_dives_first_or_orders_the_search(small_tree: TreeModel) -> None:

@@ -198,7 +198,8 @@ class EnvisagePolicy:
         return model
 
     def goal_x_m(self, rover: Rover) -> float:
-        """The farthest x ahead the map supports: the far edge of the last mapped row of the corridor ahead."""
+        """The farthest x ahead the map supports: the far edge of the last mapped row of the corridor ahead, or the
+        field's goal line once every row ahead is mapped; at most ``horizon_m`` ahead."""
         cfg, fp = self.config, self.footprint
         pose = rover.pose()
         w = fp.post_width_m
@@ -210,7 +211,10 @@ class EnvisagePolicy:
         row = max(0, math.floor(pose.x_m / w))
         while row < fp.rows and mapped[row]:
             row += 1
-        return min(max(row * w, pose.x_m + w), pose.x_m + cfg.horizon_m, rover.goal_x_m)
+        # Every row ahead mapped: beyond the field is the surveyed floor, so the map supports the goal line (a goal
+        # one post past the rover instead crept ahead of it, and the rover wandered off the side short of the line).
+        mapped_x = rover.goal_x_m if row >= fp.rows else max(row * w, pose.x_m + w)
+        return min(mapped_x, pose.x_m + cfg.horizon_m, rover.goal_x_m)
 
     def _plan(self, rover: Rover, t0: float) -> tuple[list[str], Decision]:
         """The path to act on (empty: none survives in the model) and what finding it cost (``t0``: when the
