@@ -128,6 +128,7 @@ def test_a_tree_prior_dives_first_or_orders_the_search(small_tree: TreeModel) ->
     [
         ({"budget": 0}, "budget"),
         ({"act_k": 0}, "act_k"),
+        ({"goal_lookahead": -1}, "goal_lookahead"),
         ({"unknown": "guess"}, "unknown"),
         ({"prior": "oracle"}, "prior"),
         ({"horizon_m": float("nan")}, "horizon_m"),

@@ -60,7 +60,8 @@ class EnvisageConfig:
     # against 2.3 s (terrain-envisage-settings).
     budget: int = 20
     # The local goal counts only from a state that survives this many more actions in the model (the dive's end
-    # too): InstructorConfig.goal_lookahead.
+    # too): InstructorConfig.goal_lookahead. 1: on 30 development varied hills (seeds 5020-) 25 crossings against 22
+    # without, 2 the same 25 (docs/terrain.md, "Diagonal hills").
     goal_lookahead: int = 1
     weight: float = 2.0  # the instructor's heuristic weight
     horizon_m: float = 1.0  # the local goal is at most this far ahead of the rover
@@ -92,6 +93,8 @@ class EnvisageConfig:
     def __post_init__(self) -> None:
         if not (isinstance(self.budget, int) and self.budget >= 1):
             raise ValueError(f"EnvisageConfig.budget must be a whole number ≥ 1, got {self.budget!r}")
+        if not (isinstance(self.goal_lookahead, int) and self.goal_lookahead >= 0):
+            raise ValueError(f"EnvisageConfig.goal_lookahead must be a whole number ≥ 0, got {self.goal_lookahead!r}")
         if not (isinstance(self.act_k, int) and self.act_k >= 1):
             raise ValueError(f"EnvisageConfig.act_k must be a whole number ≥ 1, got {self.act_k!r}")
         if self.prior not in PRIORS:

@@ -56,7 +56,7 @@ class InstructorConfig:
     whole_actions: bool = False
     # A nearer local goal (a receding-horizon search) counts only from a state some sequence of this many further
     # actions survives: a rover planning to its map's edge otherwise ends in states that every action fails from,
-    # nose down off a ridge's end (docs/terrain.md, "Envisaging"). 0: reaching it is enough. The field's goal line
+    # nose down off a ridge's end (docs/terrain.md, "Diagonal hills"). 0: reaching it is enough. The field's goal line
     # is never checked: the run ends there.
     goal_lookahead: int = 0
 
