@@ -101,6 +101,20 @@ def test_a_failed_astar_keeps_the_path_to_the_node_nearest_the_goal():
     assert found.found and found.partial_actions == ()
 
 
+def test_a_partial_rank_chooses_where_a_failed_search_stops_without_changing_the_search():
+    start, goal = _cells("S"), _cells("G")
+
+    def manhattan(c):
+        return abs(c[0] - goal[0]) + abs(c[1] - goal[1])
+
+    plain = astar(start, _grid_successors, manhattan, lambda c: c == goal, budget=6)
+    assert plain.partial_path[-1] == (5, 1)  # down the left column, then along the bottom row: least h
+    off_edge = astar(start, _grid_successors, manhattan, lambda c: c == goal, budget=6,
+                     partial_rank=lambda c, h: h + (100.0 if c[0] == 5 else 0.0))  # fmt: skip
+    assert off_edge.expanded == plain.expanded and off_edge.status == plain.status  # the same search
+    assert off_edge.partial_path[-1] == (4, 1)  # the nearest generated cell off the bottom row
+
+
 # ---- loop search ------------------------------------------------------------------------------------
 
 

@@ -83,17 +83,20 @@ def astar(
     key: Callable[[S], Hashable] = _identity,
     budget: int = 1_000_000,
     stop: Callable[[], bool] | None = None,
+    partial_rank: Callable[[S, float], float] | None = None,
 ) -> AStarResult[S, A]:
     """A* from ``start``; at most ``budget`` expansions, and none once ``stop()`` is true (asked before each
     expansion). Ties on f prefer the deeper node (smaller h). Without a goal, the result keeps the path to the
-    generated node of least h (``partial_actions``)."""
+    generated node of least h (``partial_actions``), or of least ``partial_rank(state, h)`` when given (an anytime
+    caller's own idea of the best place to stop short of the goal); the search itself is unchanged."""
     counter = itertools.count()
     root: SearchNode[S, A] = SearchNode(start, None, None, 0.0)
     h0 = heuristic(start)
+    rank = partial_rank or (lambda _state, h: h)
     frontier: list[tuple[float, float, int, SearchNode[S, A]]] = [(h0, h0, next(counter), root)]
     best_g: dict[Hashable, float] = {key(start): 0.0}
     expanded = 0
-    nearest: tuple[float, float, SearchNode[S, A]] = (h0, 0.0, root)
+    nearest: tuple[float, float, SearchNode[S, A]] = (rank(start, h0), 0.0, root)
 
     def failed(status: Literal["exhausted", "budget", "stopped"]) -> AStarResult[S, A]:
         return AStarResult(status, (), (), float("inf"), expanded, *nearest[2].extract())
@@ -119,8 +122,9 @@ def astar(
                 h = heuristic(nxt)
                 child = SearchNode(nxt, node, action, g)
                 heapq.heappush(frontier, (g + h, h, next(counter), child))
-                if (h, g) < nearest[:2]:
-                    nearest = (h, g, child)
+                r = rank(nxt, h)
+                if (r, g) < nearest[:2]:
+                    nearest = (r, g, child)
     return failed("exhausted")
 
 

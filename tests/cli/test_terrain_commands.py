@@ -111,7 +111,8 @@ def test_evaluate_takes_the_envisaging_rovers_settings_and_records_them(tmp_path
     argv = ["terrain", "evaluate", "--fields", field, "--controllers", "envisage", "--workers", "1", "--quiet",
             "--envisage-budget", "2", "--envisage-deadline-s", "30", "--envisage-unknown", "floor",
             "--envisage-prior", "none", "--envisage-act-k", "2", "--no-envisage-identify", "--json", str(out),
-            "--envisage-goal-lookahead", "0", "--no-envisage-carve", "--no-plots"]  # fmt: skip
+            "--envisage-goal-lookahead", "0", "--no-envisage-carve", "--envisage-partial-side-margin-m", "0.1",
+            "--no-plots"]  # fmt: skip
     assert run(argv) == 0
     result = json.loads(out.read_text())
     settings = result["envisage"]
@@ -119,6 +120,7 @@ def test_evaluate_takes_the_envisaging_rovers_settings_and_records_them(tmp_path
         2, 30.0, "floor", "none", 2)  # fmt: skip
     assert settings["identify"] is None
     assert settings["goal_lookahead"] == 0 and settings["map"]["carve"] is False
+    assert settings["partial_side_margin_m"] == 0.1
     (run_,) = [f["controllers"]["envisage"] for f in result["fields"]]
     assert run_["decisions"] >= 1 and max(run_["expanded"]) <= 2, "the budget reached the rover"
 

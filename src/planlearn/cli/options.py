@@ -203,6 +203,9 @@ def add_envisage_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--envisage-goal-lookahead", type=non_negative_int, default=_ENVISAGE.goal_lookahead, metavar="N",
                    help="a local goal counts only where some N further actions survive in the model (default "
                         f"{_ENVISAGE.goal_lookahead}; 0: reaching it is enough)")  # fmt: skip
+    g.add_argument("--envisage-partial-side-margin-m", type=non_negative_float, default=_ENVISAGE.partial_side_margin_m,
+                   metavar="M", help="a budget-exhausted search's anytime path stops M inside the sides if it can "
+                                     f"(default {_ENVISAGE.partial_side_margin_m:g}: anywhere)")  # fmt: skip
     g.add_argument("--envisage-carve", action=argparse.BooleanOptionalAction, default=_ENVISAGE.map.carve,
                    help="cap the model's unseen cells at the heights the imager's rays flew over them")  # fmt: skip
     g.add_argument("--envisage-identify", action=argparse.BooleanOptionalAction,
@@ -216,6 +219,7 @@ def envisage_config(args: argparse.Namespace) -> EnvisageConfig:
         _ENVISAGE, budget=args.envisage_budget, deadline_s=args.envisage_deadline_s, horizon_m=args.envisage_horizon_m,
         unknown=args.envisage_unknown, prior=args.envisage_prior, act_k=args.envisage_act_k, identify=identify,
         goal_lookahead=args.envisage_goal_lookahead, map=replace(_ENVISAGE.map, carve=args.envisage_carve),
+        partial_side_margin_m=args.envisage_partial_side_margin_m,
     )  # fmt: skip
 
 

@@ -121,3 +121,19 @@ def test_a_local_goal_counts_only_where_the_rover_can_go_on_from_it() -> None:
     assert looked.simulated_actions == 8  # the lookahead's eight, all failing; the dead end then has no children
     with pytest.raises(ValueError, match="goal_lookahead"):
         InstructorConfig(goal_lookahead=-1)
+
+
+def test_a_side_margin_keeps_an_anytime_path_off_the_side() -> None:
+    rover = Rover(StepField(np.zeros((12, 12))))
+    half = rover.field.width_m / 2
+    rover.place(0.3, half - 0.13)  # near the left side, heading for a goal line far beyond the budget
+    start = rover.snapshot()
+    ends = {}
+    for margin in (0.0, 0.15):
+        found = Instructor(InstructorConfig(budget=2, partial_side_margin_m=margin)).search(rover, start=start)
+        assert found.status == "budget" and found.partial_actions
+        ends[margin] = replay(rover, found.partial_actions, start)[-1].pose
+    assert abs(ends[0.0].y_m) > half - 0.15  # without: the most x, wherever the side is
+    assert abs(ends[0.15].y_m) <= half - 0.15 and ends[0.15].x_m < ends[0.0].x_m  # with: inside, if less far
+    with pytest.raises(ValueError, match="partial_side_margin_m"):
+        InstructorConfig(partial_side_margin_m=-0.1)

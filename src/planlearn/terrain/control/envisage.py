@@ -63,6 +63,10 @@ class EnvisageConfig:
     # too): InstructorConfig.goal_lookahead. 1: on 30 development varied hills (seeds 5020-) 25 crossings against 22
     # without, 2 the same 25 (docs/terrain.md, "Diagonal hills").
     goal_lookahead: int = 1
+    # The anytime path (budget spent before the local goal) stops this far inside the sides while it can:
+    # InstructorConfig.partial_side_margin_m. 0.15 m: development varied hills 5020- and 5050- 52/60 against 49/60,
+    # rubble 28/30 both; not the default until every benchmark has been re-run with it (docs/terrain.md).
+    partial_side_margin_m: float = 0.0
     weight: float = 2.0  # the instructor's heuristic weight
     horizon_m: float = 1.0  # the local goal is at most this far ahead of the rover
     min_known_share: float = 0.5  # a row of the corridor ahead counts as mapped when this share of it is known
@@ -116,7 +120,10 @@ class EnvisageConfig:
 
     @property
     def instructor(self) -> InstructorConfig:
-        return InstructorConfig(budget=self.budget, weight=self.weight, goal_lookahead=self.goal_lookahead)
+        return InstructorConfig(
+            budget=self.budget, weight=self.weight, goal_lookahead=self.goal_lookahead,
+            partial_side_margin_m=self.partial_side_margin_m,
+        )  # fmt: skip
 
 
 def envisage_json(config: EnvisageConfig) -> dict[str, Any]:

@@ -59,11 +59,20 @@ class InstructorConfig:
     # nose down off a ridge's end (docs/terrain.md, "Diagonal hills"). 0: reaching it is enough. The field's goal line
     # is never checked: the run ends there.
     goal_lookahead: int = 0
+    # When the budget ends before the goal, the anytime path leads to the generated state nearest the goal, but only
+    # among states at least this far inside the field's sides while any is (0: wherever the side is). Without it a
+    # receding-horizon rover short of budget headed for the most x and slid off the side (docs/terrain.md).
+    partial_side_margin_m: float = 0.0
 
     def __post_init__(self) -> None:
         if not (isinstance(self.goal_lookahead, int) and self.goal_lookahead >= 0):
             raise ValueError(f"InstructorConfig.goal_lookahead must be a whole number ≥ 0, got {self.goal_lookahead!r}")
+        if not (math.isfinite(self.partial_side_margin_m) and self.partial_side_margin_m >= 0):
+            margin = self.partial_side_margin_m
+            raise ValueError(f"InstructorConfig.partial_side_margin_m must be finite and ≥ 0 (metres), got {margin!r}")
 
+
+_NEAR_SIDE = 1e6  # added to a near-side state's rank: any state inside the margin comes first
 
 # A prior over actions: the action a policy would take in the rover's current state, given the pose before the
 # last action (the learned tree's advance feature needs it). The search prefers it (see ``Instructor.search``).
@@ -258,6 +267,11 @@ class Instructor:
                     return False
             return node.outcome.success or reached
 
+        inside_m = rover.field.width_m / 2 - cfg.partial_side_margin_m
+
+        def side_rank(node: _Node, h: float) -> float:
+            return h + (_NEAR_SIDE if abs(node.outcome.pose.y_m) > inside_m else 0.0)
+
         cells.add(key(root))
         result = astar(
             root,
@@ -267,6 +281,7 @@ class Instructor:
             key=key,
             budget=cfg.budget,
             stop=None if deadline_s is None else lambda: time.perf_counter() >= deadline_s,
+            partial_rank=None if cfg.partial_side_margin_m <= 0 else side_rank,
         )
         actions, outcomes = tuple(result.actions), tuple(n.outcome for n in result.path[1:])
         return InstructorResult(
