@@ -36,8 +36,8 @@ class MapAccuracy:
         return self.within / self.seen if self.seen else math.nan
 
 
-def map_accuracy(tmap: TerrainMap, truth: StepField, unit_m: float) -> MapAccuracy:
-    """The map's known heights (snapped if it was told the unit) against the true field's, within ``unit_m / 2``."""
+def _check(tmap: TerrainMap, truth: StepField, unit_m: float) -> None:
+    """A ``ValueError`` unless the unit is a length and the map and the field have the same post grid."""
     finite = isinstance(unit_m, numbers.Real) and not isinstance(unit_m, bool) and math.isfinite(unit_m)
     if not (finite and unit_m > 0):
         raise ValueError(f"the height unit must be a finite number > 0 (metres), got {unit_m!r}")
@@ -47,6 +47,11 @@ def map_accuracy(tmap: TerrainMap, truth: StepField, unit_m: float) -> MapAccura
             f"the map is of {tmap.footprint.rows} × {tmap.footprint.cols} posts of {tmap.footprint.post_width_m:g} m, "
             f"the field {truth.rows} × {truth.cols} of {truth.post_width_m:g} m"
         )
+
+
+def map_accuracy(tmap: TerrainMap, truth: StepField, unit_m: float) -> MapAccuracy:
+    """The map's known heights (snapped if it was told the unit) against the true field's, within ``unit_m / 2``."""
+    _check(tmap, truth, unit_m)
     est = tmap.heights_m
     known = np.isfinite(est)
     signed = est[known] - truth.heights_m[known]
@@ -75,7 +80,7 @@ class FillAccuracy:
 
 def fill_accuracy(tmap: TerrainMap, truth: StepField, unit_m: float, unknown: str = "neighbours") -> FillAccuracy:
     """The unknown cells of the map filled by the ``unknown`` assumption (and the map's ceilings) against the truth."""
-    map_accuracy(tmap, truth, unit_m)  # the same checks of the unit and the grid
+    _check(tmap, truth, unit_m)
     unseen = ~tmap.known
     signed = tmap.to_field(unknown).heights_m[unseen] - truth.heights_m[unseen]
     tolerance = unit_m / 2 + 1e-9
