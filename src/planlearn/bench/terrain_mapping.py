@@ -82,10 +82,12 @@ class Frames:
 def _world(rover: Rover, rng: np.random.Generator, pose_rng: np.random.Generator) -> tuple[np.ndarray, ...]:
     """The frame's points and the imager's position in the world: with the tracked pose, then with pose noise."""
     frame = rover.range_image(rng)
-    origin = np.zeros(3) if frame.origin_m is None else frame.origin_m
+    if frame.origin_m is None:
+        raise ValueError("the rover's imager gave a frame without its origin: its rays cannot be placed")
     pos, rot = tracked_chassis_pose(rover)
     npos, nrot = tracked_chassis_pose(rover, pose_rng, POSE_NOISE)
-    return frame.points_m @ rot.T + pos, frame.points_m @ nrot.T + npos, rot @ origin + pos, nrot @ origin + npos
+    points, origin = frame.points_m, frame.origin_m
+    return points @ rot.T + pos, points @ nrot.T + npos, rot @ origin + pos, nrot @ origin + npos
 
 
 def record_frames(pattern: str, seed: int, subframes: int = SUBFRAMES) -> Frames:
