@@ -36,7 +36,14 @@ from planlearn.terrain.control.instructor import Instructor, InstructorConfig, s
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
 from planlearn.terrain.learning.sensing import sense
 from planlearn.terrain.learning.trees import TreeModel
-from planlearn.terrain.world.mapping import UNKNOWN_FILLS, Footprint, MapConfig, TerrainMap, tracked_chassis_pose
+from planlearn.terrain.world.mapping import (
+    UNKNOWN_FILLS,
+    Footprint,
+    MapConfig,
+    TerrainMap,
+    fuse_frame,
+    tracked_chassis_pose,
+)
 from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
 from planlearn.terrain.world.rover import Pose, Rover, RoverSnapshot
 from planlearn.terrain.world.sensors import RangeImager, RangeImagerConfig
@@ -193,8 +200,7 @@ class EnvisagePolicy:
         """Fuse one frame of the rover's imager into the map, placed with the tracked pose; the returns counted."""
         frame = self._imager.capture(self._rng)
         position, rot = tracked_chassis_pose(rover)
-        origin = None if frame.origin_m is None else rot @ frame.origin_m + position
-        return self.map.integrate(frame.points_m @ rot.T + position, origin)
+        return fuse_frame(self.map, frame, position, rot)
 
     def model_rover(self, rover: Rover) -> Rover:
         """A rover on the map's field (the nominal physics), in the world rover's current state."""

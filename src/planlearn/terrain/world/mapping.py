@@ -41,6 +41,7 @@ import numpy as np
 
 from planlearn.terrain.world.carving import ray_ceilings
 from planlearn.terrain.world.rover import Rover
+from planlearn.terrain.world.sensors import RangeImage
 from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, FieldLimits, StepField
 
 ESTIMATORS = ("median", "max")
@@ -365,5 +366,11 @@ def sense_into_map(
     counted. Reads nothing of the field's heights."""
     frame = rover.range_image(rng)
     position, rot = tracked_chassis_pose(rover, rng, pose_noise)
+    return fuse_frame(tmap, frame, position, rot)
+
+
+def fuse_frame(tmap: TerrainMap, frame: RangeImage, position: np.ndarray, rot: np.ndarray) -> int:
+    """Place a robot-frame range image in the world with the chassis pose (``position``, ``rot``: e.g.
+    :func:`tracked_chassis_pose`'s) and fuse it, its rays' origin too when the frame has one; the returns counted."""
     origin = None if frame.origin_m is None else rot @ frame.origin_m + position
     return tmap.integrate(frame.points_m @ rot.T + position, origin)
