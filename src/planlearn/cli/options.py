@@ -205,7 +205,7 @@ def add_envisage_options(p: argparse.ArgumentParser) -> None:
                         f"{_ENVISAGE.goal_lookahead}; 0: reaching it is enough)")  # fmt: skip
     g.add_argument("--envisage-partial-side-margin-m", type=non_negative_float, default=_ENVISAGE.partial_side_margin_m,
                    metavar="M", help="a budget-exhausted search's anytime path stops M inside the sides if it can "
-                                     f"(default {_ENVISAGE.partial_side_margin_m:g}: anywhere)")  # fmt: skip
+                                     f"(default {_ENVISAGE.partial_side_margin_m:g}; 0: anywhere)")  # fmt: skip
     g.add_argument("--envisage-carve", action=argparse.BooleanOptionalAction, default=_ENVISAGE.map.carve,
                    help="cap the model's unseen cells at the heights the imager's rays flew over them")  # fmt: skip
     g.add_argument("--envisage-identify", action=argparse.BooleanOptionalAction,

@@ -72,8 +72,8 @@ class EnvisageConfig:
     goal_lookahead: int = 1
     # The anytime path (budget spent before the local goal) stops this far inside the sides while it can:
     # InstructorConfig.partial_side_margin_m. 0.15 m: development varied hills 5020- and 5050- 52/60 against 49/60,
-    # rubble 28/30 both; not the default until every benchmark has been re-run with it (docs/terrain.md).
-    partial_side_margin_m: float = 0.0
+    # rubble 28/30 both (docs/terrain.md, "Diagonal hills"; 0.0 lets the path end anywhere).
+    partial_side_margin_m: float = 0.15
     weight: float = 2.0  # the instructor's heuristic weight
     horizon_m: float = 1.0  # the local goal is at most this far ahead of the rover
     min_known_share: float = 0.5  # a row of the corridor ahead counts as mapped when this share of it is known
