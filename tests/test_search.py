@@ -4,7 +4,7 @@ from collections import deque
 
 import pytest
 
-from planlearn.search import astar, find_loop
+from planlearn.search import astar, find_loop, lazy_astar
 
 # ---- A* on a toy grid -------------------------------------------------------------------------------
 
@@ -113,6 +113,87 @@ def test_a_partial_rank_chooses_where_a_failed_search_stops_without_changing_the
                      partial_rank=lambda c, h: h + (100.0 if c[0] == 5 else 0.0))  # fmt: skip
     assert off_edge.expanded == plain.expanded and off_edge.status == plain.status  # the same search
     assert off_edge.partial_path[-1] == (4, 1)  # the nearest generated cell off the bottom row
+
+
+# ---- lazy A* on the same grid ---------------------------------------------------------------------
+
+
+def _manhattan_to(goal):
+    return lambda c: abs(c[0] - goal[0]) + abs(c[1] - goal[1])
+
+
+class _LazyGrid:
+    """The grid as a lazy problem: every move is an action; applying one (counted) gives the cell or None."""
+
+    def __init__(self, goal, traps=frozenset()):
+        self.h, self.traps, self.applied = _manhattan_to(goal), traps, []
+
+    def actions(self, cell):
+        # the estimate of a child: the heuristic where the move would lead if nothing were in the way (cheap, and
+        # never above the child's own heuristic, so the search stays optimal)
+        r, c = cell
+        moves = {"N": (r - 1, c), "S": (r + 1, c), "W": (r, c - 1), "E": (r, c + 1)}
+        return [(name, 1.0, float(self.h(target))) for name, target in moves.items()]
+
+    def apply(self, cell, name):
+        self.applied.append((cell, name))
+        for move, nxt, _ in _grid_successors(cell):
+            if move == name:
+                return None if nxt in self.traps else nxt
+        return None  # off the grid or into a wall: the action fails
+
+
+def test_lazy_astar_finds_a_shortest_path_and_applies_fewer_actions_than_astar_generates():
+    start, goal = _cells("S"), _cells("G")
+    grid = _LazyGrid(goal)
+    result = lazy_astar(start, grid.actions, grid.apply, grid.h, lambda c: c == goal)
+    assert result.found and result.cost == len(result.actions) == _bfs_distance(start, goal)
+    for a, b in itertools.pairwise(result.path):
+        assert abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1 and GRID[b[0]][b[1]] != "#"
+    generated = []
+
+    def counting(cell):
+        for move in _grid_successors(cell):
+            generated.append(move)
+            yield move
+
+    eager = astar(start, counting, grid.h, lambda c: c == goal)
+    assert eager.cost == result.cost
+    assert len(grid.applied) < len(generated)  # deferred: siblings beaten by a child are never applied
+
+
+def test_lazy_astar_prunes_failing_actions_and_counts_its_budget_in_applications():
+    start, goal = _cells("S"), _cells("G")
+    traps = frozenset({(0, c) for c in range(3, 12)})  # the top row past column 2 fails
+    grid = _LazyGrid(goal, traps)
+    result = lazy_astar(start, grid.actions, grid.apply, grid.h, lambda c: c == goal)
+    assert result.found and not traps.intersection(result.path)
+    assert result.cost == _bfs_distance(start, goal)  # a shortest path avoids the top row anyway
+    capped = _LazyGrid(goal)
+    short = lazy_astar(start, capped.actions, capped.apply, lambda c: 0.0, lambda c: c == goal, budget=5)
+    assert short.status == "budget" and len(capped.applied) == 5 and not short.found
+    walled = _LazyGrid((2, 4))
+    none = lazy_astar(start, walled.actions, walled.apply, walled.h, lambda c: c == (2, 4))  # a wall cell
+    assert none.status == "exhausted" and walled.h(none.partial_path[-1]) == 1
+
+
+def test_lazy_astar_stops_when_asked_and_keeps_its_best_partial_path_by_rank():
+    start, goal = _cells("S"), _cells("G")
+    grid = _LazyGrid(goal)
+    asked = []
+
+    def stop() -> bool:  # a deadline that passes after four applications
+        asked.append(1)
+        return len(asked) > 4
+
+    stopped = lazy_astar(start, grid.actions, grid.apply, grid.h, lambda c: c == goal, stop=stop)
+    assert stopped.status == "stopped" and len(grid.applied) == 4 and not stopped.found
+    assert stopped.partial_actions and stopped.partial_path[-1] != start
+    plain = lazy_astar(start, grid.actions, grid.apply, grid.h, lambda c: c == goal, budget=12)
+    ranked = lazy_astar(start, grid.actions, grid.apply, grid.h, lambda c: c == goal, budget=12,
+                        partial_rank=lambda c, h: h + (100.0 if c == plain.partial_path[-1] else 0.0))  # fmt: skip
+    assert ranked.expanded == plain.expanded and ranked.status == plain.status == "budget"  # the same search
+    assert ranked.partial_path[-1] != plain.partial_path[-1]
 
 
 # ---- loop search ------------------------------------------------------------------------------------

@@ -6,6 +6,7 @@ identity used to recognise a state seen before (the state itself by default).
 
 * :func:`astar` — best-first search with an admissible heuristic and an expansion budget; reused by the
   terrain instructor.
+* :func:`lazy_astar` — the same with deferred generation, for problems whose successors cost a simulation each.
 * :func:`find_loop` — the gait planner's depth-bounded exhaustive depth-first search for a *loop*
   (Algorithm 1 of the paper, corrected: it backtracks state and plan, and a loop is a return to a state on
   the *current path* whose loop segment contains an action flagged forward).
@@ -125,6 +126,77 @@ def astar(
                 r = rank(nxt, h)
                 if (r, g) < nearest[:2]:
                     nearest = (r, g, child)
+    return failed("exhausted")
+
+
+# A problem for :func:`lazy_astar`: the actions of a state, each with its step cost and a cheap estimate of its
+# child's heuristic (the child itself is costly to generate: a simulation), and the costly application.
+LazyActions = Callable[[S], Iterable[tuple[A, float, float]]]
+Apply = Callable[[S, A], S | None]  # the child, or None when the action fails there
+
+
+def lazy_astar(
+    start: S,
+    actions: LazyActions[S, A],
+    apply: Apply[S, A],
+    heuristic: Callable[[S], float],
+    is_goal: Callable[[S], bool],
+    key: Callable[[S], Hashable] = _identity,
+    budget: int = 1_000_000,
+    stop: Callable[[], bool] | None = None,
+    partial_rank: Callable[[S, float], float] | None = None,
+) -> AStarResult[S, A]:
+    """A* with deferred generation (Fast Downward's "lazy" search, for costly successors): expanding a node
+    queues its actions at f = g + cost + the action's estimate, and a child is generated (``apply``) only when
+    its action comes off the queue; a generated child is queued at its own f = g + h. So an action whose estimate
+    is beaten by a generated child's f is never applied. ``budget`` counts applications (the costly part), and
+    ``stop()`` is asked before each; ``expanded`` counts the nodes whose actions were queued. The goal is tested
+    when a node comes off the queue, as in :func:`astar`; ties on f prefer the smaller h. Without a goal the
+    result keeps the path to the generated node of least h, or of least ``partial_rank(state, h)``."""
+    counter = itertools.count()
+    root: SearchNode[S, A] = SearchNode(start, None, None, 0.0)
+    h0 = heuristic(start)
+    rank = partial_rank or (lambda _state, h: h)
+    # Entries: (f, h, tie, node, action, cost); action None is the node itself, else a pending application.
+    frontier: list[tuple[float, float, int, SearchNode[S, A], A | None, float]] = [
+        (h0, h0, next(counter), root, None, 0.0)
+    ]
+    best_g: dict[Hashable, float] = {key(start): 0.0}
+    expanded = applied = 0
+    nearest: tuple[float, float, SearchNode[S, A]] = (rank(start, h0), 0.0, root)
+
+    def failed(status: Literal["exhausted", "budget", "stopped"]) -> AStarResult[S, A]:
+        return AStarResult(status, (), (), float("inf"), expanded, *nearest[2].extract())
+
+    while frontier:
+        _, _, _, node, action, cost = heapq.heappop(frontier)
+        if action is None:
+            if node.g > best_g.get(key(node.state), float("inf")):
+                continue  # a cheaper copy was generated later
+            if is_goal(node.state):
+                path, acts = node.extract()
+                return AStarResult("found", path, acts, node.g, expanded)
+            expanded += 1
+            for act, step, estimate in actions(node.state):
+                heapq.heappush(frontier, (node.g + step + estimate, estimate, next(counter), node, act, step))
+            continue
+        if applied >= budget:
+            return failed("budget")
+        if stop is not None and stop():
+            return failed("stopped")
+        applied += 1
+        nxt = apply(node.state, action)
+        if nxt is None:
+            continue
+        g, nk = node.g + cost, key(nxt)
+        if g < best_g.get(nk, float("inf")):
+            best_g[nk] = g
+            h = heuristic(nxt)
+            child = SearchNode(nxt, node, action, g)
+            heapq.heappush(frontier, (g + h, h, next(counter), child, None, 0.0))
+            r = rank(nxt, h)
+            if (r, g) < nearest[:2]:
+                nearest = (r, g, child)
     return failed("exhausted")
 
 

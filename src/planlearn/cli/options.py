@@ -189,6 +189,11 @@ def add_envisage_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("envisage", "the envisaging rover (used when it is one of the controllers)")
     g.add_argument("--envisage-budget", type=positive_int, default=_ENVISAGE.budget, metavar="N",
                    help=f"A* expansions per decision (default {_ENVISAGE.budget})")  # fmt: skip
+    g.add_argument("--envisage-lazy", action=argparse.BooleanOptionalAction, default=_ENVISAGE.lazy,
+                   help="deferred A*: simulate an action only when its estimated child comes first")  # fmt: skip
+    g.add_argument("--envisage-lazy-budget", type=positive_int, default=_ENVISAGE.lazy_budget, metavar="N",
+                   help="--envisage-lazy: simulated actions per decision (default "
+                        f"{_ENVISAGE.lazy_budget})")  # fmt: skip
     g.add_argument("--envisage-deadline-s", type=positive_float, default=None, metavar="S",
                    help="real time: no expansion after a decision has taken S seconds (default: none, the budget "
                         "alone, the same run on every machine)")  # fmt: skip
@@ -219,7 +224,8 @@ def envisage_config(args: argparse.Namespace) -> EnvisageConfig:
         _ENVISAGE, budget=args.envisage_budget, deadline_s=args.envisage_deadline_s, horizon_m=args.envisage_horizon_m,
         unknown=args.envisage_unknown, prior=args.envisage_prior, act_k=args.envisage_act_k, identify=identify,
         goal_lookahead=args.envisage_goal_lookahead, map=replace(_ENVISAGE.map, carve=args.envisage_carve),
-        partial_side_margin_m=args.envisage_partial_side_margin_m,
+        partial_side_margin_m=args.envisage_partial_side_margin_m, lazy=args.envisage_lazy,
+        lazy_budget=args.envisage_lazy_budget,
     )  # fmt: skip
 
 

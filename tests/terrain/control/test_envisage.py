@@ -123,10 +123,20 @@ def test_a_tree_prior_dives_first_or_orders_the_search(small_tree: TreeModel) ->
         assert figures["decisions"] == 3
 
 
+def test_a_lazy_search_is_bounded_by_its_simulated_actions() -> None:
+    config = EnvisageConfig(lazy=True, lazy_budget=5, prior="none", goal_lookahead=0)
+    _, policy = _drive(Rover(_bumpy()), config)
+    searched = [d.simulated_actions for d in policy.decisions if d.how == "search"]
+    assert len(searched) == 3 and max(searched) == 5  # each of the bumpy field's searches spent the budget
+    assert EnvisageConfig(lazy=True, lazy_budget=7).instructor.budget == 7
+    assert EnvisageConfig(lazy=False, lazy_budget=7).instructor.budget == EnvisageConfig().budget
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
         ({"budget": 0}, "budget"),
+        ({"lazy_budget": 0}, "lazy_budget"),
         ({"act_k": 0}, "act_k"),
         ({"goal_lookahead": -1}, "goal_lookahead"),
         ({"unknown": "guess"}, "unknown"),

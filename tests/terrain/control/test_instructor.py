@@ -137,3 +137,21 @@ def test_a_side_margin_keeps_an_anytime_path_off_the_side() -> None:
     assert abs(ends[0.15].y_m) <= half - 0.15 and ends[0.15].x_m < ends[0.0].x_m  # with: inside, if less far
     with pytest.raises(ValueError, match="partial_side_margin_m"):
         InstructorConfig(partial_side_margin_m=-0.1)
+
+
+def test_a_lazy_search_simulates_fewer_actions_for_the_same_crossing() -> None:
+    heights = np.full((12, 12), 0.05)
+    heights[5, 3:5] = 0.15  # pillars in the right wheels' path, as above
+    rover = Rover(StepField(heights))
+    eager = Instructor(InstructorConfig(budget=100)).search(rover)
+    lazy = Instructor(InstructorConfig(budget=800, lazy=True)).search(rover)
+    assert eager.found and lazy.found and lazy.final.success
+    assert replay(rover, lazy.actions)[-1].success  # the path replays to the goal line, bit for bit
+    assert lazy.simulated_actions < eager.simulated_actions / 2
+    assert lazy.simulated_actions < 8 * lazy.expanded  # an expanded node's siblings beaten by its child never ran
+
+
+def test_a_lazy_search_counts_its_budget_in_simulated_actions(short_flat: Rover) -> None:
+    capped = Instructor(InstructorConfig(budget=3, lazy=True)).search(short_flat)
+    assert capped.status == "budget" and capped.simulated_actions == 3 and capped.actions == ()
+    assert capped.partial_actions == ("forward",) * 3  # nominal progress first: straight on, nothing else tried

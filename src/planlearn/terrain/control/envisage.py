@@ -66,6 +66,10 @@ class EnvisageConfig:
     # 24 held-out fields as many crossings as 40, at 2.8 expansions per decision against 5.4 and a p95 of 1.7 s
     # against 2.3 s (terrain-envisage-settings).
     budget: int = 20
+    # Deferred generation (InstructorConfig.lazy): an action is simulated only when its estimated child comes
+    # first, and ``lazy_budget`` simulated actions bound a decision instead of ``budget`` expansions of 8.
+    lazy: bool = False
+    lazy_budget: int = 80
     # The local goal counts only from a state that survives this many more actions in the model (the dive's end
     # too): InstructorConfig.goal_lookahead. 1: on 30 development varied hills (seeds 5020-) 25 crossings against 22
     # without, 2 the same 25 (docs/terrain.md, "Diagonal hills").
@@ -102,8 +106,10 @@ class EnvisageConfig:
     map: MapConfig = field(default_factory=lambda: MapConfig(unit_m=FieldConfig().unit_m))
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.budget, int) and self.budget >= 1):
-            raise ValueError(f"EnvisageConfig.budget must be a whole number ≥ 1, got {self.budget!r}")
+        for name in ("budget", "lazy_budget"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise ValueError(f"EnvisageConfig.{name} must be a whole number ≥ 1, got {value!r}")
         if not (isinstance(self.goal_lookahead, int) and self.goal_lookahead >= 0):
             raise ValueError(f"EnvisageConfig.goal_lookahead must be a whole number ≥ 0, got {self.goal_lookahead!r}")
         if not (isinstance(self.act_k, int) and self.act_k >= 1):
@@ -128,8 +134,8 @@ class EnvisageConfig:
     @property
     def instructor(self) -> InstructorConfig:
         return InstructorConfig(
-            budget=self.budget, weight=self.weight, goal_lookahead=self.goal_lookahead,
-            partial_side_margin_m=self.partial_side_margin_m,
+            budget=self.lazy_budget if self.lazy else self.budget, weight=self.weight,
+            goal_lookahead=self.goal_lookahead, partial_side_margin_m=self.partial_side_margin_m, lazy=self.lazy,
         )  # fmt: skip
 
 

@@ -25,9 +25,9 @@ from typing import TypedDict
 import mujoco
 import numpy as np
 
-from planlearn.search import astar
+from planlearn.search import astar, lazy_astar
 from planlearn.sim import require_names
-from planlearn.terrain.world.rover import Outcome, Pose, Rover, RoverSnapshot
+from planlearn.terrain.world.rover import ACTIONS, LEFT_DRIVES, RIGHT_DRIVES, Outcome, Pose, Rover, RoverSnapshot
 
 # The order children are generated in, which decides ties in f and h (astar then takes the first pushed): forward
 # first, so that when several actions are equally good — typically the last one, when any forward-going action
@@ -63,6 +63,11 @@ class InstructorConfig:
     # among states at least this far inside the field's sides while any is (0: wherever the side is). Without it a
     # receding-horizon rover short of budget headed for the most x and slid off the side (docs/terrain.md).
     partial_side_margin_m: float = 0.0
+    # Deferred generation (``planlearn.search.lazy_astar``): an expanded node queues its eight actions at the f
+    # its child would have if the action moved the rover its nominal distance, and an action is simulated only
+    # when it comes off the queue, so a child that makes its nominal progress spares the siblings behind it. The
+    # budget then counts simulated actions, the search's cost, instead of expansions of eight each.
+    lazy: bool = False
 
     def __post_init__(self) -> None:
         if not (isinstance(self.goal_lookahead, int) and self.goal_lookahead >= 0):
@@ -131,6 +136,12 @@ class InstructorResult:
     @property
     def final(self) -> Outcome:
         return self.outcomes[-1] if self.outcomes else self.start
+
+
+def _nominal_actions(name: str, margin: float) -> float:
+    """How far an action moves the rover on flat ground, in the heuristic's units (advance bounds)."""
+    act = ACTIONS[name]
+    return (act.left + act.right) / 2 / margin
 
 
 def advance_bound_m(rover: Rover, config: InstructorConfig = InstructorConfig()) -> float:
@@ -227,30 +238,49 @@ class Instructor:
             liked = prior(rover, node.previous)
             return liked, (liked, *(a for a in SEARCH_ORDER if a != liked))
 
-        def successors(node: _Node) -> Iterator[tuple[str, _Node, float]]:
+        def simulate(node: _Node, name: str) -> _Node | None:
+            """The child of one action from ``node`` (None when it fails), with the statistics kept."""
+            rover.restore(node.snap)
+            before = rover.sim.time
+            outcome = rover.apply(name)
+            steps = round((rover.sim.time - before) / dt)
+            stats["actions"] += 1
+            stats["steps"] += steps
+            stats["max_adv"] = max(stats["max_adv"], outcome.pose.x_m - node.outcome.pose.x_m)
+            if record_physics:
+                physics.append(PhysicsRecord(node.snap.sim.state, name, steps))
+            if outcome.failed:
+                pruned[outcome.status.value] += 1
+                return None
+            child = _Node(rover.snapshot(), outcome, node.outcome.pose)
+            cell = key(child)
+            if cell in cells:
+                stats["merged"] += 1  # the search keeps whichever copy is cheaper
+            cells.add(cell)
+            return child
+
+        def costed(node: _Node) -> list[tuple[str, float]]:
+            """The actions to try from ``node``, the prior's first, with their step costs; none from a dead end."""
             if id(node) in dead_ends:
-                return  # the lookahead found that every continuation fails
-            x0 = node.outcome.pose.x_m
+                return []  # the lookahead found that every continuation fails
             liked, names = order(node)
-            for name in names:
-                rover.restore(node.snap)
-                before = rover.sim.time
-                outcome = rover.apply(name)
-                steps = round((rover.sim.time - before) / dt)
-                stats["actions"] += 1
-                stats["steps"] += steps
-                stats["max_adv"] = max(stats["max_adv"], outcome.pose.x_m - x0)
-                if record_physics:
-                    physics.append(PhysicsRecord(node.snap.sim.state, name, steps))
-                if outcome.failed:
-                    pruned[outcome.status.value] += 1
-                    continue
-                child = _Node(rover.snapshot(), outcome, node.outcome.pose)
-                cell = key(child)
-                if cell in cells:
-                    stats["merged"] += 1  # astar keeps whichever copy is cheaper
-                cells.add(cell)
-                yield name, child, 1.0 - prior_discount if name == liked else 1.0
+            return [(name, 1.0 - prior_discount if name == liked else 1.0) for name in names]
+
+        def successors(node: _Node) -> Iterator[tuple[str, _Node, float]]:
+            for name, cost in costed(node):
+                child = simulate(node, name)
+                if child is not None:
+                    yield name, child, cost
+
+        def h(node: _Node) -> float:
+            return cfg.weight * heuristic_actions(node.outcome, goal_x, advance, cfg.whole_actions)
+
+        def estimated(node: _Node) -> list[tuple[str, float, float]]:
+            """Each action's child's h were it to move the rover its nominal distance along the heading."""
+            pose = node.outcome.pose
+            ahead, along = max(0.0, goal_x - pose.x_m) / advance, math.cos(pose.yaw_rad)
+            moved = {name: _nominal_actions(name, cfg.advance_margin) * along for name in ACTIONS}
+            return [(name, cost, cfg.weight * max(0.0, ahead - moved[name])) for name, cost in costed(node)]
 
         def goal(node: _Node) -> bool:
             # The field's goal line only counts when the run succeeded: the rover's checks within an action read
@@ -273,16 +303,13 @@ class Instructor:
             return h + (_NEAR_SIDE if abs(node.outcome.pose.y_m) > inside_m else 0.0)
 
         cells.add(key(root))
-        result = astar(
-            root,
-            successors,
-            lambda n: cfg.weight * heuristic_actions(n.outcome, goal_x, advance, cfg.whole_actions),
-            goal,
-            key=key,
-            budget=cfg.budget,
-            stop=None if deadline_s is None else lambda: time.perf_counter() >= deadline_s,
-            partial_rank=None if cfg.partial_side_margin_m <= 0 else side_rank,
-        )
+        stop = None if deadline_s is None else lambda: time.perf_counter() >= deadline_s
+        rank = None if cfg.partial_side_margin_m <= 0 else side_rank
+        if cfg.lazy:
+            result = lazy_astar(root, estimated, simulate, h, goal, key=key, budget=cfg.budget, stop=stop,
+                                partial_rank=rank)  # fmt: skip
+        else:
+            result = astar(root, successors, h, goal, key=key, budget=cfg.budget, stop=stop, partial_rank=rank)
         actions, outcomes = tuple(result.actions), tuple(n.outcome for n in result.path[1:])
         return InstructorResult(
             status=result.status,
@@ -314,7 +341,6 @@ def raw_physics_s(rover: Rover, records: tuple[PhysicsRecord, ...] | list[Physic
     """Wall time of bare ``mj_step`` over the same children the search simulated: set the parent's state, the
     action's wheel speeds, then step the same number of steps in one C call. The overhead figure's denominator."""
     from planlearn.sim.simulation import STATE_SPEC
-    from planlearn.terrain.world.rover import ACTIONS, LEFT_DRIVES, RIGHT_DRIVES
 
     model, data = rover.sim.model, rover.sim.data
     left, right = rover.sim.actuator_index(LEFT_DRIVES), rover.sim.actuator_index(RIGHT_DRIVES)
