@@ -172,6 +172,10 @@ def test_lazy_astar_prunes_failing_actions_and_counts_its_budget_in_applications
     capped = _LazyGrid(goal)
     short = lazy_astar(start, capped.actions, capped.apply, lambda c: 0.0, lambda c: c == goal, budget=5)
     assert short.status == "budget" and len(capped.applied) == 5 and not short.found
+    dear = _LazyGrid(goal)  # each application costs two units of the caller's budget
+    halved = lazy_astar(start, dear.actions, dear.apply, lambda c: 0.0, lambda c: c == goal, budget=6,
+                        spent=lambda: 2 * len(dear.applied))  # fmt: skip
+    assert halved.status == "budget" and len(dear.applied) == 3
     walled = _LazyGrid((2, 4))
     none = lazy_astar(start, walled.actions, walled.apply, walled.h, lambda c: c == (2, 4))  # a wall cell
     assert none.status == "exhausted" and walled.h(none.partial_path[-1]) == 1

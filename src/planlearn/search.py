@@ -145,12 +145,14 @@ def lazy_astar(
     budget: int = 1_000_000,
     stop: Callable[[], bool] | None = None,
     partial_rank: Callable[[S, float], float] | None = None,
+    spent: Callable[[], int] | None = None,
 ) -> AStarResult[S, A]:
     """A* with deferred generation (Fast Downward's "lazy" search, for costly successors): expanding a node
     queues its actions at f = g + cost + the action's estimate, and a child is generated (``apply``) only when
     its action comes off the queue; a generated child is queued at its own f = g + h. So an action whose estimate
-    is beaten by a generated child's f is never applied. ``budget`` counts applications (the costly part), and
-    ``stop()`` is asked before each; ``expanded`` counts the nodes whose actions were queued. The goal is tested
+    is beaten by a generated child's f is never applied. ``budget`` bounds ``spent()``, asked before each
+    application (default: the applications so far, the costly part; a caller whose goal test costs work too
+    counts it there), and so is ``stop()``; ``expanded`` counts the nodes whose actions were queued. The goal is tested
     when a node comes off the queue, as in :func:`astar`; ties on f prefer the smaller h. Without a goal the
     result keeps the path to the generated node of least h, or of least ``partial_rank(state, h)``."""
     counter = itertools.count()
@@ -180,7 +182,7 @@ def lazy_astar(
             for act, step, estimate in actions(node.state):
                 heapq.heappush(frontier, (node.g + step + estimate, estimate, next(counter), node, act, step))
             continue
-        if applied >= budget:
+        if (applied if spent is None else spent()) >= budget:
             return failed("budget")
         if stop is not None and stop():
             return failed("stopped")

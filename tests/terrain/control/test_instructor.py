@@ -119,6 +119,8 @@ def test_a_local_goal_counts_only_where_the_rover_can_go_on_from_it() -> None:
     looked = Instructor(InstructorConfig(budget=5, goal_lookahead=1)).search(rover, start=start, goal_x_m=0.2)
     assert looked.status == "exhausted" and looked.expanded == 1
     assert looked.simulated_actions == 8  # the lookahead's eight, all failing; the dead end then has no children
+    lazy = Instructor(InstructorConfig(budget=8, goal_lookahead=1, lazy=True)).search(rover, start=start, goal_x_m=0.2)
+    assert lazy.status == "exhausted" and lazy.simulated_actions == 8  # the same dead end, searched lazily
     with pytest.raises(ValueError, match="goal_lookahead"):
         InstructorConfig(goal_lookahead=-1)
 

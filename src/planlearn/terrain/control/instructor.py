@@ -306,8 +306,9 @@ class Instructor:
         stop = None if deadline_s is None else lambda: time.perf_counter() >= deadline_s
         rank = None if cfg.partial_side_margin_m <= 0 else side_rank
         if cfg.lazy:
+            # the budget counts every simulated action, the goal's lookahead's too: it bounds a decision's time
             result = lazy_astar(root, estimated, simulate, h, goal, key=key, budget=cfg.budget, stop=stop,
-                                partial_rank=rank)  # fmt: skip
+                                partial_rank=rank, spent=lambda: stats["actions"])  # fmt: skip
         else:
             result = astar(root, successors, h, goal, key=key, budget=cfg.budget, stop=stop, partial_rank=rank)
         actions, outcomes = tuple(result.actions), tuple(n.outcome for n in result.path[1:])
