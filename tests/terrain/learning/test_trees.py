@@ -121,3 +121,19 @@ def test_weka_j48_parsed_tree_predicts_like_weka() -> None:
     complete = test[~np.isnan(test).any(axis=1)]  # J48 splits missing values fractionally; the JSON form does not
     np.testing.assert_array_equal(learner.model_.predict(complete), learner.weka_predict(complete))
     assert "if " in format_rules(learner.model_)
+
+
+def test_j48_refuses_a_single_action_by_name() -> None:
+    from planlearn.terrain.learning.j48 import j48_refuses
+
+    assert j48_refuses(np.array(["forward", "back", "forward"])) is None
+    assert "one action only (forward)" in (j48_refuses(np.array(["forward"] * 4)) or "")
+
+
+@pytest.mark.skipif(weka_available() is not None, reason=f"J48 unavailable: {weka_available()}")
+def test_weka_j48_on_one_action_says_so_in_one_line() -> None:
+    from planlearn.errors import PlanlearnError
+    from planlearn.terrain.learning.j48 import J48Learner
+
+    with pytest.raises(PlanlearnError, match="Weka's J48 needs two at least"):
+        J48Learner().fit(np.zeros((5, len(NAMES))), np.array(["forward"] * 5), NAMES)

@@ -25,7 +25,7 @@ from planlearn.terrain.cloning.instruct import instruct
 from planlearn.terrain.control.evaluate import evaluate, format_table, summarize
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.examples import Examples, concat_examples, read_examples
-from planlearn.terrain.learning.j48 import weka_available
+from planlearn.terrain.learning.j48 import j48_refuses, weka_available
 from planlearn.terrain.learning.learners import LEARNERS, fit_tree
 from planlearn.terrain.learning.trees import TreeModel, save_model
 from planlearn.terrain.learning.validation import cross_validate
@@ -130,7 +130,7 @@ def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trai
         "sklearn, instructor's paths only": (bc, base, "sklearn", recipe.sklearn),
         "sklearn, + DAgger": (tree, data, "sklearn", recipe.sklearn),
     }
-    why_not_j48 = weka_available()
+    why_not_j48 = weka_available() or j48_refuses(data.y)
     if why_not_j48 is None:
         j48 = _fit(data, "j48", recipe.j48)
         save_model(j48, workdir / "model-j48.json")

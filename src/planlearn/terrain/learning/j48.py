@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from planlearn.errors import MissingDependencyError
+from planlearn.errors import MissingDependencyError, PlanlearnError
 from planlearn.terrain.learning.trees import TreeModel, tree_from_nodes
 
 _J48_LINE = re.compile(r"^(?P<bars>(?:\|\s+)*)(?P<attr>.+?) (?P<op><=|>) (?P<value>\S+)(?:: (?P<leaf>.+))?$")
@@ -118,12 +118,24 @@ def _weka_job(
     _start_jvm()
     from weka.classifiers import Classifier
 
-    clf = Classifier(classname="weka.classifiers.trees.J48", options=options)
-    clf.build_classifier(_instances(X, y, names, classes))
-    predicted = []
-    if test is not None:
-        predicted = [int(clf.classify_instance(inst)) for inst in _instances(test, [0.0] * len(test), names, classes)]
+    try:
+        clf = Classifier(classname="weka.classifiers.trees.J48", options=options)
+        clf.build_classifier(_instances(X, y, names, classes))
+        predicted = []
+        if test is not None:
+            test_set = _instances(test, [0.0] * len(test), names, classes)
+            predicted = [int(clf.classify_instance(inst)) for inst in test_set]
+    except Exception as e:  # a Java exception cannot cross back to the parent by pickle: its message can
+        raise RuntimeError(f"Weka's J48 failed: {e}") from None
     return str(clf), predicted
+
+
+def j48_refuses(y: np.ndarray) -> str | None:
+    """Why J48 cannot learn from these labels (Weka refuses a single class), or None."""
+    classes = sorted(set(map(str, y)))
+    if len(classes) < 2:
+        return f"the examples name one action only ({', '.join(classes) or 'none'}); Weka's J48 needs two at least"
+    return None
 
 
 def _in_fresh_process(*args: Any) -> tuple[str, list[int]]:
@@ -149,6 +161,9 @@ class J48Learner:
         why = weka_available()
         if why is not None:
             raise MissingDependencyError(f"the J48 learner: {why}")
+        refused = j48_refuses(y)
+        if refused is not None:
+            raise PlanlearnError(f"the J48 learner: {refused}")
         classes = sorted(set(map(str, y)))
         labels = [float(classes.index(str(c))) for c in y]
         options = ["-C", str(self.confidence), "-M", str(self.min_instances)]
