@@ -96,7 +96,7 @@ def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     traced = record_terrain_run(field, "always-forward", None, max_actions=2)
     from planlearn.terrain.control.envisage import EnvisageConfig
 
-    quick = EnvisageConfig(budget=2)
+    quick = EnvisageConfig(lazy_budget=8)
     envisaged = record_terrain_run(field, "envisage", out / "envisage.gif", max_actions=1, video=small, envisage=quick)
     assert rover.video is not None and envisaged.video is not None
     return out, {

@@ -143,15 +143,18 @@ def mix_tree(work: Path, workers: int, model: Path | None = None) -> tuple[TreeM
 def settings_variants(unit_m: float = UNIT_M) -> dict[str, EnvisageConfig]:
     base = EnvisageConfig(map=MapConfig(unit_m=unit_m))
     return {
-        "default (unseen = tallest neighbour, k = 1, dive prior, unit known, budget 20, identification)": base,
+        "default (unseen = tallest neighbour, k = 1, dive prior, unit known, lazy A* of 80 simulated actions, "
+        "identification)": base,
         "unseen = floor": replace(base, unknown="floor"),
         "unseen = tallest seen": replace(base, unknown="highest"),
         "k = 2 actions per search": replace(base, act_k=2),
         "no prior": replace(base, prior="none"),
         "prior orders A*'s children": replace(base, prior="order"),
         "map not told the height unit": replace(base, map=MapConfig()),
-        "budget 40": replace(base, budget=40),
-        "no prior, budget 40": replace(base, prior="none", budget=40),
+        "lazy budget 160": replace(base, lazy_budget=160),
+        "no prior, lazy budget 160": replace(base, prior="none", lazy_budget=160),
+        "plain A*, budget 20 expansions (the default before lazy search)": replace(base, lazy=False),
+        "plain A*, no prior": replace(base, lazy=False, prior="none"),
         "no online identification of friction and mass": replace(base, identify=None),
         f"real time: deadline {REAL_TIME_S:g} s a decision": replace(base, deadline_s=REAL_TIME_S),
     }

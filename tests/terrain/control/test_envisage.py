@@ -15,7 +15,7 @@ from planlearn.terrain.world.stepfield import FieldConfig, StepField
 
 UNIT = FieldConfig().unit_m
 
-QUICK = EnvisageConfig(budget=3)  # a few expansions per decision: the tests are about what it reads and records
+QUICK = EnvisageConfig(lazy_budget=12)  # a few simulated actions a search: the tests are about what it reads, records
 
 
 def _bumpy() -> StepField:
@@ -57,7 +57,7 @@ def test_a_run_is_reproducible_and_reports_its_decisions() -> None:
     figures = policy.figures()
     assert figures["decisions"] == len(figures["decision_ms"]) == 3
     assert figures["searches"] + figures["dives"] == 3 == len(figures["expanded"]) == len(figures["simulated_actions"])
-    assert all(0 <= e <= QUICK.budget for e in figures["expanded"])
+    assert all(0 <= e <= QUICK.lazy_budget for e in figures["expanded"])
     assert figures["map_frames"] == 3 and 0 < figures["map_known_share"] < 1
     # the nominal world: the nominal physics predict the rover's motion best, so the model keeps them
     assert figures["identified"] == {"friction_scale": 1.0, "mass_scale": 1.0, "actuation_noise": 0.0, "seed": 0}
@@ -116,7 +116,7 @@ def test_the_local_goal_is_where_the_map_ends_within_the_horizon() -> None:
 
 def test_a_tree_prior_dives_first_or_orders_the_search(small_tree: TreeModel) -> None:
     for prior in PRIORS:
-        _, policy = _drive(Rover(_bumpy()), EnvisageConfig(budget=3, prior=prior), model=small_tree)
+        _, policy = _drive(Rover(_bumpy()), EnvisageConfig(lazy_budget=12, prior=prior), model=small_tree)
         figures = policy.figures()
         if prior != "dive":
             assert figures["dives"] == 0
@@ -153,14 +153,18 @@ def test_bad_settings_are_refused_by_name(change: dict, message: str) -> None:
 
 
 def test_a_deadline_bounds_the_search_and_the_rover_still_acts() -> None:
-    # A deadline already passed when the search begins: no node is expanded, and the rover acts all the same
+    # A deadline already passed when the search begins: no action is simulated, and the rover acts all the same
     # (the prior's action: forward without a tree), so a busy machine slows the rover's thinking, not its driving.
     from dataclasses import replace
 
     actions, policy = _drive(Rover(_bumpy()), replace(QUICK, deadline_s=1e-9))
     assert len(actions) == 3 and set(actions) <= set(ACTION_NAMES)
     searched = [d for d in policy.decisions if d.how == "search"]
-    assert searched and all(d.status == "stopped" and d.expanded == 0 for d in searched)
+    assert searched and all(d.status == "stopped" and d.simulated_actions == 0 for d in searched)
+    # the lazy search queued the root's actions (one expansion); plain A* stops before it expands the root
+    assert all(d.expanded == 1 for d in searched)
+    _, plain = _drive(Rover(_bumpy()), replace(QUICK, deadline_s=1e-9, lazy=False))
+    assert all(d.status == "stopped" and d.expanded == 0 for d in plain.decisions if d.how == "search")
 
 
 def test_the_model_can_assume_other_physics() -> None:

@@ -33,7 +33,7 @@ def test_the_registry_names_the_five_controllers_and_refuses_others(rover: Rover
     assert list(CONTROLLERS) == ["tree", "instructor", "envisage", "always-forward", "random"]
     assert set(DEFAULT_CONTROLLERS) == set(CONTROLLERS) - {"envisage"}, "envisage is asked for by name"
     options = PolicyOptions(model=small_tree, instructor=InstructorConfig(budget=30), field_id="random-s4",
-                            envisage=EnvisageConfig(budget=3))  # fmt: skip
+                            envisage=EnvisageConfig(lazy_budget=12))  # fmt: skip
     for name in CONTROLLERS:
         controller = make_controller(name, rover, options)
         assert controller(rover) in ACTION_NAMES and isinstance(controller.figures(), dict)

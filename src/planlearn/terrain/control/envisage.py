@@ -62,13 +62,17 @@ PRIORS = ("none", "order", "dive")
 class EnvisageConfig:
     """The search per decision, the receding horizon, the model's assumption for unseen cells and the sensing."""
 
-    # A* expansions per decision (each simulates 8 one-second actions in the model). 20: on the settings benchmark's
-    # 24 held-out fields as many crossings as 40, at 2.8 expansions per decision against 5.4 and a p95 of 1.7 s
-    # against 2.3 s (terrain-envisage-settings).
+    # Plain (eager) A*'s expansions per decision, each simulating 8 one-second actions in the model (``lazy``
+    # off). 20: on the settings benchmark's 24 held-out fields as many crossings as 40, at 2.8 expansions per
+    # decision against 5.4 and a p95 of 1.7 s against 2.3 s (terrain-envisage-settings, before lazy search).
     budget: int = 20
     # Deferred generation (InstructorConfig.lazy): an action is simulated only when its estimated child comes
-    # first, and ``lazy_budget`` simulated actions bound a decision instead of ``budget`` expansions of 8.
-    lazy: bool = False
+    # first, and ``lazy_budget`` simulated actions (the goal lookahead's too) bound a decision's search instead of
+    # ``budget`` expansions of 8. On by default: on development fields (seeds 5000-) rubble 47/50 against 43/50,
+    # varied diagonal hills 57/60 against 52/60, random 30/30 against 29/30, 3-pallet courses 12/20 against 11/20,
+    # at a third of the simulated actions per decision (docs/terrain.md, "Lazy search"). 80: 60 lost 2 of 20
+    # development rubble fields.
+    lazy: bool = True
     lazy_budget: int = 80
     # The local goal counts only from a state that survives this many more actions in the model (the dive's end
     # too): InstructorConfig.goal_lookahead. 1: on 30 development varied hills (seeds 5020-) 25 crossings against 22
