@@ -9,7 +9,8 @@ a node budget caps the search. The instructor never looks at sensor data: its on
 simulator does (NOTES, System 1). ``weight`` > 1 turns it into weighted A* (bounded-suboptimal, cost ≤ weight ×
 optimal) for large searches; the default is plain A*.
 
-The generic search is ``planlearn.search.astar``; this module supplies the problem (successors, heuristic, goal,
+The generic search is ``planlearn.search.astar`` (``lazy_astar`` with ``InstructorConfig.lazy``: an action is
+simulated only when its estimated child comes first); this module supplies the problem (successors, heuristic, goal,
 key) and keeps the statistics the benchmarks report, including every physics step it simulated.
 """
 
