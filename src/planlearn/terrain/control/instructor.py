@@ -218,116 +218,134 @@ class Instructor:
         else:
             rover.restore(start)
         root = _Node(rover.snapshot(), rover.observe(), previous)
-        advance = advance_bound_m(rover, cfg)
-        goal_x = rover.goal_x_m if goal_x_m is None else min(goal_x_m, rover.goal_x_m)
-        dt = rover.sim.timestep
-        yaw_cell = math.radians(cfg.cell_yaw_deg)
-        stats: _SearchStats = {"actions": 0, "steps": 0, "max_adv": 0.0, "merged": 0}
-        cells: set[tuple[int, int, int]] = set()
-        dead_ends: set[int] = set()  # nodes at the local goal that failed the lookahead: not expanded
-        pruned: Counter[str] = Counter()
-        physics: list[PhysicsRecord] = []
-
-        def key(node: _Node) -> tuple[int, int, int]:
-            p = node.outcome.pose
-            return round(p.x_m / cfg.cell_m), round(p.y_m / cfg.cell_m), round(p.yaw_rad / yaw_cell)
-
-        def order(node: _Node) -> tuple[str | None, tuple[str, ...]]:
-            if prior is None:
-                return None, SEARCH_ORDER
-            rover.restore(node.snap)
-            liked = prior(rover, node.previous)
-            return liked, (liked, *(a for a in SEARCH_ORDER if a != liked))
-
-        def simulate(node: _Node, name: str) -> _Node | None:
-            """The child of one action from ``node`` (None when it fails), with the statistics kept."""
-            rover.restore(node.snap)
-            before = rover.sim.time
-            outcome = rover.apply(name)
-            steps = round((rover.sim.time - before) / dt)
-            stats["actions"] += 1
-            stats["steps"] += steps
-            stats["max_adv"] = max(stats["max_adv"], outcome.pose.x_m - node.outcome.pose.x_m)
-            if record_physics:
-                physics.append(PhysicsRecord(node.snap.sim.state, name, steps))
-            if outcome.failed:
-                pruned[outcome.status.value] += 1
-                return None
-            child = _Node(rover.snapshot(), outcome, node.outcome.pose)
-            cell = key(child)
-            if cell in cells:
-                stats["merged"] += 1  # the search keeps whichever copy is cheaper
-            cells.add(cell)
-            return child
-
-        def costed(node: _Node) -> list[tuple[str, float]]:
-            """The actions to try from ``node``, the prior's first, with their step costs; none from a dead end."""
-            if id(node) in dead_ends:
-                return []  # the lookahead found that every continuation fails
-            liked, names = order(node)
-            return [(name, 1.0 - prior_discount if name == liked else 1.0) for name in names]
-
-        def successors(node: _Node) -> Iterator[tuple[str, _Node, float]]:
-            for name, cost in costed(node):
-                child = simulate(node, name)
-                if child is not None:
-                    yield name, child, cost
-
-        def h(node: _Node) -> float:
-            return cfg.weight * heuristic_actions(node.outcome, goal_x, advance, cfg.whole_actions)
-
-        def estimated(node: _Node) -> list[tuple[str, float, float]]:
-            """Each action's child's h were it to move the rover its nominal distance along the heading."""
-            pose = node.outcome.pose
-            ahead, along = max(0.0, goal_x - pose.x_m) / advance, math.cos(pose.yaw_rad)
-            moved = {name: _nominal_actions(name, cfg.advance_margin) * along for name in ACTIONS}
-            return [(name, cost, cfg.weight * max(0.0, ahead - moved[name])) for name, cost in costed(node)]
-
-        def goal(node: _Node) -> bool:
-            # The field's goal line only counts when the run succeeded: the rover's checks within an action read
-            # the pose one physics step late, so a child can end a hair past the line and still be running.
-            # A nearer local goal (a receding-horizon search) is reached by position; the field's line never is.
-            local = goal_x_m is not None and goal_x_m < rover.goal_x_m
-            reached = local and node.outcome.pose.x_m >= goal_x and not node.outcome.done
-            if reached and cfg.goal_lookahead > 0:
-                rover.restore(node.snap)
-                ok, simulated = survives(rover, cfg.goal_lookahead)
-                stats["actions"] += simulated
-                if not ok:
-                    dead_ends.add(id(node))
-                    return False
-            return node.outcome.success or reached
-
-        inside_m = rover.field.width_m / 2 - cfg.partial_side_margin_m
-
-        def side_rank(node: _Node, h: float) -> float:
-            return h + (_NEAR_SIDE if abs(node.outcome.pose.y_m) > inside_m else 0.0)
-
-        cells.add(key(root))
+        problem = _Problem(rover, cfg, goal_x_m, prior, prior_discount, record_physics)
+        problem.cells.add(problem.key(root))
         stop = None if deadline_s is None else lambda: time.perf_counter() >= deadline_s
-        rank = None if cfg.partial_side_margin_m <= 0 else side_rank
+        rank = None if cfg.partial_side_margin_m <= 0 else problem.side_rank
         if cfg.lazy:
             # the budget counts every simulated action, the goal's lookahead's too: it bounds a decision's time
-            result = lazy_astar(root, estimated, simulate, h, goal, key=key, budget=cfg.budget, stop=stop,
-                                partial_rank=rank, spent=lambda: stats["actions"])  # fmt: skip
+            result = lazy_astar(root, problem.estimated, problem.simulate, problem.h, problem.goal, key=problem.key,
+                                budget=cfg.budget, stop=stop, partial_rank=rank,
+                                spent=lambda: problem.stats["actions"])  # fmt: skip
         else:
-            result = astar(root, successors, h, goal, key=key, budget=cfg.budget, stop=stop, partial_rank=rank)
-        actions, outcomes = tuple(result.actions), tuple(n.outcome for n in result.path[1:])
+            result = astar(root, problem.successors, problem.h, problem.goal, key=problem.key, budget=cfg.budget,
+                           stop=stop, partial_rank=rank)  # fmt: skip
+        stats = problem.stats
         return InstructorResult(
             status=result.status,
-            actions=actions,
-            outcomes=outcomes,
+            actions=tuple(result.actions),
+            outcomes=tuple(n.outcome for n in result.path[1:]),
             start=root.outcome,
             expanded=result.expanded,
             simulated_actions=stats["actions"],
             simulated_steps=stats["steps"],
             wall_s=time.perf_counter() - t0,
-            pruned=dict(pruned),
+            pruned=dict(problem.pruned),
             merged=stats["merged"],
             max_advance_m=stats["max_adv"],
-            physics=tuple(physics),
+            physics=tuple(problem.physics),
             partial_actions=tuple(result.partial_actions),
         )
+
+
+class _Problem:
+    """One search's problem for ``planlearn.search`` — successors (or lazily, the actions and how to simulate one),
+    heuristic, goal and key — and the statistics it keeps while the search runs."""
+
+    def __init__(
+        self,
+        rover: Rover,
+        cfg: InstructorConfig,
+        goal_x_m: float | None,
+        prior: Prior | None,
+        prior_discount: float,
+        record_physics: bool,
+    ) -> None:
+        self.rover, self.cfg, self.prior, self.prior_discount = rover, cfg, prior, prior_discount
+        self.record_physics = record_physics
+        self.advance = advance_bound_m(rover, cfg)
+        self.local = goal_x_m is not None and goal_x_m < rover.goal_x_m  # a receding-horizon search's nearer goal
+        self.goal_x = rover.goal_x_m if goal_x_m is None else min(goal_x_m, rover.goal_x_m)
+        self.yaw_cell = math.radians(cfg.cell_yaw_deg)
+        self.inside_m = rover.field.width_m / 2 - cfg.partial_side_margin_m
+        self.stats: _SearchStats = {"actions": 0, "steps": 0, "max_adv": 0.0, "merged": 0}
+        self.cells: set[tuple[int, int, int]] = set()
+        self.dead_ends: set[int] = set()  # nodes at the local goal that failed the lookahead: not expanded
+        self.pruned: Counter[str] = Counter()
+        self.physics: list[PhysicsRecord] = []
+
+    def key(self, node: _Node) -> tuple[int, int, int]:
+        p, cell = node.outcome.pose, self.cfg.cell_m
+        return round(p.x_m / cell), round(p.y_m / cell), round(p.yaw_rad / self.yaw_cell)
+
+    def order(self, node: _Node) -> tuple[str | None, tuple[str, ...]]:
+        if self.prior is None:
+            return None, SEARCH_ORDER
+        self.rover.restore(node.snap)
+        liked = self.prior(self.rover, node.previous)
+        return liked, (liked, *(a for a in SEARCH_ORDER if a != liked))
+
+    def simulate(self, node: _Node, name: str) -> _Node | None:
+        """The child of one action from ``node`` (None when it fails), with the statistics kept."""
+        rover, stats = self.rover, self.stats
+        rover.restore(node.snap)
+        before = rover.sim.time
+        outcome = rover.apply(name)
+        steps = round((rover.sim.time - before) / rover.sim.timestep)
+        stats["actions"] += 1
+        stats["steps"] += steps
+        stats["max_adv"] = max(stats["max_adv"], outcome.pose.x_m - node.outcome.pose.x_m)
+        if self.record_physics:
+            self.physics.append(PhysicsRecord(node.snap.sim.state, name, steps))
+        if outcome.failed:
+            self.pruned[outcome.status.value] += 1
+            return None
+        child = _Node(rover.snapshot(), outcome, node.outcome.pose)
+        cell = self.key(child)
+        if cell in self.cells:
+            stats["merged"] += 1  # the search keeps whichever copy is cheaper
+        self.cells.add(cell)
+        return child
+
+    def costed(self, node: _Node) -> list[tuple[str, float]]:
+        """The actions to try from ``node``, the prior's first, with their step costs; none from a dead end."""
+        if id(node) in self.dead_ends:
+            return []  # the lookahead found that every continuation fails
+        liked, names = self.order(node)
+        return [(name, 1.0 - self.prior_discount if name == liked else 1.0) for name in names]
+
+    def successors(self, node: _Node) -> Iterator[tuple[str, _Node, float]]:
+        for name, cost in self.costed(node):
+            child = self.simulate(node, name)
+            if child is not None:
+                yield name, child, cost
+
+    def h(self, node: _Node) -> float:
+        return self.cfg.weight * heuristic_actions(node.outcome, self.goal_x, self.advance, self.cfg.whole_actions)
+
+    def estimated(self, node: _Node) -> list[tuple[str, float, float]]:
+        """Each action's child's h were it to move the rover its nominal distance along the heading."""
+        cfg, pose = self.cfg, node.outcome.pose
+        ahead, along = max(0.0, self.goal_x - pose.x_m) / self.advance, math.cos(pose.yaw_rad)
+        moved = {name: _nominal_actions(name, cfg.advance_margin) * along for name in ACTIONS}
+        return [(name, cost, cfg.weight * max(0.0, ahead - moved[name])) for name, cost in self.costed(node)]
+
+    def goal(self, node: _Node) -> bool:
+        # The field's goal line only counts when the run succeeded: the rover's checks within an action read
+        # the pose one physics step late, so a child can end a hair past the line and still be running.
+        # A nearer local goal (a receding-horizon search) is reached by position; the field's line never is.
+        reached = self.local and node.outcome.pose.x_m >= self.goal_x and not node.outcome.done
+        if reached and self.cfg.goal_lookahead > 0:
+            self.rover.restore(node.snap)
+            ok, simulated = survives(self.rover, self.cfg.goal_lookahead)
+            self.stats["actions"] += simulated
+            if not ok:
+                self.dead_ends.add(id(node))
+                return False
+        return node.outcome.success or reached
+
+    def side_rank(self, node: _Node, h: float) -> float:
+        return h + (_NEAR_SIDE if abs(node.outcome.pose.y_m) > self.inside_m else 0.0)
 
 
 def replay(rover: Rover, actions: tuple[str, ...] | list[str], start: RoverSnapshot | None = None) -> list[Outcome]:
