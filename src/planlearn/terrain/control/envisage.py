@@ -69,7 +69,7 @@ class EnvisageConfig:
     # Deferred generation (InstructorConfig.lazy): an action is simulated only when its estimated child comes
     # first, and ``lazy_budget`` simulated actions (the goal lookahead's too) bound a decision's search instead of
     # ``budget`` expansions of 8. On by default: on development fields (seeds 5000-) rubble 47/50 against 43/50,
-    # varied diagonal hills 57/60 against 52/60, random 30/30 against 29/30, 3-pallet courses 12/20 against 11/20,
+    # varied diagonal hills 57/60 against 52/60, random 30/30 both, 3-pallet courses 12/20 against 11/20,
     # at a third of the simulated actions per decision (docs/terrain.md, "Lazy search"). 80: 60 lost 2 of 20
     # development rubble fields.
     lazy: bool = True
