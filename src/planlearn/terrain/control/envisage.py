@@ -106,7 +106,8 @@ class EnvisageConfig:
     identify: IdentifyConfig | None = field(default_factory=IdentifyConfig)
     imager: RangeImagerConfig = REALISTIC_IMAGER
     # The map snaps known heights to the course's height unit, as an operator knows the lumber (the generator's
-    # half-cubic 5 cm): worth 25 points on held-out rubble (terrain-envisage-settings). None: not snapped.
+    # half-cubic 5 cm): worth 25 points on held-out rubble before the map's ceilings, none since on the 12 of
+    # terrain-envisage-settings (11/12 both), with fewer simulated actions a decision. None: not snapped.
     map: MapConfig = field(default_factory=lambda: MapConfig(unit_m=FieldConfig().unit_m))
 
     def __post_init__(self) -> None:
