@@ -2,21 +2,47 @@
 
 A resumed run must produce what an uninterrupted run with the same settings would: rows made under other settings
 (another search budget, another domain) would mix two experiments in one file. :func:`differences` names every
-setting that differs between the record and this run, as ``key: old in the file, new now``.
+setting that differs between the record and this run, as ``key: old in the file, new now``. Settings may be given
+as dataclass instances (recorded as their fields); a field added to such a class after a file was written, and at
+its default in this run, is no difference — the file's run had it too, before it had a name.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping
+from dataclasses import asdict, fields, is_dataclass
 from typing import Any
 
 _MISSING = object()
 
 
+def _encode(value: object) -> Any:
+    if is_dataclass(value) and not isinstance(value, type):
+        return asdict(value)
+    raise TypeError(f"not a setting: {type(value).__name__}")
+
+
 def plain(settings: Mapping[str, Any]) -> dict[str, Any]:
-    """``settings`` as JSON would give them back (tuples become lists), so a record compares equal to its source."""
-    return dict(json.loads(json.dumps(settings)))
+    """``settings`` as JSON would give them back (tuples become lists, dataclasses their fields), so a record
+    compares equal to its source."""
+    return dict(json.loads(json.dumps(settings, default=_encode)))
+
+
+def default_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The dataclass instances among ``settings`` (at any depth of mappings) at their classes' defaults, as
+    :func:`plain` gives them; other values are left out (their defaults are unknown here)."""
+    out: dict[str, Any] = {}
+    for key, value in settings.items():
+        if isinstance(value, Mapping):
+            out[key] = default_settings(value)
+        elif is_dataclass(value) and not isinstance(value, type):
+            try:
+                fresh = type(value)()
+            except TypeError:  # a field without a default: the class has no default instance
+                continue
+            out[key] = plain({f.name: getattr(fresh, f.name) for f in fields(fresh)})
+    return out
 
 
 def flatten(obj: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -30,13 +56,22 @@ def flatten(obj: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def differences(recorded: Mapping[str, Any], current: Mapping[str, Any]) -> list[str]:
-    """Every setting that differs, as ``key: old in the file, new now`` (sorted by key)."""
+def differences(
+    recorded: Mapping[str, Any], current: Mapping[str, Any], defaults: Mapping[str, Any] | None = None
+) -> list[str]:
+    """Every setting that differs, as ``key: old in the file, new now`` (sorted by key). A key the file does not
+    record is no difference where this run has it at its default: ``defaults`` (the same shape as ``current``), or
+    by default the defaults of the dataclasses in ``current`` (:func:`default_settings`)."""
     old, new = flatten(plain(recorded)), flatten(plain(current))
+    base = flatten(plain(default_settings(current) if defaults is None else defaults))
+
+    def added_at_default(key: str) -> bool:
+        return key not in old and key in new and key in base and base[key] == new[key]
+
     return [
         f"{key}: {_shown(old.get(key, _MISSING))} in the file, {_shown(new.get(key, _MISSING))} now"
         for key in sorted(old.keys() | new.keys())
-        if old.get(key, _MISSING) != new.get(key, _MISSING)
+        if old.get(key, _MISSING) != new.get(key, _MISSING) and not added_at_default(key)
     ]
 
 

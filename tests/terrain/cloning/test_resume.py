@@ -38,6 +38,18 @@ def test_a_resume_under_other_settings_is_refused_naming_them(tmp_path, toy_fiel
     assert instruct(fields, out, FAST, workers=1, progress=False).ran == 1, "the same settings resume"
 
 
+def test_a_setting_added_since_resumes_at_its_default_and_is_named_otherwise(tmp_path, toy_fields) -> None:
+    fields = sources_from_files(toy_fields(tmp_path, 2))
+    out = tmp_path / "examples.csv"
+    instruct(fields, out, FAST, workers=1, progress=False, max_fields=1)
+    record = json.loads(settings_path(out).read_text())
+    del record["instructor"]["lazy"], record["features"]["turn"]  # as a planlearn before these settings wrote it
+    settings_path(out).write_text(json.dumps(record))
+    with pytest.raises(InputError, match=r"instructor\.lazy: \(not recorded\) in the file, True now"):
+        instruct(fields, out, InstructorConfig(budget=40, lazy=True), workers=1, progress=False)
+    assert instruct(fields, out, FAST, workers=1, progress=False).ran == 1, "at their defaults: the same run"
+
+
 def test_a_log_without_recorded_settings_is_not_resumed(tmp_path, toy_fields) -> None:
     fields = sources_from_files(toy_fields(tmp_path, 1))
     out = tmp_path / "examples.csv"

@@ -19,7 +19,7 @@ from __future__ import annotations
 import hashlib
 import zlib
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -148,8 +148,8 @@ def dagger(
     # What the labelled rows depend on, besides the fields: later rounds may be added to a file (they build on the
     # earlier ones), so the number of rounds is not among them; the base examples are, by their bytes.
     settings = {
-        "made_by": "dagger", "dagger": asdict(replace(config, rounds=0)), "learner": learner, "params": params,
-        "rover": asdict(rover), "features": asdict(features),
+        "made_by": "dagger", "dagger": replace(config, rounds=0), "learner": learner, "params": params,
+        "rover": rover, "features": features,
         "base_sha256": hashlib.sha256(Path(base).read_bytes()).hexdigest()[:16],
     }  # fmt: skip
     history = []

@@ -210,16 +210,22 @@ def _by_hand(recipe: Recipe, n_test: int) -> list[str]:
 _NOT_RECORDED = ("test_fields", "test_seed", "cv_folds", "j48")  # re-run on every run: free to change on a resume
 
 
+def _recorded(recipe: Recipe) -> dict[str, Any]:
+    return plain({k: v for k, v in asdict(recipe).items() if k not in _NOT_RECORDED})
+
+
 def check_recipe(workdir: Path, recipe: Recipe) -> None:
     """Record the training recipe in ``workdir/recipe.json``, or refuse to resume a directory made with another.
 
     Only what changes the training data counts (the test fields are evaluated afresh on every run). A directory
     without a record (the benchmark's, before records) is taken as made with this recipe."""
-    settings = plain({k: v for k, v in asdict(recipe).items() if k not in _NOT_RECORDED})
+    settings, defaults = _recorded(recipe), _recorded(Recipe())
     record = workdir / "recipe.json"
     if record.exists():
         recorded = read_json(record)
-        diffs = differences(recorded, settings) if isinstance(recorded, dict) else ["the record is not an object"]
+        diffs = (
+            differences(recorded, settings, defaults) if isinstance(recorded, dict) else ["the record is not an object"]
+        )
         if diffs:
             raise InputError(record, f"the work directory was made with another recipe ({listed(diffs)}); "
                                      "give another work directory or delete this one")  # fmt: skip

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import zlib
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -69,8 +69,7 @@ def instruct(
     fields (as an interruption would)."""
     instructor, rover, features = instructor or InstructorConfig(), rover or RoverConfig(), features or FeatureConfig()
     jobs = [InstructJob(FieldSetup(s, rover, features), instructor) for s in sources]
-    settings = {"made_by": "instruct", "instructor": asdict(instructor), "rover": asdict(rover),
-                "features": asdict(features)}  # fmt: skip
+    settings = {"made_by": "instruct", "instructor": instructor, "rover": rover, "features": features}
     return collect(jobs, run_instruct_job, out, features, workers, progress, max_fields, "instruct", settings=settings)
 
 
@@ -107,5 +106,5 @@ def rerecord(
         for e in read_log(Path(log)).values()
         if e.get("examples") and str(e["field"]) in by_id
     ]
-    settings = {"made_by": "rerecord", "rover": asdict(rover or RoverConfig()), "features": asdict(features)}
+    settings = {"made_by": "rerecord", "rover": rover or RoverConfig(), "features": features}
     return collect(jobs, run_rerecord_job, out, features, workers, progress=False, settings=settings)
