@@ -126,19 +126,6 @@ def test_tracker_features() -> None:
         FeatureExtractor().extract(image(np.zeros((0, 3))), LEVEL)
 
 
-def test_the_turn_feature_is_opt_in_and_tells_a_spin_from_a_stall() -> None:
-    assert "tracker.turn_rad" not in feature_names()  # the recipe's trees keep their columns
-    names = feature_names(FeatureConfig(turn=True))
-    assert names[:-1] == feature_names() and names[-1] == "tracker.turn_rad"
-    spun = tracker_features(Pose(0.5, 0.0, 3.0), Pose(0.5, 0.0, -3.0), turn=True)  # across ±π: the short way
-    stalled = tracker_features(Pose(0.5, 0.0, 0.0), Pose(0.5, 0.0, 0.0), turn=True)
-    assert spun[2] == stalled[2] == pytest.approx(0.0)  # no advance either way
-    assert spun[3] == pytest.approx(6.0 - 2 * math.pi) and stalled[3] == 0.0
-    assert math.isnan(tracker_features(Pose(0, 0, 0), None, turn=True)[3])
-    values = FeatureExtractor(FeatureConfig(turn=True)).extract(image(np.zeros((0, 3))), LEVEL, *(Pose(0, 0, 0.2),) * 2)
-    assert len(values) == len(names) and values[-1] == 0.0
-
-
 def test_features_of_a_real_frame_are_fast() -> None:
     rover = Rover(StepField(np.full((12, 12), 0.05)))
     ex = FeatureExtractor()

@@ -97,9 +97,6 @@ TRACKER_FEATURES: dict[str, str] = {
     "tracker.yaw_rad": "heading relative to the course direction, left > 0",
     "tracker.advance_m": "distance moved along the heading by the previous action (NaN before the first)",
 }
-# An eighth tracker feature (``FeatureConfig.turn``, off by default: the recipe's trees do not have it). A small
-# advance means a stall after a forward action but is normal after a spin; the heading change tells them apart.
-TURN_FEATURE: dict[str, str] = {"tracker.turn_rad": "heading change over the previous action, left > 0 (NaN before)"}
 
 
 @dataclass(frozen=True)
@@ -121,26 +118,23 @@ class FeatureConfig:
     level: bool = True  # level the points with the measured pitch and roll (heading frame); False: chassis frame
     tracker: bool = True  # append TRACKER_FEATURES
     deviation: bool = True  # add DEVIATION_FEATURE (rise_m) to each region's six
-    turn: bool = False  # with ``tracker``: append TURN_FEATURE
 
 
 def feature_names(config: FeatureConfig = FeatureConfig()) -> tuple[str, ...]:
     """Column names in the order ``extract`` returns them: region by region, pitch and roll, then the tracker's."""
     suffixes = [*REGION_FEATURES, *([DEVIATION_FEATURE] if config.deviation else [])]
     names = [f"region_{r.name}.{suffix}" for r in config.regions for suffix in suffixes]
-    tracker = (*TRACKER_FEATURES, *(TURN_FEATURE if config.turn else ())) if config.tracker else ()
-    return (*names, *ATTITUDE_FEATURES, *tracker)
+    return (*names, *ATTITUDE_FEATURES, *(TRACKER_FEATURES if config.tracker else ()))
 
 
-def tracker_features(pose: Pose, previous: Pose | None, turn: bool = False) -> list[float]:
-    advance = turned = math.nan
+def tracker_features(pose: Pose, previous: Pose | None) -> list[float]:
+    advance = math.nan
     if previous is not None:
         advance = (pose.x_m - previous.x_m) * math.cos(previous.yaw_rad) + (pose.y_m - previous.y_m) * math.sin(
             previous.yaw_rad
         )
-        turned = math.remainder(pose.yaw_rad - previous.yaw_rad, math.tau)
     yaw = math.remainder(pose.yaw_rad, math.tau)
-    return [pose.y_m, yaw, advance, *([turned] if turn else [])]
+    return [pose.y_m, yaw, advance]
 
 
 def _levelling(attitude: Attitude) -> np.ndarray:
@@ -186,7 +180,7 @@ class FeatureExtractor:
         if self.config.tracker:
             if pose is None:
                 raise ValueError("tracker features need the tracked pose")
-            parts.append(tracker_features(pose, previous, self.config.turn))
+            parts.append(tracker_features(pose, previous))
         return np.concatenate(parts)
 
     def _fit(self, pts: np.ndarray, member: np.ndarray, out: np.ndarray) -> None:
