@@ -43,7 +43,7 @@ def test_a_setting_added_since_resumes_at_its_default_and_is_named_otherwise(tmp
     out = tmp_path / "examples.csv"
     instruct(fields, out, FAST, workers=1, progress=False, max_fields=1)
     record = json.loads(settings_path(out).read_text())
-    del record["instructor"]["lazy"], record["features"]["turn"]  # as a planlearn before these settings wrote it
+    del record["instructor"]["lazy"], record["rover"]["scene"]["max_boxes"]  # as a planlearn before them wrote it
     settings_path(out).write_text(json.dumps(record))
     with pytest.raises(InputError, match=r"instructor\.lazy: \(not recorded\) in the file, True now"):
         instruct(fields, out, InstructorConfig(budget=40, lazy=True), workers=1, progress=False)
