@@ -191,7 +191,7 @@ def add_envisage_options(p: argparse.ArgumentParser) -> None:
                    help=f"--no-envisage-lazy: A* expansions per decision (default {_ENVISAGE.budget})")  # fmt: skip
     g.add_argument("--envisage-lazy", action=argparse.BooleanOptionalAction, default=_ENVISAGE.lazy,
                    help="deferred A*: simulate an action only when its estimated child comes first "
-                        "(default: on)")  # fmt: skip
+                        f"(default: {'on' if _ENVISAGE.lazy else 'off'})")  # fmt: skip
     g.add_argument("--envisage-lazy-budget", type=positive_int, default=_ENVISAGE.lazy_budget, metavar="N",
                    help="--envisage-lazy: simulated actions per decision (default "
                         f"{_ENVISAGE.lazy_budget})")  # fmt: skip
