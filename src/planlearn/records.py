@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
-from dataclasses import asdict, fields, is_dataclass
+from dataclasses import asdict, is_dataclass
 from typing import Any
 
 _MISSING = object()
@@ -30,8 +30,8 @@ def plain(settings: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def default_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
-    """The dataclass instances among ``settings`` (at any depth of mappings) at their classes' defaults, as
-    :func:`plain` gives them; other values are left out (their defaults are unknown here)."""
+    """The dataclass instances among ``settings`` (at any depth of mappings) at their classes' defaults, as their
+    fields; other values are left out (their defaults are unknown here)."""
     out: dict[str, Any] = {}
     for key, value in settings.items():
         if isinstance(value, Mapping):
@@ -41,7 +41,7 @@ def default_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
                 fresh = type(value)()
             except TypeError:  # a field without a default: the class has no default instance
                 continue
-            out[key] = plain({f.name: getattr(fresh, f.name) for f in fields(fresh)})
+            out[key] = asdict(fresh)
     return out
 
 
