@@ -89,3 +89,14 @@ def test_the_recipe_resumes_and_refuses_another(ran: tuple[Path, str], monkeypat
     assert searched == [0] and (workdir / "model-dagger.json").read_text() == model
     with pytest.raises(InputError, match=r"recipe\.json.*another recipe \(mix\.weights"):
         run_recipe(workdir, replace(TINY, mix=PatternMix.parse("random=1")), workers=1)
+
+
+def test_a_recipe_recorded_before_a_setting_existed_resumes_at_its_default(tmp_path: Path) -> None:
+    experiment.check_recipe(tmp_path, TINY)
+    record = tmp_path / "recipe.json"
+    written = json.loads(record.read_text())
+    del written["instructor"]["lazy"], written["dagger"]["query"]["goal_lookahead"]  # as an earlier planlearn wrote it
+    record.write_text(json.dumps(written))
+    experiment.check_recipe(tmp_path, TINY)  # at their defaults: the same recipe
+    with pytest.raises(InputError, match=r"another recipe \(instructor\.lazy: \(not recorded\) in the file, True now"):
+        experiment.check_recipe(tmp_path, replace(TINY, instructor=InstructorConfig(budget=30, lazy=True)))
