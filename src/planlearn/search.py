@@ -76,6 +76,23 @@ class AStarResult(Generic[S, A]):
         return self.status == "found"
 
 
+class _Nearest(Generic[S, A]):
+    """Where a search that reaches no goal leaves its anytime caller: the generated node of least
+    ``rank(state, h)`` (h by default), then least g."""
+
+    def __init__(self, root: SearchNode[S, A], h0: float, rank: Callable[[S, float], float] | None) -> None:
+        self.rank = rank or (lambda _state, h: h)
+        self.best: tuple[float, float, SearchNode[S, A]] = (self.rank(root.state, h0), 0.0, root)
+
+    def offer(self, node: SearchNode[S, A], h: float) -> None:
+        r = self.rank(node.state, h)
+        if (r, node.g) < self.best[:2]:
+            self.best = (r, node.g, node)
+
+    def failed(self, status: Literal["exhausted", "budget", "stopped"], expanded: int) -> AStarResult[S, A]:
+        return AStarResult(status, (), (), float("inf"), expanded, *self.best[2].extract())
+
+
 def astar(
     start: S,
     successors: WeightedSuccessors[S, A],
@@ -93,15 +110,10 @@ def astar(
     counter = itertools.count()
     root: SearchNode[S, A] = SearchNode(start, None, None, 0.0)
     h0 = heuristic(start)
-    rank = partial_rank or (lambda _state, h: h)
+    nearest: _Nearest[S, A] = _Nearest(root, h0, partial_rank)
     frontier: list[tuple[float, float, int, SearchNode[S, A]]] = [(h0, h0, next(counter), root)]
     best_g: dict[Hashable, float] = {key(start): 0.0}
     expanded = 0
-    nearest: tuple[float, float, SearchNode[S, A]] = (rank(start, h0), 0.0, root)
-
-    def failed(status: Literal["exhausted", "budget", "stopped"]) -> AStarResult[S, A]:
-        return AStarResult(status, (), (), float("inf"), expanded, *nearest[2].extract())
-
     while frontier:
         _, _, _, node = heapq.heappop(frontier)
         k = key(node.state)
@@ -111,9 +123,9 @@ def astar(
             path, actions = node.extract()
             return AStarResult("found", path, actions, node.g, expanded)
         if expanded >= budget:
-            return failed("budget")
+            return nearest.failed("budget", expanded)
         if stop is not None and stop():
-            return failed("stopped")
+            return nearest.failed("stopped", expanded)
         expanded += 1
         for action, nxt, cost in successors(node.state):
             g = node.g + cost
@@ -123,10 +135,8 @@ def astar(
                 h = heuristic(nxt)
                 child = SearchNode(nxt, node, action, g)
                 heapq.heappush(frontier, (g + h, h, next(counter), child))
-                r = rank(nxt, h)
-                if (r, g) < nearest[:2]:
-                    nearest = (r, g, child)
-    return failed("exhausted")
+                nearest.offer(child, h)
+    return nearest.failed("exhausted", expanded)
 
 
 # A problem for :func:`lazy_astar`: the actions of a state, each with its step cost and a cheap estimate of its
@@ -158,17 +168,13 @@ def lazy_astar(
     counter = itertools.count()
     root: SearchNode[S, A] = SearchNode(start, None, None, 0.0)
     h0 = heuristic(start)
-    rank = partial_rank or (lambda _state, h: h)
+    nearest: _Nearest[S, A] = _Nearest(root, h0, partial_rank)
     # Entries: (f, h, tie, node, action, cost); action None is the node itself, else a pending application.
     frontier: list[tuple[float, float, int, SearchNode[S, A], A | None, float]] = [
         (h0, h0, next(counter), root, None, 0.0)
     ]
     best_g: dict[Hashable, float] = {key(start): 0.0}
     expanded = applied = 0
-    nearest: tuple[float, float, SearchNode[S, A]] = (rank(start, h0), 0.0, root)
-
-    def failed(status: Literal["exhausted", "budget", "stopped"]) -> AStarResult[S, A]:
-        return AStarResult(status, (), (), float("inf"), expanded, *nearest[2].extract())
 
     while frontier:
         _, _, _, node, action, cost = heapq.heappop(frontier)
@@ -183,9 +189,9 @@ def lazy_astar(
                 heapq.heappush(frontier, (node.g + step + estimate, estimate, next(counter), node, act, step))
             continue
         if (applied if spent is None else spent()) >= budget:
-            return failed("budget")
+            return nearest.failed("budget", expanded)
         if stop is not None and stop():
-            return failed("stopped")
+            return nearest.failed("stopped", expanded)
         applied += 1
         nxt = apply(node.state, action)
         if nxt is None:
@@ -196,10 +202,8 @@ def lazy_astar(
             h = heuristic(nxt)
             child = SearchNode(nxt, node, action, g)
             heapq.heappush(frontier, (g + h, h, next(counter), child, None, 0.0))
-            r = rank(nxt, h)
-            if (r, g) < nearest[:2]:
-                nearest = (r, g, child)
-    return failed("exhausted")
+            nearest.offer(child, h)
+    return nearest.failed("exhausted", expanded)
 
 
 @dataclass(frozen=True)
