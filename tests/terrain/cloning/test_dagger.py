@@ -14,8 +14,9 @@ from planlearn.terrain.cloning.dagger import (
 from planlearn.terrain.cloning.instruct import instruct
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.examples import read_examples
+from planlearn.terrain.learning.features import feature_names
 from planlearn.terrain.learning.sensing import FieldSetup
-from planlearn.terrain.learning.trees import model_to_json
+from planlearn.terrain.learning.trees import model_to_json, tree_from_nodes
 from planlearn.terrain.world.sources import sources_from_files
 
 FAST = InstructorConfig(budget=40)
@@ -56,3 +57,17 @@ def test_dagger_rounds_label_the_trees_states(tmp_path, toy_fields) -> None:
     job = DaggerJob(FieldSetup(sources_from_files(fields[3:])[0]), 1, model_to_json(model), config)
     result = run_dagger_job(job)
     assert result.field_id.startswith("dagger1/") and result.features.shape[0] == len(result.actions)
+
+
+def test_a_crossing_run_labels_success_states_only(tmp_path, toy_fields) -> None:
+    """``success_states`` bounds the queries on a run the tree finished; ``None`` keeps ``states_per_run``."""
+    source = sources_from_files(toy_fields(tmp_path, 1))[0]
+    forward = tree_from_nodes([{"feature": -1, "dist": [1.0]}], feature_names(), ["forward"], "sklearn", "float32")
+
+    def labelled(success_states: int | None) -> int:
+        config = DaggerConfig(states_per_run=2, success_states=success_states, path_labels=1, query=FAST)
+        return len(run_dagger_job(DaggerJob(FieldSetup(source), 1, model_to_json(forward), config)).actions)
+
+    assert labelled(None) == 2, "always-forward crosses the toy field: states_per_run states labelled"
+    assert labelled(1) == 1
+    assert labelled(0) == 0, "nothing asked of the instructor where the tree crossed"

@@ -43,6 +43,9 @@ class DaggerConfig:
     states_per_run: int = 6  # learner states labelled per run: the onset window of a failure first, then at random
     before_onset: int = 2  # states before a failure's onset in its window (where it could still be avoided)
     after_onset: int = 2  # states after it (being blocked: what to do then)
+    # States labelled on a run that crossed (None: ``states_per_run``). Labels where the tree already drove well
+    # teach it less than the states of its failures, which a small number here leaves the query budget for.
+    success_states: int | None = None
     path_labels: int = 3  # actions of the instructor's path recorded from each state (1: textbook DAgger)
     query: InstructorConfig = field(default_factory=lambda: InstructorConfig(budget=150))
     seed: int = 0
@@ -99,7 +102,8 @@ def run_dagger_job(job: DaggerJob) -> FieldExamples:
     search_s = 0.0
     cfg = job.config
     onset = None if outcome.success else failure_onset(progressed)
-    for i in choose_states(len(visited), cfg.states_per_run, rng, onset, cfg.before_onset, cfg.after_onset):
+    k = cfg.states_per_run if onset is not None or cfg.success_states is None else cfg.success_states
+    for i in choose_states(len(visited), k, rng, onset, cfg.before_onset, cfg.after_onset):
         snap = visited[i]
         found = instructor.search(rover, start=snap)
         expanded, steps, search_s = expanded + found.expanded, steps + found.simulated_steps, search_s + found.wall_s
