@@ -200,6 +200,26 @@ def test_lazy_astar_stops_when_asked_and_keeps_its_best_partial_path_by_rank():
     assert ranked.partial_path[-1] != plain.partial_path[-1]
 
 
+def test_lazy_astar_skips_actions_queued_by_a_node_since_reached_more_cheaply():
+    """An inconsistent estimate (as a weighted A* has) expands A at g = 5 before B reaches it at g = 2; the action
+    A queued at g = 5 is then never applied, since A at g = 2 queued the same one."""
+    edges = {"S": [("A", 5.0), ("B", 1.0)], "B": [("A", 1.0)], "A": [("C", 1.0)], "C": [("G", 30.0)]}
+    estimate = {"C": 20.0}  # per action target: A's move to C looks dear until taken
+    h = {"B": 10.0}
+    applied: list[tuple[str, str]] = []
+
+    def actions(s: str) -> list[tuple[str, float, float]]:
+        return [(t, cost, estimate.get(t, 0.0)) for t, cost in edges.get(s, [])]
+
+    def apply(s: str, t: str) -> str:
+        applied.append((s, t))
+        return t
+
+    result = lazy_astar("S", actions, apply, lambda s: h.get(s, 0.0), lambda s: s == "G")
+    assert result.found and tuple(result.actions) == ("B", "A", "C", "G") and result.cost == 33.0
+    assert applied.count(("A", "C")) == 1, "A's action applied once, from its cheaper copy"
+
+
 # ---- loop search ------------------------------------------------------------------------------------
 
 

@@ -188,6 +188,8 @@ def lazy_astar(
             for act, step, estimate in actions(node.state):
                 heapq.heappush(frontier, (node.g + step + estimate, estimate, next(counter), node, act, step))
             continue
+        if node.g > best_g[key(node.state)]:
+            continue  # queued by a copy of the node since reached more cheaply: that copy queued its own
         if (applied if spent is None else spent()) >= budget:
             return nearest.failed("budget", expanded)
         if stop is not None and stop():
