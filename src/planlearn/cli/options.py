@@ -212,6 +212,10 @@ def add_envisage_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--envisage-partial-side-margin-m", type=non_negative_float, default=_ENVISAGE.partial_side_margin_m,
                    metavar="M", help="a budget-exhausted search's anytime path stops M inside the sides if it can "
                                      f"(default {_ENVISAGE.partial_side_margin_m:g}; 0: anywhere)")  # fmt: skip
+    g.add_argument("--envisage-partial-side-heading", action=argparse.BooleanOptionalAction,
+                   default=_ENVISAGE.partial_side_heading,
+                   help="... and after the states it can reach, those whose heading would take them there "
+                        f"(default: {'on' if _ENVISAGE.partial_side_heading else 'off'})")  # fmt: skip
     g.add_argument("--envisage-carve", action=argparse.BooleanOptionalAction, default=_ENVISAGE.map.carve,
                    help="cap the model's unseen cells at the heights the imager's rays flew over them")  # fmt: skip
     g.add_argument("--envisage-identify", action=argparse.BooleanOptionalAction,
@@ -226,7 +230,7 @@ def envisage_config(args: argparse.Namespace) -> EnvisageConfig:
         unknown=args.envisage_unknown, prior=args.envisage_prior, act_k=args.envisage_act_k, identify=identify,
         goal_lookahead=args.envisage_goal_lookahead, map=replace(_ENVISAGE.map, carve=args.envisage_carve),
         partial_side_margin_m=args.envisage_partial_side_margin_m, lazy=args.envisage_lazy,
-        lazy_budget=args.envisage_lazy_budget,
+        lazy_budget=args.envisage_lazy_budget, partial_side_heading=args.envisage_partial_side_heading,
     )  # fmt: skip
 
 

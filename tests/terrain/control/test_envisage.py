@@ -132,6 +132,12 @@ def test_a_lazy_search_is_bounded_by_its_simulated_actions() -> None:
     assert EnvisageConfig(lazy=False, lazy_budget=7).instructor.budget == EnvisageConfig().budget
 
 
+def test_the_anytime_paths_side_settings_reach_the_instructor() -> None:
+    for heading in (False, True):
+        searched = EnvisageConfig(partial_side_margin_m=0.2, partial_side_heading=heading).instructor
+        assert (searched.partial_side_margin_m, searched.partial_side_heading) == (0.2, heading)
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [

@@ -1,5 +1,7 @@
 """The A* instructor: finds paths on toy fields, respects its budget, its heuristic is admissible, replays exactly."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -13,7 +15,7 @@ from planlearn.terrain.control.instructor import (
     replay,
     survives,
 )
-from planlearn.terrain.world.rover import ACTION_NAMES, Rover
+from planlearn.terrain.world.rover import ACTION_NAMES, Pose, Rover
 from planlearn.terrain.world.stepfield import StepField, generate
 
 
@@ -139,6 +141,25 @@ def test_a_side_margin_keeps_an_anytime_path_off_the_side() -> None:
     assert abs(ends[0.15].y_m) <= half - 0.15 and ends[0.15].x_m < ends[0.0].x_m  # with: inside, if less far
     with pytest.raises(ValueError, match="partial_side_margin_m"):
         InstructorConfig(partial_side_margin_m=-0.1)
+
+
+def test_a_side_heading_keeps_an_anytime_path_from_heading_into_the_side() -> None:
+    rover = Rover(StepField(np.zeros((20, 12))))
+    rover.place(0.3, 0.0, yaw_rad=math.radians(30))  # in the middle, turned towards the left side
+    start = rover.snapshot()
+    ends = {}
+    for heading in (False, True):
+        config = InstructorConfig(budget=2, partial_side_margin_m=0.15, partial_side_heading=heading)
+        found = Instructor(config).search(rover, start=start)
+        assert found.status == "budget" and found.partial_actions
+        ends[heading] = replay(rover, found.partial_actions, start)[-1].pose
+    inside, goal_x = rover.field.width_m / 2 - 0.15, rover.goal_x_m
+
+    def projected(pose: Pose) -> float:
+        return pose.y_m + (goal_x - pose.x_m) * math.tan(pose.yaw_rad)
+
+    assert abs(projected(ends[False])) > inside, "without: the most x, though the heading leads off the side"
+    assert abs(projected(ends[True])) <= inside and abs(ends[True].y_m) <= inside  # with: turned back in time
 
 
 def test_a_lazy_search_simulates_fewer_actions_for_the_same_crossing() -> None:

@@ -64,6 +64,10 @@ class InstructorConfig:
     # among states at least this far inside the field's sides while any is (0: wherever the side is). Without it a
     # receding-horizon rover short of budget headed for the most x and slid off the side (docs/terrain.md).
     partial_side_margin_m: float = 0.0
+    # With a margin: a state whose heading, held to the search's goal line, would cross into it ranks after every
+    # state that would not (and before those already in it). A rover that turned towards a side otherwise kept
+    # the turn while it bought the most x, and drifted across a hill into the side (docs/terrain.md).
+    partial_side_heading: bool = False
     # Deferred generation (``planlearn.search.lazy_astar``): an expanded node queues its eight actions at the f
     # its child would have if the action moved the rover its nominal distance, and an action is simulated only
     # when it comes off the queue, so a child that makes its nominal progress spares the siblings behind it. The
@@ -79,6 +83,8 @@ class InstructorConfig:
 
 
 _NEAR_SIDE = 1e6  # added to a near-side state's rank: any state inside the margin comes first
+_HEADING_OUT = 1e3  # added to the rank of a state headed into the margin (ranks are h, well under this)
+_MAX_PROJECTED_YAW = math.radians(60.0)  # steeper headings project as this one (tan grows without bound)
 
 # A prior over actions: the action a policy would take in the rover's current state, given the pose before the
 # last action (the learned tree's advance feature needs it). The search prefers it (see ``Instructor.search``).
@@ -345,7 +351,16 @@ class _Problem:
         return node.outcome.success or reached
 
     def side_rank(self, node: _Node, h: float) -> float:
-        return h + (_NEAR_SIDE if abs(node.outcome.pose.y_m) > self.inside_m else 0.0)
+        pose = node.outcome.pose
+        rank = h + (_NEAR_SIDE if abs(pose.y_m) > self.inside_m else 0.0)
+        if self.cfg.partial_side_heading and abs(self.projected_y_m(pose)) > self.inside_m:
+            rank += _HEADING_OUT
+        return rank
+
+    def projected_y_m(self, pose: Pose) -> float:
+        """Where the rover would cross the search's goal line if it held its heading (facing back: at 60°)."""
+        yaw = max(-_MAX_PROJECTED_YAW, min(_MAX_PROJECTED_YAW, math.remainder(pose.yaw_rad, math.tau)))
+        return pose.y_m + max(0.0, self.goal_x - pose.x_m) * math.tan(yaw)
 
 
 def replay(rover: Rover, actions: tuple[str, ...] | list[str], start: RoverSnapshot | None = None) -> list[Outcome]:
