@@ -51,7 +51,11 @@ def test_the_options_choose_the_recipe(
     )
     assert run(["--work", work, "--pattern", "rubble", "--test-fields", "7", "--executor", "serial"]) == 0
     assert run(["--work", work, "--pattern-mix", "random=1,valley=1", "--pallets", "3", "--executor", "serial"]) == 0
-    default, quick, rubble, courses = recipes
+    assert run(["--work", work, "--pattern-mix", MIX, "--failure-rounds", "2", "--executor", "serial"]) == 0
+    default, quick, rubble, courses, failing = recipes
+    assert failing["recipe"] == Recipe(mix=PatternMix.parse(MIX), failure_rounds=2)
+    assert failing["command"] == f"planlearn terrain experiment --work {work} --pattern-mix {MIX} --failure-rounds 2"
+    assert default["recipe"].failure_rounds == 0, "no failure rounds unless asked for"
     assert default["recipe"] == Recipe() and default["workdir"] == Path(work) and default["workers"] == 2
     assert quick["recipe"] == replace(QUICK_MIX, mix=PatternMix.parse(MIX)) and quick["progress"] is False
     assert quick["command"] == f"planlearn terrain experiment --work {work} --quick --pattern-mix {MIX}"

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from planlearn.parallel import make_executor
-from planlearn.terrain.cloning.experiment import Recipe, run_recipe
+from planlearn.terrain.cloning.experiment import Recipe, check_recipe, run_recipe
 from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.control.policies import drive_run
@@ -42,6 +42,8 @@ HELD_OUT_SEED = 30000
 SETTINGS_SEED = 31000
 PATTERNS = ("random", "rubble", "diagonal-hill", "perpendicular-hill")
 MIX = PatternMix.parse("random=4,rubble=3,diagonal-hill=1,perpendicular-hill=1,pinnacle=1,valley=1")
+# The documented pattern-mix recipe: ``planlearn terrain experiment --pattern-mix MIX --failure-rounds 2``.
+MIX_RECIPE = Recipe(mix=MIX, failure_rounds=2)
 UNIT_M = FieldConfig().unit_m  # the generator's height unit (half-cubic 10 cm posts: 5 cm)
 COMPARED = ("tree", "instructor", "always-forward")
 # Real time: a decision stops expanding after 0.8 s, so with the expansion under way (~8 simulated actions) it
@@ -134,8 +136,10 @@ def action_cost_ms(runs: Sequence[EnvisageRun]) -> float:
 def mix_tree(work: Path, workers: int, model: Path | None = None) -> tuple[TreeModel, Path]:
     """``model``, or the DAgger tree of the pattern-mix recipe in ``work`` (run or resumed there first)."""
     path = model or work / "model-dagger.json"
+    if model is None:
+        check_recipe(work, MIX_RECIPE)  # a directory of another recipe (before its failure rounds, say) is refused
     if model is None and not path.exists():
-        run_recipe(work, Recipe(mix=MIX), workers=workers, command=f"{PY} --only terrain-envisage")
+        run_recipe(work, MIX_RECIPE, workers=workers, command=f"{PY} --only terrain-envisage")
     return load_model(path), path
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree, rate
+from planlearn.terrain.cloning.experiment import labelled_files
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.learning.examples import read_example_sets
 from planlearn.terrain.learning.learners import fit_tree
@@ -30,7 +31,7 @@ def leafier_tree(work: Path, leaf: int = LEAF) -> tuple[TreeModel, Path]:
     """The recipe's DAgger data in ``work`` trained with at least ``leaf`` examples per leaf (kept in ``work``)."""
     out = work / f"model-dagger-leaf{leaf}.json"
     if not out.exists():
-        data = read_example_sets([work / "examples.csv", work / "dagger.csv"])
+        data = read_example_sets(labelled_files(work))
         params = {"min_samples_leaf": leaf, "ccp_alpha": 0.0}  # the recipe's, but the leaf size
         save_model(fit_tree(data.X, data.y, data.feature_names, "sklearn", params), out)
     return load_model(out), out
@@ -49,12 +50,12 @@ def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
         cells = " | ".join(rate(s["successes"], n_fields) for s in (old, both["tree"], both["instructor"]))
         rows.append(f"| {pattern} | {cells} | {ratios} |")
     last = HELD_OUT_SEED + n_fields - 1
-    data = f"{work / 'examples.csv'} {work / 'dagger.csv'}"
+    data = " ".join(str(p) for p in labelled_files(work))
     return (
         f"## Terrain: the mix-trained tree with larger leaves (held-out seeds {HELD_OUT_SEED}–{last})\n\n"
         f"Command: `{PY} --only terrain-mix-tree`; the tree by hand: `.venv/bin/planlearn terrain train --data"
         f" {data} --min-samples-leaf {LEAF} --out {leafy_path}` (the recipe's data: the mix {MIX}, 400 fields"
-        " and its DAgger rounds); each pattern's fields: `.venv/bin/planlearn terrain evaluate --model"
+        " and its DAgger and failure rounds); each pattern's fields: `.venv/bin/planlearn terrain evaluate --model"
         f" {leafy_path} --controllers tree instructor --pattern P --count {n_fields} --seed {HELD_OUT_SEED}`.\n\n"
         f"| fields | tree, leaves ≥ {RECIPE_LEAF} (the recipe's, {recipe.n_leaves} leaves) | tree, leaves ≥ {LEAF}"
         f" ({leafy.n_leaves} leaves) | instructor (knows the field) | ÷ instructor, ≥ {RECIPE_LEAF} | ÷ instructor,"

@@ -42,6 +42,7 @@ from planlearn.cli.terrain_experiment import add_experiment_parser
 from planlearn.errors import OptionError
 from planlearn.io import atomic_write_json
 from planlearn.terrain.cloning.collect import log_path
+from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.control.policies import CONTROLLERS, DEFAULT_CONTROLLERS, NoPathError
 from planlearn.terrain.learning.examples import read_example_sets
@@ -112,11 +113,9 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_dagger(args: argparse.Namespace) -> int:
-    from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
-
     config = DaggerConfig(rounds=args.rounds, states_per_run=args.states, path_labels=args.labels,
-                          query=InstructorConfig(budget=args.budget, weight=args.weight),
-                          seed=args.state_seed)  # fmt: skip
+                          query=InstructorConfig(budget=args.budget, weight=args.weight), seed=args.state_seed,
+                          success_states=args.success_states, after_onset=args.after_onset)  # fmt: skip
     rounds = [seeded_sources(args, args.count, args.seed + r * args.count) for r in range(args.rounds)]
     learner, params = learner_params(args)
     try:
@@ -290,7 +289,9 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_train)
 
     p = terrain.add_parser("dagger", help="DAgger rounds: the tree drives, the instructor labels its states")
-    p.add_argument("--data", required=True, help="examples CSV from `terrain instruct` (the first round's data)")
+    p.add_argument("--data", required=True, nargs="+", metavar="CSV",
+                   help="examples CSV from `terrain instruct` (the first round's data; several: one set, e.g. an "
+                        "earlier `terrain dagger`'s --dagger-out too)")  # fmt: skip
     p.add_argument(
         "--dagger-out", required=True, type=output_file, help="CSV collecting the labelled examples (resumable)"
     )
@@ -302,6 +303,11 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     )
     add_field_options(p)
     p.add_argument("--states", type=positive_int, default=6, help="states of each run the instructor labels")
+    p.add_argument("--success-states", type=non_negative_int, default=None, metavar="N",
+                   help="states labelled of a run the tree crossed (default: --states; 0: failures only)")  # fmt: skip
+    p.add_argument("--after-onset", type=non_negative_int, default=DaggerConfig().after_onset, metavar="N",
+                   help="a failed run's states labelled after its onset, the state after its last progress "
+                        f"(default {DaggerConfig().after_onset})")  # fmt: skip
     p.add_argument("--labels", type=positive_int, default=3, help="actions of the instructor's path recorded per state")
     p.add_argument(
         "--state-seed", type=non_negative_int, default=0, help="seeds the choice of the states labelled at random"

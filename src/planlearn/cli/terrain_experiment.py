@@ -5,7 +5,8 @@ cloning → DAgger → (J48 where Weka runs) → evaluation on held-out fields, 
 writes ``DIR/model-*.json``, the evaluation JSONs (``evaluation-N.json``; with a mix also one per pattern) and the
 tables (``DIR/report.md``, printed too). Without ``--pattern``/``--pattern-mix`` it is the learning benchmark's
 recipe; ``--quick`` is the demo's (12 training fields, one DAgger round on 6, 4 test fields; with a mix smaller
-still, ``QUICK_MIX``); ``--pallets K`` makes every course K pallets long.
+still, ``QUICK_MIX``); ``--pallets K`` makes every course K pallets long; ``--failure-rounds N`` adds DAgger rounds
+that label only the tree's failures (``Recipe.failure_rounds``; the pattern-mix benchmark's recipe has 2).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 
-from planlearn.cli.argtypes import output_dir, pattern_mix, positive_int
+from planlearn.cli.argtypes import non_negative_int, output_dir, pattern_mix, positive_int
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.errors import OptionError
 from planlearn.terrain.world.patterns import PATTERNS
@@ -33,6 +34,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         recipe = replace(recipe, mix=args.pattern_mix)
     if args.pallets != 1:
         recipe = replace(recipe, fields=replace(recipe.fields, pallets=args.pallets))
+    if args.failure_rounds:
+        recipe = replace(recipe, failure_rounds=args.failure_rounds)
     workdir = Path(args.work)
     try:
         report = run_recipe(workdir, recipe, workers=args.workers, progress=not args.quiet,
@@ -52,6 +55,7 @@ def experiment_command(args: argparse.Namespace) -> str:
     parts += [f"--pattern {args.pattern}"] if args.pattern is not None else []
     parts += [f"--pattern-mix {args.pattern_mix}"] if args.pattern_mix is not None else []
     parts += [f"--pallets {args.pallets}"] if args.pallets != 1 else []
+    parts += [f"--failure-rounds {args.failure_rounds}"] if args.failure_rounds else []
     parts += [f"--test-fields {args.test_fields}"] if args.test_fields is not None else []
     return " ".join(parts)
 
@@ -74,6 +78,11 @@ def add_experiment_parser(terrain: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--pallets", type=positive_int, default=1,
         help="pallets per course: with a mix each takes its own pattern (mixed courses, tested as well)",
+    )  # fmt: skip
+    p.add_argument(
+        "--failure-rounds", type=non_negative_int, default=0, metavar="N",
+        help="DAgger rounds after the others that label only the tree's failures (80 fields each, --quick fewer; "
+        "the pattern-mix benchmark's recipe: 2)",
     )  # fmt: skip
     p.add_argument(
         "--test-fields", type=positive_int, default=None, metavar="N",

@@ -57,6 +57,13 @@ def test_dagger_rounds_label_the_trees_states(tmp_path, toy_fields) -> None:
     job = DaggerJob(FieldSetup(sources_from_files(fields[3:])[0]), 1, model_to_json(model), config)
     result = run_dagger_job(job)
     assert result.field_id.startswith("dagger1/") and result.features.shape[0] == len(result.actions)
+    # rounds of another configuration on top of the first file and these rounds' rows, taken as one set
+    later = tmp_path / "later.csv"
+    failing = DaggerConfig(rounds=1, states_per_run=3, path_labels=2, query=FAST, success_states=0)
+    _, (round_,) = dagger([base, out], later, [sources_from_files(fields[:2])], config=failing, workers=1,
+                          progress=False)  # fmt: skip
+    before = len(read_examples(base)) + len(labelled)
+    assert round_.examples == before + round_.added and round_.examples - round_.added > len(read_examples(base))
 
 
 def test_a_crossing_run_labels_success_states_only(tmp_path, toy_fields) -> None:

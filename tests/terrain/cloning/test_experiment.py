@@ -23,6 +23,8 @@ TINY = Recipe(
     train_fields=2, dagger_rounds=1, dagger_fields=1, test_fields=1, cv_folds=0,
     instructor=InstructorConfig(budget=30),
     dagger=DaggerConfig(query=InstructorConfig(budget=15), states_per_run=2),
+    failure_rounds=1, failure_fields=2,
+    failure_dagger=DaggerConfig(query=InstructorConfig(budget=15), states_per_run=2, success_states=0),
 )  # fmt: skip
 
 
@@ -62,6 +64,10 @@ def test_a_mixed_recipe_trains_on_the_mix_and_reports_per_pattern(ran: tuple[Pat
     assert sorted(e["field"] for e in log) == ["flat-s10000", "random-s10001"]  # drawn from the mix by seed
     for name in ("model-bc.json", "model-dagger.json"):
         load_model(workdir / name)
+    failure_log = [json.loads(line) for line in (workdir / "dagger-failures.fields.jsonl").read_text().splitlines()]
+    assert sorted(e["field"] for e in failure_log) == ["dagger1/flat-s44000", "dagger1/random-s44001"]
+    assert "round 2: a tree of" in report and "drove 2 fields, labelled where it failed" in report
+    assert "--dagger-out dagger-failures.csv" in report and "--success-states 0" in report
     everything = json.loads((workdir / "evaluation-1.json").read_text())
     assert [f["field"] for f in everything["fields"]] == ["flat-s0", "random-s0"]
     for pattern in ("flat", "random"):

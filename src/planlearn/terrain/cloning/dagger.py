@@ -28,7 +28,7 @@ import numpy as np
 from planlearn.terrain.cloning.collect import FieldExamples, collect
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig
 from planlearn.terrain.control.policies import TreePolicy, drive_run
-from planlearn.terrain.learning.examples import Examples, concat_examples, read_examples
+from planlearn.terrain.learning.examples import Examples, concat_examples, read_example_sets, read_examples
 from planlearn.terrain.learning.features import FeatureConfig
 from planlearn.terrain.learning.learners import fit_tree
 from planlearn.terrain.learning.sensing import FieldSetup, record
@@ -133,7 +133,7 @@ def train(data: Examples, learner: str, params: dict[str, Any]) -> TreeModel:
 
 
 def dagger(
-    base: str | Path,
+    base: str | Path | Sequence[str | Path],
     out: str | Path,
     rounds_sources: Sequence[Sequence[FieldSource]],
     learner: str = "sklearn",
@@ -145,16 +145,19 @@ def dagger(
     progress: bool = True,
 ) -> tuple[TreeModel, list[DaggerRound]]:
     """Rounds of train → drive → label on ``rounds_sources[r]``; ``out`` collects the new rows. Returns the tree
-    trained on the base examples plus every round's, and what each round added."""
+    trained on the base examples plus every round's, and what each round added. ``base``: one examples CSV, or
+    several taken as one set in order (e.g. ``terrain instruct``'s and an earlier ``dagger``'s ``out``: rounds
+    of another configuration on top of those)."""
     config, rover, features = config or DaggerConfig(), rover or RoverConfig(), features or FeatureConfig()
     params = params or {}
-    base_data = read_examples(base)
+    bases = [base] if isinstance(base, str | Path) else list(base)
+    base_data = read_example_sets(bases)
     # What the labelled rows depend on, besides the fields: later rounds may be added to a file (they build on the
     # earlier ones), so the number of rounds is not among them; the base examples are, by their bytes.
     settings = {
         "made_by": "dagger", "dagger": replace(config, rounds=0), "learner": learner, "params": params,
         "rover": rover, "features": features,
-        "base_sha256": hashlib.sha256(Path(base).read_bytes()).hexdigest()[:16],
+        "base_sha256": hashlib.sha256(b"".join(Path(b).read_bytes() for b in bases)).hexdigest()[:16],
     }  # fmt: skip
     history = []
     for r, sources in enumerate(rounds_sources[: config.rounds], start=1):

@@ -11,6 +11,7 @@ Markdown with the commands that reproduce each stage and writes it to ``report.m
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -24,7 +25,7 @@ from planlearn.terrain.cloning.dagger import DaggerConfig, DaggerRound, dagger
 from planlearn.terrain.cloning.instruct import instruct
 from planlearn.terrain.control.evaluate import evaluate, format_table, summarize
 from planlearn.terrain.control.instructor import InstructorConfig
-from planlearn.terrain.learning.examples import Examples, concat_examples, read_examples
+from planlearn.terrain.learning.examples import Examples, read_example_sets, read_examples
 from planlearn.terrain.learning.j48 import j48_refuses, weka_available
 from planlearn.terrain.learning.learners import LEARNERS, fit_tree
 from planlearn.terrain.learning.trees import TreeModel, save_model
@@ -49,11 +50,25 @@ class Recipe:
     j48: dict[str, Any] = field(default_factory=lambda: {"confidence": 0.25, "min_instances": 5})
     instructor: InstructorConfig = field(default_factory=InstructorConfig)
     dagger: DaggerConfig = field(default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100)))
+    # Rounds after those that label only where the tree failed: no state of a run it crossed, and the window
+    # reaching 4 states past the failure's onset (a blocked tree repeats its action there). They start from the
+    # DAgger tree and write ``dagger-failures.csv``. 0: none (the random and rubble benchmarks' recipes); the
+    # pattern-mix recipe's benchmark runs 2 of 80 fields (docs/terrain.md, "DAgger").
+    failure_rounds: int = 0
+    failure_fields: int = 80  # per round
+    failure_seed: int = 44000
+    failure_dagger: DaggerConfig = field(
+        default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100), success_states=0, after_onset=4)
+    )
     cv_folds: int = 5
 
     @property
     def dagger_config(self) -> DaggerConfig:
         return replace(self.dagger, rounds=self.dagger_rounds)
+
+    @property
+    def failure_config(self) -> DaggerConfig:
+        return replace(self.failure_dagger, rounds=self.failure_rounds)
 
     @property
     def training(self) -> PatternSpec:
@@ -80,12 +95,14 @@ class Recipe:
         return list(dict.fromkeys(s for group in self.test_groups(n_test).values() for s in group))
 
 
-QUICK = Recipe(train_fields=12, dagger_rounds=1, dagger_fields=6, test_fields=4, cv_folds=3)
+QUICK = Recipe(train_fields=12, dagger_rounds=1, dagger_fields=6, test_fields=4, cv_folds=3, failure_fields=6)
 # --quick with a mix: hills and valleys make longer searches than random fields (a field with no path spends the
 # whole budget), so fewer fields and smaller budgets keep it near a minute on 2 cores: one interleaving cycle of
 # training fields for the issue's mix (11), and 2 test fields of each pattern.
 QUICK_MIX = replace(QUICK, train_fields=11, dagger_fields=4, test_fields=2, instructor=InstructorConfig(budget=150),
-                    dagger=DaggerConfig(query=InstructorConfig(budget=60), states_per_run=3))  # fmt: skip
+                    dagger=DaggerConfig(query=InstructorConfig(budget=60), states_per_run=3), failure_fields=4,
+                    failure_dagger=DaggerConfig(query=InstructorConfig(budget=60), success_states=0,
+                                                after_onset=4))  # fmt: skip
 
 
 def _fit(data: Examples, learner: str, params: dict[str, Any]) -> TreeModel:
@@ -111,6 +128,33 @@ class _Trained:
     why_not_j48: str | None
 
 
+FAILURES_CSV = "dagger-failures.csv"
+
+
+def labelled_files(workdir: Path, failures: bool = True) -> list[Path]:
+    """The examples CSVs with rows a recipe wrote in ``workdir``, in the order its DAgger tree is trained on them:
+    the instructor's paths, the DAgger rounds', the failure rounds' (a round may label nothing: a header only)."""
+    names = ("examples.csv", "dagger.csv", *([FAILURES_CSV] if failures else []))
+    return [workdir / n for n in names if (workdir / n).exists() and _has_rows(workdir / n)]
+
+
+def _has_rows(path: Path) -> bool:
+    with path.open(encoding="utf-8") as f:
+        return sum(1 for _ in itertools.islice(f, 2)) == 2
+
+
+def _failure_rounds(
+    workdir: Path, recipe: Recipe, labelled: list[Path], workers: int, progress: bool
+) -> tuple[TreeModel, list[DaggerRound]]:
+    """The failure rounds on top of the DAgger rounds' rows; their rounds numbered after those."""
+    rounds = [sources_from_seeds(recipe.failure_fields, recipe.failure_seed + r * recipe.failure_fields,
+                                 recipe.training, recipe.fields)
+              for r in range(recipe.failure_rounds)]  # fmt: skip
+    tree, history = dagger(labelled, workdir / FAILURES_CSV, rounds, "sklearn", recipe.sklearn,
+                           recipe.failure_config, workers=workers, progress=progress)  # fmt: skip
+    return tree, [replace(h, round=h.round + recipe.dagger_rounds) for h in history]
+
+
 def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trained:
     """instruct → behavioural cloning → DAgger (→ J48 where Weka runs), each model saved in ``workdir``."""
     examples, dagger_csv = workdir / "examples.csv", workdir / "dagger.csv"
@@ -124,8 +168,11 @@ def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trai
               for r in range(recipe.dagger_rounds)]  # fmt: skip
     tree, history = dagger(examples, dagger_csv, rounds, "sklearn", recipe.sklearn, recipe.dagger_config,
                            workers=workers, progress=progress)  # fmt: skip
+    if recipe.failure_rounds:
+        tree, later = _failure_rounds(workdir, recipe, labelled_files(workdir, failures=False), workers, progress)
+        history += later
     save_model(tree, workdir / "model-dagger.json")
-    data = concat_examples(base, read_examples(dagger_csv)) if dagger_csv.exists() else base
+    data = read_example_sets(labelled_files(workdir))
     models: dict[str, tuple[TreeModel, Examples, str, dict[str, Any]]] = {
         "sklearn, instructor's paths only": (bc, base, "sklearn", recipe.sklearn),
         "sklearn, + DAgger": (tree, data, "sklearn", recipe.sklearn),
@@ -188,6 +235,12 @@ def per_pattern_table(main: dict[str, Any], groups: dict[str, list[FieldSource]]
     return "\n".join(lines)
 
 
+def _round_text(recipe: Recipe, h: DaggerRound) -> str:
+    drove = f"{recipe.dagger_fields} fields" if h.round <= recipe.dagger_rounds else (
+        f"{recipe.failure_fields} fields, labelled where it failed")  # fmt: skip
+    return f"round {h.round}: a tree of {h.model_leaves} leaves drove {drove}, +{h.added} rows"
+
+
 def _by_hand(recipe: Recipe, n_test: int) -> list[str]:
     """The CLI commands that run the same stages one by one."""
     pat = f" --pattern-mix {recipe.mix}" if recipe.mix is not None else (
@@ -202,9 +255,22 @@ def _by_hand(recipe: Recipe, n_test: int) -> list[str]:
         f"planlearn terrain dagger --data examples.csv --dagger-out dagger.csv --out model.json --rounds "
         f"{recipe.dagger_rounds} --count {recipe.dagger_fields} --seed {recipe.dagger_seed}{pat} --budget "
         f"{recipe.dagger.query.budget} --min-samples-leaf {recipe.sklearn['min_samples_leaf']}",
+        *_failures_by_hand(recipe, pat),
         *(f"planlearn terrain evaluate --model model.json --count {n_test} --seed {recipe.test_seed}{e} "
           "--json results.json" for e in evaluations),
     ]  # fmt: skip
+
+
+def _failures_by_hand(recipe: Recipe, pat: str) -> list[str]:
+    if not recipe.failure_rounds:
+        return []
+    failing = recipe.failure_dagger
+    return [
+        f"planlearn terrain dagger --data examples.csv dagger.csv --dagger-out {FAILURES_CSV} --out model.json "
+        f"--rounds {recipe.failure_rounds} --count {recipe.failure_fields} --seed {recipe.failure_seed}{pat} "
+        f"--budget {failing.query.budget} --success-states {failing.success_states} --after-onset "
+        f"{failing.after_onset} --min-samples-leaf {recipe.sklearn['min_samples_leaf']}"
+    ]
 
 
 _NOT_RECORDED = ("test_fields", "test_seed", "cv_folds", "j48")  # re-run on every run: free to change on a resume
@@ -248,8 +314,7 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
     fwd_rate = summary["always-forward"]["success_rate"]
     best = tree_rows["tree (sklearn, + DAgger)"]["success_rate"]
     sizes = "\n".join(_describe(n, m, d, recipe.cv_folds, lr, p) for n, (m, d, lr, p) in trained.models.items())
-    rounds_text = "; ".join(f"round {h.round}: a tree of {h.model_leaves} leaves drove {recipe.dagger_fields} fields, "
-                            f"+{h.added} rows" for h in trained.history) or "none"  # fmt: skip
+    rounds_text = "; ".join(_round_text(recipe, h) for h in trained.history) or "none"
     why_not_j48 = trained.why_not_j48
     title = (f"on {n_test} held-out {recipe.pattern} fields" if recipe.mix is None else
              f"trained on the mix {recipe.mix}, on {n_test} held-out fields of each of its patterns")  # fmt: skip
