@@ -42,8 +42,8 @@ HELD_OUT_SEED = 30000
 SETTINGS_SEED = 31000
 PATTERNS = ("random", "rubble", "diagonal-hill", "perpendicular-hill")
 MIX = PatternMix.parse("random=4,rubble=3,diagonal-hill=1,perpendicular-hill=1,pinnacle=1,valley=1")
-# The documented pattern-mix recipe: ``planlearn terrain experiment --pattern-mix MIX --failure-rounds 2``.
-MIX_RECIPE = Recipe(mix=MIX, failure_rounds=2)
+# The documented pattern-mix recipe: ``planlearn terrain experiment --pattern-mix MIX``.
+MIX_RECIPE = Recipe(mix=MIX)
 UNIT_M = FieldConfig().unit_m  # the generator's height unit (half-cubic 10 cm posts: 5 cm)
 COMPARED = ("tree", "instructor", "always-forward")
 # Real time: a decision stops expanding after 0.8 s, so with the expansion under way (~8 simulated actions) it

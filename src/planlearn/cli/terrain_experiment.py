@@ -6,7 +6,7 @@ writes ``DIR/model-*.json``, the evaluation JSONs (``evaluation-N.json``; with a
 tables (``DIR/report.md``, printed too). Without ``--pattern``/``--pattern-mix`` it is the learning benchmark's
 recipe; ``--quick`` is the demo's (12 training fields, one DAgger round on 6, 4 test fields; with a mix smaller
 still, ``QUICK_MIX``); ``--pallets K`` makes every course K pallets long; ``--failure-rounds N`` adds DAgger rounds
-that label only the tree's failures (``Recipe.failure_rounds``; the pattern-mix benchmark's recipe has 2).
+that label only the tree's failures (``Recipe.failure_rounds``; none by default).
 """
 
 from __future__ import annotations
@@ -82,7 +82,7 @@ def add_experiment_parser(terrain: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--failure-rounds", type=non_negative_int, default=0, metavar="N",
         help="DAgger rounds after the others that label only the tree's failures (80 fields each, --quick fewer; "
-        "the pattern-mix benchmark's recipe: 2)",
+        "default 0)",
     )  # fmt: skip
     p.add_argument(
         "--test-fields", type=positive_int, default=None, metavar="N",

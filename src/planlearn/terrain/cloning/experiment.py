@@ -52,8 +52,9 @@ class Recipe:
     dagger: DaggerConfig = field(default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100)))
     # Rounds after those that label only where the tree failed: no state of a run it crossed, and the window
     # reaching 4 states past the failure's onset (a blocked tree repeats its action there). They start from the
-    # DAgger tree and write ``dagger-failures.csv``. 0: none (the random and rubble benchmarks' recipes); the
-    # pattern-mix recipe's benchmark runs 2 of 80 fields (docs/terrain.md, "DAgger").
+    # DAgger tree and write ``dagger-failures.csv``. 0: none, every benchmark's recipe: on the mix recipe's tree,
+    # 2 rounds of 80 fields moved random development fields from 268/300 to 276/300 and 4 rounds to 264/300,
+    # within the spread of trees retrained on a little more data (docs/terrain.md, "DAgger").
     failure_rounds: int = 0
     failure_fields: int = 80  # per round
     failure_seed: int = 44000
