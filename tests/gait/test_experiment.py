@@ -170,3 +170,19 @@ def test_a_file_of_another_robot_is_refused_naming_it(tmp_path) -> None:
                                 hill=QUICK.hill)  # fmt: skip
     with pytest.raises(InputError, match=r"robot: \(not recorded\) in the file, 'quadruped' now"):
         load_attempts(path, quad.to_json())
+
+
+def test_a_file_written_before_a_setting_existed_resumes_at_its_default(tmp_path) -> None:
+    from planlearn.gait.results import load_attempts, save_attempts
+
+    path = tmp_path / "old.json"
+    save_attempts(path, QUICK.to_json(), {})
+    saved = json.loads(path.read_text())
+    del saved["config"]["hill"]["restart_after"]  # as a planlearn from before restarts wrote it
+    path.write_text(json.dumps(saved))
+    assert load_attempts(path, QUICK.to_json(), GaitConfig.defaults_json()) == {}
+    restarting = dataclasses.replace(QUICK, hill=HillClimbConfig(max_trials=3, restart_after=25))
+    with pytest.raises(InputError, match=r"hill\.restart_after: \(not recorded\) in the file, 25 now"):
+        load_attempts(path, restarting.to_json(), GaitConfig.defaults_json())
+    with pytest.raises(InputError, match=r"hill\.restart_after: \(not recorded\) in the file, None now"):
+        load_attempts(path, QUICK.to_json())  # without the defaults every missing setting is a difference

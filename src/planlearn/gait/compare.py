@@ -137,7 +137,7 @@ def load_cells(path: Path, config: CompareConfig) -> dict[str, dict[int, dict[st
     where = SourceLocation(str(path))
     if not isinstance(saved, dict) or not isinstance(saved.get("cells"), dict):
         raise InputError(where, "is not a gait comparison file (expected an object with 'config' and 'cells')")
-    diffs = setting_differences(saved, config.settings())
+    diffs = setting_differences(saved, config.settings(), GaitConfig.defaults_json())
     diffs += differences({"libraries": saved.get("libraries", {})}, {"libraries": library_versions()})
     if diffs:
         raise InputError(where, f"holds attempts of other settings ({listed(diffs)}); use another --json or delete it")

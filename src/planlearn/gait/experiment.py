@@ -88,6 +88,12 @@ class GaitConfig:
             values["start"] = tuple((str(k), float(v)) for k, v in values["start"].items())
         return cls(**values)
 
+    @classmethod
+    def defaults_json(cls) -> dict[str, Any]:
+        """What a file that does not record a setting had: the default, but for the learner — a file without one
+        is the hill climber's (``to_json`` leaves it out, as files from before learners had names do)."""
+        return dataclasses.asdict(cls(optimizer="hill-climb"))
+
     def to_json(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)
         # recorded only when not the defaults, so files written before these existed still resume
@@ -269,7 +275,7 @@ def run_experiment(
 
     path = Path(json_path) if json_path else None
     with exclusive(path) if path else contextlib.nullcontext():  # one writer per file
-        done = load_attempts(path, config.to_json()) if path else {}
+        done = load_attempts(path, config.to_json(), GaitConfig.defaults_json()) if path else {}
         seeds = [seed + i for i in range(attempts)]
         todo = [(s, config) for s in seeds if s not in done]
         t0 = time.perf_counter()

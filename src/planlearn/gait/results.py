@@ -28,16 +28,19 @@ def domain_sha256(path: str | Path) -> str:
         raise InputError(SourceLocation(str(path)), f"cannot read the domain file: {exc.strerror or exc}") from None
 
 
-def setting_differences(saved: Mapping[str, Any], config: Mapping[str, Any]) -> list[str]:
+def setting_differences(
+    saved: Mapping[str, Any], config: Mapping[str, Any], defaults: Mapping[str, Any] | None = None
+) -> list[str]:
     """What differs between a file's recorded settings and ``config`` (a ``GaitConfig.to_json()``: "hill.max_trials:
     150 in the file, 300 now"); the domain by its contents (by its path, resolved, for files written before contents
-    were recorded)."""
+    were recorded). A setting the file does not record is no difference where ``config`` has it at ``defaults``
+    (``GaitConfig.defaults_json()``: the file was written before the setting existed)."""
     recorded = saved.get("config")
     if not isinstance(recorded, Mapping):
         return ["config: the file records none"]
     old, new = dict(recorded), dict(config)
     old_domain, domain = old.pop("domain_path", None), str(new.pop("domain_path"))
-    diffs = differences(old, new)
+    diffs = differences(old, new, defaults or {})
     if "domain_sha256" in saved:
         if saved["domain_sha256"] != domain_sha256(domain):
             diffs.append(f"domain file contents: {domain} is not the domain the file's attempts used")
@@ -46,16 +49,18 @@ def setting_differences(saved: Mapping[str, Any], config: Mapping[str, Any]) -> 
     return diffs
 
 
-def load_attempts(path: Path, config: Mapping[str, Any]) -> dict[int, dict[str, Any]]:
+def load_attempts(
+    path: Path, config: Mapping[str, Any], defaults: Mapping[str, Any] | None = None
+) -> dict[int, dict[str, Any]]:
     """The finished attempts of an experiment file by seed ({} if there is none); a file of other settings, or
-    not an experiment file, is refused."""
+    not an experiment file, is refused (``defaults``: as in :func:`setting_differences`)."""
     if not path.exists():
         return {}
     saved = read_json(path, allow_nan=True)  # best_distance_m is -Infinity when an attempt ran no trials
     where = SourceLocation(str(path))
     if not isinstance(saved, dict) or not isinstance(saved.get("attempts"), list):
         raise InputError(where, "is not a gait experiment file (expected an object with 'config' and 'attempts')")
-    diffs = setting_differences(saved, config)
+    diffs = setting_differences(saved, config, defaults)
     if diffs:
         raise InputError(where, f"holds attempts of other settings ({listed(diffs)}); use another --json or delete it")
     done: dict[int, dict[str, Any]] = {}

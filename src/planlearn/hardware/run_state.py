@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.errors import InputError
+from planlearn.gait.experiment import GaitConfig
 from planlearn.gait.hillclimb import TrialOutcome
 from planlearn.gait.results import domain_sha256, setting_differences
 from planlearn.io import atomic_write_json, read_json
@@ -87,7 +88,7 @@ class RunState:
             raise InputError(path, f"is not the learning state of a run on a robot (format {FORMAT}); use another "
                              "--json")  # fmt: skip
         recorded = {k: saved.get(k) for k in state.run}
-        diffs = setting_differences(saved, state.config) + differences(recorded, state.run)
+        diffs = setting_differences(saved, state.config, GaitConfig.defaults_json()) + differences(recorded, state.run)
         if diffs:
             raise InputError(path, f"was made with other settings ({listed(diffs)}); run it with those, or use "
                              "another --json")  # fmt: skip
