@@ -112,7 +112,7 @@ def test_evaluate_takes_the_envisaging_rovers_settings_and_records_them(tmp_path
             "--envisage-budget", "2", "--envisage-deadline-s", "30", "--envisage-unknown", "floor",
             "--envisage-prior", "none", "--envisage-act-k", "2", "--no-envisage-identify", "--json", str(out),
             "--envisage-goal-lookahead", "0", "--no-envisage-carve", "--envisage-partial-side-margin-m", "0.1",
-            "--envisage-lazy", "--envisage-lazy-budget", "9", "--no-envisage-partial-side-heading",
+            "--envisage-lazy", "--envisage-lazy-budget", "9", "--envisage-partial-side-heading",
             "--no-plots"]  # fmt: skip
     assert run(argv) == 0
     result = json.loads(out.read_text())
@@ -121,7 +121,7 @@ def test_evaluate_takes_the_envisaging_rovers_settings_and_records_them(tmp_path
         2, 30.0, "floor", "none", 2)  # fmt: skip
     assert settings["identify"] is None
     assert settings["goal_lookahead"] == 0 and settings["map"]["carve"] is False
-    assert settings["partial_side_margin_m"] == 0.1 and settings["partial_side_heading"] is False
+    assert settings["partial_side_margin_m"] == 0.1 and settings["partial_side_heading"] is True
     assert settings["lazy"] is True and settings["lazy_budget"] == 9
     (run_,) = [f["controllers"]["envisage"] for f in result["fields"]]
     assert run_["decisions"] >= 1 and max(run_["simulated_actions"]) <= 9, "the budget reached the rover"

@@ -83,10 +83,10 @@ class EnvisageConfig:
     # rubble 28/30 both (docs/terrain.md, "Diagonal hills"; 0.0 lets the path end anywhere).
     partial_side_margin_m: float = 0.15
     # ... and ranks a state headed into that margin after those that are not: InstructorConfig.partial_side_heading.
-    # On: development perpendicular hills (seeds 6000-) 100/100 against 98/100 (the two failures had turned
-    # towards a side on the first hill and held the turn into it), and with lazy search skipping stale actions,
-    # rubble 47/50, varied hills 58/60, random 30/30, courses 12/20 against 47, 57, 30, 12 before (docs/terrain.md).
-    partial_side_heading: bool = True
+    # Off: it trades rubble for hills. Development perpendicular hills (seeds 6000-) 100/100 against 98/100 and
+    # varied hills 58/60 against 57/60, but rubble 5050- 42/50 against 46/50; held out, +1 perpendicular hill,
+    # +2 varied hills, -5 rubble fields of 50 (docs/terrain.md, "Diagonal hills").
+    partial_side_heading: bool = False
     weight: float = 2.0  # the instructor's heuristic weight
     horizon_m: float = 1.0  # the local goal is at most this far ahead of the rover
     min_known_share: float = 0.5  # a row of the corridor ahead counts as mapped when this share of it is known
