@@ -137,7 +137,7 @@ def mix_tree(work: Path, workers: int, model: Path | None = None) -> tuple[TreeM
     """``model``, or the DAgger tree of the pattern-mix recipe in ``work`` (run or resumed there first)."""
     path = model or work / "model-dagger.json"
     if model is None:
-        check_recipe(work, MIX_RECIPE)  # a directory of another recipe (before its failure rounds, say) is refused
+        check_recipe(work, MIX_RECIPE)  # a directory made with another recipe is refused, not used
     if model is None and not path.exists():
         run_recipe(work, MIX_RECIPE, workers=workers, command=f"{PY} --only terrain-envisage")
     return load_model(path), path

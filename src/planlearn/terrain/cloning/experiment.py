@@ -144,13 +144,16 @@ def _has_rows(path: Path) -> bool:
         return sum(1 for _ in itertools.islice(f, 2)) == 2
 
 
+def _round_sources(recipe: Recipe, rounds: int, fields: int, seed: int) -> list[list[FieldSource]]:
+    """Each round's fresh fields, drawn as the training fields are: round r from seed ``seed + r·fields``."""
+    return [sources_from_seeds(fields, seed + r * fields, recipe.training, recipe.fields) for r in range(rounds)]
+
+
 def _failure_rounds(
     workdir: Path, recipe: Recipe, labelled: list[Path], workers: int, progress: bool
 ) -> tuple[TreeModel, list[DaggerRound]]:
     """The failure rounds on top of the DAgger rounds' rows; their rounds numbered after those."""
-    rounds = [sources_from_seeds(recipe.failure_fields, recipe.failure_seed + r * recipe.failure_fields,
-                                 recipe.training, recipe.fields)
-              for r in range(recipe.failure_rounds)]  # fmt: skip
+    rounds = _round_sources(recipe, recipe.failure_rounds, recipe.failure_fields, recipe.failure_seed)
     tree, history = dagger(labelled, workdir / FAILURES_CSV, rounds, "sklearn", recipe.sklearn,
                            recipe.failure_config, workers=workers, progress=progress)  # fmt: skip
     return tree, [replace(h, round=h.round + recipe.dagger_rounds) for h in history]
@@ -164,9 +167,7 @@ def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trai
     base = read_examples(examples)
     bc = _fit(base, "sklearn", recipe.sklearn)
     save_model(bc, workdir / "model-bc.json")
-    rounds = [sources_from_seeds(recipe.dagger_fields, recipe.dagger_seed + r * recipe.dagger_fields, recipe.training,
-                                 recipe.fields)
-              for r in range(recipe.dagger_rounds)]  # fmt: skip
+    rounds = _round_sources(recipe, recipe.dagger_rounds, recipe.dagger_fields, recipe.dagger_seed)
     tree, history = dagger(examples, dagger_csv, rounds, "sklearn", recipe.sklearn, recipe.dagger_config,
                            workers=workers, progress=progress)  # fmt: skip
     if recipe.failure_rounds:
