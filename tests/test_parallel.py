@@ -70,6 +70,14 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
         return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in out["attempts"]]
 
     pooled = run_experiment(2, seed=4, config=config, workers=2, progress=False)
+    # The process pool's runs come before Ray starts: a fork of a process running Ray's threads can crash the child
+    # (a segfault in a forked worker, seen once in a fresh-clone run).
+    from planlearn.terrain.cloning.instruct import instruct
+    from planlearn.terrain.control.instructor import InstructorConfig
+    from planlearn.terrain.world.sources import sources_from_seeds
+
+    fields, search = sources_from_seeds(2, seed=0), InstructorConfig(budget=30)
+    instruct(fields, tmp_path / "pool.csv", search, workers=2, progress=False)
     # One Ray CPU: each Ray worker plans the gait for itself (seconds), so one worker plans once for both attempts.
     with RayExecutor(None, workers=1) as rex:  # held open: the experiment below joins this session
         assert ray.is_initialized()
@@ -79,12 +87,6 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
         assert records(on_ray) == records(pooled)
         assert any(d > 0 for r in records(pooled) for d in r["distances_m"])  # not trivially equal zeros
         # dataset generation: the same example rows (appended in finishing order, so compared as sets of lines)
-        from planlearn.terrain.cloning.instruct import instruct
-        from planlearn.terrain.control.instructor import InstructorConfig
-        from planlearn.terrain.world.sources import sources_from_seeds
-
-        fields, search = sources_from_seeds(2, seed=0), InstructorConfig(budget=30)
-        instruct(fields, tmp_path / "pool.csv", search, workers=2, progress=False)
         with use_executor(ExecutorSpec("ray")):
             instruct(fields, tmp_path / "ray.csv", search, workers=2, progress=False)
         pool_rows, ray_rows = ((tmp_path / f).read_text().splitlines() for f in ("pool.csv", "ray.csv"))
