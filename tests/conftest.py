@@ -1,5 +1,5 @@
-"""Fixtures the test packages share: the default gait problem, toy step fields, a small fitted tree and an
-evaluation record in the JSON form ``terrain evaluate`` writes."""
+"""Fixtures the test packages share: the default gait problem, toy step fields, a small fitted tree, an
+evaluation record in the JSON form ``terrain evaluate`` writes, and a working directory for MuJoCo's warnings."""
 
 from __future__ import annotations
 
@@ -27,6 +27,14 @@ def gait_problem() -> GaitProblem:
 @pytest.fixture(scope="session")
 def data_dir() -> Path:
     return DATA
+
+
+@pytest.fixture
+def mujoco_log_here(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """For a test that makes MuJoCo warn (a NaN state): MuJoCo appends the warning to MUJOCO_LOG.TXT in the working
+    directory, so the test runs in its own temporary one instead of leaving the file in the checkout."""
+    monkeypatch.chdir(tmp_path)
+    return tmp_path / "MUJOCO_LOG.TXT"
 
 
 def _toy_fields(directory: Path, n: int) -> list[str]:

@@ -3,6 +3,8 @@ bit-exact replay, and the hand-picked gait walking 0.5 m (also with mass and fri
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -179,8 +181,7 @@ def test_snapshot_restore_replays_bit_exactly(biped: Biped) -> None:
     biped.reset()
 
 
-def test_physics_failure_is_reported_not_raised(biped: Biped, tmp_path, monkeypatch) -> None:
-    monkeypatch.chdir(tmp_path)  # MuJoCo logs the warning to MUJOCO_LOG.TXT in the working directory
+def test_physics_failure_is_reported_not_raised(biped: Biped, mujoco_log_here: Path) -> None:
     biped.reset()
     biped.data.qvel[:] = np.nan
     biped.tick()

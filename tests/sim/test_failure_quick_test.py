@@ -4,6 +4,8 @@ by the full test."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from planlearn.sim import Sim, model_from_string
@@ -44,7 +46,7 @@ def test_a_finite_state_whose_sum_overflows_is_not_a_failure() -> None:
     assert _both(sim) == (None, None)
 
 
-def test_warnings_counted_since_the_base_are_failures_until_the_next_reset() -> None:
+def test_warnings_counted_since_the_base_are_failures_until_the_next_reset(mujoco_log_here: Path) -> None:
     sim = Sim(model_from_string(PENDULUM))
     sim.data.qvel[:] = np.nan
     sim.step(2)  # MuJoCo warns (bad qvel) and resets the state, which is finite again

@@ -1,5 +1,7 @@
 """The MuJoCo layer: compile errors, named access, bit-exact snapshots, failures as values."""
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -73,7 +75,7 @@ def test_snapshot_restore_replays_bit_exactly() -> None:
         snap.state[0] = 1.0  # snapshots are immutable
 
 
-def test_failure_is_reported_not_raised() -> None:
+def test_failure_is_reported_not_raised(mujoco_log_here: Path) -> None:
     sim = make_sim()
     assert sim.failure() is None
     sim.data.qvel[:] = np.nan

@@ -1,6 +1,7 @@
 """The rover: the eight actions do what their names say, replays are bit-exact, outcomes are detected."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -116,7 +117,7 @@ def test_stuck_at_a_step_too_tall_to_climb() -> None:
     assert outcome.pose.x_m < 0.3, "it never got up the step"
 
 
-def test_physics_failure_is_an_outcome_not_a_crash(flat_rover: Rover) -> None:
+def test_physics_failure_is_an_outcome_not_a_crash(flat_rover: Rover, mujoco_log_here: Path) -> None:
     flat_rover.reset()
     flat_rover.sim.data.qvel[:] = np.nan
     outcome = flat_rover.apply("forward")
