@@ -49,3 +49,32 @@ def test_the_section_compares_both_trees_with_the_instructor(
     assert asked[:2] == [("random", False, ("tree", "instructor"), 10), ("random", True, ("tree",), 10)]
     assert "| random | 9/10 = 90% | 6/10 = 60% | 10/10 = 100% | 0.90 | 0.60 |" in text
     assert "--min-samples-leaf 20" in text and "--only terrain-mix-tree" in text
+
+
+def test_the_rate_interval_is_wilsons() -> None:
+    assert terrain_mix_tree.rate_interval(45, 50) == "45/50 = 90% (79%–96%)"
+    assert terrain_mix_tree.rate_interval(450, 500) == "450/500 = 90% (87%–92%)"
+
+
+def test_the_precision_section_drives_both_trees_and_the_instructor_on_its_own_seeds(
+    monkeypatch: pytest.MonkeyPatch, small_tree: TreeModel, tmp_path: Path
+) -> None:
+    assert "terrain-mix-tree-precision" in registry.SECTIONS
+    work = _work(tmp_path)
+    asked = []
+
+    def fake_evaluate(sources, model, controllers, workers):
+        asked.append((sources[0].pattern, sources[0].seed, model is small_tree, tuple(controllers), len(sources)))
+        rates = {"tree": 0.9 if model is small_tree else 0.8, "instructor": 1.0}
+        failed = {c: len(sources) - round(rates[c] * len(sources)) for c in controllers}
+        return {"summary": {c: {"successes": len(sources) - failed[c], "success_rate": rates[c],
+                                "failures": {"stuck": failed[c]} if failed[c] else {}}
+                            for c in controllers}}  # fmt: skip
+
+    monkeypatch.setattr(terrain_mix_tree, "evaluate", fake_evaluate)
+    monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda work, workers: (small_tree, work / "model-dagger.json"))
+    text = terrain_mix_tree.bench_tree_precision(work, workers=1, n_fields=100, seed=36000)
+    assert asked == [("random", 36000, True, ("tree", "instructor"), 100), ("random", 36000, False, ("tree",), 100)]
+    assert "| tree, leaves ≥ 5 (the recipe's) | 90/100 = 90% (83%–94%) | 0.90 | stuck 10 |" in text
+    assert "| instructor (knows the field) | 100/100 = 100% (96%–100%) | 1.00 | none |" in text
+    assert "seeds 36000–36099" in text and "--only terrain-mix-tree-precision" in text

@@ -105,6 +105,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-nist-fields": _with_workdir(terrain_nist.bench_nist_fields, "terrain-mix"),
         "terrain-varied-hills": _with_workdir(terrain_hills.bench_varied_hills, "terrain-mix"),
         "terrain-mix-tree": _with_workdir(terrain_mix_tree.bench_mix_tree, "terrain-mix"),
+        "terrain-mix-tree-precision": _with_workdir(terrain_mix_tree.bench_tree_precision, "terrain-mix"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
     }

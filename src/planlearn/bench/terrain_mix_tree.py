@@ -8,11 +8,17 @@ re-instructed) trains a tree with at least ``LEAF`` examples per leaf, and both 
 41000–41049 and 42000–42049 of random fields (leaf 2, 5, 10, 20: 87 %, 90 %, 93 %, 95 %; 40 was smaller still and
 worse on rubble and varied hills); the held-out seeds here were not used to choose it. The envisaging rover's prior
 stays the recipe's tree (its figures in ``terrain-envisage`` are with that prior).
+
+``--only terrain-mix-tree-precision``: 50 fields give a rate to about ±8 points (95 %), too loose to tell 0.9 × the
+instructor from 0.8 ×, so both trees and the instructor also drive ``PRECISE_FIELDS`` more held-out random fields
+(seeds ``PRECISE_SEED``–, used for nothing else), each rate with its 95 % Wilson interval.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+
+from scipy.stats import binomtest
 
 from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree, rate
 from planlearn.terrain.cloning.experiment import labelled_files
@@ -25,6 +31,8 @@ from planlearn.terrain.world.sources import sources_from_seeds
 LEAF = 20
 RECIPE_LEAF = 5
 PATTERNS = ("random", "diagonal-hill", "diagonal-hill-varied", "rubble")
+PRECISE_FIELDS = 500
+PRECISE_SEED = 36000
 
 
 def leafier_tree(work: Path, leaf: int = LEAF) -> tuple[TreeModel, Path]:
@@ -62,4 +70,36 @@ def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
         f" ≥ {LEAF} |\n|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
         f"The recipe's tree is `{recipe_path}`. Targets (issue 10 §4): the mix-trained tree ≥ 0.9 × the instructor on"
         " random and diagonal-hill held-out fields.\n"
+    )
+
+
+def rate_interval(successes: int, n: int) -> str:
+    """`k/n = p% (lo–hi %)`: the rate with its 95 % Wilson interval."""
+    ci = binomtest(successes, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return f"{rate(successes, n)} ({ci.low:.0%}–{ci.high:.0%})"
+
+
+def bench_tree_precision(work: Path, workers: int = 2, n_fields: int = PRECISE_FIELDS, seed: int = PRECISE_SEED) -> str:
+    recipe, recipe_path = mix_tree(work, workers)
+    leafy, leafy_path = leafier_tree(work)
+    sources = sources_from_seeds(n_fields, seed, "random")
+    both = evaluate(sources, recipe, ("tree", "instructor"), workers=workers)["summary"]
+    leafy_tree = evaluate(sources, leafy, ("tree",), workers=workers)["summary"]["tree"]
+    inst = both["instructor"]
+    rows = []
+    for name, s in ((f"tree, leaves ≥ {RECIPE_LEAF} (the recipe's)", both["tree"]),
+                    (f"tree, leaves ≥ {LEAF}", leafy_tree), ("instructor (knows the field)", inst)):  # fmt: skip
+        ratio = f"{s['success_rate'] / inst['success_rate']:.2f}" if inst["success_rate"] else "—"
+        failures = ", ".join(f"{k} {v}" for k, v in sorted(s["failures"].items())) or "none"
+        rows.append(f"| {name} | {rate_interval(s['successes'], n_fields)} | {ratio} | {failures} |")
+    last = seed + n_fields - 1
+    return (
+        f"## Terrain: the mix-trained tree on {n_fields} more held-out random fields (seeds {seed}–{last})\n\n"
+        f"Command: `{PY} --only terrain-mix-tree-precision`; by hand: `.venv/bin/planlearn terrain evaluate --model"
+        f" {recipe_path} --controllers tree instructor --pattern random --count {n_fields} --seed {seed}` (and"
+        f" `--model {leafy_path} --controllers tree`).\n\n"
+        "| controller | crossed (95 % interval) | ÷ instructor | failures |\n|---|---|---|---|\n"
+        + "\n".join(rows)
+        + "\n\nTarget (issue 10 §4): the mix-trained tree ≥ 0.9 × the instructor on random"
+        " held-out fields; the 50 fields of the table above are the issue's benchmark, these the precise rate.\n"
     )
