@@ -13,6 +13,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -23,6 +24,7 @@ from planlearn.parallel import (
     SerialExecutor,
     make_executor,
     ray_available,
+    start_method,
     use_executor,
 )
 
@@ -52,6 +54,17 @@ def test_serial_and_process_pool_agree() -> None:
     serial = dict(SerialExecutor().map_unordered(math.sqrt, args))
     pooled = dict(ProcessExecutor(2).map_unordered(math.sqrt, args))
     assert serial == pooled == {a: math.sqrt(a) for a in args}
+
+
+def test_the_pool_does_not_fork_a_process_running_ray(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delitem(sys.modules, "ray", raising=False)
+    assert start_method() == "fork"
+    monkeypatch.setitem(sys.modules, "ray", SimpleNamespace(is_initialized=lambda: False))
+    assert start_method() == "fork", "Ray imported but not started: forking is safe"
+    monkeypatch.setitem(sys.modules, "ray", SimpleNamespace(is_initialized=lambda: True))
+    assert start_method() == "forkserver"
+    args = [1.0, 4.0, 9.0]
+    assert dict(ProcessExecutor(2).map_unordered(math.sqrt, args)) == {a: math.sqrt(a) for a in args}
 
 
 @pytest.mark.slow

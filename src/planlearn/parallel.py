@@ -16,6 +16,7 @@ import contextlib
 import multiprocessing as mp
 import os
 import socket
+import sys
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextvars import ContextVar
@@ -40,6 +41,19 @@ class SerialExecutor:
             yield arg, fn(arg)
 
 
+def start_method() -> str | None:
+    """How the process pool starts its workers: ``fork`` where the platform has it — cheap, and fine because each
+    worker builds its own MuJoCo models after the fork — but ``forkserver`` while this process runs Ray, whose
+    threads a fork would copy mid-state (a forked worker segfaulted once); None: the platform's default."""
+    methods = mp.get_all_start_methods()
+    if "fork" not in methods:
+        return None
+    ray = sys.modules.get("ray")  # imported only by those who use it: not imported means not running
+    if ray is not None and ray.is_initialized():
+        return "forkserver" if "forkserver" in methods else "spawn"
+    return "fork"
+
+
 class ProcessExecutor:
     """A local process pool; results are yielded as they finish, each with the argument that made it."""
 
@@ -47,8 +61,8 @@ class ProcessExecutor:
         self.workers = workers or os.cpu_count() or 1
 
     def map_unordered(self, fn: Callable[[A], R], args: Iterable[A]) -> Iterator[tuple[A, R]]:
-        # fork is cheap and fine here: workers build their own MuJoCo models after the fork.
-        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+        method = start_method()
+        ctx = mp.get_context(method) if method else None
         with ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx) as pool:
             pending: dict[Future[R], A] = {pool.submit(fn, a): a for a in args}
             try:
