@@ -1,11 +1,12 @@
-"""``--only terrain-varied-hills``: how many distinct fields the held-out sets hold, and diagonal hills that vary.
+"""``--only terrain-varied-hills``: how many distinct fields the held-out sets hold, and hills that vary.
 
 The NIST topographies are deterministic shapes: ``diagonal-hill`` has two fields in all (one per diagonal) and
-``perpendicular-hill`` three, so its 50 held-out seeds are those fields again, and a tree trained on the mix has
-driven every one of them. ``diagonal-hill-varied`` (``terrain.world.patterns``) moves the ridge with the seed (its
-slant, offset, crest and diagonal), so its held-out fields are new: this section counts the distinct fields of every
-pattern's held-out seeds and compares envisage, the mix-trained tree, the instructor and always-forward on 50
-varied diagonal hills, as ``terrain-envisage`` does on the others.
+``perpendicular-hill`` three, so their 50 held-out seeds are those fields again, and a tree trained on the mix has
+driven every one of them. ``diagonal-hill-varied`` and ``perpendicular-hill-varied`` (``terrain.world.patterns``)
+move the ridge with the seed (its slant or skew, its position, its slopes and crest), so their held-out fields are
+new: this section counts the distinct fields of every pattern's held-out seeds and compares envisage, the
+mix-trained tree, the instructor and always-forward on 50 of each varied hill, as ``terrain-envisage`` does on the
+others.
 """
 
 from __future__ import annotations
@@ -16,8 +17,8 @@ from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, compared_ro
 from planlearn.terrain.world.sources import sources_from_seeds
 from planlearn.terrain.world.stepfield import generate
 
-COUNTED = ("random", "rubble", "diagonal-hill", "perpendicular-hill", "pinnacle", "valley", "diagonal-hill-varied")
-VARIED = "diagonal-hill-varied"
+VARIED = ("diagonal-hill-varied", "perpendicular-hill-varied")
+COUNTED = ("random", "rubble", "diagonal-hill", "perpendicular-hill", "pinnacle", "valley", *VARIED)
 
 
 def distinct_fields(pattern: str, n_fields: int, seed: int = HELD_OUT_SEED) -> int:
@@ -28,12 +29,13 @@ def distinct_fields(pattern: str, n_fields: int, seed: int = HELD_OUT_SEED) -> i
 def bench_varied_hills(work: Path, workers: int = 2, n_fields: int = 50, model: Path | None = None) -> str:
     tree, path = mix_tree(work, workers, model)
     counts = "\n".join(f"| {p} | {distinct_fields(p, n_fields)} |" for p in COUNTED)
-    rows, map_rows, _ = compared_rows({VARIED: sources_from_seeds(n_fields, HELD_OUT_SEED, VARIED)}, tree, workers)
+    groups = {pattern: sources_from_seeds(n_fields, HELD_OUT_SEED, pattern) for pattern in VARIED}
+    rows, map_rows, _ = compared_rows(groups, tree, workers)
     last = HELD_OUT_SEED + n_fields - 1
     return (
-        f"## Terrain: varied diagonal hills (seeds {HELD_OUT_SEED}–{last})\n\n"
+        f"## Terrain: varied diagonal and perpendicular hills (seeds {HELD_OUT_SEED}–{last})\n\n"
         f"Command: `{PY} --only terrain-varied-hills` (the tree: `{path}`, {tree.n_leaves} leaves, trained on the mix"
-        f" {MIX}, which has the two `diagonal-hill` fields and no varied one)\n\n"
+        f" {MIX}, which has the NIST hills' five fields and no varied one)\n\n"
         f"Distinct fields among the {n_fields} held-out seeds of each pattern:\n\n"
         "| pattern | distinct fields |\n|---|---:|\n" + counts + "\n\n"
         "| fields | envisage | envisage, real time | tree | instructor (knows the field) | always-forward | "

@@ -57,6 +57,18 @@ def test_the_varied_diagonal_hill_is_a_new_field_for_every_seed_the_diagonal_hil
         assert abs(int(ridge[-1]) - int(ridge[0])) >= 3, "the crest runs across the pallet, not along it"
 
 
+def test_the_varied_perpendicular_hill_is_a_new_climbable_ridge_across_travel_for_every_seed() -> None:
+    assert len({generate("perpendicular-hill", s).fingerprint() for s in range(20)}) == 3
+    varied = [np.rint(generate("perpendicular-hill-varied", s).heights_m / 0.05).astype(int) for s in range(40)]
+    assert len({u.tobytes() for u in varied}) == 40
+    for units in varied:
+        assert units.max() in (3, 4), "a crest of 3 or 4 units"
+        assert np.abs(np.diff(units, axis=0)).max() <= 1, "a unit per row at most along travel: climbable"
+        assert units[0].max() <= 1 and units[-1].max() <= 1, "entry and exit within a unit of the floor"
+        crest_rows = units.argmax(axis=0)
+        assert np.ptp(crest_rows) <= 3, "the crest runs across the pallet, not along it"
+
+
 def test_pallets_in_a_row_make_a_longer_course() -> None:
     course = generate("random", 3, FieldConfig(pallets=3))
     assert (course.rows, course.cols) == (36, 12)

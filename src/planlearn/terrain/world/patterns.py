@@ -3,8 +3,9 @@
 A pattern is ``f(rng, (rows, cols), max_units) -> int array``; the caller clips to ``[0, max_units]`` and scales
 by the unit. Rows run along the direction of travel, columns across. The NIST topographies are deterministic
 shapes; the seed only varies where their ridge or peak sits, and little: ``diagonal-hill`` has two fields in all,
-``perpendicular-hill`` three, ``pinnacle`` and ``valley`` nine each. ``diagonal-hill-varied`` moves the ridge with
-the seed (a new field per seed), so that held-out diagonal hills are not the training ones. ``random`` is the one
+``perpendicular-hill`` three, ``pinnacle`` and ``valley`` nine each. ``diagonal-hill-varied`` and
+``perpendicular-hill-varied`` move the ridge with the seed (a new field per seed), so that held-out hills are not the
+training ones. ``random`` is the one
 the paper's experiments are about; ``rubble`` is an earlier, harder calibration.
 """
 
@@ -43,6 +44,27 @@ def perpendicular_hill(rng: np.random.Generator, shape: tuple[int, int], max_uni
     half = max(crest, rows - 1 - crest, 1.0)
     profile = np.rint(max_units * (1 - np.abs(np.arange(rows) - crest) / half)).astype(np.int64)
     return np.repeat(profile[:, None], cols, axis=1)
+
+
+def perpendicular_hill_varied(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> np.ndarray:
+    """The perpendicular hill with its ridge moved by the seed, so that held-out fields are not the training ones:
+    ``perpendicular-hill`` has three fields in all (its crest row wanders by one post). The crest is the tallest post
+    or one unit lower; its row lies anywhere the slopes can be climbed (at least one post per unit either side); each
+    slope's length is drawn between that and the rows on its side (the NIST hill's), so the two sides differ; the
+    ridge is skewed by up to 0.15 rows per column (about 8.5°: still across the direction of travel). The entry and
+    exit rows stay within a unit of the floor, as the NIST hill's do."""
+    rows, cols = shape
+    crest = max_units - int(rng.integers(0, 2))
+    lo, hi = float(crest), float(rows - 1 - crest)
+    crest_row = rng.uniform(lo, hi) if hi > lo else (rows - 1) / 2
+    up = rng.uniform(crest, max(crest, crest_row))  # posts from the floor to the crest, entry side
+    down = rng.uniform(crest, max(crest, rows - 1 - crest_row))
+    skew = rng.uniform(-0.15, 0.15)  # rows the crest moves per column across
+    i, j = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    ridge = crest_row + skew * (j - (cols - 1) / 2)
+    ahead = (i - ridge) / np.sqrt(1 + skew**2)  # from the ridge line along travel, in posts (< 0: before it)
+    fall = np.where(ahead < 0, -ahead / max(up, 1.0), ahead / max(down, 1.0))
+    return np.rint(crest * np.clip(1 - fall, 0, 1)).astype(np.int64)
 
 
 def diagonal_hill(rng: np.random.Generator, shape: tuple[int, int], max_units: int) -> np.ndarray:
@@ -139,6 +161,7 @@ def _bilinear(coarse: np.ndarray, rows: int, cols: int, spacing: int) -> np.ndar
 PATTERNS: dict[str, Pattern] = {
     "flat": flat,
     "perpendicular-hill": perpendicular_hill,
+    "perpendicular-hill-varied": perpendicular_hill_varied,
     "diagonal-hill": diagonal_hill,
     "diagonal-hill-varied": diagonal_hill_varied,
     "pinnacle": pinnacle,
