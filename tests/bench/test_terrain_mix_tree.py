@@ -13,6 +13,24 @@ from planlearn.terrain.learning.trees import TreeModel
 HEAD = "field,step,a,b,action\n"
 
 
+def _faked(monkeypatch: pytest.MonkeyPatch, small_tree: TreeModel, other_rate: float) -> list[tuple[object, ...]]:
+    """Replace the section's evaluations (the recipe's tree: ``small_tree``, 0.9; the larger-leaved: ``other_rate``)
+    and its recipe tree; the evaluations asked for, as (pattern, first seed, recipe's tree?, controllers, fields)."""
+    asked: list[tuple[object, ...]] = []
+
+    def fake_evaluate(sources, model, controllers, workers):
+        asked.append((sources[0].pattern, sources[0].seed, model is small_tree, tuple(controllers), len(sources)))
+        rates = {"tree": 0.9 if model is small_tree else other_rate, "instructor": 1.0}
+        failed = {c: len(sources) - round(rates[c] * len(sources)) for c in controllers}
+        return {"summary": {c: {"successes": len(sources) - failed[c], "success_rate": rates[c],
+                                "failures": {"stuck": failed[c]} if failed[c] else {}}
+                            for c in controllers}}  # fmt: skip
+
+    monkeypatch.setattr(terrain_mix_tree, "evaluate", fake_evaluate)
+    monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda work, workers: (small_tree, work / "model-dagger.json"))
+    return asked
+
+
 def _work(tmp_path: Path) -> Path:
     (tmp_path / "examples.csv").write_text(HEAD + "".join(f"f{i % 3},{i},{i},0,forward\n" for i in range(12)))
     (tmp_path / "dagger.csv").write_text(HEAD + "".join(f"d{i % 2},{i},{-i - 1},1,back\n" for i in range(12)))
@@ -34,19 +52,10 @@ def test_the_section_compares_both_trees_with_the_instructor(
 ) -> None:
     assert "terrain-mix-tree" in registry.SECTIONS
     work = _work(tmp_path)
-    asked = []
-
-    def fake_evaluate(sources, model, controllers, workers):
-        asked.append((sources[0].pattern, model is small_tree, tuple(controllers), len(sources)))
-        rates = {"tree": 0.9 if model is small_tree else 0.6, "instructor": 1.0}
-        return {"summary": {c: {"successes": round(rates[c] * len(sources)), "success_rate": rates[c]}
-                            for c in controllers}}  # fmt: skip
-
-    monkeypatch.setattr(terrain_mix_tree, "evaluate", fake_evaluate)
-    monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda work, workers: (small_tree, work / "model-dagger.json"))
+    asked = _faked(monkeypatch, small_tree, 0.6)
     text = terrain_mix_tree.bench_mix_tree(work, workers=1, n_fields=10)
     assert [a[0] for a in asked[::2]] == list(terrain_mix_tree.PATTERNS)
-    assert asked[:2] == [("random", False, ("tree", "instructor"), 10), ("random", True, ("tree",), 10)]
+    assert asked[:2] == [("random", 30000, False, ("tree", "instructor"), 10), ("random", 30000, True, ("tree",), 10)]
     assert "| random | 9/10 = 90% | 6/10 = 60% | 10/10 = 100% | 0.90 | 0.60 |" in text
     assert "--min-samples-leaf 20" in text and "--only terrain-mix-tree" in text
 
@@ -61,18 +70,7 @@ def test_the_precision_section_drives_both_trees_and_the_instructor_on_its_own_s
 ) -> None:
     assert "terrain-mix-tree-precision" in registry.SECTIONS
     work = _work(tmp_path)
-    asked = []
-
-    def fake_evaluate(sources, model, controllers, workers):
-        asked.append((sources[0].pattern, sources[0].seed, model is small_tree, tuple(controllers), len(sources)))
-        rates = {"tree": 0.9 if model is small_tree else 0.8, "instructor": 1.0}
-        failed = {c: len(sources) - round(rates[c] * len(sources)) for c in controllers}
-        return {"summary": {c: {"successes": len(sources) - failed[c], "success_rate": rates[c],
-                                "failures": {"stuck": failed[c]} if failed[c] else {}}
-                            for c in controllers}}  # fmt: skip
-
-    monkeypatch.setattr(terrain_mix_tree, "evaluate", fake_evaluate)
-    monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda work, workers: (small_tree, work / "model-dagger.json"))
+    asked = _faked(monkeypatch, small_tree, 0.8)
     text = terrain_mix_tree.bench_tree_precision(work, workers=1, n_fields=100, seed=36000)
     assert asked == [("random", 36000, True, ("tree", "instructor"), 100), ("random", 36000, False, ("tree",), 100)]
     assert "| tree, leaves ≥ 5 (the recipe's) | 90/100 = 90% (83%–94%) | 0.90 | stuck 10 |" in text
