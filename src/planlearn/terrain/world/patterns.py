@@ -52,7 +52,8 @@ def perpendicular_hill_varied(rng: np.random.Generator, shape: tuple[int, int], 
     or one unit lower; its row lies anywhere the slopes can be climbed (at least one post per unit either side); each
     slope's length is drawn between that and the rows on its side (the NIST hill's), so the two sides differ; the
     ridge is skewed by up to 0.15 rows per column (about 8.5°: still across the direction of travel). The entry and
-    exit rows stay within a unit of the floor, as the NIST hill's do."""
+    exit rows stay within a unit of the floor, as the NIST hill's do, on any pallet long enough for the climb (at
+    least twice the crest's units in rows, as the default 12 rows are for 4); a shorter one has its crest mid-way."""
     rows, cols = shape
     crest = max_units - int(rng.integers(0, 2))
     lo, hi = float(crest), float(rows - 1 - crest)
