@@ -36,6 +36,7 @@ import numpy as np
 
 from planlearn.interop._grid import HeightsOutOfLimits, check_unit, is_finite_number, is_whole_number, to_field
 from planlearn.interop.ply import PointCloud
+from planlearn.terrain.world.posts import post_cells
 from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, DEFAULT_POST_WIDTH_M, FieldLimits, StepField
 
 FILL_RULES = ("nearest", "floor", "error")
@@ -142,14 +143,9 @@ def reconstruct(
     # (they lie on no post), and the cells are made integers only for the points kept.
     with np.errstate(over="ignore", invalid="ignore"):
         local = grid.to_field_frame(points[np.isfinite(points).all(axis=1)])
-        u = local[:, 0] / w
-        v = (local[:, 1] + grid.cols * w / 2) / w
-        row_f, col_f = np.floor(u), np.floor(v)
-        keep = (row_f >= 0) & (row_f < grid.rows) & (col_f >= 0) & (col_f < grid.cols)
-        keep &= (np.abs(u - row_f - 0.5) <= half) & (np.abs(v - col_f - 0.5) <= half)
-    row, col = row_f[keep].astype(np.int64), col_f[keep].astype(np.int64)
+    keep, cells = post_cells(local[:, 0], local[:, 1], (grid.rows, grid.cols), w, half)
     n_cells = grid.rows * grid.cols
-    heights, counts = _cell_percentiles(row * grid.cols + col, local[keep, 2], n_cells, config.percentile)
+    heights, counts = _cell_percentiles(cells, local[keep, 2], n_cells, config.percentile)
     shape = (grid.rows, grid.cols)
     heights, counts = heights.reshape(shape), counts.reshape(shape)
     seen = counts >= config.min_points

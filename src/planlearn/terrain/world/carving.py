@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from planlearn.terrain.world.posts import post_cells
+
 __all__ = ["ray_ceilings"]
 
 
@@ -39,7 +41,6 @@ def ray_ceilings(
     d = pts - origin
     length = np.linalg.norm(d, axis=1)
     ground = np.hypot(d[:, 0], d[:, 1])
-    rows, cols = shape
     w = post_width_m
     n = max(2, int(np.ceil(float(ground.max()) / (w / 2))) + 1)
     t = np.linspace(0.0, 1.0, n)[None, :]  # (1, n) along every ray
@@ -48,8 +49,5 @@ def ray_ceilings(
     x = origin[0] + t * d[:, :1]
     y = origin[1] + t * d[:, 1:2]
     z = origin[2] + t * d[:, 2:3] + tolerance_m
-    row = np.floor(x / w)
-    col = np.floor((y + cols * w / 2) / w)
-    use &= (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
-    cells = (row[use] * cols + col[use]).astype(np.int64)
-    return cells, z[use]
+    on_post, cells = post_cells(x[use], y[use], shape, w)
+    return cells, z[use][on_post]

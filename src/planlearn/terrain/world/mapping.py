@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from planlearn.terrain.world.carving import ray_ceilings
+from planlearn.terrain.world.posts import post_cells
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.sensors import RangeImage
 from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, FieldLimits, StepField
@@ -163,18 +164,11 @@ class TerrainMap:
             cells, z = ray_ceilings(pts, origin_world, fp.shape, fp.post_width_m)
             np.minimum.at(self._ceiling, cells, z)
         w = fp.post_width_m
-        with np.errstate(over="ignore", invalid="ignore"):
-            pts = pts[np.isfinite(pts).all(axis=1)]
-            u = pts[:, 0] / w
-            v = (pts[:, 1] + fp.width_m / 2) / w
-            row_f, col_f = np.floor(u), np.floor(v)
-            keep = (row_f >= 0) & (row_f < fp.rows) & (col_f >= 0) & (col_f < fp.cols)
-            if cfg.edge_margin_m > 0:
-                half = 0.5 - cfg.edge_margin_m / w  # distance from the square's centre, in post widths
-                keep &= (np.abs(u - row_f - 0.5) <= half) & (np.abs(v - col_f - 0.5) <= half)
+        pts = pts[np.isfinite(pts).all(axis=1)]
+        half = 0.5 - cfg.edge_margin_m / w if cfg.edge_margin_m > 0 else None  # from the square's centre, in posts
+        keep, cells = post_cells(pts[:, 0], pts[:, 1], fp.shape, w, half)
         if not keep.any():
             return 0
-        cells = row_f[keep].astype(np.int64) * fp.cols + col_f[keep].astype(np.int64)
         z = pts[keep, 2]
         order = np.argsort(cells, kind="stable")
         cells, z = cells[order], z[order]
