@@ -88,7 +88,10 @@ class EnvisageConfig:
     # +2 varied hills, -5 rubble fields of 50 (docs/terrain.md, "Diagonal hills").
     partial_side_heading: bool = False
     weight: float = 2.0  # the instructor's heuristic weight
-    horizon_m: float = 1.0  # the local goal is at most this far ahead of the rover
+    # The local goal is at most this far ahead of the rover. 0.7: development perpendicular hills (seeds 6000-) 100/100
+    # against 98/100 at 1 m, validation ones (37000-) 100/100 against 98/100, rubble 91/100 and 86/100 against 93 and
+    # 87, varied hills 56/60 against 57/60, courses 13/20 against 12/20 (docs/terrain.md, "Diagonal hills").
+    horizon_m: float = 0.7
     min_known_share: float = 0.5  # a row of the corridor ahead counts as mapped when this share of it is known
     corridor_m: float = 0.6  # the width of the corridor (centred on the rover) that decides how far is mapped
     unknown: str = "neighbours"  # what the model puts in unseen cells (mapping.UNKNOWN_FILLS)
