@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from planlearn.gait.experiment import GaitConfig, GaitProblem, problem
+from planlearn.gait.learning.experiment import GaitConfig, GaitProblem, problem
 from planlearn.terrain.learning.features import feature_names
 from planlearn.terrain.learning.learners import SklearnTreeLearner
 from planlearn.terrain.learning.trees import TreeModel

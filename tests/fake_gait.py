@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from planlearn.gait.compare import TrialSetup
-from planlearn.gait.experiment import GaitConfig
-from planlearn.gait.hillclimb import TrialOutcome
-from planlearn.gait.parameter_space import ParameterSpace
+from planlearn.gait.learning.compare import TrialSetup
+from planlearn.gait.learning.experiment import GaitConfig
+from planlearn.gait.learning.hillclimb import TrialOutcome
+from planlearn.gait.planning.parameter_space import ParameterSpace
 
 GOAL = np.array([0.5, 0.3, 0.1])
 

@@ -113,14 +113,16 @@ def _room(name: str) -> str:
     parts = name.split(".")
     if len(parts) == 1:
         return "planlearn"
-    if parts[1] == "terrain" and len(parts) > 2:
-        return "terrain." + parts[2]
+    if parts[1] in ("terrain", "gait") and len(parts) > 2:
+        return f"{parts[1]}.{parts[2]}"
     return parts[1]
 
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
 GROUND = {"errors", "io", "locks", "records", "search", "parallel", "sim", "toml_table", "_lazy"}
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
+GAIT_ROOMS = ["gait.language", "gait.planning", "gait.robots", "gait.learning"]
+GAIT = {"gait", *GAIT_ROOMS}
 ALLOWED: dict[str, set[str]] = {
     "_lazy": set(),
     "errors": set(),
@@ -131,15 +133,16 @@ ALLOWED: dict[str, set[str]] = {
     "parallel": {"errors"},
     "sim": {"errors"},
     "toml_table": {"errors"},
-    "gait": GROUND,
-    "hardware": GROUND | {"gait"},  # the real robot: the plan controller's interface, above the simulated biped
+    **{room: GROUND | {"gait"} | set(GAIT_ROOMS[:i]) for i, room in enumerate(GAIT_ROOMS)},
+    "gait": GROUND | set(GAIT_ROOMS),
+    "hardware": GROUND | GAIT,  # the real robot: the plan controller's interface, above the simulated biped
     **{room: GROUND | {"terrain"} | set(TERRAIN_ROOMS[:i]) for i, room in enumerate(TERRAIN_ROOMS)},
     "terrain": GROUND | set(TERRAIN_ROOMS),
-    "envs": GROUND | {"gait", "terrain"} | set(TERRAIN_ROOMS),
-    "interop": GROUND | {"gait", "terrain"} | set(TERRAIN_ROOMS),
-    "viz": GROUND | {"gait", "terrain"} | set(TERRAIN_ROOMS),
-    "bench": GROUND | {"gait", "hardware", "terrain", "envs", "interop", "viz"} | set(TERRAIN_ROOMS),
-    "cli": GROUND | {"gait", "hardware", "terrain", "envs", "interop", "viz", "bench"} | set(TERRAIN_ROOMS),
+    "envs": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
+    "interop": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
+    "viz": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
+    "bench": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz"} | set(TERRAIN_ROOMS),
+    "cli": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz", "bench"} | set(TERRAIN_ROOMS),
     "__main__": {"cli"},
 }
 
@@ -160,10 +163,10 @@ def test_each_floor_imports_only_the_floors_below() -> None:
 def test_gait_and_terrain_never_import_each_other() -> None:
     for name in modules():
         room = _room(name)
-        if room == "gait":
+        if room.startswith("gait"):
             assert not any(_room(t).startswith("terrain") for t in imports_of(name)), name
         if room.startswith("terrain"):
-            assert not any(_room(t) == "gait" for t in imports_of(name)), name
+            assert not any(_room(t).startswith("gait") for t in imports_of(name)), name
 
 
 def _sources() -> Iterator[tuple[str, Path, str]]:

@@ -73,8 +73,8 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
     """One test, so that one local Ray instance serves every check (starting one costs a few seconds)."""
     import ray
 
-    from planlearn.gait.experiment import GaitConfig, problem, run_experiment
-    from planlearn.gait.hillclimb import HillClimbConfig
+    from planlearn.gait.learning.experiment import GaitConfig, problem, run_experiment
+    from planlearn.gait.learning.hillclimb import HillClimbConfig
 
     config = GaitConfig(time_limit_s=6.0, hill=HillClimbConfig(max_trials=2))
     problem(config)  # cached before the fork, so pool workers skip the planning; Ray workers plan for themselves

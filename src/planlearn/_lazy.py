@@ -1,6 +1,7 @@
 """Lazy package faces: a package's public names, each imported from its module on first use.
 
-A face that imported every module eagerly would make importing any one module of the package (``planlearn.gait.robot``
+A face that imported every module eagerly would make importing any one module of the package
+(``planlearn.gait.robots.robot``
 for an environment, ``planlearn.viz.video`` for a film) load all of it — the planner's solvers, matplotlib — and
 ``planlearn --help`` would pay seconds for it. The table of names is explicit; nothing is discovered.
 """

@@ -1,6 +1,6 @@
 """One TOML table turned into checked values: the one place planlearn's TOML files are read key by key.
 
-The robot description (:mod:`planlearn.gait.robot_spec`) and the robot file (:mod:`planlearn.hardware.robot_file`)
+The robot description (:mod:`planlearn.gait.robots.spec`) and the robot file (:mod:`planlearn.hardware.robot_file`)
 both read TOML tables the same way: unknown keys are refused (a typo is not a silent default), a missing key is
 refused unless it has a default, and every value is checked for its kind and range. Every error is one
 :class:`~planlearn.errors.InputError` naming the file and the dotted key (``joints.l_knee.max_rad``,

@@ -12,7 +12,7 @@ from planlearn.bench import gait_compare, registry
 
 def test_the_section_is_registered_and_reports_every_cell(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     assert "gait-compare" in registry.SECTIONS
-    monkeypatch.setattr("planlearn.gait.compare.trial_setup", fake_setup)
+    monkeypatch.setattr("planlearn.gait.learning.compare.trial_setup", fake_setup)
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("hill-climb", "random"))
     text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)
     assert text.startswith("## Gait: the learners compared")
@@ -37,7 +37,7 @@ def test_the_gp_runs_every_space_in_the_one_comparison(monkeypatch, tmp_path) ->
                 "wall_time_s": 1.0, "attempts_run": 2}  # fmt: skip
 
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
-    monkeypatch.setattr("planlearn.gait.compare.check_optimizers", lambda names: None)  # gp without torch here
+    monkeypatch.setattr("planlearn.gait.learning.compare.check_optimizers", lambda names: None)  # gp without torch here
     monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
     text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from planlearn.bench import gait_robust, registry
-from planlearn.gait.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
 
 
 def _summary(successes: int, mean: float | None) -> dict[str, Any]:

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from planlearn.bench.sim import record_trial, replay
-from planlearn.gait.analysis import reference_point
-from planlearn.gait.robot import Biped
+from planlearn.gait.learning.analysis import reference_point
+from planlearn.gait.robots.robot import Biped
 from planlearn.sim import Sim
 
 

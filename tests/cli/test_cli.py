@@ -63,7 +63,7 @@ def test_a_bad_init_from_file_is_one_line_naming_it(tmp_path, capsys) -> None:
 
 
 def test_an_infeasible_plan_names_the_conflicting_constraints_and_their_lines(tmp_path, capsys) -> None:
-    from planlearn.gait.experiment import DEFAULT_DOMAIN
+    from planlearn.gait.learning.experiment import DEFAULT_DOMAIN
 
     text = DEFAULT_DOMAIN.read_text()
     swing = "  add:    theta(Hip.x, x) > theta(Hip.x, y) and"
@@ -101,11 +101,11 @@ def test_an_unknown_robot_is_refused_before_any_work(capsys) -> None:
 
 
 def test_a_bad_robot_description_is_one_line_naming_the_file_and_key(tmp_path, capsys) -> None:
-    from planlearn.gait.robots import MODELS
+    from planlearn.gait.robots.registry import MODELS
 
     bad = tmp_path / "robot.toml"
     text = (MODELS / "quadruped.toml").read_text().replace("height_m = 0.06", "height_m = -1")
-    for name in ("quadruped_scene.xml", "quadruped.xml", "../domains/crawl.domain"):  # the files beside it
+    for name in ("quadruped_scene.xml", "quadruped.xml", "../../language/domains/crawl.domain"):  # the files beside it
         text = text.replace(f'"{name}"', f'"{(MODELS / name).resolve()}"')
     bad.write_text(text)
     assert main(["gait", "plan", "--robot", str(bad)]) == 2

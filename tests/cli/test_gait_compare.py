@@ -13,8 +13,8 @@ from planlearn.cli.main import main
 
 @pytest.fixture
 def no_physics(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr("planlearn.gait.compare.trial_setup", fake_setup)
-    monkeypatch.setattr("planlearn.gait.experiment.problem", lambda config, limit=None: None)  # no planning
+    monkeypatch.setattr("planlearn.gait.learning.compare.trial_setup", fake_setup)
+    monkeypatch.setattr("planlearn.gait.learning.experiment.problem", lambda config, limit=None: None)  # no planning
 
 
 def test_compare_prints_the_table_and_writes_the_file_and_figure(no_physics, tmp_path: Path, capsys) -> None:
@@ -54,7 +54,7 @@ def test_bad_names_and_missing_packages_are_one_line(no_physics, monkeypatch: py
 def test_the_robot_is_named_and_brings_its_own_domain_target_and_time_limit(no_physics, tmp_path: Path) -> None:
     from planlearn.cli.gait_compare import compare_config
     from planlearn.cli.main import build_parser
-    from planlearn.gait.robots import robot_spec
+    from planlearn.gait.robots.registry import robot_spec
 
     def config(*extra: str):
         return compare_config(build_parser().parse_args(["gait", "compare", *extra])).gait

@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env
 from planlearn.envs import REGISTRY, register_envs
 from planlearn.envs.biped import BipedWalkEnv
 from planlearn.envs.stepfield import StepFieldEnv
-from planlearn.gait.robot import JOINTS
+from planlearn.gait.robots.robot import JOINTS
 from planlearn.terrain.world.stepfield import FieldConfig, generate
 
 IDS = ("planlearn/StepField-v0", "planlearn/StepFieldRaw-v0", "planlearn/BipedWalk-v0")

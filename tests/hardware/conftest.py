@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from planlearn.gait.experiment import GaitConfig
-from planlearn.gait.hillclimb import HillClimbConfig
-from planlearn.gait.robot import Biped
+from planlearn.gait.learning.experiment import GaitConfig
+from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.robots.robot import Biped
 from planlearn.hardware.dynamixel import DynamixelRobot, open_robot
 from planlearn.hardware.emulator import EmulatedBus
 from planlearn.hardware.robot_file import RobotFile, load_robot_file

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from planlearn.cli.main import main
-from planlearn.gait.robot import JOINTS
+from planlearn.gait.robots.robot import JOINTS
 from planlearn.hardware import protocol as p
 from planlearn.hardware.check import check_robot, format_report
 from planlearn.hardware.dynamixel import open_robot

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from planlearn.gait.robot import JOINTS
+from planlearn.gait.robots.robot import JOINTS
 from planlearn.hardware import protocol as p
 from planlearn.hardware.dynamixel import DynamixelRobot, open_robot
 from planlearn.hardware.emulator import EmulatedBus

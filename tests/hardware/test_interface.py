@@ -7,8 +7,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from planlearn.gait import robot_interface
-from planlearn.gait.robot import Biped
+from planlearn.gait.robots import interface as robot_interface
+from planlearn.gait.robots.robot import Biped
 from planlearn.hardware.dynamixel import DynamixelRobot
 from planlearn.hardware.interface import HardwareRobot, RobotInterface
 

@@ -14,8 +14,8 @@ from typing import Any
 import pytest
 
 from planlearn.errors import InputError
-from planlearn.gait.experiment import GaitConfig, run_attempt
-from planlearn.gait.hillclimb import HillClimbConfig, TrialOutcome
+from planlearn.gait.learning.experiment import GaitConfig, run_attempt
+from planlearn.gait.learning.hillclimb import HillClimbConfig, TrialOutcome
 from planlearn.hardware import protocol as p
 from planlearn.hardware.dynamixel import open_robot
 from planlearn.hardware.faults import TORQUE_OFF, RobotInterrupted, ServoFault

@@ -9,9 +9,9 @@ from collections.abc import Iterator
 
 import pytest
 
-from planlearn.gait.analysis import reference_point
-from planlearn.gait.controller import PlanController
-from planlearn.gait.robot import Biped
+from planlearn.gait.learning.analysis import reference_point
+from planlearn.gait.learning.controller import PlanController
+from planlearn.gait.robots.robot import Biped
 from planlearn.hardware import protocol as p
 from planlearn.hardware.dynamixel import DynamixelRobot, open_robot
 from planlearn.hardware.faults import TORQUE_OFF, ServoFault

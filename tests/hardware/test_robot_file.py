@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from planlearn.errors import InputError
-from planlearn.gait.robot import JOINTS
+from planlearn.gait.robots.robot import JOINTS
 from planlearn.hardware import protocol as p
 from planlearn.hardware.robot_file import load_robot_file, parse_robot_file
 

@@ -6,7 +6,7 @@ import io
 
 import pytest
 
-from planlearn.gait.hillclimb import TrialOutcome
+from planlearn.gait.learning.hillclimb import TrialOutcome
 from planlearn.hardware.tracker import (
     PAUSE_PROMPT,
     PROMPT,

@@ -274,7 +274,7 @@ def _load_and_step(path: Path, steps: int = 300) -> mujoco.MjModel:
 
 
 def test_biped_scene_exports_standalone(tmp_path, monkeypatch) -> None:
-    from planlearn.gait.robot import Biped, BipedConfig
+    from planlearn.gait.robots.robot import Biped, BipedConfig
 
     plain = export_biped_scene(tmp_path / "biped")
     perturbed = export_biped_scene(tmp_path / "heavy", BipedConfig(mass_scale=1.2, friction_scale=0.8))

@@ -86,7 +86,7 @@ def test_without_a_back_end_render_fails_clearly_and_repeatably(backend: str) ->
 _SAME_FRAME = """
     import mujoco, numpy as np
     from planlearn.sim.render import FollowCamera, FrameConfig, Renderer
-    from planlearn.gait.robot import Biped
+    from planlearn.gait.robots.robot import Biped
     biped = Biped()
     model, data = biped.model, biped.data
     theirs = mujoco.Renderer(model, 120, 160)

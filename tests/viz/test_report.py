@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from planlearn.cli.main import build_parser
-from planlearn.gait.experiment import GaitConfig, summarise
+from planlearn.gait.learning.experiment import GaitConfig, summarise
 from planlearn.io import atomic_write_json
 from planlearn.terrain.learning.trees import save_model
 from planlearn.viz.report import write_report
@@ -128,8 +128,8 @@ def test_cli_pieces_wire_up(run_dir: Path, capsys: pytest.CaptureFixture[str]) -
 
 
 def test_an_experiments_config_round_trips_for_filming() -> None:
-    from planlearn.gait.experiment import GaitConfig
-    from planlearn.gait.hillclimb import HillClimbConfig
+    from planlearn.gait.learning.experiment import GaitConfig
+    from planlearn.gait.learning.hillclimb import HillClimbConfig
 
     config = GaitConfig(time_limit_s=12.0, perturb_sd=0.05, hill=HillClimbConfig(max_trials=40, restart_after=9))
     assert GaitConfig.from_json(json.loads(json.dumps(config.to_json()))) == config

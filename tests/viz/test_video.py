@@ -75,9 +75,9 @@ def test_video_config_checks_and_frame_rates() -> None:
 def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     pytest.importorskip("imageio_ffmpeg", reason="video writing needs imageio-ffmpeg (pip install imageio-ffmpeg)")
     from planlearn.errors import RenderUnavailableError
-    from planlearn.gait.controller import PlanController
-    from planlearn.gait.experiment import GaitConfig, problem
-    from planlearn.gait.robot import Biped
+    from planlearn.gait.learning.controller import PlanController
+    from planlearn.gait.learning.experiment import GaitConfig, problem
+    from planlearn.gait.robots.robot import Biped
     from planlearn.terrain.world.stepfield import generate
     from planlearn.viz.filming import record_gait_trial, record_terrain_run, reference_assignment
     from planlearn.viz.video import VideoConfig

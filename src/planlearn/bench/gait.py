@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from planlearn.gait.analysis import format_space_report, space_report
-from planlearn.gait.experiment import PAPER_ROW, GaitConfig, format_table, run_experiment
-from planlearn.gait.hillclimb import HillClimbConfig
-from planlearn.gait.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.analysis import format_space_report, space_report
+from planlearn.gait.learning.experiment import PAPER_ROW, GaitConfig, format_table, run_experiment
+from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
 
 
 def _trials_ratio(constrained: dict, unconstrained: dict, budget: int) -> str:

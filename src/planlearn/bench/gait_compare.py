@@ -16,9 +16,9 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-from planlearn.gait.compare import CompareConfig, format_markdown, run_comparison
-from planlearn.gait.experiment import GaitConfig
-from planlearn.gait.search_spaces import SPACES
+from planlearn.gait.learning.compare import CompareConfig, format_markdown, run_comparison
+from planlearn.gait.learning.experiment import GaitConfig
+from planlearn.gait.planning.search_spaces import SPACES
 from planlearn.viz.gait_compare_plots import write_comparison_plot
 
 OPTIMIZERS = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")

@@ -9,11 +9,11 @@ import statistics
 from pathlib import Path
 
 from planlearn.bench.gait_compare import compared_optimizers
-from planlearn.gait.analysis import format_space_report, space_report
-from planlearn.gait.compare import CompareConfig, format_markdown, run_comparison
-from planlearn.gait.experiment import GaitConfig, format_table, run_experiment
-from planlearn.gait.hillclimb import HillClimbConfig
-from planlearn.gait.robots import robot_spec
+from planlearn.gait.learning.analysis import format_space_report, space_report
+from planlearn.gait.learning.compare import CompareConfig, format_markdown, run_comparison
+from planlearn.gait.learning.experiment import GaitConfig, format_table, run_experiment
+from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.robots.registry import robot_spec
 
 
 def bench_gait_quadruped(

@@ -22,11 +22,11 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.bench.gait_compare import compared_optimizers
-from planlearn.gait.compare import CompareConfig, run_comparison
-from planlearn.gait.experiment import GaitConfig, run_experiment
-from planlearn.gait.optimizers import DEFAULT_OPTIMIZER
-from planlearn.gait.realism import AX12_REALISM
-from planlearn.gait.results import best_attempt
+from planlearn.gait.learning.compare import CompareConfig, run_comparison
+from planlearn.gait.learning.experiment import GaitConfig, run_experiment
+from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.results import best_attempt
+from planlearn.gait.robots.realism import AX12_REALISM
 
 HELD_OUT_SEED = 1000
 MORE_SEED, MORE_ATTEMPTS = 5000, 30  # the default learner on seeds no learner was developed or chosen on

@@ -11,11 +11,11 @@ import mujoco
 import numpy as np
 
 from planlearn.bench.timing import best_of
-from planlearn.gait.analysis import reference_point
-from planlearn.gait.controller import PlanController
-from planlearn.gait.experiment import GaitConfig, problem
-from planlearn.gait.hillclimb import TrialOutcome
-from planlearn.gait.robot import Biped, BipedConfig
+from planlearn.gait.learning.analysis import reference_point
+from planlearn.gait.learning.controller import PlanController
+from planlearn.gait.learning.experiment import GaitConfig, problem
+from planlearn.gait.learning.hillclimb import TrialOutcome
+from planlearn.gait.robots.robot import Biped, BipedConfig
 from planlearn.sim import Sim, Snapshot
 
 

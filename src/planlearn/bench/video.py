@@ -10,8 +10,8 @@ from pathlib import Path
 
 import mujoco
 
-from planlearn.gait.experiment import GaitConfig, problem
-from planlearn.gait.robot import Biped
+from planlearn.gait.learning.experiment import GaitConfig, problem
+from planlearn.gait.robots.robot import Biped
 from planlearn.sim.render import FollowCamera, Renderer, gl_backend, gl_renderer_name
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.stepfield import generate

@@ -21,7 +21,7 @@ TERRAIN_DIR = Path("runs") / "terrain-demo"
 
 
 def gait_demo(attempts: int, workers: int = 2) -> None:
-    from planlearn.gait.experiment import PAPER_ROW, GaitConfig, format_table, problem, run_experiment
+    from planlearn.gait.learning.experiment import PAPER_ROW, GaitConfig, format_table, problem, run_experiment
 
     config = GaitConfig()
     gait = problem(config)

@@ -27,15 +27,15 @@ from planlearn.cli.options import (
     with_executor,
 )
 from planlearn.errors import InputError, OptionError
-from planlearn.gait.hillclimb import HillClimbConfig
-from planlearn.gait.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
-from planlearn.gait.results import best_attempt
+from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
+from planlearn.gait.learning.results import best_attempt
 from planlearn.io import atomic_write_json, read_json
 
 # The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
 if TYPE_CHECKING:
-    from planlearn.gait.experiment import AttemptRecord, GaitConfig, GaitProblem
-    from planlearn.gait.hillclimb import Trial
+    from planlearn.gait.learning.experiment import AttemptRecord, GaitConfig, GaitProblem
+    from planlearn.gait.learning.hillclimb import Trial
     from planlearn.viz.video import VideoInfo
 
 
@@ -77,7 +77,7 @@ def add_learning_options(p: argparse.ArgumentParser) -> None:
 def plan_config(args: argparse.Namespace) -> GaitConfig:
     """The configuration of the gait options alone (planning, no learning): on the robot, with its own domain,
     target and time limit unless the options give them."""
-    from planlearn.gait.experiment import GaitConfig
+    from planlearn.gait.learning.experiment import GaitConfig
 
     if robot_kind(args.robot) == "hardware":
         raise OptionError(f"--robot {args.robot}: a hardware robot file; only `gait learn` runs on a robot")
@@ -142,8 +142,8 @@ def _hill_noise(args: argparse.Namespace) -> float:
 def check_learning(args: argparse.Namespace, config: GaitConfig) -> None:
     """Refuse a learner that cannot run here, the hill climber's options with another learner, or an --init-from
     point that is not in this run's space, before any trial (one line)."""
-    from planlearn.gait.experiment import problem, start_point
-    from planlearn.gait.optimizers import check_optimizers
+    from planlearn.gait.learning.experiment import problem, start_point
+    from planlearn.gait.learning.optimizers import check_optimizers
 
     check_optimizers([config.optimizer])
     hill_only = [flag for flag, given in (("--noise", args.noise), ("--restart-after", args.restart_after)) if given]
@@ -162,7 +162,7 @@ def check_learning(args: argparse.Namespace, config: GaitConfig) -> None:
 # ---- handlers ------------------------------------------------------------------------------------------------
 def planned(args: argparse.Namespace) -> GaitProblem:
     """Plan and solve first, within the time limit (workers forked after this reuse the result)."""
-    from planlearn.gait.experiment import problem
+    from planlearn.gait.learning.experiment import problem
 
     return problem(plan_config(args), args.plan_time_limit_s)
 
@@ -178,8 +178,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
 def cmd_learn(args: argparse.Namespace) -> int:
     """One attempt in the simulator, or on the robot of a hardware robot file (resumable with --json)."""
     from planlearn.cli.robot import learn_on_robot
-    from planlearn.gait.experiment import run_attempt
-    from planlearn.gait.robots import DEFAULT_ROBOT
+    from planlearn.gait.learning.experiment import run_attempt
+    from planlearn.gait.robots.registry import DEFAULT_ROBOT
 
     def show(trial: Trial) -> None:
         o = trial.outcome
@@ -208,8 +208,8 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    from planlearn.gait.experiment import PAPER_ROW, format_table, run_experiment
-    from planlearn.gait.robots import DEFAULT_ROBOT, robot_spec
+    from planlearn.gait.learning.experiment import PAPER_ROW, format_table, run_experiment
+    from planlearn.gait.robots.registry import DEFAULT_ROBOT, robot_spec
     from planlearn.viz.filming import record_gait_trial
     from planlearn.viz.gait_plots import write_experiment_plots
 
@@ -234,7 +234,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def cmd_space(args: argparse.Namespace) -> int:
-    from planlearn.gait.analysis import format_space_report, space_report
+    from planlearn.gait.learning.analysis import format_space_report, space_report
 
     planned(args)
     report = space_report(
@@ -248,7 +248,7 @@ def cmd_space(args: argparse.Namespace) -> int:
 def cmd_video(args: argparse.Namespace) -> int:
     """One filmed trial: the reference gait, or the learned one an experiment or attempt JSON records (with
     the experiment's own configuration, so its trial is replayed as run)."""
-    from planlearn.gait.experiment import GaitConfig
+    from planlearn.gait.learning.experiment import GaitConfig
     from planlearn.viz.filming import record_gait_trial
 
     params: Mapping[str, float] | None = None
@@ -268,7 +268,7 @@ def cmd_video(args: argparse.Namespace) -> int:
 
 
 def cmd_export_scene(args: argparse.Namespace) -> int:
-    from planlearn.gait.robot import BipedConfig
+    from planlearn.gait.robots.robot import BipedConfig
     from planlearn.interop.mjcf import export_biped_scene
 
     config = None
@@ -303,7 +303,7 @@ def say_video(info: VideoInfo, what: str) -> None:
 
 def gait_config_from_json(obj: Mapping[str, Any], where: str = "experiment JSON") -> GaitConfig:
     """The ``GaitConfig`` an experiment JSON records (``"config"``); a bad value is one line naming the file."""
-    from planlearn.gait.experiment import GaitConfig
+    from planlearn.gait.learning.experiment import GaitConfig
 
     try:
         return GaitConfig.from_json(obj)

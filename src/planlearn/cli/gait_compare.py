@@ -9,18 +9,18 @@ from planlearn.cli.argtypes import non_negative_int, output_file, positive_float
 from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config, robot_kind
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.errors import OptionError
-from planlearn.gait.optimizers import OPTIMIZERS
-from planlearn.gait.search_spaces import SPACES
+from planlearn.gait.learning.optimizers import OPTIMIZERS
+from planlearn.gait.planning.search_spaces import SPACES
 
 if TYPE_CHECKING:
-    from planlearn.gait.compare import CompareConfig
+    from planlearn.gait.learning.compare import CompareConfig
 
 
 def compare_config(args: argparse.Namespace) -> CompareConfig:
     """The comparison's configuration; an unknown optimiser, or one whose package is missing, is one line."""
-    from planlearn.gait.compare import CompareConfig
-    from planlearn.gait.experiment import GaitConfig
-    from planlearn.gait.hillclimb import HillClimbConfig
+    from planlearn.gait.learning.compare import CompareConfig
+    from planlearn.gait.learning.experiment import GaitConfig
+    from planlearn.gait.learning.hillclimb import HillClimbConfig
 
     if robot_kind(args.robot) == "hardware":
         raise OptionError(f"--robot {args.robot}: a hardware robot file; `gait compare` runs on simulated robots")
@@ -41,8 +41,8 @@ def compare_config(args: argparse.Namespace) -> CompareConfig:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from planlearn.gait.compare import format_markdown, run_comparison
-    from planlearn.gait.experiment import problem
+    from planlearn.gait.learning.compare import format_markdown, run_comparison
+    from planlearn.gait.learning.experiment import problem
     from planlearn.viz.gait_compare_plots import write_comparison_plot
 
     config = compare_config(args)

@@ -1,8 +1,9 @@
 """Option helpers the gait commands share: the robot, the trial (target, time limit, perturbations, realism).
 
 ``gait learn``, ``experiment``, ``space`` and ``compare`` take them; the preset's names are repeated here (not
-imported from ``planlearn.gait.realism``) so that ``planlearn --help`` stays quick. ``--robot`` names a robot of
-``planlearn.gait.robots.ROBOTS`` or a robot description file (docs/own-robot.md); for ``gait learn`` it may also be
+imported from ``planlearn.gait.robots.realism``) so that ``planlearn --help`` stays quick. ``--robot`` names a robot of
+``planlearn.gait.robots.registry.ROBOTS`` or a robot description file (docs/own-robot.md); for ``gait learn`` it may
+also be
 a hardware robot file (a TOML file with a ``[bus]`` table, docs/hardware.md): :func:`robot_kind` tells which.
 """
 
@@ -17,10 +18,10 @@ from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import non_negative_float, non_negative_int, positive_float
 from planlearn.errors import InputError, OptionError
-from planlearn.gait.robots import DEFAULT_ROBOT, ROBOTS
+from planlearn.gait.robots.registry import DEFAULT_ROBOT, ROBOTS
 
 if TYPE_CHECKING:
-    from planlearn.gait.realism import RealismConfig
+    from planlearn.gait.robots.realism import RealismConfig
 
 
 # flag, RealismConfig field, factor from the flag's unit to the field's, help (docs/biped.md gives the sources)
@@ -36,7 +37,10 @@ _REALISM_OPTIONS = (
     ("--push-dv", "push_dv_mps", 1.0, "one push on the torso per trial, at a random time: velocity change, m/s"),
     ("--tilt-deg", "tilt_max_deg", 1.0, "a random floor incline per trial, up to this many degrees"),
 )
-REALISM_PRESET_NAMES = ("off", "ax12")  # planlearn.gait.realism.REALISM_PRESETS (not imported: --help stays quick)
+REALISM_PRESET_NAMES = (
+    "off",
+    "ax12",
+)  # planlearn.gait.robots.realism.REALISM_PRESETS (not imported: --help stays quick)
 
 
 def add_realism_options(p: argparse.ArgumentParser) -> None:
@@ -53,7 +57,7 @@ def add_realism_options(p: argparse.ArgumentParser) -> None:
 
 def realism_config(args: argparse.Namespace) -> RealismConfig:
     """The realism the options ask for; a value out of range is one line."""
-    from planlearn.gait.realism import REALISM_PRESETS, RealismConfig
+    from planlearn.gait.robots.realism import REALISM_PRESETS, RealismConfig
 
     values = dataclasses.asdict(REALISM_PRESETS[getattr(args, "robot_noise", "off")])
     for flag, name, factor, _ in _REALISM_OPTIONS:
@@ -97,7 +101,7 @@ def robot_kind(robot: str) -> str:
         data = None
     if data is not None and isinstance(data.get("bus"), dict):
         return "hardware"
-    from planlearn.gait.robots import robot_spec
+    from planlearn.gait.robots.registry import robot_spec
 
     try:
         robot_spec(robot)

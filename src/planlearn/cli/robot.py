@@ -14,15 +14,15 @@ from planlearn.cli.argtypes import positive_float, positive_int
 from planlearn.errors import OptionError
 
 if TYPE_CHECKING:
-    from planlearn.gait.experiment import AttemptRecord, GaitConfig
-    from planlearn.gait.hillclimb import Trial
+    from planlearn.gait.learning.experiment import AttemptRecord, GaitConfig
+    from planlearn.gait.learning.hillclimb import Trial
 
 MAX_MOVE_DEG = 15.0  # a check moves a joint "a few degrees": more is a typo, not a check
 MAX_CHECK_SPEED = 2.0  # rad/s
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from planlearn.gait.robot import JOINTS
+    from planlearn.gait.robots.robot import JOINTS
     from planlearn.hardware.check import check_robot, format_report
     from planlearn.hardware.dynamixel import open_robot
     from planlearn.hardware.faults import RobotInterrupted

@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from planlearn.envs.camera import CameraConfig, EnvCamera
-from planlearn.gait.robot import JOINTS, PAD_SENSORS, SIDES, Biped, BipedConfig
+from planlearn.gait.robots.robot import JOINTS, PAD_SENSORS, SIDES, Biped, BipedConfig
 from planlearn.sim import require_names
 
 # How a policy's action becomes the twelve servo goals (each in the joint's range; out-of-range goals are clipped):

@@ -4,7 +4,8 @@
 One control tick is one SYNC_WRITE of goal position and moving speed (four adjacent registers) for all twelve
 servos, then a READ of each servo's present position (the AX-12 has no bulk or sync read), one of the foot-sensor
 board, and one servo's voltage and temperature in turn; with ``pace`` the tick then waits for the period's end.
-The moving-speed ramp is modelled on the PC as the simulator models it (:func:`~planlearn.gait.servos.ramp_tick`),
+The moving-speed ramp is modelled on the PC as the simulator models it
+(:func:`~planlearn.gait.robots.servos.ramp_tick`),
 so ``setpoints``/``ramp_ticks``/``at_targets`` mean what they mean on the biped.
 
 Everything that talks to the servos runs inside :class:`~planlearn.hardware.safety.TorqueGuard`; a fall (both pads
@@ -20,9 +21,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from planlearn.gait.robot import CORNERS, JOINTS, PAD_SENSORS, QUANTITY_JOINTS, SIDES
-from planlearn.gait.robot_spec import joint_goals
-from planlearn.gait.servos import ramp_tick, ramp_ticks
+from planlearn.gait.robots.robot import CORNERS, JOINTS, PAD_SENSORS, QUANTITY_JOINTS, SIDES
+from planlearn.gait.robots.servos import ramp_tick, ramp_ticks
+from planlearn.gait.robots.spec import joint_goals
 from planlearn.hardware import protocol as p
 from planlearn.hardware.bus import EMULATED_REPLY_SLACK_MS, DynamixelBus
 from planlearn.hardware.faults import CommunicationFault, RobotFault
@@ -37,7 +38,7 @@ from planlearn.hardware.safety import (
 )
 
 if TYPE_CHECKING:
-    from planlearn.gait.robot import Biped
+    from planlearn.gait.robots.robot import Biped
     from planlearn.hardware.emulator import EmulatedBus
     from planlearn.hardware.interface import HardwareRobot, RobotInterface
 

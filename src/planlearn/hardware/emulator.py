@@ -29,7 +29,7 @@ from planlearn.hardware import protocol as p
 from planlearn.hardware.robot_file import RobotFile
 
 if TYPE_CHECKING:
-    from planlearn.gait.robot import Biped
+    from planlearn.gait.robots.robot import Biped
 from planlearn.hardware.virtual_devices import (
     BipedModel,
     Device,
@@ -46,7 +46,8 @@ class EmulatedBus:
     """``with EmulatedBus(robot) as bus:`` serves ``bus.port_name`` until the block ends.
 
     ``model`` is ``"first-order"`` or ``"biped"`` (default: the robot file's ``[emulator] model``); the biped model
-    builds a :class:`~planlearn.gait.robot.Biped` (or takes ``biped``). ``wire_timing=False`` answers at once (the
+    builds a :class:`~planlearn.gait.robots.robot.Biped` (or takes ``biped``). ``wire_timing=False`` answers at once
+    (the
     fuzz tests); the default keeps the baud rate's timing.
     """
 
@@ -72,7 +73,7 @@ class EmulatedBus:
         self.model: FirstOrderModel | BipedModel
         if (model or robot.emulator.model) == "biped":
             if biped is None:
-                from planlearn.gait.robot import Biped
+                from planlearn.gait.robots.robot import Biped
 
                 biped = Biped()
             self.model = BipedModel(robot, self.servos, self.board, biped)

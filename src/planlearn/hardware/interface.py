@@ -1,5 +1,5 @@
 """The robot interface on the hardware side: :class:`RobotInterface` (the plan controller's, defined in
-:mod:`planlearn.gait.robot_interface` because the controller below needs it; the simulated biped and
+:mod:`planlearn.gait.robots.interface` because the controller below needs it; the simulated biped and
 :class:`~planlearn.hardware.dynamixel.DynamixelRobot` both have it) and :class:`HardwareRobot`, what a physical
 robot adds: switching torque off and closing its port.
 """
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
 
-from planlearn.gait.robot_interface import RobotInterface, SpeedCeiling
+from planlearn.gait.robots.interface import RobotInterface, SpeedCeiling
 
 __all__ = ["HardwareRobot", "RobotInterface", "SpeedCeiling"]
 

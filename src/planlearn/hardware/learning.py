@@ -1,6 +1,7 @@
 """Learning a gait on the robot: ``gait learn --robot robot.toml`` (docs/hardware.md, "Learning on the robot").
 
-The attempt is the simulator's (:func:`planlearn.gait.experiment.run_attempt`): the same plan, constraints, search
+The attempt is the simulator's (:func:`planlearn.gait.learning.experiment.run_attempt`): the same plan, constraints,
+search
 space and seeded learner; only each trial runs elsewhere. A trial on the robot:
 
 1. before every trial but the session's first, the pause for the operator to reset the robot (none on the emulated
@@ -29,8 +30,8 @@ from typing import Any, TextIO
 import numpy as np
 
 from planlearn.errors import InputError, PlanlearnError
-from planlearn.gait.controller import PlanController
-from planlearn.gait.experiment import (
+from planlearn.gait.learning.controller import PlanController
+from planlearn.gait.learning.experiment import (
     AttemptRecord,
     GaitConfig,
     attempt_perturbation,
@@ -38,9 +39,9 @@ from planlearn.gait.experiment import (
     problem,
     search_settings,
 )
-from planlearn.gait.hillclimb import ClimbResult, Trial, TrialOutcome
-from planlearn.gait.optimizers import run_optimizer
-from planlearn.gait.parameter_space import ParameterSpace
+from planlearn.gait.learning.hillclimb import ClimbResult, Trial, TrialOutcome
+from planlearn.gait.learning.optimizers import run_optimizer
+from planlearn.gait.planning.parameter_space import ParameterSpace
 from planlearn.hardware.faults import RobotFault, RobotInterrupted
 from planlearn.hardware.interface import HardwareRobot
 from planlearn.hardware.robot_file import RobotFile
@@ -102,7 +103,7 @@ def open_for_learning(run: RobotRun) -> HardwareRobot:
 
     if not run.robot_file.emulated:
         return open_robot(run.robot_file)
-    from planlearn.gait.robot import Biped, RobotConfig
+    from planlearn.gait.robots.robot import Biped, RobotConfig
 
     mass, friction = attempt_perturbation(run.seed, run.config)
     biped = Biped(RobotConfig(mass_scale=mass, friction_scale=friction, realism=run.config.realism))

@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 
 from planlearn.errors import PlanlearnError
-from planlearn.gait.realism import AX12_UNIT
+from planlearn.gait.robots.realism import AX12_UNIT
 
 HEADER = b"\xff\xff"
 BROADCAST_ID = 0xFE

@@ -2,7 +2,7 @@
 
 Read once, checked at the boundary: every problem is one :class:`~planlearn.errors.InputError` line naming the file,
 the key (``joints.l_knee.max_rad``) and what was expected; unknown keys are refused, so a typo is not a silent
-default. The joints must be exactly the simulated biped's (:data:`planlearn.gait.robot.JOINTS`), each servo id
+default. The joints must be exactly the simulated biped's (:data:`planlearn.gait.robots.robot.JOINTS`), each servo id
 once, every limit inside the AX-12's 300 degrees. docs/hardware.md has a full example and each key's meaning.
 
 Calibration: a joint at ``q`` rad puts its servo at ``zero_offset_rad + direction * q`` (servo angle 0 = position
@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from planlearn.errors import InputError, SourceLocation
-from planlearn.gait.robot import JOINTS, PAD_SENSORS, SIDES
-from planlearn.gait.servos import AX12_MAX_SPEED
+from planlearn.gait.robots.robot import JOINTS, PAD_SENSORS, SIDES
+from planlearn.gait.robots.servos import AX12_MAX_SPEED
 from planlearn.hardware import protocol as p
 from planlearn.toml_table import TomlTable
 

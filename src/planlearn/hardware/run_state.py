@@ -1,12 +1,14 @@
 """The learning state of a run on the robot (``gait learn --robot robot.toml --json run.json``), saved after every
 trial so that a battery change or a crash resumes exactly.
 
-The file is a ``gait learn --json`` record (the fields of :class:`~planlearn.gait.experiment.AttemptRecord`: seed,
+The file is a ``gait learn --json`` record (the fields of :class:`~planlearn.gait.learning.experiment.AttemptRecord`:
+seed,
 success, trials, best distance and parameters so far, …; ``--init-from`` reads it) plus what a resume needs:
 
 - the settings the trials were made with: ``config`` (a ``GaitConfig``), ``domain_sha256`` (the domain file's
   contents), ``seed``, ``robot_file`` (the robot file's ``name``) and ``tracker`` (``operator`` or ``camera``): a
-  resume with any other is refused, naming each difference (:func:`planlearn.gait.results.setting_differences`);
+  resume with any other is refused, naming each difference
+  (:func:`planlearn.gait.learning.results.setting_differences`);
 - ``history``: each trial's free-parameter vector (``params``, in the space's order; JSON keeps a float exactly) and
   its outcome (``distance_m``, ``success``, ``reason``, ``time_s``);
 - ``finished``: the learner has stopped (a success, or the budget spent).
@@ -24,13 +26,13 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.errors import InputError
-from planlearn.gait.experiment import GaitConfig
-from planlearn.gait.hillclimb import TrialOutcome
-from planlearn.gait.results import domain_sha256, setting_differences
+from planlearn.gait.learning.experiment import GaitConfig
+from planlearn.gait.learning.hillclimb import TrialOutcome
+from planlearn.gait.learning.results import domain_sha256, setting_differences
 from planlearn.io import atomic_write_json, read_json
 from planlearn.records import differences, listed
 
-FORMAT = "planlearn.gait.robot-run/1"
+FORMAT = "planlearn.gait.robots.robot-run/1"
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ import math
 from typing import Protocol, TextIO
 
 from planlearn.errors import PlanlearnError
-from planlearn.gait.hillclimb import TrialOutcome
+from planlearn.gait.learning.hillclimb import TrialOutcome
 
 PROMPT = "distance walked in cm, or f for a fall"
 PAUSE_PROMPT = "reset the robot, Enter to go on"

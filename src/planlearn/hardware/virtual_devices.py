@@ -3,7 +3,7 @@
 A :class:`VirtualAX12` keeps the 50-byte control table and its rules (read-only addresses, the angle-limit check on a
 goal, the status return level); its present position is set by a model. :class:`FirstOrderModel` is a servo that
 ramps at its moving speed and lags that ramp by a time constant, on the wall clock. :class:`BipedModel` is the MuJoCo
-:class:`~planlearn.gait.robot.Biped`: each SYNC_WRITE of goal positions is one control tick (the goals go to
+:class:`~planlearn.gait.robots.robot.Biped`: each SYNC_WRITE of goal positions is one control tick (the goals go to
 ``Biped.command``, the physics advances one period), and the present positions and pad forces are read back from
 it, so a trial over the emulated bus is the simulator's trial, tick for tick, in the registers' units.
 """
@@ -17,13 +17,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from planlearn.gait.robot import PAD_SENSORS, SIDES
-from planlearn.gait.servos import AX12_MAX_SPEED
+from planlearn.gait.robots.robot import PAD_SENSORS, SIDES
+from planlearn.gait.robots.servos import AX12_MAX_SPEED
 from planlearn.hardware import protocol as p
 from planlearn.hardware.robot_file import CORNER_SENSORS, JointConfig, RobotFile
 
 if TYPE_CHECKING:
-    from planlearn.gait.robot import Biped
+    from planlearn.gait.robots.robot import Biped
 
 _READ_ONLY = frozenset((0, 1, 2, *range(36, 47)))
 _ID_ADDRESS = frozenset((p.ID,))  # re-numbering servos is not emulated

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import mujoco
 
-from planlearn.gait.robot import SCENE_XML, BipedConfig
+from planlearn.gait.robots.robot import SCENE_XML, BipedConfig
 from planlearn.io import atomic_write_text
 from planlearn.terrain.world.scene import SceneConfig, export_scene
 from planlearn.terrain.world.stepfield import StepField
@@ -35,7 +35,7 @@ def export_biped_scene(directory: str | Path, config: BipedConfig | None = None)
         for name in BIPED_FILES:
             atomic_write_text(directory / name, (models / name).read_text(encoding="utf-8"))
         return out
-    from planlearn.gait.robot import Biped
+    from planlearn.gait.robots.robot import Biped
 
     biped = Biped(config)
     spec = mujoco.MjSpec.from_file(config.scene_path)

@@ -16,12 +16,12 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from planlearn.gait.analysis import reference_point
-from planlearn.gait.controller import PlanController
-from planlearn.gait.experiment import GaitConfig, attempt_perturbation, controller_config, problem
-from planlearn.gait.hillclimb import TrialOutcome
-from planlearn.gait.robot import Robot, RobotConfig
-from planlearn.gait.robots import robot_spec
+from planlearn.gait.learning.analysis import reference_point
+from planlearn.gait.learning.controller import PlanController
+from planlearn.gait.learning.experiment import GaitConfig, attempt_perturbation, controller_config, problem
+from planlearn.gait.learning.hillclimb import TrialOutcome
+from planlearn.gait.robots.registry import robot_spec
+from planlearn.gait.robots.robot import Robot, RobotConfig
 from planlearn.sim import require_names
 from planlearn.sim.render import FollowCamera
 from planlearn.sim.simulation import STATE_SPEC

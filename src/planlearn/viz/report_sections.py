@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.errors import PlanlearnError
-from planlearn.gait.experiment import PAPER_ROW
+from planlearn.gait.learning.experiment import PAPER_ROW
 from planlearn.io import read_json_objects
 from planlearn.terrain.control.evaluate import FORMATS as EVAL_FORMATS
 from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN

@@ -1,0 +1,40 @@
+"""The robot registry: every robot planlearn ships, by name, each a description file (docs/own-robot.md).
+
+``--robot NAME`` picks one of :data:`ROBOTS`; ``--robot path/to/robot.toml`` brings another (read and checked by
+:func:`planlearn.gait.robots.spec.load_robot_spec`). ``cycloid``, the paper's biped, is the default.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+from planlearn.errors import InputError
+from planlearn.gait.robots.spec import RobotSpec, load_robot_spec
+
+MODELS = Path(__file__).resolve().parent / "models"
+
+ROBOTS: dict[str, Path] = {
+    "cycloid": MODELS / "cycloid.toml",  # the Cycloid-II-like biped (docs/biped.md)
+    "quadruped": MODELS / "quadruped.toml",  # a small AX-12 quadruped with a crawl gait (docs/own-robot.md)
+}
+DEFAULT_ROBOT = "cycloid"
+
+
+def robot_path(robot: str) -> Path:
+    """The description file of a registered name, or ``robot`` itself as a path."""
+    if robot in ROBOTS:
+        return ROBOTS[robot]
+    if not robot.endswith(".toml") and "/" not in robot and "\\" not in robot:
+        raise InputError(robot, f"no such robot; the robots are {', '.join(ROBOTS)}, or give a description file")
+    return Path(robot)
+
+
+@cache
+def _spec(path: Path) -> RobotSpec:
+    return load_robot_spec(path)
+
+
+def robot_spec(robot: str = DEFAULT_ROBOT) -> RobotSpec:
+    """The description of a registered robot or of a description file (read once per process and path)."""
+    return _spec(robot_path(robot).resolve())

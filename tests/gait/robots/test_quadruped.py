@@ -1,0 +1,165 @@
+"""The second robot: every robot's MJCF compiles and steps, the quadruped stands, leans and crawls its target.
+
+The crawl's planning and solving take half a minute, so the one test that needs its plan is ``slow``
+(docs/own-robot.md has the figures)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from planlearn.gait.learning.experiment import GaitConfig, build_runner, problem
+from planlearn.gait.robots.registry import ROBOTS, robot_spec
+from planlearn.gait.robots.robot import Biped, Robot, RobotConfig
+from planlearn.sim import load_model, step_clean
+
+QUAD = robot_spec("quadruped")
+# A crawl found by hand: lean 0.2 rad, swing to hip 0.57 / knee 1.0, place at knee 0.54 (so the push ends at hip
+# 0.54 - 0.57 = -0.03: feet 0.3 rad ahead of and behind the hips, at equal depth). Keys: substrings of the free
+# parameters' names.
+HAND_CRAWL = {"Lean": 0.2, "SwingHind(HL).theta(Hip.x": 0.57, "SwingHind(HL).theta(Knee.x": 1.0, "Place": 0.54}
+
+
+@pytest.mark.parametrize("robot, part", [(r, p) for r in ROBOTS for p in ("scene", "mjcf")])
+def test_every_robot_model_compiles_and_steps_cleanly(robot: str, part: str) -> None:
+    spec = robot_spec(robot)
+    model = load_model(getattr(spec, part))
+    assert model.nu == len(spec.joints) and model.nsensor == sum(len(f.sensors) for f in spec.feet)
+    step_clean(model, 1.0)
+
+
+@pytest.fixture(scope="module")
+def quadruped() -> Robot:
+    return Robot(RobotConfig(robot=QUAD))
+
+
+def test_the_quadruped_stands_on_four_loaded_feet(quadruped: Robot) -> None:
+    q = quadruped
+    q.reset()
+    q.run(2.0)
+    assert q.total_mass == pytest.approx(1.10) and not q.fallen() and q.torso_tilt() < 0.01
+    assert q.torso_height() == pytest.approx(0.122, abs=0.002)
+    forces = q.foot_forces()
+    assert len(forces) == 4 and sum(forces) == pytest.approx(q.weight, rel=0.01)
+    assert all(f > 0.2 * q.weight for f in forces), forces  # each foot near its quarter
+    assert q.sensor_values() == dict(zip(("Force(FL)", "Force(FR)", "Force(HL)", "Force(HR)"), forces, strict=True))
+    assert abs(q.progress()) < 0.002
+
+
+def test_leaning_away_from_the_left_legs_unloads_them(quadruped: Robot) -> None:
+    q = quadruped
+    q.reset()
+    goals = q.quantity_targets({"theta(Hip.y, HL)": 0.2})
+    assert set(goals) == {"fl_hip_roll", "fr_hip_roll", "hl_hip_roll", "hr_hip_roll"}
+    q.command(goals, dict.fromkeys(goals, 0.5))
+    q.run(1.5)
+    total = sum(q.foot_forces())
+    assert q.com()[1] < -0.015  # the body moved right, over the right feet
+    for leg in ("FL", "HL"):  # the crawl's stability gate: the leg carries less than its quarter share
+        assert 4 * q.quantity(f"Force({leg})") + 1.0 < total
+    assert q.quantity("theta(Hip.y, FL)") == pytest.approx(0.2, abs=0.02)
+    assert q.quantity("theta(Hip.y, FR)") == pytest.approx(-q.quantity("theta(Hip.y, HL)"))
+
+
+def test_leg_sign_conventions_put_the_foot_below_the_hip_at_half_the_knee(quadruped: Robot) -> None:
+    m = quadruped.model
+    d = mujoco.MjData(m)
+    d.qpos[3] = 1.0
+    for joint, value in (("fl_hip_pitch", 0.5), ("fl_knee", 1.0), ("hr_hip_pitch", 0.6), ("hr_knee", 0.8)):
+        d.qpos[m.joint(joint).qposadr[0]] = value
+    mujoco.mj_kinematics(m, d)
+    hip, foot = d.xpos[m.body("fl_thigh").id], d.xpos[m.body("fl_foot").id]
+    assert foot[0] == pytest.approx(hip[0], abs=1e-9) and foot[2] < hip[2] - 0.1  # hip = knee / 2: straight below
+    assert d.xpos[m.body("hr_foot").id, 0] > d.xpos[m.body("hr_thigh").id, 0] + 0.01  # hip > knee / 2: ahead
+
+
+def test_progress_is_measured_as_the_description_says() -> None:
+    com = Robot(RobotConfig(robot=dataclasses.replace(QUAD, progress="com")))
+    com.reset()
+    com.data.qpos[0] += 0.05  # the whole robot moved 5 cm: COM and feet both
+    mujoco.mj_kinematics(com.model, com.data)
+    mujoco.mj_comPos(com.model, com.data)
+    assert com.progress() == pytest.approx(com.forward_distance()) == pytest.approx(0.05, abs=1e-6)
+    with pytest.raises(ValueError, match="quadruped has 4 feet, not two: use Robot"):
+        Biped(RobotConfig(robot=QUAD))
+
+
+def test_the_experiments_robot_is_the_biped_trial_for_trial(gait_problem) -> None:
+    # gait experiment builds a Robot from the cycloid's description: the same trial as Biped gives (and as
+    # tests/gait/test_trial_pinned.py pins: seed 0 falls at 5.31 s after 7 actions, 0.047716259 m)
+    space, runner = build_runner(GaitConfig(), 0)
+    assert type(runner.biped) is Robot and runner.config.default_speed == 0.5
+    outcome = runner.run(space.to_assignment(space.sample_feasible(np.random.default_rng(0))))
+    assert (outcome.reason, len(runner.log), outcome.sim_time_s) == ("fall", 7, pytest.approx(5.31, abs=1e-9))
+    assert outcome.distance_m == pytest.approx(0.047716259, abs=1e-9)
+
+
+# ---- the crawl (slow: its plan is 22 actions deep) ---------------------------------------------------------------
+def _hand_crawl_walks(space) -> None:
+    keys = {name: next(k for k in HAND_CRAWL if k in name) for name in space.free}
+    x = np.array([HAND_CRAWL[keys[n]] for n in space.free])
+    assert space.is_feasible(x)
+    _, runner = build_runner(GaitConfig.for_robot("quadruped"), 0)
+    outcome = runner.run(space.to_assignment(x))
+    assert outcome.success and outcome.distance_m >= QUAD.target_m and outcome.sim_time_s < 45.0, outcome
+    swings = [entry for entry in runner.log if "Swing" in entry[0]]
+    assert len(swings) >= 16
+    for label, _, _, *forces in swings:  # each lift waited for its gate: the leg under its quarter share
+        leg = ("FL", "FR", "HL", "HR").index(label.split("(")[1][:2])
+        assert 4 * forces[leg] + 1.0 < sum(forces), label
+
+
+@pytest.mark.slow
+def test_the_crawl_plans_one_leg_at_a_time_walks_and_learns_end_to_end(tmp_path, capsys) -> None:
+    # one test, so that the half minute of planning happens once whichever worker runs it (the CLI reuses it)
+    from planlearn.cli.main import main
+
+    crawl = problem(GaitConfig.for_robot("quadruped"))
+    cycle = ["Lean(HL,FL)", "SwingHind(HL)", "Place(HL)", "SwingFront(FL,HL)", "Place(FL)"]
+    cycle += ["Lean(HR,FR)", "SwingHind(HR)", "Place(HR)", "SwingFront(FR,HR)", "Place(FR)", "Push()"]
+    assert [a.signature for a in crawl.plan.prefix] == [a.signature for a in crawl.plan.loop] == cycle
+    space = crawl.constraints.space
+    assert space.dimension == 4, space.free  # lean, swing hip and knee, place knee (the push's hip follows)
+    _hand_crawl_walks(space)
+    out = tmp_path / "attempt.json"
+    argv = ["gait", "learn", "--robot", "quadruped", "--seed", "100", "--max-trials", "3", "--json", str(out)]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "trial    1" in text and "seed 100:" in text
+    record = json.loads(out.read_text())
+    assert len(record["distances_m"]) == record["trials"] <= 3
+
+
+def test_the_bench_section_is_registered_and_names_its_commands(monkeypatch, tmp_path) -> None:
+    from planlearn.bench import gait_quadruped, registry
+
+    assert "gait-quadruped" in registry.SECTIONS
+    record = {"seed": 0, "success": True, "trials": 3, "wall_time_s": 2.0}
+    summary = {"attempts": 1, "successes": 1, "min": 3, "max": 3, "mean": 3.0, "median": 3}
+    experiment = {"summary": summary, "attempts": [record], "wall_time_s": 2.0}
+    monkeypatch.setattr(gait_quadruped, "run_experiment", lambda *a, **k: experiment)
+    random = {"samples": 2, "successes": 1, "success_rate": 0.5, "mean_distance_m": 0.2, "median_distance_m": 0.2}
+    space = {"plan_actions": 22, "learned_parameters": 4, "ablation_parameters": 42, "volume_fraction": 0.1,
+             "volume_fraction_stderr": 0.001, "constrained": random, "unconstrained": random}  # fmt: skip
+    monkeypatch.setattr(gait_quadruped, "space_report", lambda *a, **k: space)
+    asked = []
+
+    def comparison(attempts, seed, config, workers, json_path, progress):
+        asked.append((config.optimizers, config.spaces, config.gait.robot, config.max_trials))
+        cell = {"attempts": 1, "successes": 1, "mean": 2.0, "median": 2, "mean_at_budget": 2.0, "wall_time_s": 1.0,
+                "parameters": 4}  # fmt: skip
+        return {"summary": {f"{o}/constrained": cell for o in config.optimizers}}
+
+    monkeypatch.setattr(gait_quadruped, "run_comparison", comparison)
+    monkeypatch.setattr(gait_quadruped, "compared_optimizers", lambda: ("random", "tpe"))
+    text = gait_quadruped.bench_gait_quadruped(tmp_path, workers=1, attempts=1, samples=2)
+    assert asked == [(("random", "tpe"), ("constrained",), "quadruped", 300)]
+    assert "gait compare --robot quadruped --optimizers random tpe --spaces constrained" in text
+    assert "| tpe | constrained | 4 | 1/1 |" in text
+    assert text.startswith("## Gait: the quadruped's crawl (1 attempts, target 0.3 m in 60 s)")
+    assert "`.venv/bin/planlearn gait experiment --robot quadruped --optimizer hill-climb --attempts 1 --seed 0" in text
+    assert "learned parameters (free)               4" in text and "every attempt succeeded" in text
