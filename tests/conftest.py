@@ -69,15 +69,24 @@ def small_tree() -> TreeModel:
     return SklearnTreeLearner(min_samples_leaf=5).fit(X, y, names).model_
 
 
+def _source(field_id: str) -> dict[str, Any]:
+    """Where a field of the fixture comes from: a CSV by its path, else a generated id (``random-s7``)."""
+    if field_id.endswith(".csv"):
+        return {"csv": field_id, "post_width_m": 0.1}
+    pattern, _, seed = field_id.rpartition("-s")
+    return {"pattern": pattern, "seed": int(seed)}
+
+
 def _evaluation(field_id: str) -> dict[str, Any]:
     """The JSON form evaluate writes, with the per-controller ``path`` the plots read."""
     run = {"detail": "", "wall_s": 0.1}
     return {
-        "format": "planlearn.terrain.evaluation/1",
+        "format": "planlearn.terrain.evaluation/2",
         "controllers": ["tree", "instructor"],
         "fields": [
             {
                 "field": field_id,
+                "source": _source(field_id),
                 "controllers": {
                     "tree": run
                     | {

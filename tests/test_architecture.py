@@ -199,9 +199,9 @@ def test_one_gl_choice_and_one_renderer() -> None:
 
 
 def test_one_controller_registry() -> None:
-    """Only the policies module says which controllers exist; the others take its registry."""
+    """Only the controllers module says which controllers exist; the others take its registry."""
     for name, _, text in _sources():
-        if name == "planlearn.terrain.control.policies":
+        if name == "planlearn.terrain.control.controllers":
             continue
         assert not re.search(r"^CONTROLLERS\s*[:=]", text, re.M), name
         assert "default_rng([seed, zlib.crc32" not in text, f"{name} seeds a random controller of its own"

@@ -11,7 +11,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, TypeAlias, TypeVar
+from typing import Any, ClassVar, TypeAlias, TypeVar
 
 from planlearn.errors import InputError, PlanlearnError, SourceLocation
 from planlearn.io import atomic_write_json, read_json
@@ -33,8 +33,10 @@ class SavedJson(ABC):
 
     ``from_json`` raises :class:`FormatError` (or ``KeyError``/``TypeError``/``ValueError`` from the values) for an
     object of the wrong shape; :meth:`load` turns any of them into one :class:`~planlearn.errors.InputError` naming
-    the file.
+    the file. ``KIND`` says what the file holds ("an evaluation"), for that error.
     """
+
+    KIND: ClassVar[str] = "a planlearn result"
 
     @abstractmethod
     def to_json(self) -> JsonObject:
@@ -77,7 +79,7 @@ class SavedJson(ABC):
             raise
         except (FormatError, KeyError, TypeError, ValueError, AttributeError) as exc:
             what = f"missing key {exc}" if isinstance(exc, KeyError) else str(exc)
-            raise InputError(SourceLocation(str(path)), f"is not a {cls.__name__} file: {what}") from None
+            raise InputError(SourceLocation(str(path)), f"is not {cls.KIND} file ({what})") from None
 
 
 def expect_format(obj: Any, formats: Sequence[str]) -> Mapping[str, Any]:
@@ -85,5 +87,5 @@ def expect_format(obj: Any, formats: Sequence[str]) -> Mapping[str, Any]:
     if not isinstance(obj, Mapping):
         raise FormatError(f"expected a JSON object, got {type(obj).__name__}")
     if obj.get("format") not in formats:
-        raise FormatError(f"expected format {' or '.join(formats)}, got {obj.get('format')!r}")
+        raise FormatError(f'expected "format": {" or ".join(repr(f) for f in formats)}, got {obj.get("format")!r}')
     return obj

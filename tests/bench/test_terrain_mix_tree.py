@@ -3,11 +3,14 @@ the evaluations are replaced by summaries; the controllers themselves are tested
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
 from planlearn.bench import registry, terrain_mix_tree
+from planlearn.terrain.control.evaluation import Evaluation, FieldResult, Run
 from planlearn.terrain.learning.trees import TreeModel
 
 HEAD = "field,step,a,b,action\n"
@@ -18,15 +21,24 @@ def _faked(monkeypatch: pytest.MonkeyPatch, small_tree: TreeModel, other_rate: f
     and its recipe tree; the evaluations asked for, as (pattern, first seed, recipe's tree?, controllers, fields)."""
     asked: list[tuple[object, ...]] = []
 
-    def fake_evaluate(sources, model, controllers, workers):
-        asked.append((sources[0].pattern, sources[0].seed, model is small_tree, tuple(controllers), len(sources)))
+    def fake_evaluate(sources, controllers, workers):
+        model = controllers[0].model
+        names = tuple(c.name for c in controllers)
+        asked.append((sources[0].pattern, sources[0].seed, model is small_tree, names, len(sources)))
         rates = {"tree": 0.9 if model is small_tree else other_rate, "instructor": 1.0}
-        failed = {c: len(sources) - round(rates[c] * len(sources)) for c in controllers}
-        return {"summary": {c: {"successes": len(sources) - failed[c], "success_rate": rates[c],
-                                "failures": {"stuck": failed[c]} if failed[c] else {}}
-                            for c in controllers}}  # fmt: skip
+        results = []
+        for i, s in enumerate(sources):
+            runs = {c: Run(i < round(rates[c] * len(sources)), "stuck", "", 1, 0.0) for c in names}
+            results.append(FieldResult(s, "", {c: replace(r, reason="success") if r.success else r
+                                                for c, r in runs.items()}))  # fmt: skip
+        return Evaluation(names, tuple(results))
 
     monkeypatch.setattr(terrain_mix_tree, "evaluate", fake_evaluate)
+    # the larger-leaved tree here learns toy features the rover does not sense: stand-ins hold the models
+    monkeypatch.setattr(terrain_mix_tree, "TreeController", lambda model: SimpleNamespace(name="tree", model=model))
+    monkeypatch.setattr(
+        terrain_mix_tree, "InstructorController", lambda: SimpleNamespace(name="instructor", model=None)
+    )
     monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda work, workers: (small_tree, work / "model-dagger.json"))
     return asked
 

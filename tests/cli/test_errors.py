@@ -79,9 +79,12 @@ def test_a_saved_evaluation_past_the_limits_is_refused_naming_it(tmp_path: Path,
     record = evaluation_json("random-s0")
     record["fields"][0]["source"] = {"pattern": "random", "seed": 0, "config": {"max_units": 10**6}}
     atomic_write_json(tmp_path / "eval.json", record)
-    assert main(["plot", "evaluation", str(tmp_path / "eval.json"), "--trace"]) == 2
+    assert main(["plot", "evaluation", str(tmp_path / "eval.json")]) == 2
     err = capsys.readouterr().err
-    assert "eval.json: field 'random-s0': source: FieldConfig: the tallest post" in err and "Traceback" not in err
+    assert (
+        "eval.json: is not an evaluation" in err and "field 'random-s0': source: FieldConfig: the tallest post" in err
+    )
+    assert "Traceback" not in err and err.count("\n") == 1
 
 
 def test_a_bad_field_file_is_refused_before_any_work(tmp_path: Path, capsys, monkeypatch) -> None:

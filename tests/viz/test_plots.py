@@ -11,16 +11,18 @@ import pytest
 
 from planlearn.errors import InputError
 from planlearn.io import atomic_write_json
+from planlearn.terrain.control.controllers import AlwaysForward
+from planlearn.terrain.control.evaluation import Evaluation
 from planlearn.terrain.learning.trees import model_to_json, save_model
 from planlearn.terrain.world.stepfield import FieldConfig, generate, read_csv, write_csv
 from planlearn.viz.region_plot import plot_region_layout
 from planlearn.viz.terrain_plots import (
+    evaluation_paths,
     field_from_id,
     field_of_entry,
     map_png_path,
-    paths_from_evaluation,
-    plot_evaluation_summary,
     plot_height_map,
+    plot_summary,
     trace_paths,
     write_evaluation_plots,
 )
@@ -54,7 +56,7 @@ def test_height_map_with_paths(tmp_path: Path) -> None:
 
 def test_paths_and_fields_from_an_evaluation(tmp_path: Path, evaluation_json) -> None:
     csv = str(DATA / "random_seed0.csv")
-    found = paths_from_evaluation(evaluation_json(csv))
+    found = evaluation_paths(Evaluation.from_json(evaluation_json(csv)))
     paths, outcomes = found[csv]
     assert set(paths) == {"tree", "instructor"} and paths["tree"].shape == (4, 3)
     assert outcomes == {"tree": "stuck", "instructor": "success"}
@@ -66,13 +68,13 @@ def test_paths_and_fields_from_an_evaluation(tmp_path: Path, evaluation_json) ->
 
 def test_evaluation_plots_beside_the_json(tmp_path: Path, evaluation_json) -> None:
     csv = str(DATA / "random_seed0.csv")
-    result = evaluation_json(csv)
+    result = Evaluation.from_json(evaluation_json(csv))
     written = write_evaluation_plots(tmp_path / "eval.json", result)
     assert written == [tmp_path / "eval.summary.png", map_png_path(tmp_path / "eval.json", csv)]
     assert written[1].name == "eval.random_seed0.map.png"
     for p in written:
         assert min(png_size(p)) > 300
-    assert png_size(plot_evaluation_summary(result, tmp_path / "s.png"))[0] > 600
+    assert png_size(plot_summary(result, tmp_path / "s.png"))[0] > 600
 
 
 def test_fields_rebuilt_from_a_recorded_source(tmp_path: Path) -> None:
@@ -96,31 +98,22 @@ def test_fields_rebuilt_from_a_recorded_source(tmp_path: Path) -> None:
         field_of_entry({"field": "random-s7", "source": stamped | {"field_sha256": "0" * 16}}, where="eval.json")
 
 
-def test_recorded_paths_are_drawn_and_old_files_re_traced(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, evaluation_json
-) -> None:
+def test_recorded_paths_are_drawn_as_they_are(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, evaluation_json,
+                                              capsys) -> None:  # fmt: skip
     import planlearn.viz.terrain_plots as plots
     from planlearn.cli.main import main
-    from planlearn.io import atomic_write_json
 
     def no_rerun(*args: object, **kwargs: object) -> None:
         raise AssertionError("recorded paths must be drawn as they are, not re-run")
 
-    recorded = evaluation_json("random-s0")
+    recorded = Evaluation.from_json(evaluation_json("random-s0"))
     with monkeypatch.context() as m:
         m.setattr(plots, "trace_paths", no_rerun)
-        written = write_evaluation_plots(tmp_path / "new.json", recorded, trace=True)
+        written = write_evaluation_plots(tmp_path / "new.json", recorded)
     assert [p.name for p in written] == ["new.summary.png", "new.random-s0.map.png"]
-    # a /1 file without paths: maps only with --trace, which re-runs the controllers it names
-    old = evaluation_json("random-s0")
-    old["fields"][0]["controllers"] = {
-        name: {k: v for k, v in run.items() if k != "path"} | {"outcome": "failure", "reason": "stuck"}
-        for name, run in (("always-forward", old["fields"][0]["controllers"]["tree"]),)
-    }
-    atomic_write_json(tmp_path / "old.json", old)
-    assert [p.name for p in write_evaluation_plots(tmp_path / "old.json", old)] == ["old.summary.png"]
-    assert main(["plot", "evaluation", str(tmp_path / "old.json"), "--trace"]) == 0
-    assert png_size(tmp_path / "old.random-s0.map.png")[0] > 500
+    recorded.save(tmp_path / "new.json")
+    assert main(["plot", "evaluation", str(tmp_path / "new.json"), "--trace"]) == 2
+    assert "--trace is gone" in capsys.readouterr().err
 
 
 def test_tree_figure_from_model_and_json(tmp_path: Path, small_tree) -> None:
@@ -138,8 +131,8 @@ def test_tree_figure_from_model_and_json(tmp_path: Path, small_tree) -> None:
 
 
 def test_trace_paths_runs_the_controllers(tmp_path: Path) -> None:
-    traced = trace_paths(generate("random", 0), ("always-forward", "tree"), max_actions=3)
-    assert set(traced.paths) == {"always-forward"}  # the tree needs a model: left out
+    traced = trace_paths(generate("random", 0), [AlwaysForward()], max_actions=3)
+    assert set(traced.paths) == {"always-forward"}
     assert traced.paths["always-forward"].shape == (4, 3)
     assert np.all(np.diff(traced.paths["always-forward"][:, 0]) > 0)  # forward moves forward
 
@@ -200,8 +193,8 @@ def test_plot_commands_refuse_the_wrong_kind_of_json(tmp_path: Path, capsys, eva
     atomic_write_json(tmp_path / "eval.json", evaluation_json("random-s0"))
     save_model(small_tree, tmp_path / "model.json")
     cases = [
-        (["plot", "evaluation", "gait.json"], r'gait\.json: not an evaluation JSON \(expected "format" '),
-        (["plot", "evaluation", "model.json"], r"model\.json: not an evaluation JSON"),
+        (["plot", "evaluation", "gait.json"], r'gait\.json: is not an evaluation .*\(expected "format": '),
+        (["plot", "evaluation", "model.json"], r"model\.json: is not an evaluation"),
         (["plot", "gait", "eval.json"], r'eval\.json: not a gait experiment JSON \(expected "config" and "attempts"'),
         (["plot", "gait", "model.json"], r"model\.json: not a gait experiment JSON"),
         (["plot", "tree", "eval.json"], r'eval\.json: not a planlearn tree model \(expected "format": '),
@@ -218,22 +211,24 @@ def test_plot_commands_refuse_the_wrong_kind_of_json(tmp_path: Path, capsys, eva
 @pytest.mark.parametrize(
     ("mutate", "match"),
     [
-        (lambda r: r.pop("summary"), r"e\.json: missing \"summary\""),
-        (lambda r: r["fields"][0].pop("controllers"), r"e\.json: fields\[0\]: missing \"controllers\""),
+        (lambda r: r.pop("fields"), r"e\.json: is not an evaluation .*missing key 'fields'"),
+        (lambda r: r["fields"][0].pop("controllers"), r"e\.json: is not an evaluation .*missing key 'controllers'"),
         (lambda r: r["fields"][0]["controllers"]["tree"].update(path=[1, 2]),
-         r"e\.json: fields\[0\]\.controllers\.tree\.path\[\d\]: expected \[x, y\(, yaw\)\], got \d"),
-        (lambda r: r["summary"]["tree"].update(failures={"stuck": "x"}),
-         r"e\.json: summary\.tree\.failures\.stuck: expected a non-negative integer, got \"x\""),
+         r"e\.json: is not an evaluation .*field 'random-s0': a pose is \[x, y, yaw\], got 1"),
+        (lambda r: r["fields"][0]["controllers"]["tree"].update(actions=-1),
+         r"e\.json: is not an evaluation .*field 'random-s0': actions is a whole number ≥ 0, got -1"),
+        (lambda r: r["fields"][0]["controllers"].pop("tree"),
+         r"e\.json: is not an evaluation .*field 'random-s0' has no run of tree"),
     ],
 )  # fmt: skip
 def test_evaluation_json_without_what_the_figures_read(tmp_path: Path, evaluation_json, mutate, match: str) -> None:
     result = evaluation_json("random-s0")
-    write_evaluation_plots(tmp_path / "ok.json", result)  # valid as the fixture has it
+    atomic_write_json(tmp_path / "ok.json", result)
+    Evaluation.load(tmp_path / "ok.json")  # valid as the fixture has it
     mutate(result)
+    atomic_write_json(tmp_path / "e.json", result)
     with pytest.raises(InputError, match=match):
-        write_evaluation_plots(tmp_path / "e.json", result)
-    with pytest.raises(InputError, match=match.replace("e\\.json", "evaluation JSON")):
-        paths_from_evaluation(result)
+        Evaluation.load(tmp_path / "e.json")
 
 
 def test_files_planlearn_wrote_with_nan_still_plot(tmp_path: Path, evaluation_json, capsys) -> None:
@@ -247,9 +242,8 @@ def test_files_planlearn_wrote_with_nan_still_plot(tmp_path: Path, evaluation_js
     atomic_write_json(tmp_path / "eval.json", record)
     assert "NaN" in (tmp_path / "eval.json").read_text()
     assert main(["plot", "evaluation", str(tmp_path / "eval.json")]) == 0, capsys.readouterr().err
-    gait = {
-        "config": {"target_m": 0.5},
-        "attempts": [{"seed": 0, "success": False, "trials": 0, "distances_m": [], "best_distance_m": float("-inf")}],
-    }
+    no_trial = {"seed": 0, "success": False, "trials": 0, "distances_m": [], "best_distance_m": float("-inf"),
+                "best_params": {}, "mass_scale": 1.0, "friction_scale": 1.0, "wall_time_s": 0.0}  # fmt: skip
+    gait = {"config": {"target_m": 0.5}, "attempts": [no_trial]}
     atomic_write_json(tmp_path / "gait.json", gait)
     assert main(["plot", "gait", str(tmp_path / "gait.json")]) == 0, capsys.readouterr().err

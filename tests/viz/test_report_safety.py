@@ -22,7 +22,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from fuzzing import fuzz
-from planlearn.terrain.control.evaluate import FORMATS as EVAL_FORMATS
+from planlearn.terrain.control.evaluation import FORMAT as EVAL_FORMAT
 from planlearn.terrain.learning.trees import FORMAT as TREE_FORMAT
 from planlearn.terrain.learning.trees import TreeModel, model_to_json
 from planlearn.viz.report import write_report
@@ -141,7 +141,7 @@ def test_hostile_names_and_contents_are_escaped(tmp_path: Path, small_tree: Tree
     (run / "attempt.json").write_text(json.dumps(attempt))
     result = {"controller": XSS, "outcome": XSS, "reason": XSS, "actions": XSS, "distance_m": XSS}
     evaluation = {
-        "format": EVAL_FORMATS[0], "model": XSS, "wall_time_s": XSS, "controllers": [XSS],
+        "format": EVAL_FORMAT, "model": XSS, "wall_time_s": XSS, "controllers": [XSS],
         "summary": {XSS: {"successes": XSS, "fields": 1, "success_rate": XSS, "mean_actions": XSS,
                           "failures": {XSS: 1}}},
         "fields": [{"field": XSS, "controllers": {XSS: result}}],
@@ -174,7 +174,7 @@ def test_a_torn_last_log_line_is_a_note(tmp_path: Path) -> None:
     assert "ex.fields.jsonl: skipped 1 line(s) that are not a JSON object (line 2)" in page
 
 
-_EVAL = EVAL_FORMATS[-1]
+_EVAL = EVAL_FORMAT
 _PATH = {"tree": {"outcome": "success", "path": [[0, 0, 0], [0.3, 0, 0]]}}
 HOSTILE_SHAPES: dict[str, str] = {
     "attempts-not-objects": json.dumps({"config": {}, "attempts": [1, 2], "summary": {}}),
@@ -299,7 +299,7 @@ _run_result = st.fixed_dictionaries(
 _documents = st.one_of(
     _json,
     st.fixed_dictionaries(
-        {"format": st.sampled_from(EVAL_FORMATS)},
+        {"format": st.just(EVAL_FORMAT)},
         optional={
             "summary": st.dictionaries(
                 _text,

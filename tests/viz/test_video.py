@@ -78,8 +78,11 @@ def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     from planlearn.gait.learning.controller import PlanController
     from planlearn.gait.learning.experiment import GaitConfig, problem
     from planlearn.gait.robots.robot import Biped
+    from planlearn.terrain.control.controllers import AlwaysForward, EnvisageController
+    from planlearn.terrain.control.envisage import EnvisageConfig
     from planlearn.terrain.world.stepfield import generate
-    from planlearn.viz.filming import record_gait_trial, record_terrain_run, reference_assignment
+    from planlearn.viz.filming import record_gait_trial, reference_assignment
+    from planlearn.viz.terrain_film import record_terrain_run
     from planlearn.viz.video import VideoConfig
 
     out = tmp_path_factory.mktemp("videos")
@@ -92,12 +95,10 @@ def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     plain = PlanController(Biped(), p.plan, p.constraints, time_limit_s=1.0).run(reference_assignment(config))
     field = generate("random", 0)
     small = VideoConfig(width=160, height=120, fps=10, hold_end_s=0.0)
-    rover = record_terrain_run(field, "always-forward", out / "rover.gif", max_actions=2, video=small)
-    traced = record_terrain_run(field, "always-forward", None, max_actions=2)
-    from planlearn.terrain.control.envisage import EnvisageConfig
-
-    quick = EnvisageConfig(lazy_budget=8)
-    envisaged = record_terrain_run(field, "envisage", out / "envisage.gif", max_actions=1, video=small, envisage=quick)
+    rover = record_terrain_run(AlwaysForward(), field, out / "rover.gif", max_actions=2, video=small)
+    traced = record_terrain_run(AlwaysForward(), field, None, max_actions=2)
+    quick = EnvisageController(EnvisageConfig(lazy_budget=8))
+    envisaged = record_terrain_run(quick, field, out / "envisage.gif", max_actions=1, video=small)
     assert rover.video is not None and envisaged.video is not None
     return out, {
         "gait": [gait.video.frames, gait.video.width, gait.video.height, gait.video.fps, gait.video.sim_s],
@@ -105,7 +106,7 @@ def filmed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
         "rover": [rover.video.frames, rover.video.sim_s, len(rover.poses)],
         "rover_exact": rover.replay_exact,
         "rover_same": rover.poses == traced.poses and rover.outcome == traced.outcome,
-        "rover_json": rover.to_json() == traced.to_json(),
+        "rover_json": rover.run.path == traced.run.path and rover.run.action_sequence == traced.run.action_sequence,
         "envisage": envisaged.video.frames,
     }
 
@@ -155,16 +156,15 @@ def test_the_envisaging_rover_is_filmed_with_its_own_map_as_an_inset(filmed: tup
 
 
 def test_a_terrain_run_is_the_evaluations_run(tmp_path: Path) -> None:
-    """Filming drives the registry's controllers through evaluate's run loop: same actions, same path JSON."""
+    """Filming drives the controllers through evaluate's drive loop: same actions, same path."""
+    from planlearn.terrain.control.controllers import AlwaysForward, RandomController
     from planlearn.terrain.control.evaluate import run_controller
-    from planlearn.terrain.control.policies import PolicyOptions
     from planlearn.terrain.world.rover import Rover
     from planlearn.terrain.world.stepfield import generate
-    from planlearn.viz.filming import record_terrain_run
+    from planlearn.viz.terrain_film import record_terrain_run
 
     field = generate("random", 3)
-    for name in ("always-forward", "random"):
-        traced = record_terrain_run(field, name, None, seed=5, field_id="random-s3")
-        scored = run_controller(name, Rover(field), PolicyOptions(seed=5, field_id="random-s3"))
-        assert traced.to_json()["action_sequence"] == scored["action_sequence"]
-        assert traced.to_json()["path"] == scored["path"]
+    for controller in (AlwaysForward(), RandomController(5)):
+        traced = record_terrain_run(controller, field, None, field_id="random-s3")
+        scored = run_controller(controller, Rover(field), "random-s3").run
+        assert traced.run.action_sequence == scored.action_sequence and traced.run.path == scored.path

@@ -19,7 +19,15 @@ import numpy as np
 from planlearn.terrain.cloning.experiment import run_recipe
 from planlearn.terrain.cloning.instruct import instruct
 from planlearn.terrain.control.calibration import calibrate, jobs_from_seeds, summarize
-from planlearn.terrain.control.evaluate import evaluate, format_table
+from planlearn.terrain.control.controllers import (
+    DEFAULT_CONTROLLERS,
+    AlwaysForward,
+    ControllerSettings,
+    InstructorController,
+    make_controllers,
+)
+from planlearn.terrain.control.evaluate import evaluate
+from planlearn.terrain.control.evaluation import format_table
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig, advance_bound_m, raw_physics_s
 from planlearn.terrain.learning.features import FeatureExtractor
 from planlearn.terrain.learning.learners import SklearnTreeLearner
@@ -36,22 +44,23 @@ def bench_instructor(n_fields: int = 30, seed: int = 0, budget: int = 400, worke
     sources = sources_from_seeds(n_fields, seed)
     rows = []
     for name, weight in (("weighted A* (w = 2, default)", 2.0), ("plain A* (w = 1)", 1.0)):
-        out = evaluate(sources, None, ("instructor",), InstructorConfig(budget=budget, weight=weight), workers=workers)
-        runs = [f["controllers"]["instructor"] for f in out["fields"]]
-        ok = [r for r in runs if r["outcome"] == "success"]
+        search = InstructorController(InstructorConfig(budget=budget, weight=weight))
+        runs = evaluate(sources, [search], workers=workers).runs("instructor")
+        ok = [r for r in runs if r.success]
         rows.append(
             f"| {name} | {len(ok)}/{n_fields} = {len(ok) / n_fields:.0%} | "
-            f"{statistics.mean(r['actions'] for r in ok) if ok else float('nan'):.1f} | "
-            f"{statistics.mean(r['expanded'] for r in runs):.0f} | {statistics.mean(r['wall_s'] for r in runs):.1f} |"
+            f"{statistics.mean(r.actions for r in ok) if ok else float('nan'):.1f} | "
+            f"{statistics.mean(r.number('expanded') or 0.0 for r in runs):.0f} | "
+            f"{statistics.mean(r.wall_s for r in runs):.1f} |"
         )
-    fwd = evaluate(sources, None, ("always-forward",), workers=workers)["summary"]["always-forward"]
+    fwd = evaluate(sources, [AlwaysForward()], workers=workers).summary()["always-forward"]
     return (
         f"## Terrain: the A* instructor on {n_fields} random fields (seeds {seed}–{seed + n_fields - 1})\n\n"
         f"Command: `{PY} --only terrain-instructor`\n\n"
         f"| search (budget {budget} expansions) | crosses | actions on success | mean expansions | mean s |\n"
         f"|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
-        f"Always-forward on the same fields: fails {fwd['fields'] - fwd['successes']}/{fwd['fields']} = "
-        f"{1 - fwd['success_rate']:.0%} ({', '.join(f'{k} {v}' for k, v in fwd['failures'].items())}).\n"
+        f"Always-forward on the same fields: fails {fwd.fields - fwd.successes}/{fwd.fields} = "
+        f"{1 - fwd.success_rate:.0%} ({', '.join(f'{k} {v}' for k, v in fwd.failures.items())}).\n"
     )
 
 
@@ -172,9 +181,10 @@ def bench_heldout(workdir: str | Path = Path("runs") / "terrain-bench", n_fields
     if not path.exists():
         bench_learning(workdir, workers=workers)
     model = load_model(path)
-    out = evaluate(sources_from_seeds(n_fields, seed), model, workers=workers)
-    s = out["summary"]
-    tree, inst, fwd = (s[k]["success_rate"] for k in ("tree", "instructor", "always-forward"))
+    out = evaluate(sources_from_seeds(n_fields, seed), make_controllers(DEFAULT_CONTROLLERS, ControllerSettings(model)),
+                   workers=workers)  # fmt: skip
+    s = out.summary()
+    tree, inst, fwd = (s[k].success_rate for k in ("tree", "instructor", "always-forward"))
     return (
         f"## Terrain: the same tree on {n_fields} more held-out random fields\n\n"
         f"Command: `{PY} --only terrain-heldout` (= `planlearn terrain evaluate --model {path} --count {n_fields} "

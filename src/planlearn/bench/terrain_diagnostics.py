@@ -36,6 +36,7 @@ from planlearn.parallel import make_executor
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.experiment import Recipe
 from planlearn.terrain.cloning.instruct import instruct, rerecord
+from planlearn.terrain.control.controllers import TreeController
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig
 from planlearn.terrain.control.policies import drive
@@ -310,10 +311,9 @@ def section_imager(workdir: Path, n_tests: int = 50, workers: int = 2) -> str:
                 rerecord(log_path(workdir / "examples.csv"), sources, out, features, rover, workers)
                 data = read_examples(out)
             model = SklearnTreeLearner(min_samples_leaf=5).fit(data.X, data.y, data.feature_names).model_
-            tree = evaluate(tests, model, ("tree",), rover=rover, features=features, workers=workers)
-            s = tree["summary"]["tree"]
+            s = evaluate(tests, [TreeController(model, features)], rover=rover, workers=workers).summary()["tree"]
             rows.append(f"| {tilt:.0f}° up | {'+ 7 far regions' if far else 'default 10'} | {len(data)} | "
-                        f"{model.n_leaves} | {s['successes']}/{n_tests} = {s['success_rate']:.0%} |")  # fmt: skip
+                        f"{model.n_leaves} | {s.successes}/{n_tests} = {s.success_rate:.0%} |")  # fmt: skip
     return (
         f"## Terrain diagnostics: seeing farther\n\nCommand: `{PY}imager`\n\nThe logged training paths "
         "re-recorded (no search: the physics are unchanged) with the imager tilted up and regions reaching "
@@ -366,14 +366,14 @@ def section_receding(lookahead_m: float = 0.7, budget: int = 60, n_train: int = 
         return f"## Terrain diagnostics: a receding-horizon instructor\n\nIt crossed none of {n_train} fields.\n"
     X, y = np.vstack([x for x, _ in kept]), np.array([a for _, acts in kept for a in acts])
     model = SklearnTreeLearner(min_samples_leaf=5).fit(X, y, feature_names()).model_
-    tree = evaluate(tests, model, ("tree",), workers=workers)["summary"]["tree"]
+    tree = evaluate(tests, [TreeController(model)], workers=workers).summary()["tree"]
     return (
         f"## Terrain diagnostics: a receding-horizon instructor\n\nCommand: `{PY}receding`\n\n"
         f"A* (weight 2, budget {budget}) to a goal {lookahead_m} m ahead of the rover, first action taken, "
         f"repeated: it knows the terrain about as far as the imager sees. On {n_tests} held-out fields it crosses "
         f"{_rate(own)}. Its runs on {n_train} training fields ({len(kept)} crossed, {len(y)} examples, the "
         f"default sensed features) cloned into a tree of {model.n_leaves} leaves: the tree crosses "
-        f"{tree['successes']}/{n_tests} = {tree['success_rate']:.0%} ({time.perf_counter() - t0:.0f} s).\n"
+        f"{tree.successes}/{n_tests} = {tree.success_rate:.0%} ({time.perf_counter() - t0:.0f} s).\n"
     )
 
 

@@ -27,9 +27,9 @@ import numpy as np
 
 from planlearn.parallel import make_executor
 from planlearn.terrain.cloning.experiment import Recipe, check_recipe, run_recipe
-from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
-from planlearn.terrain.control.evaluate import evaluate
-from planlearn.terrain.control.policies import drive_run
+from planlearn.terrain.control.controllers import ControllerSettings, EnvisageController, make_controllers
+from planlearn.terrain.control.envisage import EnvisageConfig
+from planlearn.terrain.control.evaluate import evaluate, run_controller
 from planlearn.terrain.learning.trees import TreeModel, load_model, model_from_json, model_to_json
 from planlearn.terrain.world.map_accuracy import map_accuracy
 from planlearn.terrain.world.mapping import MapConfig
@@ -77,11 +77,13 @@ def run_envisage(job: EnvisageJob) -> EnvisageRun:
     field = job.source.load()
     rover = Rover(field)
     tree = model_from_json(job.tree) if job.tree is not None else None
-    policy = EnvisagePolicy(rover, job.config, tree, seed=0, field_id=job.source.field_id)
-    run = drive_run(rover, policy)
-    figures, acc = policy.figures(), map_accuracy(policy.map, field, UNIT_M)
+    controller = EnvisageController(job.config, tree, seed=0)
+    run = run_controller(controller, rover, job.source.field_id).run
+    assert controller.policy is not None
+    figures: dict[str, Any] = dict(run.figures)
+    acc = map_accuracy(controller.policy.map, field, UNIT_M)
     return EnvisageRun(
-        run.final.success, run.final.status.value, len(run.actions), tuple(figures.get("decision_ms", ())),
+        run.success, run.reason, run.actions, tuple(figures.get("decision_ms", ())),
         tuple(figures.get("expanded", ())), tuple(figures.get("simulated_actions", ())), figures.get("dives", 0),
         acc.seen_share, acc.within_share,
     )  # fmt: skip
@@ -199,14 +201,14 @@ def compared_rows(
     rows, map_rows, all_runs = [], [], []
     default = EnvisageConfig(map=MapConfig(unit_m=UNIT_M))
     for name, sources in groups.items():
-        others = evaluate(sources, tree, COMPARED, workers=workers)["summary"]
+        others = evaluate(sources, make_controllers(COMPARED, ControllerSettings(tree)), workers=workers).summary()
         runs = drive_all(sources, default, tree, workers)
         timed = drive_all(sources, replace(default, deadline_s=REAL_TIME_S), tree, workers)
         all_runs += runs
         n, wins, timed_wins = len(sources), sum(r.success for r in runs), sum(r.success for r in timed)
-        inst = others["instructor"]["success_rate"]
+        inst = others["instructor"].success_rate
         ratio = f"{wins / n / inst:.2f}" if inst else "—"
-        cells = " | ".join(rate(others[c]["successes"], n) for c in COMPARED)
+        cells = " | ".join(rate(others[c].successes, n) for c in COMPARED)
         rows.append(f"| {name} | {rate(wins, n)} | {rate(timed_wins, n)} | {cells} | {ratio} |")
         map_rows.append(f"| {name} | {decision_cells(runs)} | {decision_cells(timed)} | {map_cells(runs)} |")
     return rows, map_rows, all_runs

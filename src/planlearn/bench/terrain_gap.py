@@ -16,8 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.terrain.cloning.instruct import instruct
+from planlearn.terrain.control.controllers import ControllerSettings, EnvisageController, make_controllers
 from planlearn.terrain.control.envisage import EnvisageConfig
 from planlearn.terrain.control.evaluate import evaluate
+from planlearn.terrain.control.evaluation import ControllerSummary
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.examples import read_examples
 from planlearn.terrain.learning.learners import fit_tree
@@ -59,11 +61,9 @@ def small_tree(work: Path, fields: int = TREE_FIELDS, seed: int = TREE_SEED, wor
     return path
 
 
-def _cell(summary: Mapping[str, Any]) -> str:
-    fails = ", ".join(f"{k} {v}" for k, v in summary["failures"].items())
-    return f"{summary['successes']}/{summary['fields']} = {summary['success_rate']:.0%}" + (
-        f" ({fails})" if fails else ""
-    )
+def _cell(summary: ControllerSummary) -> str:
+    fails = ", ".join(f"{k} {v}" for k, v in summary.failures.items())
+    return summary.rate() + (f" ({fails})" if fails else "")
 
 
 def bench_reality_gap(
@@ -82,11 +82,12 @@ def bench_reality_gap(
         tree = load_model(model)
     sources = sources_from_seeds(n_fields, seed)
     columns = worlds(gap)
-    results = {name: evaluate(sources, tree, controllers, workers=workers, world=w) for name, w in columns.items()}
-    rows = [f"| {c} | " + " | ".join(_cell(r["summary"][c]) for r in results.values()) + " |" for c in controllers]
+    driven = make_controllers(controllers, ControllerSettings(tree))
+    results = {name: evaluate(sources, driven, workers=workers, world=w).summary() for name, w in columns.items()}
+    rows = [f"| {c} | " + " | ".join(_cell(r[c]) for r in results.values()) + " |" for c in controllers]
     if "envisage" in controllers:  # what its online identification of friction and mass is worth
-        blind = replace(EnvisageConfig(), identify=None)
-        cells = [evaluate(sources, tree, ["envisage"], workers=workers, world=w, envisage=blind)["summary"]["envisage"]
+        blind = [EnvisageController(replace(EnvisageConfig(), identify=None), tree)]
+        cells = [evaluate(sources, blind, workers=workers, world=w).summary()["envisage"]
                  for w in columns.values()]  # fmt: skip
         rows.insert(controllers.index("envisage") + 1, "| envisage, no identification | " +
                     " | ".join(_cell(c) for c in cells) + " |")  # fmt: skip

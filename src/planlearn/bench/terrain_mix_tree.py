@@ -22,6 +22,7 @@ from scipy.stats import binomtest
 
 from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree, rate
 from planlearn.terrain.cloning.experiment import labelled_files
+from planlearn.terrain.control.controllers import InstructorController, TreeController
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.learning.examples import read_example_sets
 from planlearn.terrain.learning.learners import fit_tree
@@ -51,11 +52,11 @@ def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
     rows = []
     for pattern in PATTERNS:
         sources = sources_from_seeds(n_fields, HELD_OUT_SEED, pattern)
-        both = evaluate(sources, leafy, ("tree", "instructor"), workers=workers)["summary"]
-        old = evaluate(sources, recipe, ("tree",), workers=workers)["summary"]["tree"]
-        inst = both["instructor"]["success_rate"]
-        ratios = " | ".join(f"{s['success_rate'] / inst:.2f}" if inst else "—" for s in (old, both["tree"]))
-        cells = " | ".join(rate(s["successes"], n_fields) for s in (old, both["tree"], both["instructor"]))
+        both = evaluate(sources, [TreeController(leafy), InstructorController()], workers=workers).summary()
+        old = evaluate(sources, [TreeController(recipe)], workers=workers).summary()["tree"]
+        inst = both["instructor"].success_rate
+        ratios = " | ".join(f"{s.success_rate / inst:.2f}" if inst else "—" for s in (old, both["tree"]))
+        cells = " | ".join(rate(s.successes, n_fields) for s in (old, both["tree"], both["instructor"]))
         rows.append(f"| {pattern} | {cells} | {ratios} |")
     last = HELD_OUT_SEED + n_fields - 1
     data = " ".join(str(p) for p in labelled_files(work))
@@ -83,15 +84,15 @@ def bench_tree_precision(work: Path, workers: int = 2, n_fields: int = PRECISE_F
     recipe, recipe_path = mix_tree(work, workers)
     leafy, leafy_path = leafier_tree(work)
     sources = sources_from_seeds(n_fields, seed, "random")
-    both = evaluate(sources, recipe, ("tree", "instructor"), workers=workers)["summary"]
-    leafy_tree = evaluate(sources, leafy, ("tree",), workers=workers)["summary"]["tree"]
+    both = evaluate(sources, [TreeController(recipe), InstructorController()], workers=workers).summary()
+    leafy_tree = evaluate(sources, [TreeController(leafy)], workers=workers).summary()["tree"]
     inst = both["instructor"]
     rows = []
     for name, s in ((f"tree, leaves ≥ {RECIPE_LEAF} (the recipe's)", both["tree"]),
                     (f"tree, leaves ≥ {LEAF}", leafy_tree), ("instructor (knows the field)", inst)):  # fmt: skip
-        ratio = f"{s['success_rate'] / inst['success_rate']:.2f}" if inst["success_rate"] else "—"
-        failures = ", ".join(f"{k} {v}" for k, v in sorted(s["failures"].items())) or "none"
-        rows.append(f"| {name} | {rate_interval(s['successes'], n_fields)} | {ratio} | {failures} |")
+        ratio = f"{s.success_rate / inst.success_rate:.2f}" if inst.success_rate else "—"
+        failures = ", ".join(f"{k} {v}" for k, v in sorted(s.failures.items())) or "none"
+        rows.append(f"| {name} | {rate_interval(s.successes, n_fields)} | {ratio} | {failures} |")
     last = seed + n_fields - 1
     return (
         f"## Terrain: the mix-trained tree on {n_fields} more held-out random fields (seeds {seed}–{last})\n\n"

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from planlearn.bench.terrain_envisage import PY, mix_tree
+from planlearn.terrain.control.controllers import ControllerSettings, make_controllers
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.world.sources import hand_made_sources
 
@@ -20,13 +21,14 @@ def bench_nist_fields(work: Path, workers: int = 2, model: Path | None = None) -
     """Each controller on each hand-made field: its outcome per field and its successes in all."""
     tree, path = mix_tree(work, workers, model)
     sources = hand_made_sources()
-    result = evaluate(sources, tree, DRIVEN, workers=workers)
+    result = evaluate(sources, make_controllers(DRIVEN, ControllerSettings(tree)), workers=workers)
     rows = []
-    for entry in result["fields"]:
-        runs = entry["controllers"]
-        cells = " | ".join("✓" if runs[c]["outcome"] == "success" else runs[c]["reason"] for c in DRIVEN)
-        rows.append(f"| `{entry['field']}` | {cells} |")
-    totals = " | ".join(f"**{result['summary'][c]['successes']}/{len(sources)}**" for c in DRIVEN)
+    for entry in result.fields:
+        runs = entry.runs
+        cells = " | ".join("✓" if runs[c].success else runs[c].reason for c in DRIVEN)
+        rows.append(f"| `{entry.field_id}` | {cells} |")
+    summary = result.summary()
+    totals = " | ".join(f"**{summary[c].successes}/{len(sources)}**" for c in DRIVEN)
     return (
         f"## Terrain: {len(sources)} hand-made NIST-style fields\n\n"
         f"Command: `{PY} --only terrain-nist-fields` (the tree: `{path}`, {tree.n_leaves} leaves, envisage's prior "

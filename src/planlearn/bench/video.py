@@ -13,9 +13,11 @@ import mujoco
 from planlearn.gait.learning.experiment import GaitConfig, problem
 from planlearn.gait.robots.robot import Biped
 from planlearn.sim.render import FollowCamera, Renderer, gl_backend, gl_renderer_name
+from planlearn.terrain.control.controllers import AlwaysForward
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.stepfield import generate
-from planlearn.viz.filming import record_gait_trial, record_terrain_run
+from planlearn.viz.filming import record_gait_trial
+from planlearn.viz.terrain_film import record_terrain_run
 from planlearn.viz.video import BIPED_CAMERA, ROVER_CAMERA, VideoConfig
 
 
@@ -61,7 +63,7 @@ def bench_video(frames: int = 60, trial_s: float = 4.0, actions: int = 4) -> str
         info = record_gait_trial(Path(tmp) / "trial.mp4", config=gait, video=video).video
         runs.append((f"gait trial, reference gait, {trial_s:g} s simulated", info, time.perf_counter() - t0))
         t0 = time.perf_counter()
-        run = record_terrain_run(field, "always-forward", Path(tmp) / "run.mp4", max_actions=actions, video=video)
+        run = record_terrain_run(AlwaysForward(), field, Path(tmp) / "run.mp4", max_actions=actions, video=video)
         assert run.video is not None
         runs.append((f"terrain run, always-forward, {actions} actions", run.video, time.perf_counter() - t0))
     whole = "\n".join(

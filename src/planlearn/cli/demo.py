@@ -67,16 +67,18 @@ def terrain_demo(quick: bool = True, workdir: Path = TERRAIN_DIR, workers: int =
 
 def envisage_demo(model_path: Path, fields: int = 3, workers: int = 2) -> str:
     """Envisage beside the tree and always-forward on a few rubble fields (pillars: where the tree is weakest)."""
-    from planlearn.terrain.control.evaluate import evaluate, format_table
+    from planlearn.terrain.control.controllers import ControllerSettings, make_controllers
+    from planlearn.terrain.control.evaluate import evaluate
     from planlearn.terrain.world.sources import sources_from_seeds
 
     t0 = time.perf_counter()
     sources = sources_from_seeds(fields, 30100, "rubble")
-    result = evaluate(sources, load_model(model_path), ("envisage", "tree", "always-forward"), workers=workers)
-    ms = sorted(v for f in result["fields"] for v in f["controllers"]["envisage"].get("decision_ms", []))
+    controllers = make_controllers(("envisage", "tree", "always-forward"), ControllerSettings(load_model(model_path)))
+    result = evaluate(sources, controllers, workers=workers)
+    ms = sorted(v for r in result.runs("envisage") for v in r.numbers("decision_ms"))
     median = f"median {ms[len(ms) // 2]:.0f} ms" if ms else "none"
     return (
-        f"{format_table(result['summary'])}\n\n"
+        f"{result.table()}\n\n"
         f"envisage's decisions (sense, map, model, A* in it): {median}; {len(sources)} held-out rubble fields "
         f"(seeds 30100–), {time.perf_counter() - t0:.0f} s\n"
     )

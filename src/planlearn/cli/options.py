@@ -33,6 +33,7 @@ from planlearn.parallel import (
     ray_available,
     use_executor,
 )
+from planlearn.terrain.control.controllers import Controller, ControllerSettings, make_controller
 from planlearn.terrain.control.envisage import PRIORS, EnvisageConfig
 from planlearn.terrain.control.identification import IdentifyConfig
 from planlearn.terrain.control.instructor import InstructorConfig
@@ -249,6 +250,20 @@ def learner_params(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if args.learner == "j48":
         return "j48", {"confidence": args.confidence, "min_instances": args.min_samples_leaf}
     return "sklearn", {"min_samples_leaf": args.min_samples_leaf, "ccp_alpha": args.ccp_alpha}
+
+
+def controller_settings(args: argparse.Namespace) -> ControllerSettings:
+    """What the named controllers are made with: the ``--model`` tree, the instructor's search, the envisaging
+    rover's settings and the ``--random-seed``."""
+    return ControllerSettings(model=load_tree(args.model), instructor=instructor_config(args),
+                              envisage=envisage_config(args), seed=args.random_seed)  # fmt: skip
+
+
+def named_controllers(names: list[str], settings: ControllerSettings) -> list[Controller]:
+    """The controllers of ``--controllers``; ``tree`` needs ``--model`` (refused before any work, naming it)."""
+    if "tree" in names and settings.model is None:
+        raise OptionError("the tree controller needs a model: --model MODEL.json")
+    return [make_controller(name, settings) for name in names]
 
 
 def load_tree(path: str | None) -> TreeModel | None:

@@ -6,6 +6,7 @@ The commands that fan fields out (calibrate, instruct, dagger, evaluate) take ``
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 from planlearn.cli.argtypes import (
@@ -27,11 +28,11 @@ from planlearn.cli.options import (
     add_source_options,
     add_video_config_options,
     add_video_option,
-    envisage_config,
+    controller_settings,
     field_config,
     instructor_config,
     learner_params,
-    load_tree,
+    named_controllers,
     pattern_spec,
     seeded_sources,
     sources,
@@ -40,14 +41,14 @@ from planlearn.cli.options import (
 )
 from planlearn.cli.terrain_experiment import add_experiment_parser
 from planlearn.errors import OptionError
-from planlearn.io import atomic_write_json
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
+from planlearn.terrain.control.controllers import CONTROLLERS, DEFAULT_CONTROLLERS, Controller
 from planlearn.terrain.control.instructor import InstructorConfig
-from planlearn.terrain.control.policies import CONTROLLERS, DEFAULT_CONTROLLERS, NoPathError
+from planlearn.terrain.control.policies import NoPathError
 from planlearn.terrain.learning.examples import read_example_sets
 from planlearn.terrain.learning.learners import LEARNERS
-from planlearn.terrain.learning.trees import TreeModel, format_rules, save_model
+from planlearn.terrain.learning.trees import format_rules, save_model
 from planlearn.terrain.learning.validation import cross_validate, train_summary
 from planlearn.terrain.world.physics import MAX_ACTUATION_NOISE, WORLD_SCALE_RANGE, WorldPhysics
 from planlearn.terrain.world.scene import export_scene
@@ -135,30 +136,29 @@ def cmd_dagger(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from planlearn.terrain.control.evaluate import evaluate, format_table
+    from planlearn.terrain.control.evaluate import evaluate
     from planlearn.viz.terrain_plots import write_evaluation_plots
     from planlearn.viz.tree_plots import write_tree_plot
 
     world = world_physics(args)
-    model = load_tree(args.model)
-    controllers = args.controllers if model is not None else [c for c in args.controllers if c != "tree"]
+    settings = controller_settings(args)
+    names = args.controllers if settings.model is not None else [c for c in args.controllers if c != "tree"]
+    controllers = named_controllers(names, settings)
     todo = sources(args)
-    result = evaluate(todo, model, controllers, instructor_config(args), workers=args.workers,
-                      seed=args.random_seed, progress=not args.quiet, world=world,
-                      envisage=envisage_config(args))  # fmt: skip
-    result["model"] = args.model
-    print(format_table(result["summary"], world))
+    result = evaluate(todo, controllers, world=world, workers=args.workers, progress=not args.quiet)
+    result = replace(result, model=args.model)
+    print(result.table())
     if args.json:
-        atomic_write_json(args.json, result)
+        result.save(args.json)
         print(f"per-field results in {args.json}")
         if not args.no_plots:
             # the paths recorded in the JSON are drawn as they are: nothing is re-run for the figures
             figures = write_evaluation_plots(args.json, result, max_fields=args.plot_fields or len(todo))
-            if model is not None and "tree" in controllers:
-                figures.append(write_tree_plot(args.json, model))  # results.json → results.tree.png
+            if settings.model is not None and "tree" in names:
+                figures.append(write_tree_plot(args.json, settings.model))  # results.json → results.tree.png
             print("figures: " + ", ".join(str(f) for f in figures))
     if args.video:
-        film_evaluation(args, todo, model)  # last: without GL the results and figures are written before the error
+        film_evaluation(args, todo, controllers)  # last: without GL the results and figures are written first
     return 0
 
 
@@ -179,46 +179,39 @@ def world_physics(args: argparse.Namespace) -> WorldPhysics:
     return world
 
 
-def film_evaluation(args: argparse.Namespace, todo: list[FieldSource], model: TreeModel | None) -> list[Path]:
+def film_evaluation(args: argparse.Namespace, todo: list[FieldSource], controllers: list[Controller]) -> list[Path]:
     """After ``terrain evaluate``: film each controller on the first field, ``run.mp4`` → ``run.<controller>.mp4``."""
-    from planlearn.viz.filming import record_terrain_run
+    from planlearn.viz.terrain_film import record_terrain_run
 
     if not todo:
         return []
     out, source = Path(args.video), todo[0]
     written = []
-    for controller in args.controllers:
-        if controller == "tree" and model is None:
-            continue
-        path = out.with_name(f"{out.stem}.{controller}{out.suffix}")
+    for controller in controllers:
+        path = out.with_name(f"{out.stem}.{controller.name}{out.suffix}")
         try:
-            run = record_terrain_run(
-                source.load(), controller, path, model=model, instructor=instructor_config(args),
-                seed=args.random_seed, field_id=source.field_id, video=video_config(args),
-                envisage=envisage_config(args),
-            )  # fmt: skip
+            run = record_terrain_run(controller, source.load(), path, field_id=source.field_id,
+                                     video=video_config(args))  # fmt: skip
         except NoPathError as exc:
             print(f"{path}: not written: {exc}")
             continue
         assert run.video is not None
-        say_video(
-            run.video, f"{controller} on {source.field_id}: {run.outcome.status.value}, {len(run.actions)} actions"
-        )
+        say_video(run.video, f"{controller.name} on {source.field_id}: {run.outcome.status.value}, "
+                             f"{len(run.actions)} actions")  # fmt: skip
         written.append(run.video.path)
     return written
 
 
 def cmd_video(args: argparse.Namespace) -> int:
-    from planlearn.viz.filming import record_terrain_run
+    from planlearn.viz.terrain_film import record_terrain_run
 
     if args.field:
         (source,) = sources_from_files([args.field], args.post_width_m)
     else:
         (source,) = seeded_sources(args, 1, args.seed)
-    model = load_tree(args.model)
-    run = record_terrain_run(source.load(), args.controller, args.out, model=model, instructor=instructor_config(args),
-                             seed=args.random_seed, field_id=source.field_id, max_actions=args.max_actions,
-                             video=video_config(args), envisage=envisage_config(args))  # fmt: skip
+    (controller,) = named_controllers([args.controller], controller_settings(args))
+    run = record_terrain_run(controller, source.load(), args.out, field_id=source.field_id,
+                             max_actions=args.max_actions, video=video_config(args))  # fmt: skip
     assert run.video is not None
     say_video(run.video, f"{run.controller} on {source.field_id}: {run.outcome.status.value} after "
                          f"{len(run.actions)} actions, advanced {run.outcome.progress_m:.2f} m")  # fmt: skip

@@ -6,10 +6,11 @@ import argparse
 from pathlib import Path
 
 from planlearn.cli.argtypes import non_negative_int, output_file
-from planlearn.cli.options import load_tree
+from planlearn.cli.options import load_tree, named_controllers
+from planlearn.errors import OptionError
 from planlearn.io import read_json
 from planlearn.sim.render import check_gl
-from planlearn.terrain.control.policies import CONTROLLERS
+from planlearn.terrain.control.controllers import CONTROLLERS, ControllerSettings
 from planlearn.terrain.world.stepfield import read_csv
 from planlearn.viz.html import REPORT_NAME
 from planlearn.viz.region_plot import DEFAULT_OUT
@@ -26,9 +27,12 @@ def cmd_plot_gait(args: argparse.Namespace) -> int:
 
 
 def cmd_plot_evaluation(args: argparse.Namespace) -> int:
+    from planlearn.terrain.control.evaluation import Evaluation
     from planlearn.viz.terrain_plots import write_evaluation_plots
 
-    for p in write_evaluation_plots(args.json, read_json(args.json, allow_nan=True), args.max_fields, trace=args.trace):
+    if args.trace:
+        raise OptionError("--trace is gone: every evaluation file records its paths (leave the option out)")
+    for p in write_evaluation_plots(args.json, Evaluation.load(args.json), args.max_fields):
         print(p)
     return 0
 
@@ -46,8 +50,9 @@ def cmd_plot_field(args: argparse.Namespace) -> int:
     from planlearn.viz.terrain_plots import plot_height_map, trace_paths
 
     field = read_csv(args.field)
-    model = load_tree(args.model)
-    traced = trace_paths(field, args.controllers, model=model, field_id=args.field)
+    settings = ControllerSettings(model=load_tree(args.model))
+    names = [c for c in args.controllers if c != "tree" or settings.model is not None]  # no model: no tree
+    traced = trace_paths(field, named_controllers(names, settings), field_id=args.field)
     out = args.out or str(Path(args.field).with_suffix(".map.png"))
     print(plot_height_map(field, out, traced.paths, outcomes=traced.outcomes, title=f"{args.field}: paths"))
     return 0
@@ -83,7 +88,7 @@ def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
     p = plot.add_parser("evaluation", help="summary and height maps with paths beside an evaluate JSON")
     p.add_argument("json", help="`terrain evaluate --json` file")
     p.add_argument("--max-fields", type=non_negative_int, default=4, help="height maps for at most this many fields")
-    p.add_argument("--trace", action="store_true", help="re-run the controllers when the JSON has no paths")
+    p.add_argument("--trace", action="store_true", help=argparse.SUPPRESS)  # gone: files record their paths
     p.set_defaults(handler=cmd_plot_evaluation)
 
     p = plot.add_parser("tree", help="the learned tree as a figure (model.json → model.tree.png)")

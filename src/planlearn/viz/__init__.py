@@ -10,10 +10,11 @@ from typing import TYPE_CHECKING
 from planlearn._lazy import lazy_face
 
 if TYPE_CHECKING:
-    from planlearn.viz.filming import record_gait_trial, record_terrain_run
+    from planlearn.viz.filming import record_gait_trial
     from planlearn.viz.gait_plots import plot_learning_curves, plot_trials_histogram, write_experiment_plots
     from planlearn.viz.region_plot import plot_region_layout
     from planlearn.viz.report import write_report
+    from planlearn.viz.terrain_film import record_terrain_run
     from planlearn.viz.terrain_plots import (
         plot_evaluation_summary,
         plot_height_map,
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
 
 _EXPORTS = {
     "record_gait_trial": "planlearn.viz.filming",
-    "record_terrain_run": "planlearn.viz.filming",
+    "record_terrain_run": "planlearn.viz.terrain_film",
     "plot_learning_curves": "planlearn.viz.gait_plots",
     "plot_trials_histogram": "planlearn.viz.gait_plots",
     "write_experiment_plots": "planlearn.viz.gait_plots",

@@ -18,7 +18,7 @@ from typing import Any
 from planlearn.errors import PlanlearnError
 from planlearn.gait.learning.experiment import PAPER_ROW
 from planlearn.io import read_json_objects
-from planlearn.terrain.control.evaluate import FORMATS as EVAL_FORMATS
+from planlearn.terrain.control.evaluation import FORMAT as EVAL_FORMAT
 from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN
 from planlearn.terrain.learning.trees import FORMAT as TREE_FORMAT
 from planlearn.terrain.learning.trees import format_rules, model_from_json
@@ -46,7 +46,7 @@ CONTENT_ERRORS: tuple[type[BaseException], ...] = (
 def kind_of(obj: Any) -> str:
     if not isinstance(obj, dict):
         return "other"
-    if obj.get("format") in EVAL_FORMATS:  # /1 files (no recorded paths) are still read
+    if obj.get("format") == EVAL_FORMAT:
         return "evaluation"
     if obj.get("format") == TREE_FORMAT:
         return "tree"

@@ -29,14 +29,14 @@ import numpy as np
 
 from planlearn.errors import InputError
 from planlearn.io import validate_json
-from planlearn.terrain.control.evaluate import FORMATS
+from planlearn.terrain.control.controllers import Controller
+from planlearn.terrain.control.evaluation import FORMAT, Evaluation, FieldResult
 from planlearn.terrain.control.policies import NoPathError
-from planlearn.terrain.learning.trees import TreeModel, load_model
 from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.rover import RoverConfig
 from planlearn.terrain.world.sources import source_from_json
 from planlearn.terrain.world.stepfield import FieldConfig, StepField, generate, read_csv
-from planlearn.viz.filming import record_terrain_run
+from planlearn.viz.terrain_film import record_terrain_run
 
 PathLike = np.ndarray | Sequence[Sequence[float]]
 # Fixed colours per controller so every figure of a run agrees; others cycle through tab10.
@@ -45,6 +45,7 @@ CONTROLLER_STYLE: dict[str, dict[str, Any]] = {
     "tree": {"color": "tab:red", "ls": "--", "lw": 2.0},
     "always-forward": {"color": "0.25", "ls": ":", "lw": 1.6},
     "random": {"color": "tab:purple", "ls": "-.", "lw": 1.2},
+    "envisage": {"color": "tab:orange", "ls": "-", "lw": 2.2},
 }
 
 
@@ -65,7 +66,7 @@ EVALUATION_SCHEMA: dict[str, Any] = {
     "type": "object",
     "required": ["format", "fields", "summary"],
     "properties": {
-        "format": {"enum": list(FORMATS)},
+        "format": {"const": FORMAT},
         "model": {"type": ["string", "null"], "description": "the model's path or null"},
         "fields": {
             "type": "array",
@@ -100,11 +101,9 @@ EVALUATION_SCHEMA: dict[str, Any] = {
 
 def check_evaluation(result: Any, where: str | Path) -> None:
     """Refuse (an ``InputError`` naming ``where``) anything but an evaluation record the figures can read."""
-    if not isinstance(result, Mapping) or result.get("format") not in FORMATS:
-        kinds = " or ".join(f'"{f}"' for f in FORMATS)
-        raise InputError(
-            where, f'not an evaluation JSON (expected "format" {kinds}, as `terrain evaluate --json` writes)'
-        )
+    if not isinstance(result, Mapping) or result.get("format") != FORMAT:
+        raise InputError(where, f'not an evaluation JSON (expected "format" "{FORMAT}", as `terrain evaluate --json` '
+                                "writes)")  # fmt: skip
     validate_json(dict(result), EVALUATION_SCHEMA, where)
 
 
@@ -253,30 +252,52 @@ class TracedPaths:
     outcomes: dict[str, str]
 
 
-def trace_paths(
-    field: StepField,
-    controllers: Sequence[str] = ("instructor", "tree"),
-    *,
-    model: TreeModel | None = None,
-    field_id: str = "",
-    seed: int = 0,
-    **run_options: Any,
-) -> TracedPaths:
-    """Run each controller on the field (no video) and collect its poses; the tree is skipped without a model.
-    ``run_options`` go to ``record_terrain_run`` (``instructor=``, ``rover_config=``, ``max_actions=`` …)."""
+def trace_paths(field: StepField, controllers: Sequence[Controller], field_id: str = "",
+                max_actions: int | None = None) -> TracedPaths:  # fmt: skip
+    """Run each controller on the field (no video) and collect its poses (``plot field``)."""
     paths: dict[str, np.ndarray] = {}
     outcomes: dict[str, str] = {}
-    for name in controllers:
-        if name == "tree" and model is None:
-            continue
+    for controller in controllers:
         try:
-            run = record_terrain_run(field, name, None, model=model, seed=seed, field_id=field_id, **run_options)
+            run = record_terrain_run(controller, field, None, field_id=field_id, max_actions=max_actions)
         except NoPathError:
-            outcomes[name] = "no-path"
+            outcomes[controller.name] = "no-path"
             continue
-        paths[name] = np.array([(p.x_m, p.y_m, p.yaw_rad) for p in run.poses])
-        outcomes[name] = "success" if run.outcome.success else run.outcome.status.value
+        paths[controller.name] = np.array([(p.x_m, p.y_m, p.yaw_rad) for p in run.poses])
+        outcomes[controller.name] = "success" if run.outcome.success else run.outcome.status.value
     return TracedPaths(paths, outcomes)
+
+
+def evaluation_paths(evaluation: Evaluation) -> dict[str, tuple[dict[str, np.ndarray], dict[str, str]]]:
+    """field id → (controller → poses, controller → outcome) for every field of the evaluation."""
+    out: dict[str, tuple[dict[str, np.ndarray], dict[str, str]]] = {}
+    for f in evaluation.fields:
+        paths = {name: np.asarray(run.path, dtype=float) for name, run in f.runs.items() if run.path}
+        outcomes = {name: "success" if run.success else run.reason for name, run in f.runs.items() if run.path}
+        if paths:
+            out[f.field_id] = (paths, outcomes)
+    return out
+
+
+def field_of(result: FieldResult, base: str | Path | None = None, where: str = "evaluation JSON") -> StepField | None:
+    """The field a result was driven on, rebuilt from its source (a CSV as given or relative to ``base``; None when
+    it is not there), refused (``InputError`` naming ``where``) when its terrain is no longer what was driven."""
+    source = result.source
+    found = source.load() if source.path is None else None
+    for candidate in () if source.path is None else (Path(source.path), Path(base or ".") / source.path):
+        if candidate.is_file():
+            found = read_csv(candidate, source.post_width_m)
+            break
+    if found is not None and result.field_sha256 and found.fingerprint() != result.field_sha256:
+        why = "the generator or the CSV changed; its paths would be drawn on other terrain"
+        raise InputError(where, f"field {result.field_id!r}: the terrain its source names now is not what was "
+                                f"evaluated ({why})")  # fmt: skip
+    return found
+
+
+def plot_summary(evaluation: Evaluation, out: str | Path) -> Path:
+    """Per controller: successes and failures by reason, stacked, as fractions of the fields."""
+    return plot_evaluation_summary({"summary": {k: v.to_json() for k, v in evaluation.summary().items()}}, out)
 
 
 def plot_evaluation_summary(result: Mapping[str, Any], out: str | Path) -> Path:
@@ -307,32 +328,28 @@ def plot_evaluation_summary(result: Mapping[str, Any], out: str | Path) -> Path:
     return _save(fig, out)
 
 
-def write_evaluation_plots(
-    json_path: str | Path, result: Mapping[str, Any], max_fields: int = 4, trace: bool = False
-) -> list[Path]:
-    """Figures beside ``evaluate``'s JSON: ``out.json`` → ``out.summary.png`` and ``out.<field>.map.png`` for the
-    first ``max_fields`` fields with paths (recorded in the JSON, or re-traced when ``trace``; a field that cannot
-    be rebuilt from its id is skipped). Another kind of JSON is an ``InputError`` naming ``json_path``."""
+def write_evaluation_plots(json_path: str | Path, evaluation: Evaluation, max_fields: int = 4) -> list[Path]:
+    """Figures beside an evaluation's JSON: ``out.json`` → ``out.summary.png`` and ``out.<field>.map.png`` for the
+    first ``max_fields`` fields (a field whose CSV is not there is skipped).
+
+    Args:
+        json_path: where the evaluation's JSON is (the figures go beside it).
+        evaluation: the evaluation.
+        max_fields: height maps of at most this many fields.
+
+    Returns:
+        The figures written.
+    """
     base = Path(json_path)
-    check_evaluation(result, base)
     stem = base.with_suffix("")
-    written = [plot_evaluation_summary(result, stem.with_suffix(".summary.png"))]
-    recorded = _recorded_paths(result)
-    model = None
-    if trace and result.get("model"):
-        model = load_model(result["model"])
-    for entry in result.get("fields", [])[:max_fields]:
-        fid = str(entry["field"])
-        field = field_of_entry(entry, base.parent, str(base))
-        if field is None:
+    written = [plot_summary(evaluation, stem.with_suffix(".summary.png"))]
+    recorded = evaluation_paths(evaluation)
+    for result in evaluation.fields[:max_fields]:
+        fid = result.field_id
+        field = field_of(result, base.parent, str(base))
+        if field is None or fid not in recorded:
             continue
-        if fid in recorded:
-            paths, outcomes = recorded[fid]
-        elif trace:
-            traced = trace_paths(field, tuple(entry["controllers"]), model=model, field_id=fid)
-            paths, outcomes = traced.paths, traced.outcomes
-        else:
-            continue
+        paths, outcomes = recorded[fid]
         out = map_png_path(base, fid)
         written.append(plot_height_map(field, out, paths, outcomes=outcomes, title=f"{fid}: paths from above"))
     return written

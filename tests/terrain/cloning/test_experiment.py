@@ -10,11 +10,12 @@ from planlearn.errors import InputError
 from planlearn.terrain.cloning import experiment
 from planlearn.terrain.cloning.dagger import DaggerConfig
 from planlearn.terrain.cloning.experiment import QUICK, Recipe, per_pattern_table, run_recipe
+from planlearn.terrain.control.evaluation import Evaluation, FieldResult, Run
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.trees import load_model
-from planlearn.terrain.world.sources import PatternMix, sources_from_seeds
+from planlearn.terrain.world.sources import FieldSource, PatternMix, sources_from_seeds
 from planlearn.terrain.world.stepfield import FieldConfig
-from planlearn.viz.terrain_plots import field_of_entry
+from planlearn.viz.terrain_plots import field_of
 
 # Fields of two rows of eight posts (0.2 m × 0.8 m): a few actions cross them, so the whole recipe runs in seconds.
 TINY = Recipe(
@@ -37,14 +38,14 @@ def test_without_a_mix_the_recipe_is_the_benchmarks() -> None:
 
 
 def test_the_table_reports_fields_the_instructor_cannot_cross() -> None:
-    def entry(fid: str, inst: str, tree: str) -> dict[str, object]:
-        runs = {"tree": (tree, tree), "instructor": (inst, "no-path" if inst == "failure" else inst)}
-        return {"field": fid, "controllers": {name: {"outcome": o, "reason": r, "actions": 3, "distance_m": 0.1}
-                                              for name, (o, r) in runs.items()}}  # fmt: skip
+    def result(source: FieldSource, inst: str, tree: str) -> FieldResult:
+        runs = {"tree": (tree == "success", tree), "instructor": (inst == "success", "no-path" if inst == "failure"
+                                                                    else inst)}  # fmt: skip
+        return FieldResult(source, "", {name: Run(ok, r, "", 3, 0.1) for name, (ok, r) in runs.items()})
 
     tests = {"valley": sources_from_seeds(2, 0, "valley")}
-    main = {"controllers": ["tree", "instructor"],
-            "fields": [entry("valley-s0", "success", "success"), entry("valley-s1", "failure", "stuck")]}  # fmt: skip
+    one, two = tests["valley"]
+    main = Evaluation(("tree", "instructor"), (result(one, "success", "success"), result(two, "failure", "stuck")))
     table = per_pattern_table(main, tests)
     row = table.splitlines()[2]
     assert row == "| valley | 1/2 = 50% | 1/2 = 50% | 1/2 (valley-s1) | 1/1 = 100% |", table
@@ -73,7 +74,7 @@ def test_a_mixed_recipe_trains_on_the_mix_and_reports_per_pattern(ran: tuple[Pat
     for pattern in ("flat", "random"):
         one = json.loads((workdir / f"evaluation-{pattern}-1.json").read_text())
         assert [f["field"] for f in one["fields"]] == [f"{pattern}-s0"] and one["summary"]["tree"]["fields"] == 1
-        assert field_of_entry(one["fields"][0]) is not None  # plot and report rebuild the field from its source
+        assert field_of(Evaluation.from_json(one).fields[0]) is not None  # figures rebuild the field from its source
         assert any(line.startswith(f"| {pattern} |") for line in report.splitlines())
 
 

@@ -13,8 +13,8 @@ import pytest
 
 from planlearn.cli.main import build_parser
 from planlearn.errors import InputError, OptionError
-from planlearn.terrain.control.evaluate import FORMAT
-from planlearn.terrain.control.policies import DEFAULT_CONTROLLERS
+from planlearn.terrain.control.controllers import DEFAULT_CONTROLLERS
+from planlearn.terrain.control.evaluation import FORMAT
 from planlearn.terrain.learning.trees import load_model
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.stepfield import read_csv

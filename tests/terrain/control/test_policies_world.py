@@ -6,14 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from planlearn.terrain.control.controllers import InstructorController
 from planlearn.terrain.control.instructor import InstructorConfig
-from planlearn.terrain.control.policies import (
-    ActionSequence,
-    PolicyOptions,
-    drive_run,
-    make_controller,
-    planning_rover,
-)
+from planlearn.terrain.control.policies import ActionSequence, drive_run, planning_rover
 from planlearn.terrain.world.physics import WorldPhysics
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.stepfield import StepField
@@ -39,13 +34,15 @@ def test_a_planner_searches_the_nominal_model_never_the_worlds(field: StepField)
 
 
 def test_the_instructor_plans_the_same_path_with_and_without_the_gap(field: StepField) -> None:
-    options = PolicyOptions(instructor=InstructorConfig(budget=30))
     nominal, world = Rover(field), Rover(field, world=GAP)
-    planned = make_controller("instructor", nominal, options)
-    under_gap = make_controller("instructor", world, options)
-    assert isinstance(planned, ActionSequence) and isinstance(under_gap, ActionSequence)
-    assert under_gap.actions == planned.actions and under_gap.figures() == planned.figures()
-    ran_nominal, ran_world = drive_run(nominal, planned), drive_run(world, under_gap)
+    planned, under_gap = (
+        InstructorController(InstructorConfig(budget=30)),
+        InstructorController(InstructorConfig(budget=30)),
+    )
+    planned.reset(nominal, "f")
+    under_gap.reset(world, "f")
+    assert under_gap._path.actions == planned._path.actions and under_gap.figures() == planned.figures()
+    ran_nominal, ran_world = drive_run(nominal, planned.act), drive_run(world, under_gap.act)
     assert ran_nominal.final.success, "in the nominal world the path replays to the outcome the search saw"
     assert ran_world.actions == ran_nominal.actions[: len(ran_world.actions)]
     assert ran_world.poses != ran_nominal.poses, "the world did not follow the model"

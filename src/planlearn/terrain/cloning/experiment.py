@@ -23,7 +23,14 @@ from planlearn.records import differences, listed, plain
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, DaggerRound, dagger
 from planlearn.terrain.cloning.instruct import instruct
-from planlearn.terrain.control.evaluate import evaluate, format_table, summarize
+from planlearn.terrain.control.controllers import (
+    DEFAULT_CONTROLLERS,
+    ControllerSettings,
+    TreeController,
+    make_controller,
+)
+from planlearn.terrain.control.evaluate import evaluate
+from planlearn.terrain.control.evaluation import ControllerSummary, Evaluation, FieldResult, format_table
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.examples import Examples, read_example_sets, read_examples
 from planlearn.terrain.learning.j48 import j48_refuses, weka_available
@@ -188,51 +195,49 @@ def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trai
 
 
 def _evaluate(workdir: Path, recipe: Recipe, trained: _Trained, n_test: int, workers: int, progress: bool
-              ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]], dict[str, Any]]:  # fmt: skip
+              ) -> tuple[dict[str, ControllerSummary], dict[str, ControllerSummary], Evaluation]:  # fmt: skip
     """Every controller on the test fields (the JSONs saved), then each other tree: (tree rows, the others, the
-    main record)."""
+    main evaluation)."""
     tests = recipe.test_sources(n_test)
-    main = evaluate(tests, trained.tree, workers=workers, instructor=recipe.instructor, progress=progress)
-    atomic_write_json(workdir / f"evaluation-{n_test}.json", main)
+    settings = ControllerSettings(model=trained.tree, instructor=recipe.instructor)
+    main = evaluate(tests, [make_controller(n, settings) for n in DEFAULT_CONTROLLERS], workers=workers,
+                    progress=progress)  # fmt: skip
+    main.save(workdir / f"evaluation-{n_test}.json")
     if recipe.mix is not None:  # one record per pattern as well, for `planlearn plot evaluation` per pattern
-        for pattern, fields in _by_group(main["fields"], recipe.test_groups(n_test)).items():
-            record = main | {"fields": fields, "summary": summarize(fields, main["controllers"])}
-            atomic_write_json(workdir / f"evaluation-{pattern.replace(' ', '-')}-{n_test}.json", record)
-    summary = dict(main["summary"])
+        for pattern, sources in recipe.test_groups(n_test).items():
+            main.subset([s.field_id for s in sources]).save(workdir / f"evaluation-{pattern.replace(' ', '-')}"
+                                                                      f"-{n_test}.json")  # fmt: skip
+    summary = main.summary()
     tree_rows = {"tree": summary.pop("tree")}
     for name, (model, *_rest) in trained.models.items():
         if model is trained.tree:
             continue
-        other = evaluate(tests, model, ("tree",), workers=workers, progress=progress)["summary"]["tree"]
+        other = evaluate(tests, [TreeController(model)], workers=workers, progress=progress).summary()["tree"]
         tree_rows[f"tree ({name})"] = other
     tree_rows["tree (sklearn, + DAgger)"] = tree_rows.pop("tree")
     return tree_rows, summary, main
 
 
-def _by_group(fields: list[dict[str, Any]], groups: dict[str, list[FieldSource]]) -> dict[str, list[dict[str, Any]]]:
-    """The evaluated fields of each test group, in the test order."""
-    by_id = {entry["field"]: entry for entry in fields}
-    return {name: [by_id[s.field_id] for s in sources] for name, sources in groups.items()}
+def _no_path(result: FieldResult) -> bool:
+    """The instructor (it knows the whole field) found no path across it."""
+    run = result.runs.get("instructor")
+    return run is not None and run.reason == "no-path"
 
 
-def _rate(s: dict[str, Any]) -> str:
-    return f"{s['successes']}/{s['fields']} = {s['success_rate']:.0%}"
-
-
-def per_pattern_table(main: dict[str, Any], groups: dict[str, list[FieldSource]]) -> str:
+def per_pattern_table(main: Evaluation, groups: dict[str, list[FieldSource]]) -> str:
     """Success per pattern and controller, with the fields the instructor found no path across named, and the
     tree's success on the fields the instructor did cross (what cloning can be asked to reach)."""
-    controllers = list(main["controllers"])
+    controllers = list(main.controllers)
     lines = ["| pattern | " + " | ".join(controllers) + " | instructor: no path | tree on crossable fields |",
              "|---|" + "---|" * (len(controllers) + 2)]  # fmt: skip
-    for pattern, fields in _by_group(main["fields"], groups).items():
-        summary = summarize(fields, controllers)
-        inst = [f["controllers"].get("instructor") for f in fields]
-        blocked = [f["field"] for f, r in zip(fields, inst, strict=True) if r is not None and r["reason"] == "no-path"]
-        crossable = [f for f in fields if f["field"] not in blocked]
-        on_crossable = _rate(summarize(crossable, ["tree"])["tree"]) if "tree" in controllers and crossable else "—"
-        blocked_text = f"{len(blocked)}/{len(fields)} ({', '.join(blocked)})" if blocked else "0"
-        cells = " | ".join(_rate(summary[c]) for c in controllers)
+    for pattern, sources in groups.items():
+        group = main.subset([s.field_id for s in sources])
+        summary = group.summary()
+        blocked = [f.field_id for f in group.fields if _no_path(f)]
+        crossable = group.subset([f.field_id for f in group.fields if not _no_path(f)])
+        on_crossable = crossable.summary()["tree"].rate() if "tree" in controllers and crossable.fields else "—"
+        blocked_text = f"{len(blocked)}/{len(group.fields)} ({', '.join(blocked)})" if blocked else "0"
+        cells = " | ".join(summary[c].rate() for c in controllers)
         lines.append(f"| {pattern} | {cells} | {blocked_text} | {on_crossable} |")
     return "\n".join(lines)
 
@@ -312,9 +317,9 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
     trained = _train(workdir, recipe, workers, progress)
     tree_rows, summary, main = _evaluate(workdir, recipe, trained, n_test, workers, progress)
     table = format_table({**tree_rows, **summary})
-    inst_rate = summary["instructor"]["success_rate"]
-    fwd_rate = summary["always-forward"]["success_rate"]
-    best = tree_rows["tree (sklearn, + DAgger)"]["success_rate"]
+    inst_rate = summary["instructor"].success_rate
+    fwd_rate = summary["always-forward"].success_rate
+    best = tree_rows["tree (sklearn, + DAgger)"].success_rate
     sizes = "\n".join(_describe(n, m, d, recipe.cv_folds, lr, p) for n, (m, d, lr, p) in trained.models.items())
     rounds_text = "; ".join(_round_text(recipe, h) for h in trained.history) or "none"
     why_not_j48 = trained.why_not_j48

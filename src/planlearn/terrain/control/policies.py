@@ -1,39 +1,24 @@
-"""The controllers that drive the rover — the one registry — and the closed-loop run they drive.
+"""The closed-loop run and the policies the controllers are made of.
 
-A controller is a policy ``rover -> action name`` made for one run on one field by a factory of
-:data:`CONTROLLERS`:
-
-* ``tree``: the learned situation-action rules — range image + attitude → features → tree → action;
-* ``instructor``: the A* instructor searches the field first (simulator outcomes only), then drives its path;
-  a search that finds none raises :class:`NoPathError`. It searches the nominal model (``planning_rover``): a
-  world with other physics (``WorldPhysics``) drives the path open loop, and the run may end where the path does;
-* ``envisage``: maps the field from its own range images and, before every action, searches with the A*
-  instructor in a MuJoCo model of its map (``planlearn.terrain.control.envisage``); the tree, if given, is its
-  prior;
-* ``always-forward``: the baseline that shows how hard a field is;
-* ``random``: uniform over the eight actions, seeded by ``PolicyOptions.seed`` and the field id, so the same field
-  and seed give the same run wherever it is driven (evaluation, filming).
-
-:func:`drive_run` applies a policy until the run ends, recording every outcome; ``on_action`` sees the snapshot
-before each action, the action and its outcome (how a video films the frames within each one-second action).
-Evaluation, filming and DAgger all drive through it. A policy that has no action left (a fixed sequence driven to
-its end before the run ended) raises :class:`OutOfActions`, which ends the run there, still running.
+A *policy* is a callable ``rover -> action name``. :func:`drive_run` applies one until the run ends, recording every
+outcome; ``on_action`` sees the snapshot before each action, the action and its outcome (how a video films the
+frames within each one-second action). :class:`TreePolicy` is the learned rules with its decision times;
+:class:`ActionSequence` drives a fixed sequence (the instructor's path, a recorded run) and raises
+:class:`OutOfActions` when it is used up, which ends the run there, still running. The controllers built from them
+(``planlearn.terrain.control.controllers``) are what evaluation, filming and DAgger drive.
 """
 
 from __future__ import annotations
 
 import time
-import zlib
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
-from types import MappingProxyType
-from typing import Any, Protocol
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from planlearn.errors import PlanlearnError
-from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
-from planlearn.terrain.control.instructor import Instructor, InstructorConfig, InstructorResult
+from planlearn.terrain.control.instructor import InstructorResult
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
 from planlearn.terrain.learning.sensing import sense
 from planlearn.terrain.learning.trees import TreeModel
@@ -98,27 +83,7 @@ def always_forward(rover: Rover) -> str:
     return "forward"
 
 
-# ---- controllers -----------------------------------------------------------------------------------------------
-class Controller(Protocol):
-    """A policy made for one run, with the figures it reports beside the run (JSON-able)."""
-
-    def __call__(self, rover: Rover) -> str: ...
-
-    def figures(self) -> dict[str, Any]: ...
-
-
-@dataclass(frozen=True)
-class PolicyOptions:
-    """What the factories may need: the tree, the instructor's search, the features, and the random seed."""
-
-    model: TreeModel | None = None
-    instructor: InstructorConfig = field(default_factory=InstructorConfig)
-    features: FeatureConfig = field(default_factory=FeatureConfig)
-    seed: int = 0  # the random controller's, combined with the field id (and the envisaging rover's imager noise)
-    field_id: str = ""
-    envisage: EnvisageConfig = field(default_factory=EnvisageConfig)
-
-
+# ---- the pieces the controllers are made of ----------------------------------------------------------------
 class OutOfActions(Exception):
     """A policy has no action left (its fixed sequence is used up) though the run has not ended."""
 
@@ -184,70 +149,3 @@ class ActionSequence:
 
     def figures(self) -> dict[str, Any]:
         return dict(self._figures)
-
-
-class _Plain:
-    """A policy function with no figures of its own."""
-
-    def __init__(self, policy: Policy) -> None:
-        self._policy = policy
-
-    def __call__(self, rover: Rover) -> str:
-        return self._policy(rover)
-
-    def figures(self) -> dict[str, Any]:
-        return {}
-
-
-def _tree(rover: Rover, options: PolicyOptions) -> Controller:
-    if options.model is None:
-        raise ValueError("the tree controller needs a model (--model MODEL.json)")
-    return TreePolicy(options.model, options.features)
-
-
-def _instructor(rover: Rover, options: PolicyOptions) -> Controller:
-    found = Instructor(options.instructor).search(planning_rover(rover))
-    if not found.found:
-        raise NoPathError(found)
-    # the search's path replays bit for bit in the nominal world: driving it there gives the outcomes it saw
-    return ActionSequence(found.actions, {"expanded": found.expanded, "simulated_steps": found.simulated_steps})
-
-
-def _envisage(rover: Rover, options: PolicyOptions) -> Controller:
-    # the tree, when given, is its prior; it plans in models it builds from its own map with rover.config, which
-    # holds no world physics: a reality gap never reaches its model
-    return EnvisagePolicy(rover, options.envisage, options.model, options.features, options.seed, options.field_id)
-
-
-def _always_forward(rover: Rover, options: PolicyOptions) -> Controller:
-    return _Plain(always_forward)
-
-
-def _random(rover: Rover, options: PolicyOptions) -> Controller:
-    rng = np.random.default_rng([options.seed, zlib.crc32(options.field_id.encode())])
-    return _Plain(lambda _: ACTION_NAMES[int(rng.integers(len(ACTION_NAMES)))])
-
-
-ControllerFactory = Callable[[Rover, PolicyOptions], Controller]
-# The one registry of controllers: evaluation, filming, the plots' re-tracing and the CLI's choices read it.
-CONTROLLERS: Mapping[str, ControllerFactory] = MappingProxyType(
-    {
-        "tree": _tree,
-        "instructor": _instructor,
-        "envisage": _envisage,
-        "always-forward": _always_forward,
-        "random": _random,
-    }
-)
-
-
-# What an evaluation drives when it is not told: every controller but ``envisage``, which plans before each action
-# (about a second of search per one-second action) and is asked for by name (``--controllers ... envisage``).
-DEFAULT_CONTROLLERS: tuple[str, ...] = ("tree", "instructor", "always-forward", "random")
-
-
-def make_controller(name: str, rover: Rover, options: PolicyOptions | None = None) -> Controller:
-    """The controller ``name`` for a run of ``rover`` (the instructor searches now, from the rover's start)."""
-    if name not in CONTROLLERS:
-        raise ValueError(f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}")
-    return CONTROLLERS[name](rover, options or PolicyOptions())

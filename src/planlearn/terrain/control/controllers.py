@@ -1,0 +1,290 @@
+"""Controllers as objects: the :class:`Controller` protocol, the built-in controllers, and the one registry.
+
+A controller drives the rover, one run at a time: :meth:`~Controller.reset` starts a run on a field,
+:meth:`~Controller.act` names the next of the paper's eight actions from what the rover senses, and
+:meth:`~Controller.figures` reports what the run cost (JSON-able). Any object with these four members is a
+controller — evaluation, filming and the report drive it as they drive the built-ins. :class:`ControllerBase` gives
+the defaults (nothing to reset, no figures), so a controller of your own is a name and an ``act``::
+
+    class Cautious(ControllerBase):
+        name = "cautious"
+
+        def act(self, rover):
+            return "back" if rover.attitude().pitch_rad > 0.5 else "forward"
+
+The built-ins: :class:`TreeController` (the cloned situation-action rules), :class:`InstructorController` (the
+A* instructor: searches the field first, then drives its path), :class:`EnvisageController` (maps the field from
+its own sensors and plans every action in that model), :class:`AlwaysForward` and :class:`RandomController`.
+:data:`CONTROLLERS` names them for the command line; :func:`register_controller` adds one of yours.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from planlearn.formats import JsonObject
+from planlearn.terrain.control.envisage import EnvisageConfig, EnvisagePolicy
+from planlearn.terrain.control.instructor import Instructor, InstructorConfig
+from planlearn.terrain.control.policies import ActionSequence, NoPathError, TreePolicy, planning_rover
+from planlearn.terrain.learning.features import FeatureConfig
+from planlearn.terrain.learning.trees import TreeModel
+from planlearn.terrain.world.rover import ACTION_NAMES, Rover
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What evaluation, filming and the report drive.
+
+    Attributes:
+        name: what tables, files and figures call the controller (unique within one evaluation).
+    """
+
+    name: str
+
+    def reset(self, rover: Rover, field_id: str) -> None:
+        """Start a run: ``rover`` is at the field's start; ``field_id`` names the field (seed per-field streams
+        from it, so the same field gives the same run wherever it is driven)."""
+
+    def act(self, rover: Rover) -> str:
+        """The next action, one of :data:`~planlearn.terrain.world.rover.ACTION_NAMES`, from what ``rover``
+        senses (``rover.range_image()``, ``rover.attitude()``, ``rover.pose()``). Raise
+        :class:`~planlearn.terrain.control.policies.OutOfActions` to end the run early."""
+
+    def figures(self) -> JsonObject:
+        """What the run since the last :meth:`reset` cost or found, as JSON values (decision times, …)."""
+
+
+class ControllerBase:
+    """A controller's defaults: no per-run state to reset and no figures. Subclass it and write ``name`` and
+    ``act``."""
+
+    name: str = "controller"
+
+    def reset(self, rover: Rover, field_id: str) -> None:
+        del rover, field_id  # nothing to start
+
+    def act(self, rover: Rover) -> str:
+        raise NotImplementedError(f"{type(self).__name__}.act: name the next action")
+
+    def figures(self) -> JsonObject:
+        return {}
+
+
+class TreeController(ControllerBase):
+    """The learned situation-action rules: range image + attitude → Figure 2's features → tree → action.
+
+    Args:
+        model: the tree (:func:`~planlearn.terrain.learning.trees.load_model`, or the pretrained one).
+        features: the features it was trained on (the default extractor's unless it was trained on others).
+        name: what tables call it.
+    """
+
+    def __init__(self, model: TreeModel, features: FeatureConfig | None = None, name: str = "tree") -> None:
+        self.model, self.features, self.name = model, features or FeatureConfig(), name
+        self._policy = TreePolicy(model, self.features)
+
+    def reset(self, rover: Rover, field_id: str) -> None:
+        self._policy = TreePolicy(self.model, self.features)
+
+    def act(self, rover: Rover) -> str:
+        return self._policy(rover)
+
+    def figures(self) -> JsonObject:
+        return self._policy.figures()
+
+
+class InstructorController(ControllerBase):
+    """The A* instructor: at the start of a run it searches the field in the simulator (it knows the whole field
+    and never senses), then drives the path it found. It searches the nominal model: in a world with other physics
+    it drives its path open loop. A search that finds no path raises
+    :class:`~planlearn.terrain.control.policies.NoPathError` from :meth:`reset`.
+
+    Args:
+        config: the search's settings (budget, heuristic weight, …).
+        name: what tables call it.
+    """
+
+    def __init__(self, config: InstructorConfig | None = None, name: str = "instructor") -> None:
+        self.config, self.name = config or InstructorConfig(), name
+        self._path = ActionSequence(())
+
+    def reset(self, rover: Rover, field_id: str) -> None:
+        found = Instructor(self.config).search(planning_rover(rover))
+        if not found.found:
+            raise NoPathError(found)
+        # the search's path replays bit for bit in the nominal world: driving it there gives the outcomes it saw
+        self._path = ActionSequence(found.actions, {"expanded": found.expanded,
+                                                    "simulated_steps": found.simulated_steps})  # fmt: skip
+
+    def act(self, rover: Rover) -> str:
+        return self._path(rover)
+
+    def figures(self) -> JsonObject:
+        return self._path.figures()
+
+
+class EnvisageController(ControllerBase):
+    """The envisaging rover: maps the field from its own range images and, before every action, searches with the
+    A* instructor in a MuJoCo model of its map; the tree, if given, is its prior. It plans in the nominal model, so
+    a reality gap in the world never reaches it.
+
+    Args:
+        config: the search per decision, the horizon, the map, the sensing.
+        prior: the tree that guides the search (None: plain search).
+        features: the prior's features.
+        seed: the imager noise's seed (combined with the field's id).
+        name: what tables call it.
+    """
+
+    def __init__(self, config: EnvisageConfig | None = None, prior: TreeModel | None = None,
+                 features: FeatureConfig | None = None, seed: int = 0, name: str = "envisage") -> None:  # fmt: skip
+        self.config, self.prior, self.features = config or EnvisageConfig(), prior, features or FeatureConfig()
+        self.seed, self.name = seed, name
+        self.policy: EnvisagePolicy | None = None
+
+    def reset(self, rover: Rover, field_id: str) -> None:
+        self.policy = EnvisagePolicy(rover, self.config, self.prior, self.features, self.seed, field_id)
+
+    def act(self, rover: Rover) -> str:
+        if self.policy is None:
+            raise RuntimeError("EnvisageController.act before reset: start a run first")
+        return self.policy(rover)
+
+    def figures(self) -> JsonObject:
+        return self.policy.figures() if self.policy is not None else {}
+
+
+class AlwaysForward(ControllerBase):
+    """The baseline that shows how hard a field is: forward, whatever it senses."""
+
+    name = "always-forward"
+
+    def act(self, rover: Rover) -> str:
+        del rover  # the baseline never looks
+        return "forward"
+
+
+class RandomController(ControllerBase):
+    """Uniform over the eight actions, seeded by ``seed`` and the field's id: the same field and seed give the same
+    run wherever it is driven.
+
+    Args:
+        seed: combined with the field's id.
+    """
+
+    name = "random"
+
+    def __init__(self, seed: int = 0) -> None:
+        self.seed = seed
+        self._rng = np.random.default_rng(seed)
+
+    def reset(self, rover: Rover, field_id: str) -> None:
+        self._rng = np.random.default_rng([self.seed, zlib.crc32(field_id.encode())])
+
+    def act(self, rover: Rover) -> str:
+        return ACTION_NAMES[int(self._rng.integers(len(ACTION_NAMES)))]
+
+
+# ---- the registry: controllers by name, for the command line ---------------------------------------------------
+@dataclass(frozen=True)
+class ControllerSettings:
+    """What the command line knows when it makes a controller by name; each factory takes what it needs.
+
+    Attributes:
+        model: the learned tree (the tree controller's rules; the envisaging rover's prior).
+        instructor: the instructor's search.
+        envisage: the envisaging rover's settings.
+        features: the tree's features.
+        seed: the random controller's and the envisaging rover's imager noise's.
+    """
+
+    model: TreeModel | None = None
+    instructor: InstructorConfig = field(default_factory=InstructorConfig)
+    envisage: EnvisageConfig = field(default_factory=EnvisageConfig)
+    features: FeatureConfig = field(default_factory=FeatureConfig)
+    seed: int = 0
+
+
+ControllerFactory = Callable[[ControllerSettings], Controller]
+
+
+def _tree(s: ControllerSettings) -> Controller:
+    if s.model is None:
+        raise ValueError("the tree controller needs a model")
+    return TreeController(s.model, s.features)
+
+
+_REGISTRY: dict[str, ControllerFactory] = {
+    "tree": _tree,
+    "instructor": lambda s: InstructorController(s.instructor),
+    "envisage": lambda s: EnvisageController(s.envisage, s.model, s.features, s.seed),
+    "always-forward": lambda s: AlwaysForward(),
+    "random": lambda s: RandomController(s.seed),
+}
+CONTROLLERS: Mapping[str, ControllerFactory] = MappingProxyType(_REGISTRY)
+"""The one registry of controllers by name (a read-only view; :func:`register_controller` adds to it)."""
+
+# What an evaluation drives when it is not told: every built-in but ``envisage``, which plans before each action
+# (about a second of search per one-second action) and is asked for by name.
+DEFAULT_CONTROLLERS: tuple[str, ...] = ("tree", "instructor", "always-forward", "random")
+
+
+def register_controller(name: str, factory: ControllerFactory) -> None:
+    """Add a controller to :data:`CONTROLLERS`, so that the command line and :func:`make_controller` know it.
+
+    Args:
+        name: its name (``terrain evaluate --controllers NAME``); a built-in's name is refused.
+        factory: makes the controller from the command line's :class:`ControllerSettings`.
+
+    Raises:
+        ValueError: the name is a built-in's or not a plain name.
+    """
+    if name in ("tree", "instructor", "envisage", "always-forward", "random"):
+        raise ValueError(f"{name!r} is a built-in controller's name")
+    if not name or not all(c.isalnum() or c in "-_." for c in name):
+        raise ValueError(f"a controller's name is letters, digits, '-', '_' or '.', got {name!r}")
+    _REGISTRY[name] = factory
+
+
+def make_controller(name: str, settings: ControllerSettings | None = None) -> Controller:
+    """The controller registered as ``name``, made with ``settings``.
+
+    Args:
+        name: a name of :data:`CONTROLLERS`.
+        settings: what its factory may need (defaults: no tree, the default searches).
+
+    Returns:
+        The controller, ready for its first :meth:`~Controller.reset`.
+
+    Raises:
+        ValueError: an unknown name, or a tree controller without a model.
+    """
+    if name not in CONTROLLERS:
+        raise ValueError(f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}")
+    return CONTROLLERS[name](settings or ControllerSettings())
+
+
+def make_controllers(names: Sequence[str], settings: ControllerSettings | None = None) -> list[Controller]:
+    """The controllers registered as ``names``, each made with ``settings`` (see :func:`make_controller`)."""
+    return [make_controller(name, settings) for name in names]
+
+
+def controller_names(controllers: Sequence[Controller]) -> tuple[str, ...]:
+    """Their names, checked: each a :class:`Controller`, no two alike (a ValueError naming the problem)."""
+    names: list[str] = []
+    for i, c in enumerate(controllers):
+        if not isinstance(c, Controller):
+            raise ValueError(f"controllers[{i}]: expected a Controller (name, reset, act, figures), "
+                             f"got {type(c).__name__}")  # fmt: skip
+        if not isinstance(c.name, str) or not c.name:
+            raise ValueError(f"controllers[{i}]: a controller's name is a non-empty string, got {c.name!r}")
+        if c.name in names:
+            raise ValueError(f"two controllers are called {c.name!r}: give one another name")
+        names.append(c.name)
+    return tuple(names)

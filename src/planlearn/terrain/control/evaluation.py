@@ -1,0 +1,352 @@
+"""The result of an evaluation, typed, and the one owner of its file format (``planlearn.terrain.evaluation/2``).
+
+:class:`Evaluation` holds, for every field, each controller's :class:`Run` (outcome, reason, actions, distance, the
+actions driven and the tracked path, and the controller's own figures); :meth:`Evaluation.summary` gives each
+controller's :class:`ControllerSummary`; :meth:`~Evaluation.table` prints them; ``save``/``load`` write and read the
+JSON that ``planlearn terrain evaluate --json`` writes.
+
+The JSON: ``format``; ``controllers`` (names, in order); ``fields``, each ``{"field": id, "source": {…how to
+rebuild it…, "field_sha256": …}, "controllers": {name: run}}``, a run ``{"outcome": "success"|"failure", "reason":
+"success"|"stuck"|"flipped"|"left-field"|"timeout"|"physics"|"no-path"|"path-ended", "detail", "actions",
+"distance_m", "wall_s", …figures…, "action_sequence": [names], "path": [[x_m, y_m, yaw_rad], …]}``; ``summary``
+per controller (recomputed from the fields when read); ``world`` (the reality gap; nominal when absent);
+``envisage`` (the envisaging rover's settings, when it drove); ``model`` (the tree's file, when the command line
+had one); ``wall_time_s``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any, ClassVar
+
+import numpy as np
+
+from planlearn.errors import InputError
+from planlearn.formats import FormatError, JsonObject, JsonValue, SavedJson, expect_format
+from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
+from planlearn.terrain.world.rover import Outcome
+from planlearn.terrain.world.sources import FieldSource, source_from_json, source_json
+
+FORMAT = "planlearn.terrain.evaluation/2"
+POSE_DECIMALS = 4  # 0.1 mm and 0.1 mrad: far below what a figure shows, and the JSON stays small
+_RUN_KEYS = ("outcome", "reason", "detail", "actions", "distance_m", "wall_s", "action_sequence", "path")
+Pose3 = tuple[float, float, float]
+
+
+def path_of(start: Outcome, outcomes: Sequence[Outcome]) -> tuple[Pose3, ...]:
+    """The tracked poses, (x_m, y_m, yaw_rad) at the start and after each action, rounded as the JSON keeps them."""
+    return tuple(
+        (round(o.pose.x_m, POSE_DECIMALS), round(o.pose.y_m, POSE_DECIMALS), round(o.pose.yaw_rad, POSE_DECIMALS))
+        for o in (start, *outcomes)
+    )
+
+
+@dataclass(frozen=True)
+class Run:
+    """One controller's run on one field.
+
+    Attributes:
+        success: it crossed the field.
+        reason: ``"success"``, how it failed (``"stuck"``, ``"flipped"``, ``"left-field"``, ``"timeout"``,
+            ``"physics"``), ``"no-path"`` (the instructor's search found none) or ``"path-ended"`` (a planned path
+            used up in a world that did not follow the plan).
+        detail: what the rover's run said of its end.
+        actions: actions driven.
+        distance_m: x gained from the start.
+        wall_s: wall time of the run (the instructor's search included).
+        action_sequence: the actions driven, in order.
+        path: the tracked pose (x_m, y_m, yaw_rad) at the start and after each action.
+        figures: the controller's own figures (decision times, expansions, …).
+    """
+
+    success: bool
+    reason: str
+    detail: str
+    actions: int
+    distance_m: float
+    wall_s: float = 0.0
+    action_sequence: tuple[str, ...] = ()
+    path: tuple[Pose3, ...] = ()
+    figures: Mapping[str, JsonValue] = field(default_factory=dict)
+
+    def number(self, name: str) -> float | None:
+        """A figure that is one number (``expanded``, ``decisions``, …); None when the controller reports none."""
+        value = self.figures.get(name)
+        return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
+
+    def numbers(self, name: str) -> tuple[float, ...]:
+        """A figure that is a list of numbers (``decision_ms``, ``expanded`` per decision, …); () when none."""
+        value = self.figures.get(name)
+        if not isinstance(value, list | tuple):
+            return ()
+        return tuple(float(v) for v in value if isinstance(v, int | float) and not isinstance(v, bool))
+
+    def to_json(self) -> JsonObject:
+        return {
+            "outcome": "success" if self.success else "failure",
+            "reason": self.reason,
+            "detail": self.detail,
+            "actions": self.actions,
+            "distance_m": self.distance_m,
+            "wall_s": self.wall_s,
+            **self.figures,
+            "action_sequence": list(self.action_sequence),
+            "path": [list(p) for p in self.path],
+        }
+
+    @classmethod
+    def from_json(cls, obj: Any) -> Run:
+        if not isinstance(obj, Mapping):
+            raise FormatError(f"a run is an object, got {type(obj).__name__}")
+        if obj["outcome"] not in ("success", "failure"):
+            raise FormatError(f"a run's outcome is 'success' or 'failure', got {obj['outcome']!r}")
+        path = tuple(_pose(p) for p in obj.get("path", ()))
+        return cls(
+            success=obj["outcome"] == "success",
+            reason=_text(obj["reason"], "reason"),
+            detail=_text(obj.get("detail", ""), "detail"),
+            actions=_count(obj["actions"], "actions"),
+            distance_m=_number(obj.get("distance_m", 0.0), "distance_m"),
+            wall_s=_number(obj.get("wall_s", 0.0), "wall_s"),
+            action_sequence=tuple(_text(a, "action_sequence") for a in obj.get("action_sequence", ())),
+            path=path,
+            figures={k: v for k, v in obj.items() if k not in _RUN_KEYS},
+        )
+
+
+@dataclass(frozen=True)
+class FieldResult:
+    """Every controller's run on one field.
+
+    Attributes:
+        source: where the field came from (enough to rebuild it).
+        field_sha256: the terrain's fingerprint when it was driven (a figure drawn later checks it).
+        runs: each controller's run, by name, in the evaluation's order.
+    """
+
+    source: FieldSource
+    field_sha256: str
+    runs: Mapping[str, Run]
+
+    @property
+    def field_id(self) -> str:
+        return self.source.field_id
+
+    def to_json(self) -> JsonObject:
+        return {
+            "field": self.field_id,
+            "source": {**source_json(self.source), "field_sha256": self.field_sha256},
+            "controllers": {name: run.to_json() for name, run in self.runs.items()},
+        }
+
+    @classmethod
+    def from_json(cls, obj: Any) -> FieldResult:
+        if not isinstance(obj, Mapping):
+            raise FormatError(f"a field's results are an object, got {type(obj).__name__}")
+        fid = _text(obj["field"], "field")
+        source = obj["source"]
+        runs = obj["controllers"]
+        if not isinstance(runs, Mapping):
+            raise FormatError(f"field {fid!r}: 'controllers' is an object of runs by name")
+        try:
+            parsed = {str(name): Run.from_json(run) for name, run in runs.items()}
+        except (FormatError, KeyError, TypeError, ValueError) as exc:
+            raise FormatError(f"field {fid!r}: {_why(exc)}") from None
+        sha = source.get("field_sha256", "") if isinstance(source, Mapping) else ""
+        try:
+            rebuilt = source_from_json(fid, source)
+        except InputError as exc:  # the source's own message; the file is named by whoever reads it
+            raise FormatError(exc.message) from None
+        return cls(rebuilt, str(sha), parsed)
+
+
+@dataclass(frozen=True)
+class ControllerSummary:
+    """One controller over the fields of an evaluation.
+
+    Attributes:
+        fields: fields driven.
+        successes: fields crossed.
+        failures: failures by reason, most first.
+        mean_actions: actions per run.
+        mean_actions_success: actions per crossing (None without one).
+        mean_distance_m: x gained per run.
+    """
+
+    fields: int
+    successes: int
+    failures: Mapping[str, int]
+    mean_actions: float
+    mean_actions_success: float | None
+    mean_distance_m: float
+
+    @property
+    def success_rate(self) -> float:
+        return round(self.successes / self.fields, 4) if self.fields else 0.0
+
+    @classmethod
+    def of(cls, runs: Sequence[Run]) -> ControllerSummary:
+        wins = [r for r in runs if r.success]
+        return cls(
+            fields=len(runs),
+            successes=len(wins),
+            failures=dict(Counter(r.reason for r in runs if not r.success).most_common()),
+            mean_actions=round(float(np.mean([r.actions for r in runs])), 2) if runs else 0.0,
+            mean_actions_success=round(float(np.mean([r.actions for r in wins])), 2) if wins else None,
+            mean_distance_m=round(float(np.mean([r.distance_m for r in runs])), 3) if runs else 0.0,
+        )
+
+    def rate(self) -> str:
+        """``successes/fields = rate``, as the tables print it."""
+        return f"{self.successes}/{self.fields} = {self.success_rate:.0%}"
+
+    def to_json(self) -> JsonObject:
+        return {
+            "fields": self.fields,
+            "successes": self.successes,
+            "success_rate": self.success_rate,
+            "failures": dict(self.failures),
+            "mean_actions": self.mean_actions,
+            "mean_actions_success": self.mean_actions_success,
+            "mean_distance_m": self.mean_distance_m,
+        }
+
+
+def format_table(summary: Mapping[str, ControllerSummary], world: WorldPhysics = NOMINAL_WORLD) -> str:
+    """Success rate, failure reasons and mean actions per controller, as a Markdown table; below it, a line naming
+    the reality gap when the world was not nominal."""
+    lines = ["| controller | success | failures | mean actions (successes) |", "|---|---|---|---|"]
+    for name, s in summary.items():
+        fails = ", ".join(f"{k} {v}" for k, v in s.failures.items()) or "—"
+        ok = "—" if s.mean_actions_success is None else f"{s.mean_actions_success:.1f}"
+        lines.append(f"| {name} | {s.rate()} | {fails} | {s.mean_actions:.1f} ({ok}) |")
+    if not world.nominal:
+        lines += ["", f"Reality gap: {world.describe()}; the planners' model is nominal."]
+    return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class Evaluation(SavedJson):
+    """Every controller on every field: what :func:`~planlearn.terrain.control.evaluate.evaluate` returns.
+
+    Attributes:
+        controllers: the controllers' names, in order.
+        fields: each field's runs, in the order the fields were given.
+        world: the physics the rover drove in (the planners' model is always nominal).
+        envisage: the envisaging rover's settings, when it drove.
+        model: the tree's file, when one was named.
+        wall_time_s: how long the evaluation took.
+    """
+
+    FORMAT: ClassVar[str] = FORMAT
+    KIND: ClassVar[str] = "an evaluation (`terrain evaluate --json`)"
+
+    controllers: tuple[str, ...]
+    fields: tuple[FieldResult, ...]
+    world: WorldPhysics = NOMINAL_WORLD
+    envisage: Mapping[str, JsonValue] | None = None
+    model: str | None = None
+    wall_time_s: float = 0.0
+
+    def runs(self, controller: str) -> tuple[Run, ...]:
+        """``controller``'s run on every field, in field order."""
+        if controller not in self.controllers:
+            raise KeyError(f"no controller {controller!r} in this evaluation; it has {', '.join(self.controllers)}")
+        return tuple(f.runs[controller] for f in self.fields)
+
+    def summary(self) -> dict[str, ControllerSummary]:
+        """Each controller's :class:`ControllerSummary`, by name."""
+        return {name: ControllerSummary.of(self.runs(name)) for name in self.controllers}
+
+    def table(self) -> str:
+        """The summary as a Markdown table (and the reality gap, if any)."""
+        return format_table(self.summary(), self.world)
+
+    def subset(self, keep: Iterable[str] | Callable[[FieldResult], bool]) -> Evaluation:
+        """The same evaluation on some of its fields: those whose ids are in ``keep`` (in that order), or those
+        ``keep(field)`` accepts (in field order)."""
+        if callable(keep):
+            return replace(self, fields=tuple(f for f in self.fields if keep(f)))
+        by_id = {f.field_id: f for f in self.fields}
+        return replace(self, fields=tuple(by_id[i] for i in keep))
+
+    def by_group(self) -> dict[str, Evaluation]:
+        """The evaluation of each group of fields (a pattern's fields; a CSV alone), in first-seen order."""
+        groups: dict[str, list[str]] = {}
+        for f in self.fields:
+            groups.setdefault(f.source.group, []).append(f.field_id)
+        return {name: self.subset(ids) for name, ids in groups.items()}
+
+    def to_json(self) -> JsonObject:
+        out: JsonObject = {
+            "format": FORMAT,
+            "controllers": list(self.controllers),
+            "fields": [f.to_json() for f in self.fields],
+            "summary": {name: s.to_json() for name, s in self.summary().items()},
+            "world": self.world.to_json(),
+        }
+        if self.envisage is not None:
+            out["envisage"] = dict(self.envisage)
+        out["wall_time_s"] = self.wall_time_s
+        if self.model is not None:
+            out["model"] = self.model
+        return out
+
+    @classmethod
+    def from_json(cls, obj: Any) -> Evaluation:
+        obj = expect_format(obj, (FORMAT,))
+        controllers = obj["controllers"]
+        if not isinstance(controllers, list) or not all(isinstance(c, str) for c in controllers):
+            raise FormatError("'controllers' is a list of names")
+        if not isinstance(obj["fields"], list):
+            raise FormatError("'fields' is a list")
+        fields = tuple(FieldResult.from_json(f) for f in obj["fields"])
+        for f in fields:
+            missing = [c for c in controllers if c not in f.runs]
+            if missing:
+                raise FormatError(f"field {f.field_id!r} has no run of {', '.join(missing)}")
+        world = obj.get("world", {})
+        envisage = obj.get("envisage")
+        model = obj.get("model")
+        return cls(
+            controllers=tuple(controllers),
+            fields=fields,
+            world=WorldPhysics(**world) if isinstance(world, Mapping) else NOMINAL_WORLD,
+            envisage=dict(envisage) if isinstance(envisage, Mapping) else None,
+            model=str(model) if model is not None else None,
+            wall_time_s=_number(obj.get("wall_time_s", 0.0), "wall_time_s"),
+        )
+
+
+# ---- value checks of from_json ----------------------------------------------------------------------------------
+def _why(exc: BaseException) -> str:
+    return f"missing key {exc}" if isinstance(exc, KeyError) else str(exc)
+
+
+def _text(value: Any, name: str) -> str:
+    if not isinstance(value, str):
+        raise FormatError(f"{name} is a string, got {value!r}")
+    return value
+
+
+def _count(value: Any, name: str) -> int:
+    if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+        raise FormatError(f"{name} is a whole number ≥ 0, got {value!r}")
+    return value
+
+
+def _number(value: Any, name: str) -> float:
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        raise FormatError(f"{name} is a number, got {value!r}")
+    return float(value)
+
+
+def _pose(value: Any) -> Pose3:
+    """[x, y] or [x, y, yaw]; NaN where a run ended in a physics failure."""
+    if not isinstance(value, list | tuple) or len(value) not in (2, 3):
+        raise FormatError(f"a pose is [x, y, yaw], got {value!r}")
+    x, y, *rest = (_number(v, "a pose's value") for v in value)
+    return (x, y, rest[0] if rest else math.nan)
