@@ -3,10 +3,14 @@ bookkeeping run it instead of the plan controller on the biped (no physics, mill
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+from typing import cast
+
 import numpy as np
 
+from planlearn.gait.learning.attempt import GaitProblem
 from planlearn.gait.learning.compare import TrialSetup
-from planlearn.gait.learning.experiment import GaitConfig
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.hillclimb import TrialOutcome
 from planlearn.gait.planning.parameter_space import ParameterSpace
 
@@ -42,9 +46,13 @@ def peak(target: float = 0.9, goal: np.ndarray = GOAL):
     return evaluate
 
 
-def fake_setup(space_name: str, seed: int, gait: GaitConfig) -> TrialSetup:
+# Given as the problem where the stand-in trial runs, so that nothing is planned (it needs no plan).
+NO_PROBLEM = cast(GaitProblem, SimpleNamespace())
+
+
+def fake_setup(space_name: str, seed: int, gait: GaitConfig, gait_problem: GaitProblem | None = None) -> TrialSetup:
     """``compare.trial_setup``'s stand-in: the ball for every space (the box a little harder to solve)."""
-    del seed, gait
+    del seed, gait, gait_problem
     return TrialSetup(Ball(), peak(0.9 if space_name == "constrained" else 0.97), (1.0, 1.0))
 
 

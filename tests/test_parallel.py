@@ -73,16 +73,18 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
     """One test, so that one local Ray instance serves every check (starting one costs a few seconds)."""
     import ray
 
-    from planlearn.gait.learning.experiment import GaitConfig, problem, run_experiment
+    from planlearn.gait.learning.attempt import problem
+    from planlearn.gait.learning.config import GaitConfig
+    from planlearn.gait.learning.experiment import Experiment, run_experiment
     from planlearn.gait.learning.hillclimb import HillClimbConfig
 
     config = GaitConfig(time_limit_s=6.0, hill=HillClimbConfig(max_trials=2))
-    problem(config)  # cached before the fork, so pool workers skip the planning; Ray workers plan for themselves
+    solved = problem(config)  # planned once: every attempt, in the pool or on Ray, is given it
 
-    def records(out: dict) -> list[dict]:
-        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in out["attempts"]]
+    def records(out: Experiment) -> list[dict]:
+        return [{k: v for k, v in a.to_record().items() if k != "wall_time_s"} for a in out.attempts]
 
-    pooled = run_experiment(2, seed=4, config=config, workers=2, progress=False)
+    pooled = run_experiment(2, seed=4, config=config, workers=2, progress=False, gait_problem=solved)
     # The process pool's runs come before Ray starts: a fork of a process running Ray's threads can crash the child
     # (a segfault in a forked worker, seen once in a fresh-clone run).
     from planlearn.terrain.cloning.instruct import instruct
@@ -91,11 +93,11 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
 
     fields, search = sources_from_seeds(2, seed=0), InstructorConfig(budget=30)
     instruct(fields, tmp_path / "pool.csv", search, workers=2, progress=False)
-    # One Ray CPU: each Ray worker plans the gait for itself (seconds), so one worker plans once for both attempts.
+    # One Ray CPU, the same attempts as the pool's: each is given the problem solved above, so no Ray worker plans.
     with RayExecutor(None, workers=1) as rex:  # held open: the experiment below joins this session
         assert ray.is_initialized()
         with use_executor(ExecutorSpec("ray")):
-            on_ray = run_experiment(2, seed=4, config=config, workers=2, progress=False)
+            on_ray = run_experiment(2, seed=4, config=config, workers=2, progress=False, gait_problem=solved)
         assert ray.is_initialized(), "an executor that joined a running session must not shut it down"
         assert records(on_ray) == records(pooled)
         assert any(d > 0 for r in records(pooled) for d in r["distances_m"])  # not trivially equal zeros

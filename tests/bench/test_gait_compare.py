@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
 
-from fake_gait import fake_setup
+from fake_gait import NO_PROBLEM, fake_setup
 from planlearn.bench import gait_compare, registry
+from planlearn.gait.learning.attempt import Attempt
+from planlearn.gait.learning.comparison import CellAttempt, Comparison
 
 
 def test_the_section_is_registered_and_reports_every_cell(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     assert "gait-compare" in registry.SECTIONS
     monkeypatch.setattr("planlearn.gait.learning.compare.trial_setup", fake_setup)
+    monkeypatch.setattr("planlearn.gait.learning.compare.problem", lambda config: NO_PROBLEM)  # nothing to plan
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("hill-climb", "random"))
     text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)
     assert text.startswith("## Gait: the learners compared")
@@ -24,20 +28,21 @@ def test_the_section_is_registered_and_reports_every_cell(monkeypatch: pytest.Mo
 
 def test_the_gp_runs_every_space_in_the_one_comparison(monkeypatch, tmp_path) -> None:
     # no GP fitting here (torch is optional): the comparison is replaced, the section's own job is the table
-    def summary(successes: int) -> dict:
-        return {"attempts": 2, "successes": successes, "mean": 3.0 if successes else None, "median": None,
-                "mean_at_budget": 4.0, "wall_time_s": 1.0, "parameters": 7}  # fmt: skip
+    def cell(optimizer: str, space: str, success: bool) -> tuple[CellAttempt, ...]:
+        attempt = Attempt(seed=0, success=success, trials=3 if success else 5, best_distance_m=0.5, best_params={},
+                          distances_m=(0.5,), mass_scale=1.0, friction_scale=1.0, wall_time_s=0.5,
+                          learner=optimizer)  # fmt: skip
+        return (CellAttempt(attempt, space, 7, 0), CellAttempt(dataclasses.replace(attempt, seed=1), space, 7, 0))
 
     asked = []
 
     def fake_comparison(attempts, seed, config, workers, json_path, progress):
         asked.append((config.optimizers, config.spaces))
-        cells = {f"{o}/{s}": [] for o in config.optimizers for s in config.spaces}
-        return {"cells": cells, "summary": {c: summary(0 if c == "gp/box" else 2) for c in cells}, "max_trials": 5,
-                "wall_time_s": 1.0, "attempts_run": 2}  # fmt: skip
+        cells = {f"{o}/{s}": cell(o, s, f"{o}/{s}" != "gp/box") for o in config.optimizers for s in config.spaces}
+        return Comparison(config.shared(), 5, cells, wall_time_s=1.0, attempts_run=2)
 
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
-    monkeypatch.setattr("planlearn.gait.learning.compare.check_optimizers", lambda names: None)  # gp without torch here
+    monkeypatch.setattr("planlearn.gait.learning.comparison.check_optimizers", lambda names: None)  # gp, no torch
     monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
     text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)

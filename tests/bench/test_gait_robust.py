@@ -3,33 +3,45 @@ the experiments are replaced by recorded summaries; the section's own job is the
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
+from fake_gait import NO_PROBLEM
 from planlearn.bench import gait_robust, registry
+from planlearn.gait.learning.attempt import Attempt
+from planlearn.gait.learning.comparison import CellAttempt, Comparison
+from planlearn.gait.learning.experiment import Experiment
 from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
 
 
-def _summary(successes: int, mean: float | None) -> dict[str, Any]:
-    return {"attempts": 3, "successes": successes, "mean": mean, "median": mean, "max": 12}
+def _attempt(seed: int, trials: int, params: dict[str, float] | None = None, success: bool = True) -> Attempt:
+    return Attempt(seed=seed, success=success, trials=trials, best_distance_m=0.6, best_params=params or {"a": 0.5},
+                   distances_m=(0.6,) * trials, mass_scale=1.0, friction_scale=1.0, wall_time_s=1.0)  # fmt: skip
+
+
+# nominal: 3/3 in 6, 2 and 4 trials (mean 4.0, median 4), the best seed 1001's; perturbed: 2/3 in 4 and 4
+NOMINAL = (_attempt(1000, 6), _attempt(1001, 2, {"a": 0.25}), _attempt(1002, 4))
+PERTURBED = (_attempt(1000, 4), _attempt(1001, 4), _attempt(1002, 150, success=False))
+EXPERIMENT = (_attempt(0, 9), _attempt(1, 6), _attempt(2, 12))  # 3/3, mean 9.0, median 9, max 12
 
 
 def test_the_section_runs_each_robot_and_transfers_from_the_nominal_best(monkeypatch, tmp_path) -> None:
     monkeypatch.setattr(gait_robust, "learners", lambda: ("hill-climb", "tpe"))
+    monkeypatch.setattr(gait_robust, "problem", lambda config: NO_PROBLEM)
     compared: list[Any] = []
-    best = {"seed": 1001, "success": True, "trials": 2, "best_distance_m": 0.6, "best_params": {"a": 0.25}}
-    worse = {"seed": 1000, "success": True, "trials": 7, "best_distance_m": 0.7, "best_params": {"a": 0.5}}
 
-    def fake_comparison(attempts, seed, config, workers, path, progress):
+    def fake_comparison(attempts, seed, config, workers, path, progress, gait_problem):
         compared.append(config.gait)
-        ok = 3 if config.gait.mass_scale == 1.0 else 2
-        cells = {f"{o}/constrained": [worse, best] for o in config.optimizers}
-        return {"cells": cells, "summary": {c: _summary(ok, 4.0) for c in cells}}
+        attempts = NOMINAL if config.gait.mass_scale == 1.0 else PERTURBED
+        cells = {f"{o}/constrained": tuple(CellAttempt(dataclasses.replace(a, learner=o), "constrained", 7, 0)
+                                           for a in attempts) for o in config.optimizers}  # fmt: skip
+        return Comparison(config.shared(), 150, cells)
 
     experiments: list[Any] = []
 
-    def fake_experiment(attempts, seed, config, workers, path, progress):
+    def fake_experiment(attempts, seed, config, workers, path, progress, gait_problem):
         experiments.append(config)
-        return {"attempts": [], "summary": _summary(3, 9.0)}
+        return Experiment(config, seed, EXPERIMENT)
 
     monkeypatch.setattr(gait_robust, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_robust, "run_experiment", fake_experiment)

@@ -31,7 +31,8 @@ def test_gait_learn_prints_each_trial_and_writes_json(tmp_path, capsys) -> None:
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert text.count("trial ") == 2 and "seed 3:" in text
-    assert json.loads(out.read_text())["seed"] == 3
+    saved = json.loads(out.read_text())
+    assert saved["seed"] == 3 and saved["format"] == "planlearn.gait.attempt/1" and saved["learner"] == "tpe-centred"
 
 
 def test_gait_learn_starts_from_another_runs_best_and_names_its_learner(tmp_path, capsys) -> None:
@@ -49,10 +50,13 @@ def test_gait_learn_starts_from_another_runs_best_and_names_its_learner(tmp_path
 
 def test_a_bad_init_from_file_is_one_line_naming_it(tmp_path, capsys) -> None:
     base = ["gait", "learn", "--max-trials", "1", "--init-from"]
+    record = {"seed": 0, "success": False, "trials": 1, "best_distance_m": 0.1, "distances_m": [0.1],
+              "mass_scale": 1.0, "friction_scale": 1.0, "wall_time_s": 1.0}  # fmt: skip
     cases = {
         "not-a-run.json": ({"hello": 1}, "is neither a gait experiment JSON nor"),
-        "nan.json": ({"best_params": {"a": "x"}, "seed": 0}, "best_params.a: expected a finite number"),
-        "other.json": ({"best_params": {"a": 1.0}, "seed": 0}, "lacks 7 free parameter(s)"),
+        "text.json": ({"best_params": {"a": "x"}, "seed": 0}, 'is not a readable gait result: missing "success"'),
+        "nan.json": ({**record, "best_params": {"a": float("nan")}}, "best_params.a: expected a finite number"),
+        "other.json": ({**record, "best_params": {"a": 1.0}}, "lacks 7 free parameter(s)"),
     }
     for name, (content, message) in cases.items():
         path = tmp_path / name
@@ -63,7 +67,7 @@ def test_a_bad_init_from_file_is_one_line_naming_it(tmp_path, capsys) -> None:
 
 
 def test_an_infeasible_plan_names_the_conflicting_constraints_and_their_lines(tmp_path, capsys) -> None:
-    from planlearn.gait.learning.experiment import DEFAULT_DOMAIN
+    from planlearn.gait.language.domain import DEFAULT_DOMAIN
 
     text = DEFAULT_DOMAIN.read_text()
     swing = "  add:    theta(Hip.x, x) > theta(Hip.x, y) and"

@@ -13,8 +13,9 @@ from planlearn.hardware.dynamixel import DynamixelRobot
 from planlearn.hardware.interface import HardwareRobot, RobotInterface
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "planlearn"
-ALLOWED = ("planlearn.errors", "planlearn.io", "planlearn.locks", "planlearn.records", "planlearn.sim",
-           "planlearn.gait", "planlearn.hardware", "planlearn._lazy", "planlearn.toml_table")  # fmt: skip
+ALLOWED = ("planlearn.errors", "planlearn.io", "planlearn.formats", "planlearn.locks", "planlearn.records",
+           "planlearn.sim", "planlearn.gait", "planlearn.hardware", "planlearn._lazy",
+           "planlearn.toml_table")  # fmt: skip
 
 
 def test_both_robots_have_the_interface(robot: DynamixelRobot) -> None:

@@ -14,7 +14,8 @@ from typing import Any
 import pytest
 
 from planlearn.errors import InputError
-from planlearn.gait.learning.experiment import GaitConfig, run_attempt
+from planlearn.gait.learning.attempt import run_attempt
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.hillclimb import HillClimbConfig, TrialOutcome
 from planlearn.hardware import protocol as p
 from planlearn.hardware.dynamixel import open_robot
@@ -28,7 +29,7 @@ from planlearn.hardware.learning import (
     learn_on_robot,
 )
 from planlearn.hardware.robot_file import RobotFile
-from planlearn.hardware.run_state import FORMAT
+from planlearn.hardware.run_state import FORMAT, RobotRunRecord
 from planlearn.hardware.tracker import LiveTracker, OperatorPause, OperatorTracker
 from planlearn.locks import OutputLockedError, exclusive
 
@@ -70,9 +71,10 @@ def test_the_record_is_the_simulators_attempt_plus_the_trials(
 ) -> None:
     path = tmp_path / "run.json"
     result = learn(short_trials, path)
-    sim = run_attempt(3, short_trials).to_json()
+    sim = run_attempt(3, short_trials).to_record()
     saved = json.loads(path.read_text())
-    assert saved == result.record and saved["format"] == FORMAT and saved["finished"] is True
+    assert saved == result.record.to_json() and saved["format"] == FORMAT and saved["finished"] is True
+    assert RobotRunRecord.load(path) == result.record and result.attempt == result.record.attempt
     assert without_wall_time({k: saved[k] for k in sim}) == without_wall_time(sim)  # the same attempt, field for field
     assert [t["distance_m"] for t in saved["history"]] == saved["distances_m"] and len(saved["history"]) == 4
     assert saved["robot_file"] == "cycloid-emulated" and saved["tracker"] == "camera" and saved["seed"] == 3
@@ -81,7 +83,7 @@ def test_the_record_is_the_simulators_attempt_plus_the_trials(
 def test_an_interrupted_run_resumes_exactly(
     learn: Learn, sim_robot: type, short_trials: GaitConfig, tmp_path: Path
 ) -> None:
-    whole = learn(short_trials, tmp_path / "whole.json").record
+    whole = learn(short_trials, tmp_path / "whole.json").record.to_json()
     path = tmp_path / "run.json"
     with pytest.raises(KeyboardInterrupt):
         learn(short_trials, path, tracker=StopAt(3))
@@ -96,17 +98,35 @@ def test_an_interrupted_run_resumes_exactly(
     resumed = learn(short_trials, path, opener=opener, on_resume=heard.append)
     assert heard == [2] and resumed.resumed_trials == 2
     assert robots[0].trials == 2, "only the trials the file lacked ran on the robot"
-    assert without_wall_time(resumed.record) == without_wall_time(whole)
+    assert without_wall_time(resumed.record.to_json()) == without_wall_time(whole)
 
 
 def test_a_finished_run_replays_without_the_robot(learn: Learn, short_trials: GaitConfig, tmp_path: Path) -> None:
     path = tmp_path / "run.json"
-    first = learn(short_trials, path).record
+    first = learn(short_trials, path).record.to_json()
 
     def no_robot() -> Any:
         raise AssertionError("the robot was opened")
 
-    assert without_wall_time(learn(short_trials, path, opener=no_robot).record) == without_wall_time(first)
+    replayed = learn(short_trials, path, opener=no_robot).record.to_json()
+    assert without_wall_time(replayed) == without_wall_time(first)
+
+
+def test_a_run_file_written_before_records_named_their_learner_loads_and_replays(learn: Learn, tmp_path: Path) -> None:
+    import shutil
+
+    path = tmp_path / "run.json"
+    shutil.copy(Path(__file__).resolve().parents[1] / "data" / "gait" / "robot-run-v1.json", path)
+    then = RobotRunRecord.load(path)
+    assert then.finished and len(then.history) == then.attempt.trials == 2 and then.settings.seed == 3
+    assert then.attempt.learner == "tpe-centred", "from the recorded configuration"
+
+    def no_robot() -> Any:
+        raise AssertionError("the robot was opened")
+
+    config = GaitConfig(time_limit_s=2.0, hill=HillClimbConfig(max_trials=2))
+    replayed = learn(config, path, opener=no_robot)
+    assert replayed.resumed_trials == 2 and replayed.attempt.distances_m == then.attempt.distances_m
 
 
 def test_other_settings_are_refused_in_one_line(learn: Learn, short_trials: GaitConfig, tmp_path: Path) -> None:

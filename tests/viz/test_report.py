@@ -12,7 +12,9 @@ from pathlib import Path
 import pytest
 
 from planlearn.cli.main import build_parser
-from planlearn.gait.learning.experiment import GaitConfig, summarise
+from planlearn.gait.learning.attempt import Attempt
+from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.experiment import Experiment
 from planlearn.io import atomic_write_json
 from planlearn.terrain.learning.trees import save_model
 from planlearn.viz.report import write_report
@@ -40,11 +42,8 @@ def run_dir(tmp_path: Path, small_tree, evaluation_json) -> Path:
     run = tmp_path / "run"
     run.mkdir()
     attempts = [_attempt(0, True, [0.01, 0.2, 0.5123]), _attempt(1, False, [0.01, 0.0371])]
-    atomic_write_json(
-        run / "gait.json",
-        {"config": GaitConfig().to_json(), "seed": 0, "attempts": attempts, "summary": summarise(attempts)},
-    )
-    atomic_write_json(run / "attempt.json", _attempt(7, True, [0.3, 0.6789]))
+    Experiment(GaitConfig(), 0, tuple(Attempt.from_record(a) for a in attempts)).save(run / "gait.json")
+    atomic_write_json(run / "attempt.json", _attempt(7, True, [0.3, 0.6789]))  # a record of before formats had names
     shutil.copy(DATA / "random_seed0.csv", run / "field.csv")
     atomic_write_json(run / "eval.json", evaluation_json("field.csv") | {"model": "model.json"})
     save_model(small_tree, run / "model.json")
@@ -128,7 +127,6 @@ def test_cli_pieces_wire_up(run_dir: Path, capsys: pytest.CaptureFixture[str]) -
 
 
 def test_an_experiments_config_round_trips_for_filming() -> None:
-    from planlearn.gait.learning.experiment import GaitConfig
     from planlearn.gait.learning.hillclimb import HillClimbConfig
 
     config = GaitConfig(time_limit_s=12.0, perturb_sd=0.05, hill=HillClimbConfig(max_trials=40, restart_after=9))

@@ -2,23 +2,24 @@
 
 from __future__ import annotations
 
-from planlearn.gait.learning.analysis import format_space_report, space_report
-from planlearn.gait.learning.experiment import PAPER_ROW, GaitConfig, format_table, run_experiment
+from planlearn.gait.learning.analysis import space_report
+from planlearn.gait.learning.attempt import problem
+from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.experiment import PAPER, PAPER_NAME, Summary, format_table, run_experiment
 from planlearn.gait.learning.hillclimb import HillClimbConfig
 from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
 
 
-def _trials_ratio(constrained: dict, unconstrained: dict, budget: int) -> str:
+def _trials_ratio(constrained: Summary, unconstrained: Summary, budget: int) -> str:
     """How many times more trials the ablation needs; a lower bound when some ablation attempts failed."""
-    c_mean = constrained["mean"]
+    c_mean = constrained.mean
     if c_mean is None:
         return "n/a (no constrained attempt succeeded)"
-    if unconstrained["successes"] == unconstrained["attempts"]:
-        return f"{unconstrained['mean'] / c_mean:.1f}×"
+    total, ok = unconstrained.attempts, unconstrained.successes
+    if ok == total:
+        return f"{(unconstrained.mean or 0) / c_mean:.1f}×"
     # failed attempts count as the whole budget: the true mean is at least this
-    total = unconstrained["attempts"]
-    ok = unconstrained["successes"]
-    lower = ((unconstrained["mean"] or 0) * ok + budget * (total - ok)) / total
+    lower = ((unconstrained.mean or 0) * ok + budget * (total - ok)) / total
     return f"> {lower / c_mean:.1f}× ({total - ok} of {total} ablation attempts used the whole budget of {budget})"
 
 
@@ -33,12 +34,14 @@ def bench_gait(attempts: int = 15, seed: int = 0, ablation_budget: int = 1500) -
         ),
         f"plan-constrained, {DEFAULT_OPTIMIZER}": GaitConfig(optimizer=DEFAULT_OPTIMIZER),
     }
-    rows, times = {}, {}
+    rows: dict[str, Summary] = {}
+    times: dict[str, float] = {}
+    solved = problem(GaitConfig())  # every run's planning settings are the default's
     for name, config in runs.items():
-        out = run_experiment(attempts, seed, config, workers=2, progress=False)
-        rows[f"planlearn ({name})"] = out["summary"]
-        times[name] = out["wall_time_s"]
-    rows["paper (Cycloid II, §6)"] = PAPER_ROW
+        out = run_experiment(attempts, seed, config, workers=2, progress=False, gait_problem=solved)
+        rows[f"planlearn ({name})"] = out.summary()
+        times[name] = out.wall_time_s or 0.0
+    rows[PAPER_NAME] = PAPER
     c = rows["planlearn (plan-constrained)"]
     u = rows[f"planlearn (unconstrained, budget {ablation_budget})"]
     timing = ", ".join(f"{name} {t:.0f} s" for name, t in times.items())
@@ -62,5 +65,5 @@ def bench_space(samples: int = 200) -> str:
     return (
         "## Gait: how much the planner does\n\n"
         f"Command: `.venv/bin/planlearn gait space --samples {samples}`\n\n"
-        f"```\n{format_space_report(report)}\n```\n"
+        f"```\n{report.table()}\n```\n"
     )

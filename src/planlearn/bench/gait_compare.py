@@ -1,4 +1,4 @@
-"""``--only gait-compare``: what the plan's constraints are worth against real optimisers (issue 11 §1).
+"""``--only gait-compare``: what the plan's constraints are worth against real optimisers.
 
 Every optimiser (the paper's hill climber, uniform random search, CMA-ES, TPE, and optuna's GP sampler when torch is
 installed) on every search space (the plan-constrained one, the tie-only ablation, the full joint box), 15 attempts
@@ -16,8 +16,9 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-from planlearn.gait.learning.compare import CompareConfig, format_markdown, run_comparison
-from planlearn.gait.learning.experiment import GaitConfig
+from planlearn.gait.learning.compare import run_comparison
+from planlearn.gait.learning.comparison import CompareConfig
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.planning.search_spaces import SPACES
 from planlearn.viz.gait_compare_plots import write_comparison_plot
 
@@ -38,7 +39,6 @@ def bench_gait_compare(
     work.mkdir(parents=True, exist_ok=True)
     json_path = work / "compare.json"
     out = run_comparison(attempts, seed, config, workers=workers, json_path=json_path, progress=False)
-    summary, wall = out["summary"], out["wall_time_s"]
     command = _command(optimizers, spaces, attempts, seed, max_trials, json_path, workers)
     figure = write_comparison_plot(json_path, out)
     gp_note = (
@@ -51,12 +51,12 @@ def bench_gait_compare(
         f"## Gait: the learners compared on the plan-constrained space and its ablations ({attempts} attempts)\n\n"
         f"Command: {command} (or `.venv/bin/python -m planlearn.bench --only gait-compare`;"
         " resumable).\n\n"
-        f"{format_markdown(summary, max_trials)}\n\n"
+        f"{out.table()}\n\n"
         f"Attempt i of every cell runs on seed {seed}+i, so `hill-climb/constrained` is `gait experiment"
         " --optimizer hill-climb`'s own attempts. Trials statistics are over the successes; failures are counted at"
         f" the budget of {max_trials} in the column that says so; wall time is the attempts' own, summed (they run"
-        f" in parallel).{gp_note} Figure: `{figure}`. This run: {wall:.0f} s on {workers} processes for"
-        f" {out['attempts_run']} attempts, the others resumed from the file.\n"
+        f" in parallel).{gp_note} Figure: `{figure}`. This run: {out.wall_time_s or 0.0:.0f} s on {workers} processes"
+        f" for {out.attempts_run} attempts, the others resumed from the file.\n"
     )
 
 

@@ -12,8 +12,9 @@ import numpy as np
 
 from planlearn.bench.timing import best_of
 from planlearn.gait.learning.analysis import reference_point
+from planlearn.gait.learning.attempt import GaitProblem, problem
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.controller import PlanController
-from planlearn.gait.learning.experiment import GaitConfig, problem
 from planlearn.gait.learning.hillclimb import TrialOutcome
 from planlearn.gait.robots.robot import Biped, BipedConfig
 from planlearn.sim import Sim, Snapshot
@@ -69,10 +70,14 @@ class RecordedTrial:
 
 
 def record_trial(
-    assignment: Mapping[str, float], config: GaitConfig | None = None, time_limit_s: float | None = None
+    assignment: Mapping[str, float],
+    config: GaitConfig | None = None,
+    time_limit_s: float | None = None,
+    gait_problem: GaitProblem | None = None,
 ) -> RecordedTrial:
-    """Run one trial of the plan on a recording biped (the controller's default time limit unless given)."""
-    gait = problem(config or GaitConfig())
+    """Run one trial of the plan on a recording biped (the controller's default time limit unless given;
+    ``gait_problem``: the configuration's solved problem, None: solved here)."""
+    gait = gait_problem or problem(config or GaitConfig())
     biped = _RecordingBiped()
     runner = PlanController(biped, gait.plan, gait.constraints, time_limit_s=time_limit_s)
     biped.reset()
@@ -98,7 +103,7 @@ def controller_overhead(repeats: int = 5) -> dict[str, float]:
     gait = problem(GaitConfig())
     space = gait.constraints.space
     assignment = space.to_assignment(reference_point(space.free))
-    trial = record_trial(assignment)
+    trial = record_trial(assignment, gait_problem=gait)
     runner = PlanController(Biped(), gait.plan, gait.constraints)
     model = runner.biped.sim.model
     steps = len(trial.controls) * trial.substeps

@@ -8,7 +8,7 @@ import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import (
     non_negative_int,
@@ -27,14 +27,15 @@ from planlearn.cli.options import (
     with_executor,
 )
 from planlearn.errors import InputError, OptionError
+from planlearn.formats import FormatError
 from planlearn.gait.learning.hillclimb import HillClimbConfig
 from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
-from planlearn.gait.learning.results import best_attempt
-from planlearn.io import atomic_write_json, read_json
+from planlearn.io import read_json
 
 # The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
 if TYPE_CHECKING:
-    from planlearn.gait.learning.experiment import AttemptRecord, GaitConfig, GaitProblem
+    from planlearn.gait.learning.attempt import Attempt, GaitProblem
+    from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.hillclimb import Trial
     from planlearn.viz.video import VideoInfo
 
@@ -77,7 +78,7 @@ def add_learning_options(p: argparse.ArgumentParser) -> None:
 def plan_config(args: argparse.Namespace) -> GaitConfig:
     """The configuration of the gait options alone (planning, no learning): on the robot, with its own domain,
     target and time limit unless the options give them."""
-    from planlearn.gait.learning.experiment import GaitConfig
+    from planlearn.gait.learning.config import GaitConfig
 
     if robot_kind(args.robot) == "hardware":
         raise OptionError(f"--robot {args.robot}: a hardware robot file; only `gait learn` runs on a robot")
@@ -112,37 +113,53 @@ def gait_config(args: argparse.Namespace) -> GaitConfig:
     )
 
 
-def best_attempt_of(path: str, seed: int | None = None) -> tuple[Mapping[str, Any], GaitConfig | None]:
-    """The attempt a gait JSON holds (an experiment's of ``seed``, or its best; or a `gait learn` record) and the
-    experiment's configuration (None for a single record)."""
-    obj = read_json(path, allow_nan=True)  # an experiment file may hold -Infinity (see gait.results)
-    if isinstance(obj, dict) and isinstance(obj.get("attempts"), list):
-        return pick_attempt(obj["attempts"], seed, path), gait_config_from_json(obj.get("config", {}), path)
-    if isinstance(obj, dict) and "best_params" in obj:
-        return obj, None
+def best_attempt_of(path: str, seed: int | None = None) -> tuple[Attempt, GaitConfig | None]:
+    """The attempt a gait JSON holds and the configuration it records: an experiment's attempt of ``seed`` (or its
+    best), a robot run's attempt, or a `gait learn --json` record (which records no configuration: None).
+
+    Raises:
+        InputError: the file is none of those, or one of them with a mistake (the message says where).
+    """
+    from planlearn.gait.learning.attempt import Attempt
+    from planlearn.gait.learning.experiment import Experiment
+    from planlearn.hardware.run_state import RobotRunRecord
+
+    obj = read_json(path, allow_nan=True)  # an experiment file may hold -Infinity (an attempt with no trial)
+    fmt = obj.get("format") if isinstance(obj, dict) else None
+    try:
+        if fmt == Experiment.FORMAT or (fmt is None and isinstance(obj, dict) and "attempts" in obj):
+            experiment = Experiment.from_json(obj)
+            return pick_attempt(experiment.attempts, seed, path), experiment.config
+        if fmt == RobotRunRecord.FORMAT:
+            run = RobotRunRecord.from_json(obj)
+            return run.attempt, run.config
+        if fmt == Attempt.FORMAT or (fmt is None and isinstance(obj, dict) and "best_params" in obj):
+            return Attempt.from_json(obj), None
+    except (FormatError, KeyError, TypeError, ValueError) as exc:
+        what = f"missing key {exc}" if isinstance(exc, KeyError) else str(exc)
+        raise InputError(path, f"is not a readable gait result: {what}") from None
     raise InputError(path, "is neither a gait experiment JSON nor a `gait learn --json` record")
 
 
 def init_params(path: str) -> tuple[tuple[str, float], ...]:
     """``--init-from``: the best parameters of a run, by name, checked to be finite numbers."""
     attempt, _ = best_attempt_of(path)
-    params = attempt.get("best_params")
-    if not isinstance(params, Mapping) or not params:
+    if not attempt.best_params:
         raise InputError(path, "best_params: expected an object of parameter names and numbers (the run had none?)")
-    for name, value in params.items():
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    for name, value in attempt.best_params.items():
+        if not math.isfinite(value):
             raise InputError(path, f"best_params.{name}: expected a finite number, got {value!r}")
-    return tuple((str(k), float(v)) for k, v in params.items())
+    return tuple(attempt.best_params.items())
 
 
 def _hill_noise(args: argparse.Namespace) -> float:
     return HillClimbConfig().noise_frac if args.noise is None else args.noise
 
 
-def check_learning(args: argparse.Namespace, config: GaitConfig) -> None:
+def check_learning(args: argparse.Namespace, config: GaitConfig, gait: GaitProblem) -> None:
     """Refuse a learner that cannot run here, the hill climber's options with another learner, or an --init-from
-    point that is not in this run's space, before any trial (one line)."""
-    from planlearn.gait.learning.experiment import problem, start_point
+    point that is not in this run's space (``gait``: the configuration's problem), before any trial (one line)."""
+    from planlearn.gait.learning.attempt import start_point
     from planlearn.gait.learning.optimizers import check_optimizers
 
     check_optimizers([config.optimizer])
@@ -152,17 +169,16 @@ def check_learning(args: argparse.Namespace, config: GaitConfig) -> None:
                           f"(the learner is {config.optimizer})")  # fmt: skip
     if config.start is None:
         return
-    space = problem(config).constraints.space
     try:
-        start_point(space if config.constrained else space.box_space(), dict(config.start))
+        start_point(gait.space(config), dict(config.start))
     except ValueError as exc:
         raise InputError(args.init_from, str(exc)) from None
 
 
 # ---- handlers ------------------------------------------------------------------------------------------------
 def planned(args: argparse.Namespace) -> GaitProblem:
-    """Plan and solve first, within the time limit (workers forked after this reuse the result)."""
-    from planlearn.gait.learning.experiment import problem
+    """Plan and solve first, within the time limit: the problem every attempt of the command is given."""
+    from planlearn.gait.learning.attempt import problem
 
     return problem(plan_config(args), args.plan_time_limit_s)
 
@@ -178,7 +194,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 def cmd_learn(args: argparse.Namespace) -> int:
     """One attempt in the simulator, or on the robot of a hardware robot file (resumable with --json)."""
     from planlearn.cli.robot import learn_on_robot
-    from planlearn.gait.learning.experiment import run_attempt
+    from planlearn.gait.learning.attempt import run_attempt
     from planlearn.gait.robots.registry import DEFAULT_ROBOT
 
     def show(trial: Trial) -> None:
@@ -190,65 +206,59 @@ def cmd_learn(args: argparse.Namespace) -> int:
     if robot_file is not None:  # the robot's joints are the cycloid biped's: its domain, plan and space
         args = argparse.Namespace(**{**vars(args), "robot": DEFAULT_ROBOT})
     config = gait_config(args)
-    planned(args)
-    check_learning(args, config)
+    gait = planned(args)
+    check_learning(args, config, gait)
     if robot_file is not None:
-        rec = learn_on_robot(args, config, robot_file, show)
+        attempt = learn_on_robot(args, config, robot_file, show, gait)
     else:
-        rec = run_attempt(args.seed, config, on_trial=show)
-    verdict = "reached the target" if rec.success else "did not reach the target"
-    print(f"seed {rec.seed}: {verdict} after {rec.trials} trials; best distance {rec.best_distance_m:.3f} m")
-    for name, value in rec.best_params.items():
-        print(f"  {name:60s} {value: .4f}")
+        attempt = run_attempt(args.seed, config, on_trial=show, gait_problem=gait)
+    print(attempt.table())
     if args.json and robot_file is None:  # on the robot the learning state is the record, saved after each trial
-        atomic_write_json(args.json, rec.to_json())
+        attempt.save(args.json)
     if args.video:
-        film_attempt(args, rec, config)
+        film_attempt(args, attempt, config, gait)
     return 0
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    from planlearn.gait.learning.experiment import PAPER_ROW, format_table, run_experiment
-    from planlearn.gait.robots.registry import DEFAULT_ROBOT, robot_spec
+    from planlearn.gait.learning.experiment import run_experiment
     from planlearn.viz.filming import record_gait_trial
     from planlearn.viz.gait_plots import write_experiment_plots
 
     config = gait_config(args)
-    planned(args)
-    check_learning(args, config)
-    out = run_experiment(args.attempts, args.seed, config, workers=args.workers, json_path=args.json)
+    gait = planned(args)
+    check_learning(args, config, gait)
+    out = run_experiment(args.attempts, args.seed, config, workers=args.workers, json_path=args.json,
+                         gait_problem=gait)  # fmt: skip
     if args.json:
         figures = write_experiment_plots(args.json, out)
         print("figures: " + ", ".join(str(f) for f in figures))
-    if args.video and out.get("attempts"):
-        best = pick_attempt(out["attempts"], None, "experiment")
-        filmed = record_gait_trial(
-            args.video, best["best_params"], seed=int(best["seed"]), config=config, video=video_config(args)
-        )
-        say_video(filmed.video, f"best attempt, seed {best['seed']}: {filmed.outcome.distance_m:.3f} m")
-    name = f"planlearn ({config.optimizer}, " + ("unconstrained" if args.unconstrained else "plan-constrained")
-    name += ")" if config.robot == DEFAULT_ROBOT else f", {robot_spec(config.robot).name})"
-    print(format_table({name: out["summary"], "paper (Cycloid II, §6)": PAPER_ROW}))
-    print(f"trials statistics are over successful attempts; wall time {out['wall_time_s']:.1f} s")
+    if args.video and out.attempts:
+        best = pick_attempt(out.attempts, None, "experiment")
+        filmed = record_gait_trial(args.video, best.best_params, seed=best.seed, config=config,
+                                   video=video_config(args), gait_problem=gait)  # fmt: skip
+        say_video(filmed.video, f"best attempt, seed {best.seed}: {filmed.outcome.distance_m:.3f} m")
+    print(out.table())
+    print(f"trials statistics are over successful attempts; wall time {out.wall_time_s or 0.0:.1f} s")
     return 0
 
 
 def cmd_space(args: argparse.Namespace) -> int:
-    from planlearn.gait.learning.analysis import format_space_report, space_report
+    from planlearn.gait.learning.analysis import space_report
 
-    planned(args)
+    gait = planned(args)
     report = space_report(
         gait_config(args), samples=args.samples, seed=args.seed, volume_samples=args.volume_samples,
-        workers=args.workers,
+        workers=args.workers, gait_problem=gait,
     )  # fmt: skip
-    print(format_space_report(report))
+    print(report.table())
     return 0
 
 
 def cmd_video(args: argparse.Namespace) -> int:
     """One filmed trial: the reference gait, or the learned one an experiment or attempt JSON records (with
     the experiment's own configuration, so its trial is replayed as run)."""
-    from planlearn.gait.learning.experiment import GaitConfig
+    from planlearn.gait.learning.config import GaitConfig
     from planlearn.viz.filming import record_gait_trial
 
     params: Mapping[str, float] | None = None
@@ -256,7 +266,7 @@ def cmd_video(args: argparse.Namespace) -> int:
     config = None
     if args.source:
         attempt, config = best_attempt_of(args.source, seed)
-        params, seed = attempt["best_params"], int(attempt["seed"])
+        params, seed = attempt.best_params, attempt.seed
     config = config or GaitConfig()
     if args.time_limit_s is not None:
         config = dataclasses.replace(config, time_limit_s=args.time_limit_s)
@@ -283,14 +293,14 @@ def cmd_export_scene(args: argparse.Namespace) -> int:
 
 
 # ---- videos --------------------------------------------------------------------------------------------------
-def film_attempt(args: argparse.Namespace, record: AttemptRecord, config: GaitConfig) -> Path:
+def film_attempt(args: argparse.Namespace, attempt: Attempt, config: GaitConfig, gait: GaitProblem) -> Path:
     """After ``gait learn``: film the attempt's best parameters on its robot (the trial that scored best)."""
     from planlearn.viz.filming import record_gait_trial
 
-    filmed = record_gait_trial(args.video, record.best_params, seed=record.seed, config=config,
-                               video=video_config(args))  # fmt: skip
+    filmed = record_gait_trial(args.video, attempt.best_params, seed=attempt.seed, config=config,
+                               video=video_config(args), gait_problem=gait)  # fmt: skip
     o = filmed.outcome
-    say_video(filmed.video, f"best trial of seed {record.seed}: {o.distance_m:.3f} m, {o.reason}")
+    say_video(filmed.video, f"best trial of seed {attempt.seed}: {o.distance_m:.3f} m, {o.reason}")
     return filmed.video.path
 
 
@@ -301,25 +311,17 @@ def say_video(info: VideoInfo, what: str) -> None:
     )
 
 
-def gait_config_from_json(obj: Mapping[str, Any], where: str = "experiment JSON") -> GaitConfig:
-    """The ``GaitConfig`` an experiment JSON records (``"config"``); a bad value is one line naming the file."""
-    from planlearn.gait.learning.experiment import GaitConfig
-
-    try:
-        return GaitConfig.from_json(obj)
-    except (TypeError, ValueError) as exc:
-        raise InputError(where, f"config: {exc}") from None
-
-
-def pick_attempt(attempts: Sequence[Mapping[str, Any]], seed: int | None, where: str) -> Mapping[str, Any]:
+def pick_attempt(attempts: Sequence[Attempt], seed: int | None, where: str) -> Attempt:
     """The attempt of ``seed``, or the best: a success in the fewest trials, else the longest walk."""
+    from planlearn.gait.learning.attempt import best_attempt
+
     if not attempts:
         raise InputError(where, "holds no attempts")
     if seed is not None:
         for a in attempts:
-            if int(a["seed"]) == seed:
+            if a.seed == seed:
                 return a
-        raise InputError(where, f"has no attempt with seed {seed}; seeds: {[a['seed'] for a in attempts]}")
+        raise InputError(where, f"has no attempt with seed {seed}; seeds: {[a.seed for a in attempts]}")
     return best_attempt(attempts)
 
 

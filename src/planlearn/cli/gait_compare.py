@@ -1,4 +1,4 @@
-"""``planlearn gait compare``: every optimiser on every search space, the same trials and seeds (issue 11 §1)."""
+"""``planlearn gait compare``: every optimiser on every search space, the same trials and seeds."""
 
 from __future__ import annotations
 
@@ -13,13 +13,13 @@ from planlearn.gait.learning.optimizers import OPTIMIZERS
 from planlearn.gait.planning.search_spaces import SPACES
 
 if TYPE_CHECKING:
-    from planlearn.gait.learning.compare import CompareConfig
+    from planlearn.gait.learning.comparison import CompareConfig
 
 
 def compare_config(args: argparse.Namespace) -> CompareConfig:
     """The comparison's configuration; an unknown optimiser, or one whose package is missing, is one line."""
-    from planlearn.gait.learning.compare import CompareConfig
-    from planlearn.gait.learning.experiment import GaitConfig
+    from planlearn.gait.learning.comparison import CompareConfig
+    from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.hillclimb import HillClimbConfig
 
     if robot_kind(args.robot) == "hardware":
@@ -41,17 +41,18 @@ def compare_config(args: argparse.Namespace) -> CompareConfig:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from planlearn.gait.learning.compare import format_markdown, run_comparison
-    from planlearn.gait.learning.experiment import problem
+    from planlearn.gait.learning.attempt import problem
+    from planlearn.gait.learning.compare import run_comparison
     from planlearn.viz.gait_compare_plots import write_comparison_plot
 
     config = compare_config(args)
-    problem(config.gait, args.plan_time_limit_s)  # plan first, within the limit (forked workers reuse it)
-    out = run_comparison(args.attempts, args.seed, config, workers=args.workers, json_path=args.json)
-    print(format_markdown(out["summary"], config.max_trials))
+    gait = problem(config.gait, args.plan_time_limit_s)  # plan first, within the limit: every attempt is given it
+    out = run_comparison(args.attempts, args.seed, config, workers=args.workers, json_path=args.json,
+                         gait_problem=gait)  # fmt: skip
+    print(out.table())
     print(
         f"\n{args.attempts} attempts per cell, attempt i on seed {args.seed}+i in every cell; trials statistics"
-        f" are over the successes; this run {out['wall_time_s']:.1f} s for {out['attempts_run']} attempts (the"
+        f" are over the successes; this run {out.wall_time_s or 0.0:.1f} s for {out.attempts_run} attempts (the"
         f" others from the file)"
     )
     if args.json:

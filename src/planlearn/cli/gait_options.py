@@ -3,8 +3,7 @@
 ``gait learn``, ``experiment``, ``space`` and ``compare`` take them; the preset's names are repeated here (not
 imported from ``planlearn.gait.robots.realism``) so that ``planlearn --help`` stays quick. ``--robot`` names a robot of
 ``planlearn.gait.robots.registry.ROBOTS`` or a robot description file (docs/own-robot.md); for ``gait learn`` it may
-also be
-a hardware robot file (a TOML file with a ``[bus]`` table, docs/hardware.md): :func:`robot_kind` tells which.
+also be a hardware robot file (a TOML file with a ``[bus]`` table, docs/hardware.md): :func:`robot_kind` tells which.
 """
 
 from __future__ import annotations

@@ -14,7 +14,8 @@ from planlearn.cli.argtypes import positive_float, positive_int
 from planlearn.errors import OptionError
 
 if TYPE_CHECKING:
-    from planlearn.gait.learning.experiment import AttemptRecord, GaitConfig
+    from planlearn.gait.learning.attempt import Attempt, GaitProblem
+    from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.hillclimb import Trial
 
 MAX_MOVE_DEG = 15.0  # a check moves a joint "a few degrees": more is a typo, not a check
@@ -70,10 +71,11 @@ def cmd_timing(args: argparse.Namespace) -> int:
 
 
 def learn_on_robot(
-    args: argparse.Namespace, config: GaitConfig, robot_path: str, show: Callable[[Trial], None]
-) -> AttemptRecord:
-    """``gait learn --robot robot.toml``: the attempt on the robot, its state in ``--json`` (resumed when there).
-    A fault or Ctrl-C is one line saying which trial stopped and what the file keeps (torque is off)."""
+    args: argparse.Namespace, config: GaitConfig, robot_path: str, show: Callable[[Trial], None], gait: GaitProblem
+) -> Attempt:
+    """``gait learn --robot robot.toml``: the attempt on the robot (``gait``: its configuration's solved problem),
+    its state in ``--json`` (resumed when there). A fault or Ctrl-C is one line saying which trial stopped and what
+    the file keeps (torque is off)."""
     from planlearn.hardware.faults import RobotInterrupted
     from planlearn.hardware.learning import RobotRun, default_pause, default_tracker
     from planlearn.hardware.learning import learn_on_robot as learn
@@ -90,7 +92,7 @@ def learn_on_robot(
 
     try:
         result = learn(run, tracker=tracker, pause=default_pause(robot_file, args.no_pause), on_trial=show,
-                       on_resume=resumed)  # fmt: skip
+                       on_resume=resumed, gait_problem=gait)  # fmt: skip
     except RobotInterrupted as exc:
         print(f"planlearn: {exc}", file=sys.stderr)
         raise

@@ -5,8 +5,11 @@ The pipeline, one room each: :mod:`~planlearn.gait.language` (the action-domain 
 :mod:`~planlearn.gait.planning` (:func:`load_domain`, :func:`find_loop_plan`, :func:`solve_plan`: the looping plan and
 its bounds) → :mod:`~planlearn.gait.robots` (the robots, from their descriptions) → :mod:`~planlearn.gait.learning`
 (:func:`run_attempt`, each trial a :class:`PlanController` run; :func:`run_experiment`, the paper's experiment of many
-attempts). The registries: ``ROBOTS`` (by name, :func:`robot_spec`), ``OPTIMIZERS`` (:func:`run_optimizer`),
-``SPACES`` (:func:`search_space`). The names load on first use.
+attempts; :func:`run_comparison`, the learners compared). The front door is :mod:`planlearn.gait.learning.api`
+(:func:`load_robot`, :func:`learn`, :func:`experiment`, :func:`compare`); the results are typed and saved as JSON
+(:class:`Attempt`, :class:`Experiment`, :class:`Comparison`). The registries: ``ROBOTS`` (by name,
+:func:`robot_spec`), ``OPTIMIZERS`` (:func:`run_optimizer`), ``SPACES`` (:func:`search_space`). The names load on
+first use.
 """
 
 from __future__ import annotations
@@ -17,15 +20,13 @@ from planlearn._lazy import lazy_face
 
 if TYPE_CHECKING:
     from planlearn.gait.language.domain import DEFAULT_DOMAIN, Domain
+    from planlearn.gait.learning.api import compare, experiment, learn, load_robot
+    from planlearn.gait.learning.attempt import Attempt, GaitProblem, problem, run_attempt
+    from planlearn.gait.learning.compare import run_comparison
+    from planlearn.gait.learning.comparison import CompareConfig, Comparison
+    from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.controller import PlanController
-    from planlearn.gait.learning.experiment import (
-        AttemptRecord,
-        GaitConfig,
-        GaitProblem,
-        problem,
-        run_attempt,
-        run_experiment,
-    )
+    from planlearn.gait.learning.experiment import Experiment, Summary, run_experiment
     from planlearn.gait.learning.hillclimb import HillClimbConfig, hill_climb
     from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS, run_optimizer
     from planlearn.gait.planning.constraints import PlanConstraints, solve_plan
@@ -44,11 +45,20 @@ _EXPORTS = {
     "Domain": "planlearn.gait.language.domain",
     "load_domain": "planlearn.gait.planning.domains",
     "parse_domain": "planlearn.gait.planning.domains",
-    "AttemptRecord": "planlearn.gait.learning.experiment",
-    "GaitConfig": "planlearn.gait.learning.experiment",
-    "GaitProblem": "planlearn.gait.learning.experiment",
-    "problem": "planlearn.gait.learning.experiment",
-    "run_attempt": "planlearn.gait.learning.experiment",
+    "load_robot": "planlearn.gait.learning.api",
+    "learn": "planlearn.gait.learning.api",
+    "experiment": "planlearn.gait.learning.api",
+    "compare": "planlearn.gait.learning.api",
+    "Attempt": "planlearn.gait.learning.attempt",
+    "GaitProblem": "planlearn.gait.learning.attempt",
+    "problem": "planlearn.gait.learning.attempt",
+    "run_attempt": "planlearn.gait.learning.attempt",
+    "run_comparison": "planlearn.gait.learning.compare",
+    "CompareConfig": "planlearn.gait.learning.comparison",
+    "Comparison": "planlearn.gait.learning.comparison",
+    "GaitConfig": "planlearn.gait.learning.config",
+    "Experiment": "planlearn.gait.learning.experiment",
+    "Summary": "planlearn.gait.learning.experiment",
     "run_experiment": "planlearn.gait.learning.experiment",
     "HillClimbConfig": "planlearn.gait.learning.hillclimb",
     "hill_climb": "planlearn.gait.learning.hillclimb",
@@ -74,10 +84,13 @@ __all__ = [
     "OPTIMIZERS",
     "ROBOTS",
     "SPACES",
-    "AttemptRecord",
+    "Attempt",
     "Biped",
     "BipedConfig",
+    "CompareConfig",
+    "Comparison",
     "Domain",
+    "Experiment",
     "GaitConfig",
     "GaitProblem",
     "HillClimbConfig",
@@ -85,13 +98,19 @@ __all__ = [
     "ParameterSpace",
     "PlanConstraints",
     "PlanController",
+    "Summary",
+    "compare",
+    "experiment",
     "find_loop_plan",
     "hill_climb",
+    "learn",
     "load_domain",
+    "load_robot",
     "parse_domain",
     "problem",
     "robot_spec",
     "run_attempt",
+    "run_comparison",
     "run_experiment",
     "run_optimizer",
     "search_space",

@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from planlearn.hardware.interface import HardwareRobot, RobotInterface
     from planlearn.hardware.learning import RobotRun, RobotRunResult, TrialStopped, learn_on_robot
     from planlearn.hardware.robot_file import RobotFile, load_robot_file, parse_robot_file
+    from planlearn.hardware.run_state import RobotRunRecord
     from planlearn.hardware.timing import measure_ticks, paper_budget
     from planlearn.hardware.tracker import CameraTracker, LiveTracker, OperatorTracker, Tracker
 
@@ -49,6 +50,7 @@ _EXPORTS = {
     "RobotInterface": "planlearn.hardware.interface",
     "RobotRun": "planlearn.hardware.learning",
     "RobotRunResult": "planlearn.hardware.learning",
+    "RobotRunRecord": "planlearn.hardware.run_state",
     "TrialStopped": "planlearn.hardware.learning",
     "learn_on_robot": "planlearn.hardware.learning",
     "RobotFile": "planlearn.hardware.robot_file",
@@ -77,6 +79,7 @@ __all__ = [
     "RobotInterface",
     "RobotInterrupted",
     "RobotRun",
+    "RobotRunRecord",
     "RobotRunResult",
     "ServoFault",
     "Tracker",

@@ -1,8 +1,7 @@
 """Learning a gait on the robot: ``gait learn --robot robot.toml`` (docs/hardware.md, "Learning on the robot").
 
-The attempt is the simulator's (:func:`planlearn.gait.learning.experiment.run_attempt`): the same plan, constraints,
-search
-space and seeded learner; only each trial runs elsewhere. A trial on the robot:
+The attempt is the simulator's (:func:`planlearn.gait.learning.attempt.run_attempt`): the same plan, constraints,
+search space and seeded learner; only each trial runs elsewhere. A trial on the robot:
 
 1. before every trial but the session's first, the pause for the operator to reset the robot (none on the emulated
    bus, or with ``--no-pause``);
@@ -25,27 +24,28 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TextIO
 
 import numpy as np
 
 from planlearn.errors import InputError, PlanlearnError
-from planlearn.gait.learning.controller import PlanController
-from planlearn.gait.learning.experiment import (
-    AttemptRecord,
-    GaitConfig,
+from planlearn.gait.learning.attempt import (
+    Attempt,
+    GaitProblem,
     attempt_perturbation,
     controller_config,
     problem,
     search_settings,
 )
+from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.controller import PlanController
 from planlearn.gait.learning.hillclimb import ClimbResult, Trial, TrialOutcome
 from planlearn.gait.learning.optimizers import run_optimizer
 from planlearn.gait.planning.parameter_space import ParameterSpace
 from planlearn.hardware.faults import RobotFault, RobotInterrupted
 from planlearn.hardware.interface import HardwareRobot
 from planlearn.hardware.robot_file import RobotFile
-from planlearn.hardware.run_state import RunState
+from planlearn.hardware.run_state import RobotRunRecord, RunSettings, RunState
 from planlearn.hardware.safety import TorqueGuard
 from planlearn.hardware.tracker import LiveTracker, OperatorPause, OperatorTracker, Tracker
 from planlearn.locks import exclusive
@@ -70,9 +70,16 @@ class RobotRun:
 
 @dataclass(frozen=True)
 class RobotRunResult:
-    attempt: AttemptRecord
-    record: dict[str, Any]  # what the state file holds at the end
-    resumed_trials: int  # trials answered from the file
+    """A learning run on the robot: what its state file holds at the end, and how many of its trials this
+    session answered from the file."""
+
+    record: RobotRunRecord
+    resumed_trials: int
+
+    @property
+    def attempt(self) -> Attempt:
+        """The attempt (as ``gait learn`` in the simulator gives it)."""
+        return self.record.attempt
 
 
 def live_tracking(robot_file: RobotFile) -> bool:
@@ -115,12 +122,10 @@ class _Session:
     """One command's share of a run: replays the file's trials, then runs the rest on the robot."""
 
     def __init__(self, run: RobotRun, state: RunState, tracker: Tracker, pause: Pause | None,
-                 opener: Callable[[], HardwareRobot]) -> None:  # fmt: skip
+                 opener: Callable[[], HardwareRobot], gait: GaitProblem) -> None:  # fmt: skip
         self.run, self.state, self.tracker, self.pause, self.opener = run, state, tracker, pause, opener
-        gait = problem(run.config)
         self.plan, self.constraints = gait.plan, gait.constraints
-        space = gait.constraints.space
-        self.space: ParameterSpace = space if run.config.constrained else space.box_space()
+        self.space: ParameterSpace = gait.space(run.config)
         self.recorded = len(state.trials)
         self.asked = 0
         self.robot: HardwareRobot | None = None
@@ -164,7 +169,7 @@ class _Session:
             raise RobotInterrupted(f"trial {index} stopped: {exc}; {self._kept(index)}") from None
         outcome = self.tracker.measure(index, run, self.run.config.target_m)
         self.state.add(x, outcome)
-        self.state.save(self.record(None).to_json(), finished=False)
+        self.state.save(self.record(None), finished=False)
         return outcome
 
     def _kept(self, index: int) -> str:
@@ -174,7 +179,7 @@ class _Session:
         before = f"trials 1–{index - 1}" if index > 2 else "trial 1" if index == 2 else "no trial yet"
         return f"{path} keeps {before}: the same command resumes from there"
 
-    def record(self, result: ClimbResult | None) -> AttemptRecord:
+    def record(self, result: ClimbResult | None) -> Attempt:
         """The attempt so far (``result`` None: from the trials, as the learner would report them now)."""
         mass, friction = attempt_perturbation(self.run.seed, self.run.config)
         trials = self.state.trials
@@ -187,17 +192,19 @@ class _Session:
                                                   result.best_params, result.restarts)  # fmt: skip
         best_params = self.space.to_assignment(np.asarray(params)) if len(params) else {}
         wall = self.state.earlier_wall_time_s + time.perf_counter() - self.t0
-        return AttemptRecord(self.run.seed, success, n, float(best), best_params,
-                             tuple(t.outcome.distance_m for t in trials), mass, friction, wall, restarts)  # fmt: skip
+        return Attempt(seed=self.run.seed, success=success, trials=n, best_distance_m=float(best),
+                       best_params=best_params, distances_m=tuple(t.outcome.distance_m for t in trials),
+                       mass_scale=mass, friction_scale=friction, wall_time_s=wall, restarts=restarts,
+                       learner=self.run.config.optimizer)  # fmt: skip
 
     def close(self) -> None:
         if self.robot is not None:
             self.robot.close()
 
 
-def run_settings(run: RobotRun, tracker: Tracker) -> dict[str, Any]:
+def run_settings(run: RobotRun, tracker: Tracker) -> RunSettings:
     """The settings besides the configuration that a resume must match."""
-    return {"seed": run.seed, "robot_file": run.robot_file.name, "tracker": tracker.name}
+    return RunSettings(run.seed, run.robot_file.name, tracker.name)
 
 
 def learn_on_robot(
@@ -208,23 +215,41 @@ def learn_on_robot(
     opener: Callable[[], HardwareRobot] | None = None,
     on_trial: Callable[[Trial], None] | None = None,
     on_resume: Callable[[int], None] | None = None,
+    gait_problem: GaitProblem | None = None,
 ) -> RobotRunResult:
-    """One learning attempt on the robot, resumed from ``run.json_path`` when it has trials (same settings
-    required; ``on_resume`` hears how many). ``tracker`` defaults to :func:`default_tracker`; ``opener`` (a test's
-    fake robot) to :func:`open_for_learning`."""
+    """One learning attempt on the robot, resumed from ``run.json_path`` when it has trials.
+
+    Args:
+        run: the robot file, the configuration, the seed and the state file.
+        tracker: what measures a trial's distance; None: :func:`default_tracker`.
+        pause: called before every trial of the session but its first (the operator resets the robot).
+        opener: opens the robot at the first trial the file does not have; None: :func:`open_for_learning`.
+        on_trial: called after each trial.
+        on_resume: told how many trials the file had.
+        gait_problem: the configuration's solved problem; None: solved here.
+
+    Returns:
+        The run's final state file contents and how many trials came from the file.
+
+    Raises:
+        InputError: the file is not a run file, or was made with other settings.
+        TrialStopped: a robot fault stopped a trial (torque is off, every finished trial saved).
+        RobotInterrupted: Ctrl-C during a trial (the same).
+    """
     tracker = tracker or default_tracker(run.robot_file)
     with exclusive(run.json_path) if run.json_path else contextlib.nullcontext():  # one writer per file
-        state = RunState.open(run.json_path, run.config.to_json(), run_settings(run, tracker))
+        state = RunState.open(run.json_path, run.config, run_settings(run, tracker))
         if state.trials and on_resume is not None:
             on_resume(len(state.trials))
-        session = _Session(run, state, tracker, pause, opener or (lambda: open_for_learning(run)))
+        gait = gait_problem or problem(run.config)
+        session = _Session(run, state, tracker, pause, opener or (lambda: open_for_learning(run)), gait)
         try:
             result = _optimise(session, on_trial)
         finally:
             session.close()
         attempt = session.record(result)
-        state.save(attempt.to_json(), finished=True)
-        return RobotRunResult(attempt, state.to_json(attempt.to_json(), True), session.recorded)
+        state.save(attempt, finished=True)
+        return RobotRunResult(state.record(attempt, True), session.recorded)
 
 
 def _optimise(session: _Session, on_trial: Callable[[Trial], None] | None) -> ClimbResult:

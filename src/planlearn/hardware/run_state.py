@@ -1,9 +1,9 @@
 """The learning state of a run on the robot (``gait learn --robot robot.toml --json run.json``), saved after every
-trial so that a battery change or a crash resumes exactly.
+trial so that a battery change or a crash resumes exactly: :class:`RobotRunRecord`, format
+``planlearn.gait.robots.robot-run/1``.
 
-The file is a ``gait learn --json`` record (the fields of :class:`~planlearn.gait.learning.experiment.AttemptRecord`:
-seed,
-success, trials, best distance and parameters so far, …; ``--init-from`` reads it) plus what a resume needs:
+The file is an attempt's record (:class:`~planlearn.gait.learning.attempt.Attempt`: seed, success, trials, best
+distance and parameters so far, …; ``--init-from`` reads it) plus what a resume needs:
 
 - the settings the trials were made with: ``config`` (a ``GaitConfig``), ``domain_sha256`` (the domain file's
   contents), ``seed``, ``robot_file`` (the robot file's ``name``) and ``tracker`` (``operator`` or ``camera``): a
@@ -23,13 +23,15 @@ import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from planlearn.errors import InputError
-from planlearn.gait.learning.experiment import GaitConfig
+from planlearn.formats import FormatError, JsonObject, SavedJson, expect_format
+from planlearn.gait.learning.attempt import Attempt
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.hillclimb import TrialOutcome
 from planlearn.gait.learning.results import domain_sha256, setting_differences
-from planlearn.io import atomic_write_json, read_json
+from planlearn.io import read_json
 from planlearn.records import differences, listed
 
 FORMAT = "planlearn.gait.robots.robot-run/1"
@@ -42,24 +44,30 @@ class RecordedTrial:
     params: tuple[float, ...]
     outcome: TrialOutcome
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
+        """The trial as the file's ``history`` keeps it."""
         o = self.outcome
         return {"params": list(self.params), "distance_m": o.distance_m, "success": o.success, "reason": o.reason,
                 "time_s": o.sim_time_s}  # fmt: skip
 
     @classmethod
-    def from_json(cls, obj: Any, where: str) -> RecordedTrial:
+    def from_json(cls, obj: Any) -> RecordedTrial:
+        """The trial of a ``history`` entry.
+
+        Raises:
+            FormatError: a field is missing or not a finite number, true/false or a string as it should be.
+        """
         if not isinstance(obj, Mapping):
-            raise InputError(where, "expected a trial object with params, distance_m, success, reason, time_s")
+            raise FormatError("expected a trial object with params, distance_m, success, reason, time_s")
         params = obj.get("params")
         if not isinstance(params, list) or not all(_is_number(v) for v in params):
-            raise InputError(where, "params: expected a list of numbers")
+            raise FormatError("params: expected a list of numbers")
         numbers = [obj.get(k) for k in ("distance_m", "time_s")]
         if not all(_is_number(v) for v in numbers) or not isinstance(obj.get("success"), bool):
-            raise InputError(where, "expected numbers distance_m and time_s and a true/false success")
+            raise FormatError("expected numbers distance_m and time_s and a true/false success")
         reason = obj.get("reason")
         if not isinstance(reason, str):
-            raise InputError(where, "reason: expected a string")
+            raise FormatError("reason: expected a string")
         outcome = TrialOutcome(float(obj["distance_m"]), obj["success"], reason, float(obj["time_s"]))
         return cls(tuple(float(v) for v in params), outcome)
 
@@ -68,41 +76,121 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
+def _history(history: Any) -> list[RecordedTrial]:
+    """The trials of a file's ``history``; a FormatError naming the entry that is wrong."""
+    if not isinstance(history, list):
+        raise FormatError("history: expected the list of trials")
+    trials = []
+    for i, t in enumerate(history):
+        try:
+            trials.append(RecordedTrial.from_json(t))
+        except FormatError as exc:
+            raise FormatError(f"history[{i}]: {exc}") from None
+    return trials
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The settings of a run besides its configuration that a resume must match."""
+
+    seed: int
+    robot_file: str  # the robot file's name
+    tracker: str  # "operator" or "camera"
+
+    def to_json(self) -> JsonObject:
+        """The settings as the file records them."""
+        return {"seed": self.seed, "robot_file": self.robot_file, "tracker": self.tracker}
+
+
+@dataclass(frozen=True)
+class RobotRunRecord(SavedJson):
+    """What a run's state file holds: the attempt so far, the settings it was made with, every trial, and whether
+    the learner has stopped.
+
+    Examples:
+        >>> run = RobotRunRecord.load("run.json")  # doctest: +SKIP
+        >>> print(run.table())  # doctest: +SKIP
+    """
+
+    FORMAT: ClassVar[str] = FORMAT
+    KIND: ClassVar[str] = "a robot run's learning state"
+
+    attempt: Attempt
+    config: GaitConfig
+    domain_sha256: str
+    settings: RunSettings
+    finished: bool
+    history: tuple[RecordedTrial, ...]
+
+    def table(self) -> str:
+        """The attempt as ``gait learn`` prints it."""
+        return self.attempt.table()
+
+    def to_json(self) -> JsonObject:
+        """The state file: the format, the attempt's record, the settings, ``finished`` and the history."""
+        return {
+            "format": self.FORMAT,
+            **self.attempt.to_record(),
+            "config": self.config.to_json(),
+            "domain_sha256": self.domain_sha256,
+            **self.settings.to_json(),
+            "finished": self.finished,
+            "history": [t.to_json() for t in self.history],
+        }
+
+    @classmethod
+    def from_json(cls, obj: Any) -> RobotRunRecord:
+        """The run a state file holds (the file's ``format`` must be this one)."""
+        o = expect_format(obj, [FORMAT])
+        config = GaitConfig.from_json(o["config"])
+        settings = RunSettings(int(o["seed"]), str(o["robot_file"]), str(o["tracker"]))
+        if not isinstance(o.get("finished"), bool) or not isinstance(o.get("domain_sha256"), str):
+            raise FormatError("expected a true/false finished and a domain_sha256 string")
+        history = tuple(_history(o.get("history")))
+        return cls(Attempt.from_record(o, config.optimizer), config, o["domain_sha256"], settings, o["finished"],
+                   history)  # fmt: skip
+
+
 @dataclass
 class RunState:
     """The trials a run has so far, the settings they were made with, and the wall time of earlier sessions."""
 
     path: Path | None
-    config: dict[str, Any]  # GaitConfig.to_json()
-    run: dict[str, Any]  # the other settings: seed, robot_file, tracker
+    config: GaitConfig
+    settings: RunSettings
     trials: list[RecordedTrial] = field(default_factory=list)
     earlier_wall_time_s: float = 0.0
 
     @classmethod
-    def open(cls, path: Path | None, config: Mapping[str, Any], run: Mapping[str, Any]) -> RunState:
-        """The state of ``path`` (empty when it does not exist yet, or with no path); refused when it was made
-        with other settings or is not a run file."""
-        state = cls(path, dict(config), dict(run))
+    def open(cls, path: Path | None, config: GaitConfig, settings: RunSettings) -> RunState:
+        """The state of ``path`` (empty when it does not exist yet, or with no path).
+
+        Raises:
+            InputError: the file is not a run file, was made with other settings (each named), or has a bad trial.
+        """
+        state = cls(path, config, settings)
         if path is None or not path.exists():
             return state
         saved = read_json(path)
         if not isinstance(saved, dict) or saved.get("format") != FORMAT:
             raise InputError(path, f"is not the learning state of a run on a robot (format {FORMAT}); use another "
                              "--json")  # fmt: skip
-        recorded = {k: saved.get(k) for k in state.run}
-        diffs = setting_differences(saved, state.config, GaitConfig.defaults_json()) + differences(recorded, state.run)
+        run = settings.to_json()
+        recorded = {k: saved.get(k) for k in run}
+        diffs = setting_differences(saved, config.to_json(), GaitConfig.defaults_json()) + differences(recorded, run)
         if diffs:
             raise InputError(path, f"was made with other settings ({listed(diffs)}); run it with those, or use "
                              "another --json")  # fmt: skip
-        history = saved.get("history")
-        if not isinstance(history, list):
-            raise InputError(path, "history: expected the list of trials")
-        state.trials = [RecordedTrial.from_json(t, f"{path}: history[{i}]") for i, t in enumerate(history)]
+        try:
+            state.trials = _history(saved.get("history"))
+        except FormatError as exc:
+            raise InputError(path, str(exc)) from None
         wall = saved.get("wall_time_s", 0.0)
         state.earlier_wall_time_s = float(wall) if _is_number(wall) else 0.0
         return state
 
     def add(self, params: Iterable[float], outcome: TrialOutcome) -> None:
+        """Add a trial that ran on the robot."""
         self.trials.append(RecordedTrial(tuple(map(float, params)), outcome))
 
     def best(self) -> tuple[int, float]:
@@ -116,19 +204,12 @@ class RunState:
         top = max(distances)
         return distances.index(top), top
 
-    def save(self, record: Mapping[str, Any], finished: bool) -> None:
-        """Rewrite the file with ``record`` (an AttemptRecord's JSON), the settings and every trial."""
-        if self.path is None:
-            return
-        atomic_write_json(self.path, self.to_json(record, finished))
+    def record(self, attempt: Attempt, finished: bool) -> RobotRunRecord:
+        """The state file's contents with ``attempt`` (the attempt so far, or the finished one)."""
+        sha = domain_sha256(self.config.domain_path)
+        return RobotRunRecord(attempt, self.config, sha, self.settings, finished, tuple(self.trials))
 
-    def to_json(self, record: Mapping[str, Any], finished: bool) -> dict[str, Any]:
-        return {
-            "format": FORMAT,
-            **record,
-            "config": self.config,
-            "domain_sha256": domain_sha256(str(self.config["domain_path"])),
-            **self.run,
-            "finished": finished,
-            "history": [t.to_json() for t in self.trials],
-        }
+    def save(self, attempt: Attempt, finished: bool) -> None:
+        """Rewrite the file (atomically) with ``attempt``, the settings and every trial; nothing without a path."""
+        if self.path is not None:
+            self.record(attempt, finished).save(self.path)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -13,25 +12,36 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from planlearn.errors import InputError
+from planlearn.formats import FormatError, JsonObject
+from planlearn.gait.learning.attempt import Attempt
+from planlearn.gait.learning.comparison import Comparison
 
 _STYLES = ("-", "--", ":", "-.")
 
 
-def success_curve(records: Sequence[Mapping[str, Any]], max_trials: int) -> np.ndarray:
+def success_curve(attempts: Sequence[Attempt], max_trials: int) -> np.ndarray:
     """The fraction of attempts that had succeeded by trial t, for t = 1 … max_trials."""
-    if not records:
+    if not attempts:
         return np.zeros(max_trials)
     t = np.arange(1, max_trials + 1)
-    won = np.array([r["trials"] for r in records if r["success"]], dtype=float)
-    return (won[None, :] <= t[:, None]).sum(axis=1) / len(records)
+    won = np.array([a.trials for a in attempts if a.success], dtype=float)
+    return (won[None, :] <= t[:, None]).sum(axis=1) / len(attempts)
 
 
-def plot_comparison(
-    cells: Mapping[str, Sequence[Mapping[str, Any]]], max_trials: int, out: str | Path, title: str = ""
-) -> Path:
+def plot_comparison(cells: Mapping[str, Sequence[Attempt]], max_trials: int, out: str | Path, title: str = "") -> Path:
     """Left: each cell's trials to success (a dot per successful attempt, the median marked, failures counted
     beside the label). Right: the share of attempts that succeeded within t trials, per cell (colour by optimiser,
-    line style by space)."""
+    line style by space).
+
+    Args:
+        cells: each cell's attempts, by the cell's name (``"tpe/constrained"``).
+        max_trials: the attempts' trial budget.
+        out: the PNG file to write.
+        title: the figure's title.
+
+    Returns:
+        ``out``.
+    """
     names = list(cells)
     optimizers = list(dict.fromkeys(c.split("/", 1)[0] for c in names))
     spaces = list(dict.fromkeys(c.split("/", 1)[-1] for c in names))
@@ -41,7 +51,7 @@ def plot_comparison(
     for row, cell in enumerate(names):
         recs = cells[cell]
         optimizer, space = cell.split("/", 1)
-        won = [r["trials"] for r in recs if r["success"]]
+        won = [a.trials for a in recs if a.success]
         colour = colours[optimizer]
         left.scatter(won, row + rng.uniform(-0.15, 0.15, len(won)), s=14, color=colour, alpha=0.8)
         if won:
@@ -49,7 +59,7 @@ def plot_comparison(
         style = _STYLES[spaces.index(space) % len(_STYLES)]
         curve = success_curve(recs, max_trials)
         right.step(np.arange(1, max_trials + 1), curve, where="post", color=colour, ls=style, label=cell)
-    labels = [f"{c}  ({sum(not r['success'] for r in cells[c])} failed)" for c in names]
+    labels = [f"{c}  ({sum(not a.success for a in cells[c])} failed)" for c in names]
     left.set_yticks(range(len(names)), labels, fontsize=8)
     left.invert_yaxis()
     left.set_xlim(0, max_trials * 1.02)
@@ -71,10 +81,26 @@ def plot_comparison(
     return out
 
 
-def write_comparison_plot(json_path: str | Path, result: Mapping[str, Any]) -> Path:
-    """The comparison's figure beside its JSON: ``out.json`` → ``out.compare.png``."""
+def write_comparison_plot(json_path: str | Path, result: Comparison | JsonObject) -> Path:
+    """The comparison's figure beside its JSON: ``out.json`` → ``out.compare.png``.
+
+    Args:
+        json_path: the comparison's file (the figure is named after it).
+        result: the comparison, or the JSON object of its file.
+
+    Returns:
+        The figure written.
+
+    Raises:
+        InputError: ``result`` is a JSON object that is not a comparison's (naming ``json_path``).
+    """
     base = Path(json_path)
-    if not isinstance(result.get("cells"), Mapping) or not isinstance(result.get("max_trials"), int):
-        raise InputError(base, "not a gait comparison (expected 'cells' and 'max_trials', as `gait compare` writes)")
-    title = f"{result.get('attempts', '?')} attempts per cell from seed {result.get('seed', '?')}"
-    return plot_comparison(result["cells"], result["max_trials"], base.with_suffix(".compare.png"), title)
+    if not isinstance(result, Comparison):
+        try:
+            result = Comparison.from_json(result)
+        except (FormatError, KeyError, TypeError, ValueError) as exc:
+            raise InputError(base, f"not a gait comparison ({exc}; as `gait compare --json` writes)") from None
+    cells = {cell: [r.attempt for r in records] for cell, records in result.cells.items()}
+    seed, attempts = ("?" if v is None else v for v in (result.seed, result.attempts))
+    title = f"{attempts} attempts per cell from seed {seed}"
+    return plot_comparison(cells, result.max_trials, base.with_suffix(".compare.png"), title)

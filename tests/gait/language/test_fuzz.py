@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 from fuzzing import fuzz
 from planlearn.errors import InputError
 from planlearn.gait.language.domain import Domain
-from planlearn.gait.learning.experiment import GaitConfig
-from planlearn.gait.learning.results import load_attempts
+from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.experiment import finished_attempts
 from planlearn.gait.planning.domains import parse_domain
 
 WALKING = Path(__file__).resolve().parents[3] / "src/planlearn/gait/language/domains/walking.domain"
@@ -82,7 +82,7 @@ def test_deeply_nested_expressions(depth: int) -> None:
     read_or_refuse(text + f"\naction Deep() forward\n  pre: {'not ' * depth}Force(Left) > 0\n")
 
 
-# ---- the experiment file a resume reads (gait.results.load_attempts) -----------------------------------------------
+# ---- the experiment file a resume reads (gait.learning.experiment.finished_attempts) -----------------------------
 CONFIG = GaitConfig().to_json()
 JSON_VALUES = st.recursive(
     st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=6),
@@ -106,8 +106,8 @@ def test_any_json_as_an_experiment_file(scratch: Path, saved: object) -> None:
     path = scratch / "experiment.json"
     path.write_text(json.dumps(saved), encoding="utf-8")
     try:
-        done = load_attempts(path, CONFIG)
+        done = finished_attempts(path, GaitConfig())
     except InputError as exc:
         assert str(exc).startswith(str(path))
         return
-    assert all(isinstance(seed, int) and rec["seed"] == seed for seed, rec in done.items())
+    assert all(isinstance(seed, int) and attempt.seed == seed for seed, attempt in done.items())

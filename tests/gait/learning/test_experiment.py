@@ -1,4 +1,4 @@
-"""The paper's experiment: seeded attempts, the JSON record, resuming, the table."""
+"""The paper's experiment: seeded attempts, the experiment file, resuming, the table."""
 
 from __future__ import annotations
 
@@ -8,8 +8,11 @@ import json
 import pytest
 
 from planlearn.errors import InputError
-from planlearn.gait.learning.experiment import GaitConfig, format_table, run_attempt, run_experiment, summarise
+from planlearn.gait.learning.attempt import Attempt, run_attempt
+from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.experiment import Experiment, Summary, finished_attempts, format_table, run_experiment
 from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.learning.results import setting_differences
 
 QUICK = GaitConfig(time_limit_s=4.0, hill=HillClimbConfig(max_trials=3))
 
@@ -39,8 +42,8 @@ def test_experiment_writes_json_and_resumes(tmp_path) -> None:
         assert all(isinstance(v, float) for v in r["best_params"].values())
     # a larger run with the same configuration reuses the two attempts it already has
     more = run_experiment(3, seed=10, config=QUICK, workers=2, json_path=out, progress=False)
-    assert more["attempts"][:2] == first["attempts"]
-    assert [r["seed"] for r in more["attempts"]] == [10, 11, 12]
+    assert more.attempts[:2] == first.attempts
+    assert [a.seed for a in more.attempts] == [10, 11, 12]
 
 
 def test_resuming_with_another_configuration_is_refused(tmp_path) -> None:
@@ -59,10 +62,16 @@ def test_resuming_with_another_configuration_is_refused(tmp_path) -> None:
         run_experiment(1, seed=0, config=QUICK, workers=1, json_path=out, progress=False)
 
 
+def _attempt(seed: int, success: bool, trials: int) -> Attempt:
+    distances = tuple(0.5 if success and i == trials - 1 else 0.1 for i in range(trials))
+    return Attempt(seed=seed, success=success, trials=trials, best_distance_m=max(distances, default=float("-inf")),
+                   best_params={"eps": 5.0}, distances_m=distances, mass_scale=1.0, friction_scale=1.0,
+                   wall_time_s=1.0, learner="tpe-centred")  # fmt: skip
+
+
 def test_summary_is_over_successful_attempts() -> None:
-    recs = [{"success": True, "trials": 9}, {"success": False, "trials": 150}, {"success": True, "trials": 92}]
-    s = summarise(recs)
-    assert s == {"attempts": 3, "successes": 2, "min": 9, "max": 92, "mean": 50.5, "median": 50.5}
+    s = Summary.of([_attempt(0, True, 9), _attempt(1, False, 150), _attempt(2, True, 92)])
+    assert s == Summary(attempts=3, successes=2, min=9, max=92, mean=50.5, median=50.5)
     table = format_table({"ours": s})
     assert "ours" in table and "50.5" in table
 
@@ -71,9 +80,9 @@ def test_a_rerun_with_fewer_or_other_seeds_keeps_every_finished_attempt(tmp_path
     out = tmp_path / "out.json"
     run_experiment(3, seed=0, config=QUICK, workers=2, json_path=out, progress=False)
     fewer = run_experiment(1, seed=0, config=QUICK, workers=1, json_path=out, progress=False)
-    assert [r["seed"] for r in fewer["attempts"]] == [0], "the run reports what it was asked for"
+    assert [a.seed for a in fewer.attempts] == [0], "the run reports what it was asked for"
     other = run_experiment(1, seed=7, config=QUICK, workers=1, json_path=out, progress=False)
-    assert [r["seed"] for r in other["attempts"]] == [7]
+    assert [a.seed for a in other.attempts] == [7]
     saved = json.loads(out.read_text())
     assert [r["seed"] for r in saved["attempts"]] == [0, 1, 2, 7], "nothing finished is ever dropped"
     assert saved["summary"]["attempts"] == 4
@@ -93,7 +102,7 @@ def test_the_domain_is_compared_by_its_contents_not_its_path(tmp_path, monkeypat
     monkeypatch.chdir(tmp_path)  # the same file spelled ./walking.domain is the same domain
     same = dataclasses.replace(QUICK, domain_path="./walking.domain")
     resumed = run_experiment(1, seed=0, config=same, workers=1, json_path=out, progress=False)
-    assert resumed["attempts"][0]["trials"] >= 1
+    assert resumed.attempts[0].trials >= 1
     copy.write_text(copy.read_text().replace("# ", "#  ", 1) + "\n# edited\n")  # edited in place
     with pytest.raises(InputError, match="domain file contents"):
         run_experiment(1, seed=0, config=same, workers=1, json_path=out, progress=False)
@@ -117,8 +126,6 @@ def _run_one(out: str) -> None:
 
 
 def test_the_learner_and_its_start_are_recorded_only_when_not_the_papers() -> None:
-    from planlearn.gait.learning.experiment import GaitConfig
-
     paper = dataclasses.replace(QUICK, optimizer="hill-climb")
     assert "optimizer" not in paper.to_json() and "start" not in paper.to_json(), "old files still resume"
     # the default learner is recorded
@@ -131,7 +138,7 @@ def test_the_learner_and_its_start_are_recorded_only_when_not_the_papers() -> No
 
 
 def test_another_learner_through_the_experiment_is_that_learner() -> None:
-    from planlearn.gait.learning.experiment import problem
+    from planlearn.gait.learning.attempt import problem
     from planlearn.gait.learning.hillclimb import TrialOutcome
     from planlearn.gait.learning.optimizers import SearchSettings, run_optimizer
 
@@ -146,10 +153,10 @@ def test_another_learner_through_the_experiment_is_that_learner() -> None:
 
     run_optimizer("random", space, record, 4, SearchSettings(max_trials=2))
     assert rec.trials == 2 and rec.best_params in points, "the experiment's trials are random search's points"
+    assert rec.learner == "random"
 
 
 def test_the_robot_is_recorded_only_when_not_the_biped_and_brings_its_own_trial() -> None:
-    from planlearn.gait.learning.experiment import GaitConfig
     from planlearn.gait.robots.registry import robot_spec
 
     assert "robot" not in GaitConfig().to_json(), "files written before robots existed still resume"
@@ -161,28 +168,30 @@ def test_the_robot_is_recorded_only_when_not_the_biped_and_brings_its_own_trial(
     assert GaitConfig.for_robot("quadruped", target_m=0.2).target_m == 0.2
 
 
-def test_a_file_of_another_robot_is_refused_naming_it(tmp_path) -> None:
-    from planlearn.gait.learning.results import load_attempts, save_attempts
+def _empty(path, config: GaitConfig = QUICK) -> None:
+    from planlearn.gait.learning.results import domain_sha256
 
+    Experiment(config, 0, (), domain_sha256=domain_sha256(config.domain_path)).save(path)
+
+
+def test_a_file_of_another_robot_is_refused_naming_it(tmp_path) -> None:
     path = tmp_path / "biped.json"
-    save_attempts(path, QUICK.to_json(), {})
+    _empty(path)
     quad = GaitConfig.for_robot("quadruped", domain_path=QUICK.domain_path, time_limit_s=4.0, target_m=0.5,
                                 hill=QUICK.hill)  # fmt: skip
     with pytest.raises(InputError, match=r"robot: \(not recorded\) in the file, 'quadruped' now"):
-        load_attempts(path, quad.to_json())
+        finished_attempts(path, quad)
 
 
 def test_a_file_written_before_a_setting_existed_resumes_at_its_default(tmp_path) -> None:
-    from planlearn.gait.learning.results import load_attempts, save_attempts
-
     path = tmp_path / "old.json"
-    save_attempts(path, QUICK.to_json(), {})
+    _empty(path)
     saved = json.loads(path.read_text())
     del saved["config"]["hill"]["restart_after"]  # as a planlearn from before restarts wrote it
     path.write_text(json.dumps(saved))
-    assert load_attempts(path, QUICK.to_json(), GaitConfig.defaults_json()) == {}
+    assert finished_attempts(path, QUICK) == {}
     restarting = dataclasses.replace(QUICK, hill=HillClimbConfig(max_trials=3, restart_after=25))
     with pytest.raises(InputError, match=r"hill\.restart_after: \(not recorded\) in the file, 25 now"):
-        load_attempts(path, restarting.to_json(), GaitConfig.defaults_json())
-    with pytest.raises(InputError, match=r"hill\.restart_after: \(not recorded\) in the file, None now"):
-        load_attempts(path, QUICK.to_json())  # without the defaults every missing setting is a difference
+        finished_attempts(path, restarting)
+    diffs = setting_differences(saved, QUICK.to_json())  # without the defaults every missing setting is a difference
+    assert diffs == ["hill.restart_after: (not recorded) in the file, None now"]

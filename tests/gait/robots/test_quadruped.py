@@ -1,7 +1,7 @@
 """The second robot: every robot's MJCF compiles and steps, the quadruped stands, leans and crawls its target.
 
-The crawl's planning and solving take half a minute, so the one test that needs its plan is ``slow``
-(docs/own-robot.md has the figures)."""
+The test that learns the crawl end to end (its plan, a hand-found crawl, the command line) is ``slow``; a one-trial
+attempt from the front door is not."""
 
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from planlearn.gait.learning.experiment import GaitConfig, build_runner, problem
+from planlearn.gait.learning.attempt import GaitProblem, build_runner, problem
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.robots.registry import ROBOTS, robot_spec
 from planlearn.gait.robots.robot import Biped, Robot, RobotConfig
 from planlearn.sim import load_model, step_clean
@@ -90,20 +91,21 @@ def test_progress_is_measured_as_the_description_says() -> None:
 
 def test_the_experiments_robot_is_the_biped_trial_for_trial(gait_problem) -> None:
     # gait experiment builds a Robot from the cycloid's description: the same trial as Biped gives (and as
-    # tests/gait/test_trial_pinned.py pins: seed 0 falls at 5.31 s after 7 actions, 0.047716259 m)
-    space, runner = build_runner(GaitConfig(), 0)
+    # tests/gait/learning/test_trial_pinned.py pins: seed 0 falls at 5.31 s after 7 actions, 0.047716259 m)
+    space, runner = build_runner(GaitConfig(), 0, gait_problem)
     assert type(runner.biped) is Robot and runner.config.default_speed == 0.5
     outcome = runner.run(space.to_assignment(space.sample_feasible(np.random.default_rng(0))))
     assert (outcome.reason, len(runner.log), outcome.sim_time_s) == ("fall", 7, pytest.approx(5.31, abs=1e-9))
     assert outcome.distance_m == pytest.approx(0.047716259, abs=1e-9)
 
 
-# ---- the crawl (slow: its plan is 22 actions deep) ---------------------------------------------------------------
-def _hand_crawl_walks(space) -> None:
+# ---- the crawl (a plan 22 actions deep) ----------------------------------------------------------------------------
+def _hand_crawl_walks(crawl: GaitProblem) -> None:
+    space = crawl.constraints.space
     keys = {name: next(k for k in HAND_CRAWL if k in name) for name in space.free}
     x = np.array([HAND_CRAWL[keys[n]] for n in space.free])
     assert space.is_feasible(x)
-    _, runner = build_runner(GaitConfig.for_robot("quadruped"), 0)
+    _, runner = build_runner(GaitConfig.for_robot("quadruped"), 0, crawl)
     outcome = runner.run(space.to_assignment(x))
     assert outcome.success and outcome.distance_m >= QUAD.target_m and outcome.sim_time_s < 45.0, outcome
     swings = [entry for entry in runner.log if "Swing" in entry[0]]
@@ -115,7 +117,6 @@ def _hand_crawl_walks(space) -> None:
 
 @pytest.mark.slow
 def test_the_crawl_plans_one_leg_at_a_time_walks_and_learns_end_to_end(tmp_path, capsys) -> None:
-    # one test, so that the half minute of planning happens once whichever worker runs it (the CLI reuses it)
     from planlearn.cli.main import main
 
     crawl = problem(GaitConfig.for_robot("quadruped"))
@@ -124,7 +125,7 @@ def test_the_crawl_plans_one_leg_at_a_time_walks_and_learns_end_to_end(tmp_path,
     assert [a.signature for a in crawl.plan.prefix] == [a.signature for a in crawl.plan.loop] == cycle
     space = crawl.constraints.space
     assert space.dimension == 4, space.free  # lean, swing hip and knee, place knee (the push's hip follows)
-    _hand_crawl_walks(space)
+    _hand_crawl_walks(crawl)
     out = tmp_path / "attempt.json"
     argv = ["gait", "learn", "--robot", "quadruped", "--seed", "100", "--max-trials", "3", "--json", str(out)]
     assert main(argv) == 0
@@ -135,24 +136,29 @@ def test_the_crawl_plans_one_leg_at_a_time_walks_and_learns_end_to_end(tmp_path,
 
 
 def test_the_bench_section_is_registered_and_names_its_commands(monkeypatch, tmp_path) -> None:
+    from fake_gait import NO_PROBLEM
     from planlearn.bench import gait_quadruped, registry
+    from planlearn.gait.learning.analysis import RandomPoints, SpaceReport
+    from planlearn.gait.learning.attempt import Attempt
+    from planlearn.gait.learning.comparison import CellAttempt, Comparison
+    from planlearn.gait.learning.experiment import Experiment
 
     assert "gait-quadruped" in registry.SECTIONS
-    record = {"seed": 0, "success": True, "trials": 3, "wall_time_s": 2.0}
-    summary = {"attempts": 1, "successes": 1, "min": 3, "max": 3, "mean": 3.0, "median": 3}
-    experiment = {"summary": summary, "attempts": [record], "wall_time_s": 2.0}
-    monkeypatch.setattr(gait_quadruped, "run_experiment", lambda *a, **k: experiment)
-    random = {"samples": 2, "successes": 1, "success_rate": 0.5, "mean_distance_m": 0.2, "median_distance_m": 0.2}
-    space = {"plan_actions": 22, "learned_parameters": 4, "ablation_parameters": 42, "volume_fraction": 0.1,
-             "volume_fraction_stderr": 0.001, "constrained": random, "unconstrained": random}  # fmt: skip
+    attempt = Attempt(seed=0, success=True, trials=3, best_distance_m=0.31, best_params={},
+                      distances_m=(0.1, 0.2, 0.31), mass_scale=1.0, friction_scale=1.0, wall_time_s=2.0,
+                      learner="hill-climb")  # fmt: skip
+    monkeypatch.setattr(gait_quadruped, "problem", lambda config: NO_PROBLEM)
+    monkeypatch.setattr(gait_quadruped, "run_experiment",
+                        lambda *a, **k: Experiment(GaitConfig.for_robot("quadruped"), 0, (attempt,), 2.0))  # fmt: skip
+    random = RandomPoints(samples=2, successes=1, success_rate=0.5, mean_distance_m=0.2, median_distance_m=0.2)
+    space = SpaceReport(22, 4, 42, 0.1, 0.001, random, random)
     monkeypatch.setattr(gait_quadruped, "space_report", lambda *a, **k: space)
     asked = []
 
-    def comparison(attempts, seed, config, workers, json_path, progress):
+    def comparison(attempts, seed, config, workers, json_path, progress, gait_problem):
         asked.append((config.optimizers, config.spaces, config.gait.robot, config.max_trials))
-        cell = {"attempts": 1, "successes": 1, "mean": 2.0, "median": 2, "mean_at_budget": 2.0, "wall_time_s": 1.0,
-                "parameters": 4}  # fmt: skip
-        return {"summary": {f"{o}/constrained": cell for o in config.optimizers}}
+        cell = (CellAttempt(dataclasses.replace(attempt, trials=2, learner="tpe"), "constrained", 4, 0),)
+        return Comparison(config.shared(), config.max_trials, {f"{o}/constrained": cell for o in config.optimizers})
 
     monkeypatch.setattr(gait_quadruped, "run_comparison", comparison)
     monkeypatch.setattr(gait_quadruped, "compared_optimizers", lambda: ("random", "tpe"))
@@ -163,3 +169,16 @@ def test_the_bench_section_is_registered_and_names_its_commands(monkeypatch, tmp
     assert text.startswith("## Gait: the quadruped's crawl (1 attempts, target 0.3 m in 60 s)")
     assert "`.venv/bin/planlearn gait experiment --robot quadruped --optimizer hill-climb --attempts 1 --seed 0" in text
     assert "learned parameters (free)               4" in text and "every attempt succeeded" in text
+
+
+def test_the_front_door_learns_the_crawl_in_one_trial_from_the_centroid(tmp_path) -> None:
+    """tpe-centred's first trial is the constrained space's centroid, and on the quadruped it walks the target."""
+    import planlearn.gait.learning.api as g
+
+    robot = g.load_robot("quadruped")
+    seen = []
+    attempt = g.learn(robot, seed=0, max_trials=3, on_trial=seen.append)
+    assert attempt.success and attempt.trials == 1 and attempt.learner == "tpe-centred"
+    assert attempt.distances_m[0] >= robot.target_m and [t.index for t in seen] == [1]
+    assert "seed 0: reached the target after 1 trials" in attempt.table()
+    assert g.Attempt.load(attempt.save(tmp_path / "a.json")) == attempt

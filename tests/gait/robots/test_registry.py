@@ -38,7 +38,7 @@ def _copy(tmp_path: Path, text: str, name: str = "robot.toml") -> Path:
 def test_the_registry_holds_the_biped_by_default_and_the_quadruped() -> None:
     assert DEFAULT_ROBOT == "cycloid" and set(ROBOTS) == {"cycloid", "quadruped"}
     cycloid = robot_spec()
-    assert cycloid is robot_spec("cycloid"), "read once per process"
+    assert cycloid == robot_spec("cycloid") and cycloid is not robot_spec("cycloid"), "read when asked, never cached"
     # the module constants the hardware layer and the environment use are the cycloid's description
     assert cycloid.joints == JOINTS and cycloid.foot_names == SIDES == ("Left", "Right")
     assert dict(cycloid.quantity_joints) == QUANTITY_JOINTS and dict(cycloid.quantity_sensors) == QUANTITY_SENSORS
@@ -48,6 +48,13 @@ def test_the_registry_holds_the_biped_by_default_and_the_quadruped() -> None:
     assert quad.foot_names == ("FL", "FR", "HL", "HR") and len(quad.joints) == 12
     assert quad.domain.endswith("crawl.domain") and quad.target_m == 0.3
     assert robot_path(str(MODELS / "quadruped.toml")) == MODELS / "quadruped.toml"
+
+
+def test_a_description_is_read_when_asked_so_an_edit_is_seen(tmp_path) -> None:
+    path = _copy(tmp_path, QUADRUPED)
+    assert robot_spec(str(path)).target_m == 0.3
+    path.write_text(path.read_text().replace("target_m = 0.3", "target_m = 0.25"))
+    assert robot_spec(str(path)).target_m == 0.25
 
 
 def test_an_unknown_robot_name_is_one_line_listing_the_robots() -> None:

@@ -1,79 +1,41 @@
-"""``gait compare``: every learner on every search space, the same trials, the same seeds (issue 11 §1).
+"""``gait compare``: every learner on every search space, the same trials, the same seeds.
 
 A cell is (optimiser, space); its attempt i runs on seed ``S + i``, the seed ``gait experiment`` gives its attempt i,
 so every cell meets the same robots (the same perturbations) and the hill climber's constrained cell is the
-experiment itself. An attempt is :func:`run_cell_attempt`: the plan controller on the simulated biped, one trial per
-parameter vector, success = walking the target distance, at most ``max_trials`` trials.
+experiment itself. An attempt is :func:`run_cell_attempt`: the plan controller on the simulated robot, one trial per
+parameter vector, success = walking the target distance, at most ``max_trials`` trials. The configuration's problem
+is solved once and sent to every attempt.
 
-The file (``--json``) keeps every finished attempt of every cell, rewritten atomically after each; a rerun resumes
-them and may add cells or attempts. Its settings (the gait configuration with the budget, the domain's contents and
-the versions of the optimisation libraries) are compared on resume and a mismatch is refused naming each setting.
+The result and its resumable file are :class:`~planlearn.gait.learning.comparison.Comparison`'s.
 """
 
 from __future__ import annotations
 
 import contextlib
-import dataclasses
-import importlib.metadata
-import statistics
 import time
-from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from planlearn.errors import InputError, SourceLocation
-from planlearn.gait.learning.experiment import GaitConfig, attempt_perturbation, build_runner, problem
+from planlearn.gait.learning.attempt import Attempt, GaitProblem, attempt_perturbation, build_runner, problem
+from planlearn.gait.learning.comparison import (
+    CellAttempt,
+    CompareConfig,
+    Comparison,
+    cell_name,
+    finished_cells,
+    library_versions,
+)
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.hillclimb import TrialOutcome
-from planlearn.gait.learning.optimizers import SearchSettings, check_optimizers, run_optimizer
-from planlearn.gait.learning.results import domain_sha256, setting_differences
+from planlearn.gait.learning.optimizers import SearchSettings, run_optimizer
+from planlearn.gait.learning.results import domain_sha256
 from planlearn.gait.planning.parameter_space import ParameterSpace
-from planlearn.gait.planning.search_spaces import check_space_names, search_space
-from planlearn.io import atomic_write_json, read_json
+from planlearn.gait.planning.search_spaces import search_space
 from planlearn.locks import exclusive
 from planlearn.parallel import make_executor
-from planlearn.records import differences, listed
-
-LIBRARIES = ("cma", "optuna")
-
-
-@dataclass(frozen=True)
-class CompareConfig:
-    optimizers: tuple[str, ...] = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")
-    spaces: tuple[str, ...] = ("constrained", "symmetric", "box")
-    max_trials: int = 150
-    gait: GaitConfig = field(default_factory=GaitConfig)  # the robot, the trial and the hill climber's settings
-
-    def __post_init__(self) -> None:
-        check_optimizers(self.optimizers)
-        check_space_names(self.spaces)
-
-    @property
-    def cells(self) -> list[str]:
-        return [cell_name(o, s) for o in self.optimizers for s in self.spaces]
-
-    def settings(self) -> dict[str, Any]:
-        """What every attempt depends on: the gait configuration, with the budget as the hill climber's."""
-        hill = dataclasses.replace(self.gait.hill, max_trials=self.max_trials)
-        out = dataclasses.replace(self.gait, hill=hill).to_json()
-        out.pop("optimizer", None)  # each cell names its own learner; the configuration's is not used
-        return out
-
-
-def cell_name(optimizer: str, space: str) -> str:
-    return f"{optimizer}/{space}"
-
-
-def library_versions() -> dict[str, str]:
-    out = {}
-    for name in LIBRARIES:
-        try:
-            out[name] = importlib.metadata.version(name)
-        except importlib.metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
 
 
 # ---- one attempt --------------------------------------------------------------------------------------------
@@ -86,10 +48,10 @@ class TrialSetup:
     scales: tuple[float, float]  # the robot's (mass, friction) scales on this seed
 
 
-def trial_setup(space_name: str, seed: int, gait: GaitConfig) -> TrialSetup:
+def trial_setup(space_name: str, seed: int, gait: GaitConfig, gait_problem: GaitProblem) -> TrialSetup:
     """The attempt's space and trial: the same plan controller and robot as ``gait experiment``'s attempt."""
-    _, runner = build_runner(gait, seed)
-    space = search_space(space_name, problem(gait).constraints)
+    _, runner = build_runner(gait, seed, gait_problem)
+    space = search_space(space_name, gait_problem.constraints)
 
     def evaluate(x: np.ndarray) -> TrialOutcome:
         return runner.run(space.to_assignment(x))
@@ -97,98 +59,41 @@ def trial_setup(space_name: str, seed: int, gait: GaitConfig) -> TrialSetup:
     return TrialSetup(space, evaluate, attempt_perturbation(seed, gait))
 
 
-def run_cell_attempt(optimizer: str, space_name: str, seed: int, config: CompareConfig) -> dict[str, Any]:
-    """One attempt of one cell, as a JSON record (an experiment's attempt record, plus its cell and redraws)."""
+def run_cell_attempt(
+    optimizer: str, space_name: str, seed: int, config: CompareConfig, gait_problem: GaitProblem
+) -> CellAttempt:
+    """One attempt of one cell: the experiment's attempt of ``seed`` with this learner on this space.
+
+    Args:
+        optimizer: the cell's learner.
+        space_name: the cell's space (:data:`~planlearn.gait.planning.search_spaces.SPACES`).
+        seed: the attempt's seed.
+        config: the comparison.
+        gait_problem: the configuration's solved problem.
+
+    Returns:
+        The attempt, its space, the parameters searched and the proposals re-drawn.
+    """
     t0 = time.perf_counter()
-    setup = trial_setup(space_name, seed, config.gait)
+    setup = trial_setup(space_name, seed, config.gait, gait_problem)
     result = run_optimizer(
         optimizer, setup.space, setup.evaluate, seed, SearchSettings(config.max_trials, config.gait.hill)
     )
     best = setup.space.to_assignment(np.asarray(result.best_params)) if result.best_params else {}
-    return {
-        "optimizer": optimizer,
-        "space": space_name,
-        "parameters": len(setup.space.lower),
-        "seed": seed,
-        "success": result.success,
-        "trials": result.trials,
-        "best_distance_m": result.best_distance_m,
-        "best_params": best,
-        "distances_m": [t.outcome.distance_m for t in result.history],
-        "redraws": sum(t.redraws for t in result.history),
-        "restarts": result.restarts,
-        "mass_scale": setup.scales[0],
-        "friction_scale": setup.scales[1],
-        "wall_time_s": time.perf_counter() - t0,
-    }
+    attempt = Attempt(
+        seed=seed, success=result.success, trials=result.trials, best_distance_m=result.best_distance_m,
+        best_params=best, distances_m=tuple(t.outcome.distance_m for t in result.history),
+        mass_scale=setup.scales[0], friction_scale=setup.scales[1], wall_time_s=time.perf_counter() - t0,
+        restarts=result.restarts, learner=optimizer,
+    )  # fmt: skip
+    return CellAttempt(attempt, space_name, len(setup.space.lower), sum(t.redraws for t in result.history))
 
 
-def _attempt_job(job: tuple[str, str, int, CompareConfig]) -> dict[str, Any]:
+def _attempt_job(job: tuple[str, str, int, CompareConfig, GaitProblem]) -> CellAttempt:
     return run_cell_attempt(*job)
 
 
-# ---- the file -----------------------------------------------------------------------------------------------
-def load_cells(path: Path, config: CompareConfig) -> dict[str, dict[int, dict[str, Any]]]:
-    """The finished attempts of a comparison file, by cell and seed ({} if there is none); a file of other
-    settings, or not a comparison file, is refused."""
-    if not path.exists():
-        return {}
-    saved = read_json(path, allow_nan=True)  # best_distance_m is -Infinity when an attempt ran no trials
-    where = SourceLocation(str(path))
-    if not isinstance(saved, dict) or not isinstance(saved.get("cells"), dict):
-        raise InputError(where, "is not a gait comparison file (expected an object with 'config' and 'cells')")
-    diffs = setting_differences(saved, config.settings(), GaitConfig.defaults_json())
-    diffs += differences({"libraries": saved.get("libraries", {})}, {"libraries": library_versions()})
-    if diffs:
-        raise InputError(where, f"holds attempts of other settings ({listed(diffs)}); use another --json or delete it")
-    done: dict[str, dict[int, dict[str, Any]]] = {}
-    for cell, records in saved["cells"].items():
-        if not isinstance(records, list):
-            raise InputError(where, f"cells[{cell!r}]: expected a list of attempt records")
-        for i, rec in enumerate(records):
-            if not isinstance(rec, dict) or not isinstance(rec.get("seed"), int) or isinstance(rec.get("seed"), bool):
-                raise InputError(where, f"cells[{cell!r}][{i}]: expected an attempt record with an integer 'seed'")
-            done.setdefault(cell, {})[rec["seed"]] = rec
-    return done
-
-
-def save_cells(path: Path, config: CompareConfig, done: Mapping[str, Mapping[int, dict[str, Any]]]) -> None:
-    """Rewrite the file (atomically) with every finished attempt of every cell, in seed order, and the summaries."""
-    cells = {cell: [recs[s] for s in sorted(recs)] for cell, recs in sorted(done.items())}
-    settings = config.settings()
-    atomic_write_json(
-        path,
-        {
-            "config": settings,
-            "domain_sha256": domain_sha256(str(settings["domain_path"])),
-            "libraries": library_versions(),
-            "max_trials": config.max_trials,
-            "cells": cells,
-            "summary": {cell: cell_summary(recs, config.max_trials) for cell, recs in cells.items()},
-        },
-    )
-
-
 # ---- the comparison -----------------------------------------------------------------------------------------
-def cell_summary(records: Iterable[Mapping[str, Any]], max_trials: int) -> dict[str, Any]:
-    """Successes within the budget; mean, median, min and max trials of the successes; the mean with each failure
-    counted at the budget (a lower bound of what the learner would need); the attempts' wall time (summed)."""
-    records = list(records)
-    trials = [int(r["trials"]) for r in records if r["success"]]
-    charged = [int(r["trials"]) if r["success"] else max_trials for r in records]
-    return {
-        "attempts": len(records),
-        "successes": len(trials),
-        "mean": statistics.fmean(trials) if trials else None,
-        "median": statistics.median(trials) if trials else None,
-        "min": min(trials) if trials else None,
-        "max": max(trials) if trials else None,
-        "mean_at_budget": statistics.fmean(charged) if charged else None,
-        "wall_time_s": sum(float(r["wall_time_s"]) for r in records),
-        "parameters": records[0].get("parameters") if records else None,
-    }
-
-
 def run_comparison(
     attempts: int,
     seed: int,
@@ -196,59 +101,48 @@ def run_comparison(
     workers: int = 2,
     json_path: str | Path | None = None,
     progress: bool = True,
-) -> dict[str, Any]:
-    """Every cell's attempts (seed ``seed + i``) on one executor, the unfinished ones in seed order so that an
-    interruption leaves every cell with the same seeds done. The result holds the cells and attempts asked for."""
+    *,
+    gait_problem: GaitProblem | None = None,
+) -> Comparison:
+    """Every cell's attempts (seed ``seed + i``) on one executor, kept in ``json_path`` and resumed from it.
+
+    The unfinished attempts run in seed order, so that an interruption leaves every cell with the same seeds done.
+
+    Args:
+        attempts: attempts per cell.
+        seed: the first attempt's seed in every cell.
+        config: the comparison.
+        workers: parallel processes (or Ray CPUs, under ``use_executor``).
+        json_path: the comparison file; an existing one with the same settings is resumed.
+        progress: show a progress bar.
+        gait_problem: the gait configuration's solved problem; None: solved here.
+
+    Returns:
+        The cells and attempts asked for, this run's wall time and how many attempts it ran.
+
+    Raises:
+        InputError: the file is not a comparison file, or holds attempts of other settings.
+    """
     from tqdm import tqdm
 
     path = Path(json_path) if json_path else None
     with exclusive(path) if path else contextlib.nullcontext():  # one writer per file
-        done = load_cells(path, config) if path else {}
+        done = finished_cells(path, config) if path else {}
         seeds = [seed + i for i in range(attempts)]
-        todo = [
-            (o, s, k, config)
-            for k in seeds
-            for o in config.optimizers
-            for s in config.spaces
-            if k not in done.get(cell_name(o, s), {})
-        ]
+        todo = [(o, s, k) for k in seeds for o in config.optimizers for s in config.spaces
+                if k not in done.get(cell_name(o, s), {})]  # fmt: skip
         total = attempts * len(config.cells)
         t0 = time.perf_counter()
+        sha, libraries, gait = domain_sha256(config.gait.domain_path), library_versions(), config.shared()
+        solved = (gait_problem or problem(config.gait)) if todo else None
+        jobs = [(o, s, k, config, solved) for o, s, k in todo if solved is not None]
         with tqdm(total=total, initial=total - len(todo), desc="attempts", disable=not progress, unit="att") as bar:
-            for (o, s, k, _), rec in make_executor(workers).map_unordered(_attempt_job, todo):
-                done.setdefault(cell_name(o, s), {})[k] = rec
-                if path:
-                    save_cells(path, config, done)  # after each attempt: an interruption keeps it
+            for (o, s, k, _, _), record in make_executor(workers).map_unordered(_attempt_job, jobs):
+                done.setdefault(cell_name(o, s), {})[k] = record
+                if path:  # after each attempt: an interruption keeps it
+                    kept = {cell: tuple(rs[k] for k in sorted(rs)) for cell, rs in sorted(done.items())}
+                    Comparison(gait, config.max_trials, kept, libraries, sha).save(path)
                 bar.update(1)
-    cells = {cell: [done[cell][k] for k in seeds] for cell in config.cells}
-    return {
-        "config": config.settings(),
-        "seed": seed,
-        "attempts": attempts,
-        "max_trials": config.max_trials,
-        "cells": cells,
-        "summary": {cell: cell_summary(recs, config.max_trials) for cell, recs in cells.items()},
-        "wall_time_s": time.perf_counter() - t0,  # this invocation's: a resumed run's is the new attempts' only
-        "attempts_run": len(todo),  # the rest came from the file
-    }
-
-
-def format_markdown(summary: Mapping[str, Mapping[str, Any]], max_trials: int) -> str:
-    """One row per cell: successes within the budget, trials of the successes, the mean with failures at the
-    budget, wall time (the attempts' own, summed)."""
-
-    def num(v: Any) -> str:
-        return "–" if v is None else f"{v:.1f}" if isinstance(v, float) else str(v)
-
-    head = (
-        "| optimiser | space | parameters | successes | mean trials | median trials"
-        f" | mean, failures at {max_trials} | wall time (s) |"
-    )
-    lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|"]
-    for cell, r in summary.items():
-        optimizer, space = cell.split("/", 1)
-        lines.append(
-            f"| {optimizer} | {space} | {num(r['parameters'])} | {r['successes']}/{r['attempts']} | {num(r['mean'])}"
-            f" | {num(r['median'])} | {num(r['mean_at_budget'])} | {r['wall_time_s']:.0f} |"
-        )
-    return "\n".join(lines)
+    cells = {cell: tuple(done[cell][k] for k in seeds) for cell in config.cells}
+    return Comparison(gait, config.max_trials, cells, libraries, sha, seed, attempts, time.perf_counter() - t0,
+                      len(todo))  # fmt: skip

@@ -1,8 +1,8 @@
 """Algorithm 2 of the paper: best-first hill climbing by Gaussian perturbation inside the constraints.
 
-What the paper leaves open is made explicit here (see ``../shared/seed/NOTES.md``): a trial budget
-per attempt, noise scaled to each parameter's bound width, and candidates that violate the
-constraints are re-drawn without counting a trial. ``restart_after`` is our optional remedy for the
+What the paper leaves open is made explicit here: a trial budget per attempt, noise scaled to each
+parameter's bound width, and candidates that violate the constraints are re-drawn without counting a
+trial. ``restart_after`` is our optional remedy for the
 local maxima the paper reports (off by default, so the default run is the paper's algorithm).
 """
 

@@ -19,8 +19,8 @@ transformation). The constrained space is a polytope inside its bounds; a librar
 climber does with its perturbations. We chose rejection over repair (projecting onto the polytope) because a
 projection piles candidates onto the faces, where the plan's strict inequalities are met only by their margin
 and the gait is at its least stable, and because telling CMA-ES a repaired point it did not sample biases its
-update; rejection keeps each learner's distribution, conditioned on feasibility. It is cheap here: 44 % of the
-constrained space's bounding box is feasible. After ``MAX_REDRAWS`` rejections in a row the candidate is a
+update; rejection keeps each learner's distribution, conditioned on feasibility. It is cheap here: a large share of
+the constrained space's bounding box is feasible. After ``MAX_REDRAWS`` rejections in a row the candidate is a
 uniform feasible point (counted in ``Trial.redraws``) so that a learner stuck outside the polytope cannot hang.
 The GP is the exception: told only that a rejected candidate failed, it proposes the same point again (refitting
 each time: attempts ran over half an hour), so on a polytope it searches the unit cube of
@@ -29,8 +29,8 @@ each time: attempts ran over half an hour), so on a polytope it searches the uni
 **The centre.** A point deep inside the constrained space meets every inequality of the plan (a stability
 precondition, an ordering of angles) with room to spare, so a gait there tolerates the robot's errors; a uniform
 point is most often near a face (in 7 dimensions most of the volume is), where it meets some of them only just.
-Measured on 500 uniform points of the biped's space: 15 % walk among the fifth nearest the centroid, 3–8 % in the
-other fifths. ``tpe-centred`` therefore asks first the space's centroid (the mean of uniform feasible points), then
+On the biped, uniform points nearest the centroid walk several times as often as the rest (the gait benchmarks give
+the figures). ``tpe-centred`` therefore asks first the space's centroid (the mean of uniform feasible points), then
 ``CENTRED_STARTUP - 1`` uniform points of the space shrunk about it by ``CENTRED_SHRINK`` (``c + s (u - c)``: a
 homothety about an interior point keeps a convex space inside itself, so every one is feasible), and only then lets
 TPE search the whole space, told of every trial. Its generators are the attempt's: the centre's draws come from
@@ -66,7 +66,7 @@ if TYPE_CHECKING:  # the command line reads the names here: the solvers load onl
 MAX_REDRAWS = 10_000
 CENTROID_SAMPLES = 2000  # the centroid's standard error is about 1 % of each parameter's width
 CENTRED_STARTUP = 10  # optuna's TPE starts from 10 independent trials by default; these are they
-CENTRED_SHRINK = 0.3  # chosen on development seeds 200-229 against 0.5 (docs/biped.md, "Comparing optimisers")
+CENTRED_SHRINK = 0.3  # chosen against 0.5 on seeds no benchmark uses
 Evaluate = Callable[[np.ndarray], TrialOutcome]
 OnTrial = Callable[[Trial], None] | None
 
@@ -348,11 +348,9 @@ OPTIMIZERS: Mapping[str, Optimizer] = MappingProxyType(
         "tpe-centred": _tpe_centred,
     }
 )
-# The default learner of `gait learn|experiment`: the best measured on the default configuration among the learners
-# that need nothing optional (docs/BENCHMARKS.md, "the learners compared" and "a robot nobody tuned on"). Mean
-# trials, failures at the budget of 150, on held-out seeds 1000-1014, nominal / masses x1.2 and friction x0.7:
-# tpe-centred 4.7 / 5.2, tpe 11.3 / 11.5, cma-es 16.3 / 15.1, random 16.5 / 17.5, hill-climb 33.7 / 21.0. The hill
-# climber stays by name.
+# The default learner of `gait learn|experiment`: of the learners that need nothing optional, the one that needs the
+# fewest trials on the nominal and the perturbed robot (the gait-compare and gait-robust benchmarks give the figures).
+# The paper's hill climber stays by name.
 DEFAULT_OPTIMIZER = "tpe-centred"
 # the packages each learner needs beyond planlearn's own (checked before any trial)
 NEEDS: Mapping[str, tuple[str, ...]] = MappingProxyType(

@@ -1,40 +1,89 @@
-"""The experiment file (``gait experiment --json F``): every finished attempt, kept across reruns.
+"""What the gait result files share: their formats' checks, and the settings a resumed run compares.
 
-A rerun resumes the attempts the file already has and adds new ones; a rerun with fewer attempts, other seeds or
-more keeps every finished attempt in the file (the command reports the ones it was asked for). An attempt's
-result depends on every field of the configuration and on the domain file's *contents*, so the file records both
-(``config`` and ``domain_sha256``) and a rerun whose settings differ is refused, naming each differing setting. The
-same domain under another spelling of its path is the same domain.
+Each file has one owner, the module of its result class: the attempt
+(:class:`~planlearn.gait.learning.attempt.Attempt`, ``gait learn --json``), the experiment
+(:class:`~planlearn.gait.learning.experiment.Experiment`, ``gait experiment --json``), the comparison
+(:class:`~planlearn.gait.learning.comparison.Comparison`, ``gait compare --json``) and the robot run
+(:class:`~planlearn.hardware.run_state.RobotRunRecord`). Files written before formats were named have no
+``"format"`` key; they are read as version 1.
+
+An attempt's result depends on every field of its configuration and on the domain file's *contents*, so each
+resumable file records both (``config`` and ``domain_sha256``); a rerun whose settings differ is refused, naming
+each differing setting. The same domain under another spelling of its path is the same domain.
 """
 
 from __future__ import annotations
 
 import hashlib
-import statistics
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from planlearn.errors import InputError, SourceLocation
-from planlearn.io import atomic_write_json, read_json
-from planlearn.records import differences, listed
+from planlearn.formats import FormatError, JsonObject
+from planlearn.io import json_validator, schema_error
+from planlearn.records import differences
+
+NUMBER: JsonObject = {"type": "number", "description": "a number"}
+INTEGER: JsonObject = {"type": "integer", "description": "an integer"}
+COUNT: JsonObject = {"type": "integer", "minimum": 0, "description": "a non-negative integer"}
+BOOLEAN: JsonObject = {"type": "boolean", "description": "true or false"}
+TEXT: JsonObject = {"type": "string", "description": "a string"}
+NUMBERS: JsonObject = {"type": "array", "items": NUMBER, "description": "an array of numbers"}
+
+
+def versioned(obj: Any, fmt: str) -> Mapping[str, Any]:
+    """``obj`` as a JSON object of format ``fmt``: its ``"format"`` is ``fmt``, or absent (a version-1 file written
+    before formats were named; ``fmt`` is then a ``…/1``).
+
+    Raises:
+        FormatError: ``obj`` is not an object, or names another format.
+    """
+    if not isinstance(obj, Mapping):
+        raise FormatError(f"expected a JSON object, got {type(obj).__name__}")
+    found = obj.get("format", fmt if fmt.endswith("/1") else None)
+    if found != fmt:
+        raise FormatError(f'expected "format": {fmt!r}, got {found!r}')
+    return obj
+
+
+def checked(obj: Mapping[str, Any], schema: Mapping[str, Any]) -> Mapping[str, Any]:
+    """``obj`` if it matches the JSON Schema ``schema``.
+
+    Raises:
+        FormatError: the first mismatch, with its place in the object (``attempts[2].trials: expected …``).
+    """
+    error = schema_error(json_validator(schema), obj, "")
+    if error is not None:
+        raise FormatError(error.message)
+    return obj
 
 
 def domain_sha256(path: str | Path) -> str:
-    """The digest of a domain file's bytes (the planner reads nothing else of it)."""
+    """The digest of a domain file's bytes (the planner reads nothing else of it).
+
+    Raises:
+        InputError: the file cannot be read.
+    """
     try:
         return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
     except OSError as exc:
         raise InputError(SourceLocation(str(path)), f"cannot read the domain file: {exc.strerror or exc}") from None
 
 
-def setting_differences(
-    saved: Mapping[str, Any], config: Mapping[str, Any], defaults: Mapping[str, Any] | None = None
-) -> list[str]:
-    """What differs between a file's recorded settings and ``config`` (a ``GaitConfig.to_json()``: "hill.max_trials:
-    150 in the file, 300 now"); the domain by its contents (by its path, resolved, for files written before contents
-    were recorded). A setting the file does not record is no difference where ``config`` has it at ``defaults``
-    (``GaitConfig.defaults_json()``: the file was written before the setting existed)."""
+def setting_differences(saved: Mapping[str, Any], config: JsonObject, defaults: JsonObject | None = None) -> list[str]:
+    """What differs between a file's recorded settings and this run's.
+
+    Args:
+        saved: the file's JSON object (its ``config`` and ``domain_sha256``).
+        config: this run's settings (a ``GaitConfig.to_json()``).
+        defaults: the settings a file that does not record one had (``GaitConfig.defaults_json()``): such a setting
+            is no difference where ``config`` has it at its default. None: every unrecorded setting differs.
+
+    Returns:
+        Each difference as ``"hill.max_trials: 150 in the file, 300 now"``; the domain by its contents (by its
+        path, resolved, for a file that records no contents).
+    """
     recorded = saved.get("config")
     if not isinstance(recorded, Mapping):
         return ["config: the file records none"]
@@ -47,63 +96,3 @@ def setting_differences(
     elif old_domain is None or Path(str(old_domain)).resolve() != Path(domain).resolve():
         diffs.append(f"domain_path: {old_domain!r} in the file, {domain!r} now")
     return diffs
-
-
-def load_attempts(
-    path: Path, config: Mapping[str, Any], defaults: Mapping[str, Any] | None = None
-) -> dict[int, dict[str, Any]]:
-    """The finished attempts of an experiment file by seed ({} if there is none); a file of other settings, or
-    not an experiment file, is refused (``defaults``: as in :func:`setting_differences`)."""
-    if not path.exists():
-        return {}
-    saved = read_json(path, allow_nan=True)  # best_distance_m is -Infinity when an attempt ran no trials
-    where = SourceLocation(str(path))
-    if not isinstance(saved, dict) or not isinstance(saved.get("attempts"), list):
-        raise InputError(where, "is not a gait experiment file (expected an object with 'config' and 'attempts')")
-    diffs = setting_differences(saved, config, defaults)
-    if diffs:
-        raise InputError(where, f"holds attempts of other settings ({listed(diffs)}); use another --json or delete it")
-    done: dict[int, dict[str, Any]] = {}
-    for i, rec in enumerate(saved["attempts"]):
-        if not isinstance(rec, dict) or not isinstance(rec.get("seed"), int) or isinstance(rec.get("seed"), bool):
-            raise InputError(where, f"attempts[{i}]: expected an attempt record with an integer 'seed'")
-        done[rec["seed"]] = rec
-    return done
-
-
-def save_attempts(path: Path, config: Mapping[str, Any], done: Mapping[int, dict[str, Any]]) -> None:
-    """Rewrite the file (atomically) with every finished attempt, in seed order, and their summary."""
-    records = [done[s] for s in sorted(done)]
-    atomic_write_json(
-        path,
-        {
-            "config": dict(config),
-            "domain_sha256": domain_sha256(str(config["domain_path"])),
-            "seed": min(done, default=0),  # the first seed in the file (an earlier format's key, kept)
-            "attempts": records,
-            "summary": summarise(records),
-        },
-    )
-
-
-def summarise(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
-    """The paper's row: trials statistics are over the successful attempts, as the paper reports them."""
-    records = list(records)
-    trials = [r["trials"] for r in records if r["success"]]
-    return {
-        "attempts": len(records),
-        "successes": len(trials),
-        "min": min(trials) if trials else None,
-        "max": max(trials) if trials else None,
-        "mean": statistics.fmean(trials) if trials else None,
-        "median": statistics.median(trials) if trials else None,
-    }
-
-
-def best_attempt(attempts: Iterable[Mapping[str, Any]]) -> Mapping[str, Any]:
-    """The best of a run's attempts, the one ``--init-from`` starts from: a success in the fewest trials, else the
-    longest walk. ValueError for no attempts."""
-    rows = list(attempts)
-    if not rows:
-        raise ValueError("no attempts")
-    return min(rows, key=lambda a: (not a["success"], a["trials"] if a["success"] else -a["best_distance_m"]))

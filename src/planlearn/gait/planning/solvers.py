@@ -196,8 +196,8 @@ class BoundsPropagator:
 def _lp_model(bounds: Sequence[tuple[float, float]], ub: Sequence[tuple[np.ndarray, float]],
               eq: Sequence[tuple[np.ndarray, float]]) -> _Highs:  # fmt: skip
     """One HiGHS model of a component's rows, re-solved for each variable's minimum and maximum: only the objective
-    changes, so each solve starts from the last basis (13× faster than a fresh ``linprog`` per bound, measured on
-    the biped's 1554 bounds; the same bounds within 2.3e-16)."""
+    changes, so each solve starts from the last basis (many times faster than a fresh ``linprog`` per bound, and the
+    same bounds to within rounding)."""
     lp = _Highs()
     lp.setOptionValue("output_flag", False)
     lp.addVars(len(bounds), np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]))

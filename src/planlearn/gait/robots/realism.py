@@ -1,4 +1,4 @@
-"""Servo and sensor realism for the simulated biped (issue 11 §2): off by default, seeded, per trial.
+"""Servo and sensor realism for the simulated biped: off by default, seeded, per trial.
 
 AX-12 position servos: goals rounded to the goal-position register's unit, a present-position read-back with
 noise and the same unit, the compliance margin (a deadband: no torque while the measured error is within it)

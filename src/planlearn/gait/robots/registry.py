@@ -6,7 +6,6 @@
 
 from __future__ import annotations
 
-from functools import cache
 from pathlib import Path
 
 from planlearn.errors import InputError
@@ -22,7 +21,11 @@ DEFAULT_ROBOT = "cycloid"
 
 
 def robot_path(robot: str) -> Path:
-    """The description file of a registered name, or ``robot`` itself as a path."""
+    """The description file of a registered name, or ``robot`` itself as a path.
+
+    Raises:
+        InputError: ``robot`` is neither a registered name nor looks like a path.
+    """
     if robot in ROBOTS:
         return ROBOTS[robot]
     if not robot.endswith(".toml") and "/" not in robot and "\\" not in robot:
@@ -30,11 +33,16 @@ def robot_path(robot: str) -> Path:
     return Path(robot)
 
 
-@cache
-def _spec(path: Path) -> RobotSpec:
-    return load_robot_spec(path)
-
-
 def robot_spec(robot: str = DEFAULT_ROBOT) -> RobotSpec:
-    """The description of a registered robot or of a description file (read once per process and path)."""
-    return _spec(robot_path(robot).resolve())
+    """The description of a registered robot or of a description file, read and checked now (under a millisecond).
+
+    Args:
+        robot: a name of :data:`ROBOTS` or the path of a description file.
+
+    Returns:
+        The description.
+
+    Raises:
+        InputError: an unknown name, or a description file that cannot be read or has a mistake.
+    """
+    return load_robot_spec(robot_path(robot).resolve())

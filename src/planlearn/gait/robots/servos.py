@@ -3,7 +3,7 @@
 Each control tick a servo's setpoint moves toward its goal by at most ``step = speed * period``:
 ``setpoint += clip(goal - setpoint, -step, step)``. :func:`ramp_tick` is that rule, in place and cheap (it
 runs between physics steps); :func:`ramp_ticks` bounds how soon a ramp can finish, so a controller waiting
-for one need not test for it every tick (issue 11 §4).
+for one need not test for it every tick.
 """
 
 from __future__ import annotations

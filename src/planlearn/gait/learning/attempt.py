@@ -1,0 +1,315 @@
+"""One learning attempt (§6): the solved problem, a robot perturbed by the attempt's seed, its learner, and the
+attempt's record (:class:`Attempt`, the ``gait learn --json`` file, format ``planlearn.gait.attempt/1``).
+
+An attempt = plan → constraint bounds → learning on the simulated robot (the cycloid biped by default,
+``GaitConfig.robot`` names another of ``gait.robots``; the default learner, or ``GaitConfig.optimizer``'s). Planning
+and solving take seconds, so the caller solves the configuration's :class:`GaitProblem` once (:func:`problem`) and
+passes it to every attempt; each attempt builds its own robot (milliseconds).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from planlearn.formats import FormatError, JsonObject, SavedJson
+from planlearn.gait.language.domain import Domain
+from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.controller import ControllerConfig, PlanController
+from planlearn.gait.learning.hillclimb import Trial, TrialOutcome
+from planlearn.gait.learning.optimizers import SearchSettings, run_optimizer
+from planlearn.gait.learning.results import BOOLEAN, COUNT, INTEGER, NUMBER, NUMBERS, TEXT, checked, versioned
+from planlearn.gait.planning.constraints import PlanConstraints, solve_plan
+from planlearn.gait.planning.domains import load_domain
+from planlearn.gait.planning.parameter_space import ParameterSpace
+from planlearn.gait.planning.planner import LoopPlan, find_loop_plan
+from planlearn.gait.robots.binding import check_domain, check_model, check_ranges
+from planlearn.gait.robots.registry import robot_spec
+from planlearn.gait.robots.robot import Robot, RobotConfig
+from planlearn.sim import load_model
+
+
+# ---- the problem ----------------------------------------------------------------------------------------------
+def planning_key(config: GaitConfig) -> tuple[str, int, float, bool, bool, str]:
+    """The settings a configuration's problem depends on (the domain by its resolved path)."""
+    domain = str(Path(config.domain_path).resolve())
+    return (domain, config.max_depth, config.margin, config.tie_prefix, config.symmetric, config.robot)
+
+
+@dataclass(frozen=True, eq=False)
+class GaitProblem:
+    """What learning needs before the first trial: the domain, its looping plan and the plan's constraints
+    (bounds and the learner's parameter space); ``key`` is the :func:`planning_key` it was solved for. It pickles,
+    so a parallel experiment sends it to each worker."""
+
+    domain: Domain
+    plan: LoopPlan
+    constraints: PlanConstraints
+    key: tuple[str, int, float, bool, bool, str]
+
+    def space(self, config: GaitConfig) -> ParameterSpace:
+        """The space an attempt of ``config`` searches: the constrained one, or the ablation's joint-limit box.
+
+        Raises:
+            ValueError: the problem was solved for other planning settings than ``config``'s.
+        """
+        if planning_key(config) != self.key:
+            raise ValueError("this problem was solved for other planning settings (domain, depth, margin, ties or "
+                             "robot) than the configuration's")  # fmt: skip
+        space = self.constraints.space
+        return space if config.constrained else space.box_space()
+
+
+def problem(config: GaitConfig, plan_time_limit_s: float | None = None) -> GaitProblem:
+    """Plan and solve a configuration's problem (0.4 s for the biped, a few seconds for the quadruped).
+
+    The robot is checked against the domain before planning (every quantity bound) and against the solved bounds
+    after (every commanded joint inside its range).
+
+    Args:
+        config: the configuration (its planning settings are used).
+        plan_time_limit_s: give up the loop search after this many seconds; None: no limit.
+
+    Returns:
+        The problem, to pass to every attempt of the configuration.
+
+    Raises:
+        InputError: the robot, the domain or the plan is wrong (the message names the file and the problem).
+    """
+    spec = robot_spec(config.robot)
+    model = load_model(spec.scene)
+    check_model(spec, model, spec.scene)
+    domain = load_domain(config.domain_path)
+    check_domain(spec, domain)
+    plan = find_loop_plan(domain, max_depth=config.max_depth, time_limit_s=plan_time_limit_s)
+    constraints = solve_plan(domain, plan, margin=config.margin, tie_prefix=config.tie_prefix,
+                             symmetric=config.symmetric)  # fmt: skip
+    check_ranges(spec, model, constraints, domain)
+    return GaitProblem(domain, plan, constraints, planning_key(config))
+
+
+# ---- one attempt ----------------------------------------------------------------------------------------------
+def attempt_perturbation(seed: int, config: GaitConfig) -> tuple[float, float]:
+    """The attempt's (mass, friction) scales: fixed scales times a seeded random factor."""
+    rng = np.random.default_rng([seed, 1])
+    m, f = (1.0 + config.perturb_sd * rng.standard_normal(2)) if config.perturb_sd > 0 else (1.0, 1.0)
+    return config.mass_scale * max(0.5, float(m)), config.friction_scale * max(0.2, float(f))
+
+
+def controller_config(config: GaitConfig) -> ControllerConfig:
+    """The trial as the configuration and its robot set it: target, time limit, the robot's joint speed."""
+    speed = robot_spec(config.robot).default_speed_rad_s
+    return ControllerConfig(target_m=config.target_m, time_limit_s=config.time_limit_s, default_speed=speed)
+
+
+def build_runner(config: GaitConfig, seed: int, gait_problem: GaitProblem) -> tuple[ParameterSpace, PlanController]:
+    """The attempt's search space and a plan controller on a robot of its own, perturbed and seeded by ``seed``."""
+    space = gait_problem.space(config)
+    mass, friction = attempt_perturbation(seed, config)
+    robot = Robot(RobotConfig(robot=robot_spec(config.robot), mass_scale=mass, friction_scale=friction,
+                              realism=config.realism))  # fmt: skip
+    robot.reseed(seed)  # the realism's trial k of this attempt draws from (seed, k)
+    return space, PlanController(robot, gait_problem.plan, gait_problem.constraints, controller_config(config))
+
+
+def start_point(space: ParameterSpace, params: Mapping[str, float]) -> np.ndarray:
+    """The free parameters of ``params`` (a run's ``best_params``) as a point of ``space``.
+
+    Raises:
+        ValueError: a free parameter is missing, or the point is outside the space's constraints.
+    """
+    missing = [n for n in space.free if n not in params]
+    if missing:
+        raise ValueError(f"the start lacks {len(missing)} free parameter(s) of this space: {', '.join(missing[:3])}"
+                         + (" …" if len(missing) > 3 else ""))  # fmt: skip
+    x = space.from_assignment(params)
+    if not space.is_feasible(x):
+        raise ValueError("the start is outside this space's constraints (learned with another domain or settings?)")
+    return x
+
+
+def search_settings(config: GaitConfig, space: ParameterSpace) -> SearchSettings:
+    """What the learner of an attempt is given: the budget, the hill climber's settings and the start point (the
+    configuration's ``start`` as a point of ``space``; a ValueError when it is not one)."""
+    start = None if config.start is None else tuple(map(float, start_point(space, dict(config.start))))
+    return SearchSettings(config.hill.max_trials, config.hill, start)
+
+
+def run_attempt(
+    seed: int,
+    config: GaitConfig,
+    on_trial: Callable[[Trial], None] | None = None,
+    *,
+    gait_problem: GaitProblem | None = None,
+) -> Attempt:
+    """One learning attempt in the simulator: the same seed and configuration give the same attempt.
+
+    Args:
+        seed: the attempt's seed (its robot's perturbation, its realism's draws, its learner's choices).
+        config: the configuration.
+        on_trial: called after each trial.
+        gait_problem: the configuration's solved problem (:func:`problem`); None: solved here.
+
+    Returns:
+        The attempt.
+    """
+    t0 = time.perf_counter()
+    space, runner = build_runner(config, seed, gait_problem or problem(config))
+
+    def evaluate(x: np.ndarray) -> TrialOutcome:
+        return runner.run(space.to_assignment(x))
+
+    result = run_optimizer(config.optimizer, space, evaluate, seed, search_settings(config, space), on_trial)
+    mass, friction = attempt_perturbation(seed, config)
+    return Attempt(
+        seed=seed,
+        success=result.success,
+        trials=result.trials,
+        best_distance_m=result.best_distance_m,
+        best_params=space.to_assignment(np.asarray(result.best_params)),
+        distances_m=tuple(t.outcome.distance_m for t in result.history),
+        mass_scale=mass,
+        friction_scale=friction,
+        wall_time_s=time.perf_counter() - t0,
+        restarts=result.restarts,
+        learner=config.optimizer,
+    )
+
+
+# ---- the record -----------------------------------------------------------------------------------------------
+ATTEMPT_FIELDS: dict[str, JsonObject] = {
+    "seed": INTEGER, "success": BOOLEAN, "trials": COUNT, "best_distance_m": NUMBER,
+    "best_params": {"type": "object", "additionalProperties": NUMBER,
+                    "description": "an object of parameter names and numbers"},
+    "distances_m": NUMBERS, "mass_scale": NUMBER, "friction_scale": NUMBER, "wall_time_s": NUMBER,
+    "restarts": COUNT, "learner": TEXT,
+}  # fmt: skip
+_OPTIONAL = ("restarts", "learner")
+
+
+def record_schema(what: str, **more: JsonObject) -> JsonObject:
+    """The JSON Schema of an attempt's record with the required fields ``more`` (a cell's, say) besides its own."""
+    fields = {**ATTEMPT_FIELDS, **more}
+    required = [k for k in fields if k not in _OPTIONAL]
+    return {"type": "object", "required": required, "properties": fields, "description": f"{what} (an object)"}
+
+
+ATTEMPT_SCHEMA = record_schema("an attempt's record")
+
+
+@dataclass(frozen=True)
+class AttemptTrial:
+    """One trial of an attempt, as its record keeps it: its number (from 1), the distance walked, the best
+    distance so far, and whether it reached the target (only an attempt's last trial can)."""
+
+    index: int
+    distance_m: float
+    best_distance_m: float
+    success: bool
+
+
+@dataclass(frozen=True)
+class Attempt(SavedJson):
+    """One learning attempt: its seed, outcome, trials and best parameters, the robot's perturbation, its learner.
+
+    ``learner`` is None only for a ``gait learn --json`` record written before records named their learner.
+
+    Examples:
+        >>> attempt = Attempt.load("attempt.json")  # doctest: +SKIP
+        >>> print(attempt.table())  # doctest: +SKIP
+        seed 0: reached the target after 1 trials; best distance 0.302 m
+    """
+
+    FORMAT: ClassVar[str] = "planlearn.gait.attempt/1"
+    KIND: ClassVar[str] = "a gait attempt"
+
+    seed: int
+    success: bool
+    trials: int  # how many trials ran
+    best_distance_m: float  # -inf when no trial ran
+    best_params: Mapping[str, float]  # every parameter of the plan, by name, of the best trial
+    distances_m: tuple[float, ...]  # each trial's distance, in order (the learning curve)
+    mass_scale: float
+    friction_scale: float
+    wall_time_s: float
+    restarts: int = 0
+    learner: str | None = None  # the learner's name in gait.optimizers.OPTIMIZERS
+
+    @property
+    def history(self) -> tuple[AttemptTrial, ...]:
+        """Each trial, in order."""
+        best, out = -float("inf"), []
+        for i, d in enumerate(self.distances_m, 1):
+            best = max(best, d)
+            out.append(AttemptTrial(i, d, best, self.success and i == len(self.distances_m)))
+        return tuple(out)
+
+    def table(self) -> str:
+        """The attempt as ``gait learn`` prints it: the outcome, then each learned parameter."""
+        verdict = "reached the target" if self.success else "did not reach the target"
+        lines = [f"seed {self.seed}: {verdict} after {self.trials} trials; best distance {self.best_distance_m:.3f} m"]
+        lines += [f"  {name:60s} {value: .4f}" for name, value in self.best_params.items()]
+        return "\n".join(lines)
+
+    def to_record(self) -> JsonObject:
+        """The attempt as a record inside another file (an experiment's, a robot run's): no format key."""
+        record: JsonObject = {
+            "seed": self.seed, "success": self.success, "trials": self.trials,
+            "best_distance_m": self.best_distance_m, "best_params": dict(self.best_params),
+            "distances_m": list(self.distances_m), "mass_scale": self.mass_scale,
+            "friction_scale": self.friction_scale, "wall_time_s": self.wall_time_s, "restarts": self.restarts,
+        }  # fmt: skip
+        if self.learner is not None:
+            record["learner"] = self.learner
+        return record
+
+    def to_json(self) -> JsonObject:
+        """The ``gait learn --json`` file: the record with its format."""
+        return {"format": self.FORMAT, **self.to_record()}
+
+    @classmethod
+    def from_json(cls, obj: Any) -> Attempt:
+        """The attempt of a ``gait learn --json`` file (with or without its format key)."""
+        return cls.from_record(versioned(obj, cls.FORMAT))
+
+    @classmethod
+    def from_record(cls, obj: Any, learner: str | None = None) -> Attempt:
+        """The attempt a record holds (an experiment's attempt, a robot run's file: other keys are ignored).
+
+        Args:
+            obj: the record.
+            learner: the learner when the record does not name one (an experiment's configuration's).
+
+        Raises:
+            FormatError: the record lacks a field or has one of the wrong type (the message says which).
+        """
+        r = checked(obj, ATTEMPT_SCHEMA)
+        try:
+            return cls(
+                seed=int(r["seed"]), success=r["success"], trials=int(r["trials"]),
+                best_distance_m=float(r["best_distance_m"]),
+                best_params={str(k): float(v) for k, v in r["best_params"].items()},
+                distances_m=tuple(float(d) for d in r["distances_m"]), mass_scale=float(r["mass_scale"]),
+                friction_scale=float(r["friction_scale"]), wall_time_s=float(r["wall_time_s"]),
+                restarts=int(r.get("restarts", 0)), learner=r.get("learner", learner),
+            )  # fmt: skip
+        except OverflowError:
+            raise FormatError("a number too large for a float") from None
+
+
+def best_attempt(attempts: Iterable[Attempt]) -> Attempt:
+    """The best of a run's attempts, the one ``--init-from`` starts from: a success in the fewest trials, else the
+    longest walk.
+
+    Raises:
+        ValueError: there are no attempts.
+    """
+    rows = list(attempts)
+    if not rows:
+        raise ValueError("no attempts")
+    return min(rows, key=lambda a: (not a.success, a.trials if a.success else -a.best_distance_m))

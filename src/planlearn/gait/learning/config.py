@@ -1,0 +1,147 @@
+"""What one learning attempt depends on, besides its seed: :class:`GaitConfig`, and its JSON form.
+
+Every gait result file records the configuration its attempts were made with (``"config"``), and a resumed run
+compares it with its own (:func:`planlearn.gait.learning.results.setting_differences`). ``to_json`` leaves out the
+settings that are at the values files written before they existed had (the robot, the realism, the learner, the
+start), so those files still resume.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from planlearn.formats import JsonObject
+from planlearn.gait.language.domain import DEFAULT_DOMAIN
+from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.results import BOOLEAN, COUNT, NUMBER, TEXT, checked
+from planlearn.gait.robots.realism import RealismConfig
+from planlearn.gait.robots.registry import DEFAULT_ROBOT, robot_spec
+
+CONFIG_SCHEMA: JsonObject = {
+    "type": "object",
+    "properties": {
+        **dict.fromkeys(("domain_path", "optimizer", "robot"), TEXT),
+        **dict.fromkeys(("constrained", "tie_prefix", "symmetric"), BOOLEAN),
+        **dict.fromkeys(("margin", "target_m", "time_limit_s", "mass_scale", "friction_scale", "perturb_sd"), NUMBER),
+        "max_depth": COUNT,
+        "hill": {
+            "type": "object",
+            "properties": {
+                "max_trials": COUNT,
+                "noise_frac": NUMBER,
+                "max_redraws": COUNT,
+                "restart_after": {"type": ["integer", "null"], "description": "an integer or null"},
+            },
+            "description": "the hill climber's settings (an object)",
+        },
+        "realism": {"type": "object", "description": "the realism's settings (an object)"},
+        "start": {"type": "object", "additionalProperties": NUMBER, "description": "parameter names and numbers"},
+    },
+    "description": "the configuration (an object)",
+}
+"""What a result file's ``"config"`` may hold (other keys are ignored)."""
+
+
+@dataclass(frozen=True)
+class GaitConfig:
+    """Everything one learning attempt depends on, besides its seed.
+
+    The planning settings (``domain_path``, ``max_depth``, ``margin``, ``tie_prefix``, ``symmetric``, ``robot``)
+    decide the attempt's :class:`~planlearn.gait.learning.attempt.GaitProblem`; the rest decide its trials and its
+    learner.
+
+    Examples:
+        >>> GaitConfig.for_robot("quadruped").target_m
+        0.3
+    """
+
+    domain_path: str = str(DEFAULT_DOMAIN)
+    max_depth: int = 24
+    margin: float = 1e-3
+    constrained: bool = True  # False: the ablation, parameters drawn from the joint-limit box only
+    tie_prefix: bool = True  # the run-up into the loop uses the loop's parameters
+    symmetric: bool = True  # mirror-image actions (a left and a right step) share parameters
+    target_m: float = 0.5
+    time_limit_s: float = 60.0
+    mass_scale: float = 1.0
+    friction_scale: float = 1.0
+    perturb_sd: float = 0.0  # per-attempt random perturbation of mass and friction (relative sd)
+    hill: HillClimbConfig = field(default_factory=HillClimbConfig)
+    realism: RealismConfig = field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt (off)
+    optimizer: str = DEFAULT_OPTIMIZER  # the learner, by its name in gait.optimizers.OPTIMIZERS (max_trials: hill's)
+    # The first trial's parameters by name (the free ones of the space; e.g. the best of a run on another robot:
+    # ``gait learn --init-from run.json``); None: the learner's own first point.
+    start: tuple[tuple[str, float], ...] | None = None
+    robot: str = DEFAULT_ROBOT  # a name of gait.robots.ROBOTS or a robot description file
+
+    @classmethod
+    def for_robot(cls, robot: str, **settings: Any) -> GaitConfig:
+        """A configuration on ``robot`` whose domain, target and time limit default to the robot's own.
+
+        Args:
+            robot: a name of :data:`~planlearn.gait.robots.registry.ROBOTS` or a robot description file.
+            **settings: any other fields of the configuration.
+
+        Returns:
+            The configuration.
+
+        Raises:
+            InputError: ``robot`` is neither a registered robot nor a readable description.
+        """
+        spec = robot_spec(robot)
+        settings.setdefault("domain_path", spec.domain)
+        settings.setdefault("target_m", spec.target_m)
+        settings.setdefault("time_limit_s", spec.time_limit_s)
+        return cls(robot=robot, **settings)
+
+    @classmethod
+    def from_json(cls, obj: Any) -> GaitConfig:
+        """The configuration :meth:`to_json` wrote (other keys ignored), so a file's trials are replayed as run.
+
+        Args:
+            obj: the ``"config"`` object of a result file.
+
+        Returns:
+            The configuration; a learner not recorded is the hill climber's (``to_json`` leaves it out).
+
+        Raises:
+            FormatError: ``obj`` is not an object, or a setting has the wrong type (the message names it).
+            TypeError: a setting the hill climber or the realism does not have.
+            ValueError: a setting has a value its field refuses.
+        """
+        known = {f.name for f in dataclasses.fields(cls)}
+        values = {k: v for k, v in checked(obj, CONFIG_SCHEMA).items() if k in known}
+        values.setdefault("optimizer", "hill-climb")
+        if isinstance(values.get("hill"), Mapping):
+            values["hill"] = HillClimbConfig(**values["hill"])
+        if "realism" in values:
+            values["realism"] = RealismConfig.from_json(values["realism"])
+        if isinstance(values.get("start"), Mapping):
+            values["start"] = tuple((str(k), float(v)) for k, v in values["start"].items())
+        return cls(**values)
+
+    @classmethod
+    def defaults_json(cls) -> JsonObject:
+        """What a file that does not record a setting had: the default, but for the learner — a file without one
+        is the hill climber's (``to_json`` leaves it out)."""
+        return dataclasses.asdict(cls(optimizer="hill-climb"))
+
+    def to_json(self) -> JsonObject:
+        """The configuration as a result file records it: every field, but the robot, the realism, the learner
+        and the start only when they are not the cycloid, off, the hill climber and none."""
+        d = dataclasses.asdict(self)
+        if self.robot == DEFAULT_ROBOT:
+            del d["robot"]
+        if not self.realism.enabled:
+            del d["realism"]
+        if self.optimizer == "hill-climb":
+            del d["optimizer"]
+        if self.start is None:
+            del d["start"]
+        else:
+            d["start"] = dict(self.start)
+        return d
