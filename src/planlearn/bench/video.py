@@ -10,7 +10,8 @@ from pathlib import Path
 
 import mujoco
 
-from planlearn.gait.learning.experiment import GaitConfig, problem
+from planlearn.gait.learning.attempt import problem
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.robots.robot import Biped
 from planlearn.sim.render import FollowCamera, Renderer, gl_backend, gl_renderer_name
 from planlearn.terrain.control.controllers import AlwaysForward
@@ -55,12 +56,12 @@ def bench_video(frames: int = 60, trial_s: float = 4.0, actions: int = 4) -> str
         for variant, cfg in variants.items():
             rows.append(f"| {scene} | {variant} | {_render_rate(model, data, camera, cfg, frames):.1f} |")
     gait = GaitConfig(time_limit_s=trial_s)
-    problem(gait)  # the plan and its bounds are cached per process: time the filming, not the planner
+    solved = problem(gait)  # planned before the clock starts: time the filming, not the planner
     video = replace(config, hold_end_s=0.0)
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        info = record_gait_trial(Path(tmp) / "trial.mp4", config=gait, video=video).video
+        info = record_gait_trial(Path(tmp) / "trial.mp4", config=gait, video=video, gait_problem=solved).video
         runs.append((f"gait trial, reference gait, {trial_s:g} s simulated", info, time.perf_counter() - t0))
         t0 = time.perf_counter()
         run = record_terrain_run(AlwaysForward(), field, Path(tmp) / "run.mp4", max_actions=actions, video=video)

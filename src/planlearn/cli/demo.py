@@ -21,7 +21,10 @@ TERRAIN_DIR = Path("runs") / "terrain-demo"
 
 
 def gait_demo(attempts: int, workers: int = 2) -> None:
-    from planlearn.gait.learning.experiment import PAPER_ROW, GaitConfig, format_table, problem, run_experiment
+    """The looping plan, its bounds, and a few attempts of the paper's experiment with their table."""
+    from planlearn.gait.learning.attempt import problem
+    from planlearn.gait.learning.config import GaitConfig
+    from planlearn.gait.learning.experiment import run_experiment
 
     config = GaitConfig()
     gait = problem(config)
@@ -33,14 +36,14 @@ def gait_demo(attempts: int, workers: int = 2) -> None:
         print(f"  {name:55s} [{lo:7.3f}, {hi:7.3f}]")
     print(f"\n== Gait: {attempts} learning attempts on the simulated biped ({workers} processes) ==")
     (GAIT_DIR / "gait.json").unlink(missing_ok=True)  # a demo runs afresh; experiments resume
-    out = run_experiment(attempts, seed=0, config=config, workers=workers, json_path=GAIT_DIR / "gait.json")
-    name = f"planlearn ({config.optimizer}, plan-constrained)"
-    print(format_table({name: out["summary"], "paper (Cycloid II, §6)": PAPER_ROW}))
+    out = run_experiment(attempts, seed=0, config=config, workers=workers, json_path=GAIT_DIR / "gait.json",
+                         gait_problem=gait)  # fmt: skip
+    print(out.table())
     print("\nper attempt:")
-    for r in out["attempts"]:
+    for a in out.attempts:
         print(
-            f"  seed {r['seed']:3d}  {'success' if r['success'] else 'failure':7s}  trials {r['trials']:4d}"
-            f"  best distance {r['best_distance_m']:.3f} m"
+            f"  seed {a.seed:3d}  {'success' if a.success else 'failure':7s}  trials {a.trials:4d}"
+            f"  best distance {a.best_distance_m:.3f} m"
         )
     print(f"\nresults in {GAIT_DIR / 'gait.json'}")
 

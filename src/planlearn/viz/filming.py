@@ -15,8 +15,9 @@ from pathlib import Path
 import mujoco
 
 from planlearn.gait.learning.analysis import reference_point
+from planlearn.gait.learning.attempt import GaitProblem, attempt_perturbation, controller_config, problem
+from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.controller import PlanController
-from planlearn.gait.learning.experiment import GaitConfig, attempt_perturbation, controller_config, problem
 from planlearn.gait.learning.hillclimb import TrialOutcome
 from planlearn.gait.robots.registry import robot_spec
 from planlearn.gait.robots.robot import Robot, RobotConfig
@@ -55,10 +56,10 @@ class GaitVideo:
     video: VideoInfo
 
 
-def reference_assignment(config: GaitConfig | None = None) -> dict[str, float]:
-    """The hand-tuned reference gait as a full assignment of the plan's parameters."""
-    constraints = problem(config or GaitConfig()).constraints
-    space = constraints.space
+def reference_assignment(config: GaitConfig | None = None, gait_problem: GaitProblem | None = None) -> dict[str, float]:
+    """The hand-tuned reference gait as a full assignment of the plan's parameters (``gait_problem``: the
+    configuration's solved problem; None: solved here)."""
+    space = (gait_problem or problem(config or GaitConfig())).constraints.space
     return space.to_assignment(reference_point(space.free))
 
 
@@ -70,18 +71,30 @@ def record_gait_trial(
     config: GaitConfig | None = None,
     video: VideoConfig = DEFAULT_VIDEO,
     camera: FollowCamera = BIPED_CAMERA,
+    gait_problem: GaitProblem | None = None,
 ) -> GaitVideo:
     """Film one trial of the plan on the robot of attempt ``seed`` (its mass and friction perturbation).
 
-    ``assignment`` gives the plan's parameters, e.g. an attempt's ``best_params``; ``None`` runs the hand-tuned
-    reference gait. The trial is the one learning would run: same plan, robot, target and time limit, and the
-    same outcome (filming only reads the state).
+    The trial is the one learning would run: same plan, robot, target and time limit, and the same outcome
+    (filming only reads the state).
+
+    Args:
+        out: the video file (``.mp4`` or ``.gif``).
+        assignment: the plan's parameters, e.g. an attempt's ``best_params``; None: the hand-tuned reference gait.
+        seed: the attempt whose robot is filmed.
+        config: the configuration; None: the default.
+        video: the video's size, rate and captions.
+        camera: the camera that follows the robot.
+        gait_problem: the configuration's solved problem; None: solved here.
+
+    Returns:
+        The trial's outcome and the video written.
     """
     config = config or GaitConfig()
-    gait = problem(config)
+    gait = gait_problem or problem(config)
     plan, constraints = gait.plan, gait.constraints
     if assignment is None:
-        assignment = reference_assignment(config)
+        assignment = reference_assignment(config, gait)
     mass, friction = attempt_perturbation(seed, config)
     biped = _FilmedRobot(RobotConfig(robot=robot_spec(config.robot), mass_scale=mass, friction_scale=friction))
     runner = PlanController(biped, plan, constraints, controller_config(config))

@@ -1,5 +1,6 @@
-"""The report's sections, one per kind of result file planlearn writes (recognised by content, not by name):
-gait experiments and attempts, terrain evaluations, learned trees, and examples CSVs with their search logs.
+"""The report's sections, one per kind of result file planlearn writes (recognised by its format, or by what its
+reader reads, never by its name): gait experiments and attempts, terrain evaluations, learned trees, and examples
+CSVs with their search logs.
 
 Every value read from a file reaches the page through :func:`planlearn.viz.html.esc` or a helper of that module
 that calls it; a file of the right kind but the wrong shape raises one of :data:`CONTENT_ERRORS`, which the
@@ -11,12 +12,14 @@ from __future__ import annotations
 import csv
 import re
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 from planlearn.errors import PlanlearnError
-from planlearn.gait.learning.experiment import PAPER_ROW
+from planlearn.formats import FormatError
+from planlearn.gait.learning.attempt import Attempt
+from planlearn.gait.learning.experiment import PAPER, PAPER_NAME, Experiment
 from planlearn.io import read_json_objects
 from planlearn.terrain.control.evaluation import FORMAT as EVAL_FORMAT
 from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN
@@ -50,46 +53,62 @@ def kind_of(obj: Any) -> str:
         return "evaluation"
     if obj.get("format") == TREE_FORMAT:
         return "tree"
-    if isinstance(obj.get("attempts"), list) and "summary" in obj and "config" in obj:
+    return _gait_kind(obj) or "other"
+
+
+def _gait_kind(obj: dict[str, Any]) -> str | None:
+    """A gait experiment or attempt by its format; a file without one (written before formats were named) by what
+    the experiment's or the attempt's loader reads; another gait format that holds an attempt's record (a robot
+    run's state file) as an attempt."""
+    fmt = obj.get("format")
+    if fmt == Experiment.FORMAT:
         return "gait-experiment"
-    if {"seed", "success", "trials", "distances_m", "best_params"} <= obj.keys():
+    if fmt == Attempt.FORMAT:
         return "gait-attempt"
-    return "other"
+    readers: dict[str, Callable[[Any], object]] = {"gait-experiment": Experiment.from_json} if fmt is None else {}
+    if fmt is None or (isinstance(fmt, str) and fmt.startswith("planlearn.gait.")):
+        readers["gait-attempt"] = Attempt.from_record
+    for kind, read in readers.items():
+        try:
+            read(obj)
+        except (FormatError, TypeError, ValueError, RecursionError):
+            continue
+        return kind
+    return None
 
 
 def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
-    s = obj["summary"]
-    cfg = obj.get("config", {})
-    target = float(cfg.get("target_m", 0.5))
-    kind = "unconstrained ablation" if cfg.get("constrained") is False else "plan-constrained"
+    """An experiment file: its row beside the paper's, its settings, each attempt, the figures."""
+    experiment = Experiment.from_json(obj)
+    cfg, attempts = experiment.config, experiment.attempts
+    kind = "plan-constrained" if cfg.constrained else "unconstrained ablation"
     keys = ("attempts", "successes", "min", "max", "mean", "median")
     parts = [
         f"<h3>{esc(run.rel(path))}: gait experiment ({kind})</h3>",
         table(
             ["", *keys],
             [
-                [f"planlearn ({kind})", *(s.get(k) for k in keys)],
-                ["paper (Cycloid II, §6)", *(PAPER_ROW.get(k) for k in keys)],
+                [f"planlearn ({kind})", *(getattr(experiment.summary(), k) for k in keys)],
+                [PAPER_NAME, *(getattr(PAPER, k) for k in keys)],
             ],
             digits=1,
         ),
         '<p class="muted">Trials statistics are over the successful attempts, as the paper reports them. '
-        f"Target {esc(f'{target:g}')} m; trial budget {num(cfg.get('hill', {}).get('max_trials'))}; "
-        f"time limit {num(cfg.get('time_limit_s'), 0)} s per trial.</p>",
+        f"Target {esc(f'{cfg.target_m:g}')} m; trial budget {num(cfg.hill.max_trials)}; "
+        f"time limit {num(cfg.time_limit_s, 0)} s per trial.</p>",
     ]
-    attempts = obj["attempts"]
     rows = [
         [
-            r["seed"],
-            outcome_cell(r["success"], "success" if r["success"] else "failure"),
-            r["trials"],
-            r["best_distance_m"],
-            r.get("mass_scale"),
-            r.get("friction_scale"),
-            r.get("restarts", 0),
-            r.get("wall_time_s"),
+            a.seed,
+            outcome_cell(a.success, "success" if a.success else "failure"),
+            a.trials,
+            a.best_distance_m,
+            a.mass_scale,
+            a.friction_scale,
+            a.restarts,
+            a.wall_time_s,
         ]
-        for r in attempts
+        for a in attempts
     ]
     parts.append(
         table(
@@ -98,7 +117,7 @@ def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
         )
     )
     for suffix, draw, caption in (
-        (".curves.png", lambda out: plot_learning_curves(attempts, out, target), "distance per trial"),
+        (".curves.png", lambda out: plot_learning_curves(attempts, out, cfg.target_m), "distance per trial"),
         (".trials.png", lambda out: plot_trials_histogram(attempts, out), "trials needed"),
     ):
         png = run.beside(path, suffix)
@@ -107,13 +126,15 @@ def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
 
 
 def gait_attempt(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
-    verdict = "reached the target" if obj["success"] else "did not reach the target"
+    """An attempt's record (``gait learn --json``, or a robot run's state file): its outcome, curve, parameters."""
+    attempt = Attempt.from_record(obj)
+    verdict = "reached the target" if attempt.success else "did not reach the target"
     parts = [
-        f"<h3>{esc(run.rel(path))}: gait learning attempt, seed {esc(clip(obj['seed']))}</h3>",
-        f"<p>{verdict} after {num(obj['trials'])} trials; best distance {num(obj['best_distance_m'])} m.</p>",
-        run.drawn_figure(lambda out: plot_learning_curves([obj], out), "distance per trial"),
+        f"<h3>{esc(run.rel(path))}: gait learning attempt, seed {esc(clip(attempt.seed))}</h3>",
+        f"<p>{verdict} after {num(attempt.trials)} trials; best distance {num(attempt.best_distance_m)} m.</p>",
+        run.drawn_figure(lambda out: plot_learning_curves([attempt], out), "distance per trial"),
         "<details><summary>learned parameters</summary>",
-        table(["parameter", "value"], [[k, float(v)] for k, v in obj["best_params"].items()], digits=4),
+        table(["parameter", "value"], [[k, v] for k, v in attempt.best_params.items()], digits=4),
         "</details>",
     ]
     return "\n".join(parts)
