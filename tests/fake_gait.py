@@ -8,10 +8,10 @@ from typing import cast
 
 import numpy as np
 
-from planlearn.gait.learning.attempt import GaitProblem
 from planlearn.gait.learning.compare import TrialSetup
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.hillclimb import TrialOutcome
+from planlearn.gait.learning.problem import GaitProblem
 from planlearn.gait.planning.parameter_space import ParameterSpace
 
 GOAL = np.array([0.5, 0.3, 0.1])

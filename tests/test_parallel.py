@@ -73,10 +73,10 @@ def test_gait_experiment_and_dataset_on_local_ray_equal_the_process_pool(tmp_pat
     """One test, so that one local Ray instance serves every check (starting one costs a few seconds)."""
     import ray
 
-    from planlearn.gait.learning.attempt import problem
     from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.experiment import Experiment, run_experiment
     from planlearn.gait.learning.hillclimb import HillClimbConfig
+    from planlearn.gait.learning.problem import problem
 
     config = GaitConfig(time_limit_s=6.0, hill=HillClimbConfig(max_trials=2))
     solved = problem(config)  # planned once: every attempt, in the pool or on Ray, is given it

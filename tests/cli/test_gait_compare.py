@@ -14,7 +14,7 @@ from planlearn.cli.main import main
 @pytest.fixture
 def no_physics(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr("planlearn.gait.learning.compare.trial_setup", fake_setup)
-    monkeypatch.setattr("planlearn.gait.learning.attempt.problem", lambda config, limit=None: NO_PROBLEM)  # no plan
+    monkeypatch.setattr("planlearn.gait.learning.problem.problem", lambda config, limit=None: NO_PROBLEM)  # no plan
 
 
 def test_compare_prints_the_table_and_writes_the_file_and_figure(no_physics, tmp_path: Path, capsys) -> None:

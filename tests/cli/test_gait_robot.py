@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from planlearn.cli.gait import init_params
+from planlearn.cli.gait_results import init_params
 from planlearn.cli.main import main
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "docs" / "cycloid-emulated.toml"

@@ -252,7 +252,7 @@ def test_gait_learn_learns_over_the_emulated_bus_within_the_simulators_spread(
     simulator's trial counts for the same seed and the next one (35: 1 trial, 36: 4). It fails if the bus run does
     not learn in the 5-trial budget or needs more trials than the simulator needs for either seed. Then the finished
     file resumes without the robot and is an ``--init-from``."""
-    from planlearn.cli.gait import init_params
+    from planlearn.cli.gait_results import init_params
     from planlearn.cli.main import main
 
     # a short walk (0.15 m in at most 15 s a trial): the bus runs in real time, so this is the test's cost

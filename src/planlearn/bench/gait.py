@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from planlearn.gait.learning.analysis import space_report
-from planlearn.gait.learning.attempt import problem
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.experiment import PAPER, PAPER_NAME, Summary, format_table, run_experiment
 from planlearn.gait.learning.hillclimb import HillClimbConfig
 from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.problem import problem
 
 
 def _trials_ratio(constrained: Summary, unconstrained: Summary, budget: int) -> str:

@@ -10,12 +10,12 @@ from pathlib import Path
 
 from planlearn.bench.gait_compare import compared_optimizers
 from planlearn.gait.learning.analysis import space_report
-from planlearn.gait.learning.attempt import problem
 from planlearn.gait.learning.compare import run_comparison
 from planlearn.gait.learning.comparison import CompareConfig
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.experiment import format_table, run_experiment
 from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.learning.problem import problem
 from planlearn.gait.robots.registry import robot_spec
 
 

@@ -22,12 +22,13 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.bench.gait_compare import compared_optimizers
-from planlearn.gait.learning.attempt import GaitProblem, best_attempt, problem
+from planlearn.gait.learning.attempt import best_attempt
 from planlearn.gait.learning.compare import run_comparison
 from planlearn.gait.learning.comparison import CellSummary, CompareConfig, Comparison
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.experiment import Summary, run_experiment
 from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.robots.realism import AX12_REALISM
 
 HELD_OUT_SEED = 1000

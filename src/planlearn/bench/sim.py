@@ -12,10 +12,10 @@ import numpy as np
 
 from planlearn.bench.timing import best_of
 from planlearn.gait.learning.analysis import reference_point
-from planlearn.gait.learning.attempt import GaitProblem, problem
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.controller import PlanController
 from planlearn.gait.learning.hillclimb import TrialOutcome
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.robots.robot import Biped, BipedConfig
 from planlearn.sim import Sim, Snapshot
 
@@ -75,8 +75,17 @@ def record_trial(
     time_limit_s: float | None = None,
     gait_problem: GaitProblem | None = None,
 ) -> RecordedTrial:
-    """Run one trial of the plan on a recording biped (the controller's default time limit unless given;
-    ``gait_problem``: the configuration's solved problem, None: solved here)."""
+    """Run one trial of the plan on a recording biped.
+
+    Args:
+        assignment: the plan's parameters.
+        config: the configuration; None: the default.
+        time_limit_s: the trial's time limit; None: the controller's default.
+        gait_problem: the configuration's solved problem; None: solved here.
+
+    Returns:
+        The trial's outcome, its start and end states and each tick's controls.
+    """
     gait = gait_problem or problem(config or GaitConfig())
     biped = _RecordingBiped()
     runner = PlanController(biped, gait.plan, gait.constraints, time_limit_s=time_limit_s)

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import mujoco
 
-from planlearn.gait.learning.attempt import problem
 from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.problem import problem
 from planlearn.gait.robots.robot import Biped
 from planlearn.sim.render import FollowCamera, Renderer, gl_backend, gl_renderer_name
 from planlearn.terrain.control.controllers import AlwaysForward

@@ -22,9 +22,9 @@ TERRAIN_DIR = Path("runs") / "terrain-demo"
 
 def gait_demo(attempts: int, workers: int = 2) -> None:
     """The looping plan, its bounds, and a few attempts of the paper's experiment with their table."""
-    from planlearn.gait.learning.attempt import problem
     from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.experiment import run_experiment
+    from planlearn.gait.learning.problem import problem
 
     config = GaitConfig()
     gait = problem(config)

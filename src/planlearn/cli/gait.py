@@ -5,8 +5,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -19,6 +18,7 @@ from planlearn.cli.argtypes import (
 )
 from planlearn.cli.gait_compare import add_compare_parser
 from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config, robot_kind
+from planlearn.cli.gait_results import best_attempt_of, init_params, pick_attempt
 from planlearn.cli.options import (
     add_executor_options,
     add_video_config_options,
@@ -27,16 +27,15 @@ from planlearn.cli.options import (
     with_executor,
 )
 from planlearn.errors import InputError, OptionError
-from planlearn.formats import FormatError
 from planlearn.gait.learning.hillclimb import HillClimbConfig
 from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
-from planlearn.io import read_json
 
 # The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
 if TYPE_CHECKING:
-    from planlearn.gait.learning.attempt import Attempt, GaitProblem
+    from planlearn.gait.learning.attempt import Attempt
     from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.hillclimb import Trial
+    from planlearn.gait.learning.problem import GaitProblem
     from planlearn.viz.video import VideoInfo
 
 
@@ -113,52 +112,22 @@ def gait_config(args: argparse.Namespace) -> GaitConfig:
     )
 
 
-def best_attempt_of(path: str, seed: int | None = None) -> tuple[Attempt, GaitConfig | None]:
-    """The attempt a gait JSON holds and the configuration it records: an experiment's attempt of ``seed`` (or its
-    best), a robot run's attempt, or a `gait learn --json` record (which records no configuration: None).
-
-    Raises:
-        InputError: the file is none of those, or one of them with a mistake (the message says where).
-    """
-    from planlearn.gait.learning.attempt import Attempt
-    from planlearn.gait.learning.experiment import Experiment
-    from planlearn.hardware.run_state import RobotRunRecord
-
-    obj = read_json(path, allow_nan=True)  # an experiment file may hold -Infinity (an attempt with no trial)
-    fmt = obj.get("format") if isinstance(obj, dict) else None
-    try:
-        if fmt == Experiment.FORMAT or (fmt is None and isinstance(obj, dict) and "attempts" in obj):
-            experiment = Experiment.from_json(obj)
-            return pick_attempt(experiment.attempts, seed, path), experiment.config
-        if fmt == RobotRunRecord.FORMAT:
-            run = RobotRunRecord.from_json(obj)
-            return run.attempt, run.config
-        if fmt == Attempt.FORMAT or (fmt is None and isinstance(obj, dict) and "best_params" in obj):
-            return Attempt.from_json(obj), None
-    except (FormatError, KeyError, TypeError, ValueError) as exc:
-        what = f"missing key {exc}" if isinstance(exc, KeyError) else str(exc)
-        raise InputError(path, f"is not a readable gait result: {what}") from None
-    raise InputError(path, "is neither a gait experiment JSON nor a `gait learn --json` record")
-
-
-def init_params(path: str) -> tuple[tuple[str, float], ...]:
-    """``--init-from``: the best parameters of a run, by name, checked to be finite numbers."""
-    attempt, _ = best_attempt_of(path)
-    if not attempt.best_params:
-        raise InputError(path, "best_params: expected an object of parameter names and numbers (the run had none?)")
-    for name, value in attempt.best_params.items():
-        if not math.isfinite(value):
-            raise InputError(path, f"best_params.{name}: expected a finite number, got {value!r}")
-    return tuple(attempt.best_params.items())
-
-
 def _hill_noise(args: argparse.Namespace) -> float:
     return HillClimbConfig().noise_frac if args.noise is None else args.noise
 
 
 def check_learning(args: argparse.Namespace, config: GaitConfig, gait: GaitProblem) -> None:
-    """Refuse a learner that cannot run here, the hill climber's options with another learner, or an --init-from
-    point that is not in this run's space (``gait``: the configuration's problem), before any trial (one line)."""
+    """Refuse, before any trial and in one line, what cannot run.
+
+    Args:
+        args: the command's options.
+        config: the configuration they give.
+        gait: its solved problem.
+
+    Raises:
+        OptionError: a learner that cannot run here, or the hill climber's options with another learner.
+        InputError: an ``--init-from`` point that is not in this run's space.
+    """
     from planlearn.gait.learning.attempt import start_point
     from planlearn.gait.learning.optimizers import check_optimizers
 
@@ -177,8 +146,15 @@ def check_learning(args: argparse.Namespace, config: GaitConfig, gait: GaitProbl
 
 # ---- handlers ------------------------------------------------------------------------------------------------
 def planned(args: argparse.Namespace) -> GaitProblem:
-    """Plan and solve first, within the time limit: the problem every attempt of the command is given."""
-    from planlearn.gait.learning.attempt import problem
+    """Plan and solve first, within ``--plan-time-limit-s``.
+
+    Args:
+        args: the command's options.
+
+    Returns:
+        The problem every attempt of the command is given.
+    """
+    from planlearn.gait.learning.problem import problem
 
     return problem(plan_config(args), args.plan_time_limit_s)
 
@@ -294,7 +270,17 @@ def cmd_export_scene(args: argparse.Namespace) -> int:
 
 # ---- videos --------------------------------------------------------------------------------------------------
 def film_attempt(args: argparse.Namespace, attempt: Attempt, config: GaitConfig, gait: GaitProblem) -> Path:
-    """After ``gait learn``: film the attempt's best parameters on its robot (the trial that scored best)."""
+    """After ``gait learn``: film the attempt's best parameters on its robot (the trial that scored best).
+
+    Args:
+        args: the command's options (``--video`` and its settings).
+        attempt: the attempt.
+        config: its configuration.
+        gait: its solved problem.
+
+    Returns:
+        The video file.
+    """
     from planlearn.viz.filming import record_gait_trial
 
     filmed = record_gait_trial(args.video, attempt.best_params, seed=attempt.seed, config=config,
@@ -309,20 +295,6 @@ def say_video(info: VideoInfo, what: str) -> None:
         f"video {info.path}: {what}; {info.frames} frames {info.width}×{info.height} at {info.fps:g} fps "
         f"({info.duration_s:.1f} s), rendered at {info.render_fps:.0f} frames/s"
     )
-
-
-def pick_attempt(attempts: Sequence[Attempt], seed: int | None, where: str) -> Attempt:
-    """The attempt of ``seed``, or the best: a success in the fewest trials, else the longest walk."""
-    from planlearn.gait.learning.attempt import best_attempt
-
-    if not attempts:
-        raise InputError(where, "holds no attempts")
-    if seed is not None:
-        for a in attempts:
-            if a.seed == seed:
-                return a
-        raise InputError(where, f"has no attempt with seed {seed}; seeds: {[a.seed for a in attempts]}")
-    return best_attempt(attempts)
 
 
 # ---- the parsers ---------------------------------------------------------------------------------------------

@@ -41,8 +41,8 @@ def compare_config(args: argparse.Namespace) -> CompareConfig:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from planlearn.gait.learning.attempt import problem
     from planlearn.gait.learning.compare import run_comparison
+    from planlearn.gait.learning.problem import problem
     from planlearn.viz.gait_compare_plots import write_comparison_plot
 
     config = compare_config(args)

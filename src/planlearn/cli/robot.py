@@ -14,9 +14,10 @@ from planlearn.cli.argtypes import positive_float, positive_int
 from planlearn.errors import OptionError
 
 if TYPE_CHECKING:
-    from planlearn.gait.learning.attempt import Attempt, GaitProblem
+    from planlearn.gait.learning.attempt import Attempt
     from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.hillclimb import Trial
+    from planlearn.gait.learning.problem import GaitProblem
 
 MAX_MOVE_DEG = 15.0  # a check moves a joint "a few degrees": more is a typo, not a check
 MAX_CHECK_SPEED = 2.0  # rad/s
@@ -73,9 +74,20 @@ def cmd_timing(args: argparse.Namespace) -> int:
 def learn_on_robot(
     args: argparse.Namespace, config: GaitConfig, robot_path: str, show: Callable[[Trial], None], gait: GaitProblem
 ) -> Attempt:
-    """``gait learn --robot robot.toml``: the attempt on the robot (``gait``: its configuration's solved problem),
-    its state in ``--json`` (resumed when there). A fault or Ctrl-C is one line saying which trial stopped and what
-    the file keeps (torque is off)."""
+    """``gait learn --robot robot.toml``: the attempt on the robot, its state in ``--json`` (resumed when there).
+
+    A fault or Ctrl-C is one line saying which trial stopped and what the file keeps (torque is off).
+
+    Args:
+        args: the command's options.
+        config: the attempt's configuration.
+        robot_path: the hardware robot file.
+        show: called after each trial.
+        gait: the configuration's solved problem.
+
+    Returns:
+        The attempt.
+    """
     from planlearn.hardware.faults import RobotInterrupted
     from planlearn.hardware.learning import RobotRun, default_pause, default_tracker
     from planlearn.hardware.learning import learn_on_robot as learn

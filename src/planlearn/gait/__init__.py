@@ -21,7 +21,7 @@ from planlearn._lazy import lazy_face
 if TYPE_CHECKING:
     from planlearn.gait.language.domain import DEFAULT_DOMAIN, Domain
     from planlearn.gait.learning.api import compare, experiment, learn, load_robot
-    from planlearn.gait.learning.attempt import Attempt, GaitProblem, problem, run_attempt
+    from planlearn.gait.learning.attempt import Attempt, run_attempt
     from planlearn.gait.learning.compare import run_comparison
     from planlearn.gait.learning.comparison import CompareConfig, Comparison
     from planlearn.gait.learning.config import GaitConfig
@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from planlearn.gait.learning.experiment import Experiment, Summary, run_experiment
     from planlearn.gait.learning.hillclimb import HillClimbConfig, hill_climb
     from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS, run_optimizer
+    from planlearn.gait.learning.problem import GaitProblem, problem
     from planlearn.gait.planning.constraints import PlanConstraints, solve_plan
     from planlearn.gait.planning.domains import load_domain, parse_domain
     from planlearn.gait.planning.parameter_space import ParameterSpace
@@ -50,8 +51,8 @@ _EXPORTS = {
     "experiment": "planlearn.gait.learning.api",
     "compare": "planlearn.gait.learning.api",
     "Attempt": "planlearn.gait.learning.attempt",
-    "GaitProblem": "planlearn.gait.learning.attempt",
-    "problem": "planlearn.gait.learning.attempt",
+    "GaitProblem": "planlearn.gait.learning.problem",
+    "problem": "planlearn.gait.learning.problem",
     "run_attempt": "planlearn.gait.learning.attempt",
     "run_comparison": "planlearn.gait.learning.compare",
     "CompareConfig": "planlearn.gait.learning.comparison",

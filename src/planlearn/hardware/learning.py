@@ -203,7 +203,15 @@ class _Session:
 
 
 def run_settings(run: RobotRun, tracker: Tracker) -> RunSettings:
-    """The settings besides the configuration that a resume must match."""
+    """The settings besides the configuration that a resume must match.
+
+    Args:
+        run: the run.
+        tracker: what measures its trials.
+
+    Returns:
+        The seed, the robot file's name and the tracker's.
+    """
     return RunSettings(run.seed, run.robot_file.name, tracker.name)
 
 

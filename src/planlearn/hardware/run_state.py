@@ -54,6 +54,12 @@ class RecordedTrial:
     def from_json(cls, obj: Any) -> RecordedTrial:
         """The trial of a ``history`` entry.
 
+        Args:
+            obj: the entry.
+
+        Returns:
+            The trial.
+
         Raises:
             FormatError: a field is missing or not a finite number, true/false or a string as it should be.
         """
@@ -140,7 +146,18 @@ class RobotRunRecord(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> RobotRunRecord:
-        """The run a state file holds (the file's ``format`` must be this one)."""
+        """The run a state file holds.
+
+        Args:
+            obj: the file's JSON (its ``format`` must be this one: the format has always been named).
+
+        Returns:
+            The run; an attempt that names no learner gets the configuration's.
+
+        Raises:
+            FormatError: another format, or a field missing or of the wrong type.
+            KeyError: a setting is missing.
+        """
         o = expect_format(obj, [FORMAT])
         config = GaitConfig.from_json(o["config"])
         settings = RunSettings(int(o["seed"]), str(o["robot_file"]), str(o["tracker"]))
@@ -163,7 +180,15 @@ class RunState:
 
     @classmethod
     def open(cls, path: Path | None, config: GaitConfig, settings: RunSettings) -> RunState:
-        """The state of ``path`` (empty when it does not exist yet, or with no path).
+        """The state a run resumes from.
+
+        Args:
+            path: the state file (None: nothing saved).
+            config: the run's configuration.
+            settings: the run's other settings.
+
+        Returns:
+            The file's trials and earlier wall time (none when the file does not exist yet, or with no path).
 
         Raises:
             InputError: the file is not a run file, was made with other settings (each named), or has a bad trial.
@@ -190,7 +215,12 @@ class RunState:
         return state
 
     def add(self, params: Iterable[float], outcome: TrialOutcome) -> None:
-        """Add a trial that ran on the robot."""
+        """Add a trial that ran on the robot.
+
+        Args:
+            params: the free parameters it ran.
+            outcome: what the tracker measured.
+        """
         self.trials.append(RecordedTrial(tuple(map(float, params)), outcome))
 
     def best(self) -> tuple[int, float]:
@@ -205,11 +235,24 @@ class RunState:
         return distances.index(top), top
 
     def record(self, attempt: Attempt, finished: bool) -> RobotRunRecord:
-        """The state file's contents with ``attempt`` (the attempt so far, or the finished one)."""
+        """The state file's contents.
+
+        Args:
+            attempt: the attempt so far, or the finished one.
+            finished: whether the learner has stopped.
+
+        Returns:
+            The record of the run.
+        """
         sha = domain_sha256(self.config.domain_path)
         return RobotRunRecord(attempt, self.config, sha, self.settings, finished, tuple(self.trials))
 
     def save(self, attempt: Attempt, finished: bool) -> None:
-        """Rewrite the file (atomically) with ``attempt``, the settings and every trial; nothing without a path."""
+        """Rewrite the file (atomically) with the attempt, the settings and every trial; nothing without a path.
+
+        Args:
+            attempt: the attempt so far, or the finished one.
+            finished: whether the learner has stopped.
+        """
         if self.path is not None:
             self.record(attempt, finished).save(self.path)

@@ -15,10 +15,11 @@ from pathlib import Path
 import mujoco
 
 from planlearn.gait.learning.analysis import reference_point
-from planlearn.gait.learning.attempt import GaitProblem, attempt_perturbation, controller_config, problem
+from planlearn.gait.learning.attempt import attempt_perturbation, controller_config
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.controller import PlanController
 from planlearn.gait.learning.hillclimb import TrialOutcome
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.robots.registry import robot_spec
 from planlearn.gait.robots.robot import Robot, RobotConfig
 from planlearn.sim.render import FollowCamera

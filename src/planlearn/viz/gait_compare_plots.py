@@ -20,7 +20,15 @@ _STYLES = ("-", "--", ":", "-.")
 
 
 def success_curve(attempts: Sequence[Attempt], max_trials: int) -> np.ndarray:
-    """The fraction of attempts that had succeeded by trial t, for t = 1 … max_trials."""
+    """How many of some attempts had succeeded within t trials.
+
+    Args:
+        attempts: the attempts.
+        max_trials: their budget.
+
+    Returns:
+        The fraction of attempts that had succeeded by trial t, for t = 1 … max_trials.
+    """
     if not attempts:
         return np.zeros(max_trials)
     t = np.arange(1, max_trials + 1)

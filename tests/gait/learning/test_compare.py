@@ -92,9 +92,10 @@ def test_unknown_cells_are_refused_before_any_work() -> None:
 
 @pytest.mark.slow
 def test_the_hill_climber_cell_is_the_experiments_attempt() -> None:
-    from planlearn.gait.learning.attempt import problem, run_attempt
+    from planlearn.gait.learning.attempt import run_attempt
     from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.hillclimb import HillClimbConfig
+    from planlearn.gait.learning.problem import problem
 
     gait = GaitConfig(time_limit_s=20.0, hill=HillClimbConfig(max_trials=4), optimizer="hill-climb")
     solved = problem(gait)

@@ -138,9 +138,9 @@ def test_the_learner_and_its_start_are_recorded_only_when_not_the_papers() -> No
 
 
 def test_another_learner_through_the_experiment_is_that_learner() -> None:
-    from planlearn.gait.learning.attempt import problem
     from planlearn.gait.learning.hillclimb import TrialOutcome
     from planlearn.gait.learning.optimizers import SearchSettings, run_optimizer
+    from planlearn.gait.learning.problem import problem
 
     cfg = GaitConfig(time_limit_s=2.0, optimizer="random", hill=HillClimbConfig(max_trials=2))
     rec = run_attempt(4, cfg)

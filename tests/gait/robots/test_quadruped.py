@@ -12,8 +12,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from planlearn.gait.learning.attempt import GaitProblem, build_runner, problem
+from planlearn.gait.learning.attempt import build_runner
 from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.robots.registry import ROBOTS, robot_spec
 from planlearn.gait.robots.robot import Biped, Robot, RobotConfig
 from planlearn.sim import load_model, step_clean

@@ -15,8 +15,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from planlearn.formats import JsonObject, SavedJson, expect_format
-from planlearn.gait.learning.attempt import GaitProblem, build_runner, problem
+from planlearn.gait.learning.attempt import build_runner
 from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.parallel import make_executor
 
 # A gait found by hand on the biped (docs/biped.md): sway 0.28 rad, eps 5 N, lift hip 0.30 / knee 1.10 rad
@@ -69,9 +70,20 @@ class RandomPoints:
 
     @classmethod
     def from_json(cls, obj: Any) -> RandomPoints:
-        """The figures :func:`dataclasses.asdict` gave (a KeyError or TypeError for another object)."""
-        return cls(int(obj["samples"]), int(obj["successes"]), *(float(obj[k]) for k in
-                   ("success_rate", "mean_distance_m", "median_distance_m")))  # fmt: skip
+        """The figures :func:`dataclasses.asdict` gave.
+
+        Args:
+            obj: the JSON object.
+
+        Returns:
+            The figures.
+
+        Raises:
+            KeyError: a figure is missing.
+            TypeError: ``obj`` is not an object of numbers.
+        """
+        rate, mean, median = (float(obj[k]) for k in ("success_rate", "mean_distance_m", "median_distance_m"))
+        return cls(int(obj["samples"]), int(obj["successes"]), rate, mean, median)
 
 
 def random_point_success(
@@ -142,7 +154,18 @@ class SpaceReport(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> SpaceReport:
-        """The report :meth:`to_json` wrote."""
+        """The report :meth:`to_json` wrote.
+
+        Args:
+            obj: the file's JSON.
+
+        Returns:
+            The report.
+
+        Raises:
+            FormatError: another format.
+            KeyError: a figure is missing.
+        """
         o = expect_format(obj, [cls.FORMAT])
         return cls(
             plan_actions=int(o["plan_actions"]),

@@ -20,13 +20,14 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from planlearn.gait.learning.attempt import Attempt, problem, run_attempt
+from planlearn.gait.learning.attempt import Attempt, run_attempt
 from planlearn.gait.learning.compare import run_comparison
 from planlearn.gait.learning.comparison import CompareConfig, Comparison
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.experiment import Experiment, run_experiment
 from planlearn.gait.learning.hillclimb import HillClimbConfig, Trial
 from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.problem import problem
 from planlearn.gait.robots.registry import ROBOTS, robot_spec
 from planlearn.gait.robots.spec import RobotSpec
 

@@ -1,10 +1,10 @@
-"""One learning attempt (§6): the solved problem, a robot perturbed by the attempt's seed, its learner, and the
-attempt's record (:class:`Attempt`, the ``gait learn --json`` file, format ``planlearn.gait.attempt/1``).
+"""One learning attempt (§6): a robot perturbed by the attempt's seed, its learner on the solved problem's space, and
+the attempt's record (:class:`Attempt`, the ``gait learn --json`` file, format ``planlearn.gait.attempt/1``).
 
 An attempt = plan → constraint bounds → learning on the simulated robot (the cycloid biped by default,
-``GaitConfig.robot`` names another of ``gait.robots``; the default learner, or ``GaitConfig.optimizer``'s). Planning
-and solving take seconds, so the caller solves the configuration's :class:`GaitProblem` once (:func:`problem`) and
-passes it to every attempt; each attempt builds its own robot (milliseconds).
+``GaitConfig.robot`` names another of ``gait.robots``; the default learner, or ``GaitConfig.optimizer``'s). The
+caller solves the configuration's :class:`~planlearn.gait.learning.problem.GaitProblem` once and passes it to every
+attempt; each attempt builds its own robot (milliseconds).
 """
 
 from __future__ import annotations
@@ -12,103 +12,62 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
 from planlearn.formats import FormatError, JsonObject, SavedJson
-from planlearn.gait.language.domain import Domain
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.controller import ControllerConfig, PlanController
 from planlearn.gait.learning.hillclimb import Trial, TrialOutcome
 from planlearn.gait.learning.optimizers import SearchSettings, run_optimizer
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.learning.results import BOOLEAN, COUNT, INTEGER, NUMBER, NUMBERS, TEXT, checked, versioned
-from planlearn.gait.planning.constraints import PlanConstraints, solve_plan
-from planlearn.gait.planning.domains import load_domain
 from planlearn.gait.planning.parameter_space import ParameterSpace
-from planlearn.gait.planning.planner import LoopPlan, find_loop_plan
-from planlearn.gait.robots.binding import check_domain, check_model, check_ranges
 from planlearn.gait.robots.registry import robot_spec
 from planlearn.gait.robots.robot import Robot, RobotConfig
-from planlearn.sim import load_model
-
-
-# ---- the problem ----------------------------------------------------------------------------------------------
-def planning_key(config: GaitConfig) -> tuple[str, int, float, bool, bool, str]:
-    """The settings a configuration's problem depends on (the domain by its resolved path)."""
-    domain = str(Path(config.domain_path).resolve())
-    return (domain, config.max_depth, config.margin, config.tie_prefix, config.symmetric, config.robot)
-
-
-@dataclass(frozen=True, eq=False)
-class GaitProblem:
-    """What learning needs before the first trial: the domain, its looping plan and the plan's constraints
-    (bounds and the learner's parameter space); ``key`` is the :func:`planning_key` it was solved for. It pickles,
-    so a parallel experiment sends it to each worker."""
-
-    domain: Domain
-    plan: LoopPlan
-    constraints: PlanConstraints
-    key: tuple[str, int, float, bool, bool, str]
-
-    def space(self, config: GaitConfig) -> ParameterSpace:
-        """The space an attempt of ``config`` searches: the constrained one, or the ablation's joint-limit box.
-
-        Raises:
-            ValueError: the problem was solved for other planning settings than ``config``'s.
-        """
-        if planning_key(config) != self.key:
-            raise ValueError("this problem was solved for other planning settings (domain, depth, margin, ties or "
-                             "robot) than the configuration's")  # fmt: skip
-        space = self.constraints.space
-        return space if config.constrained else space.box_space()
-
-
-def problem(config: GaitConfig, plan_time_limit_s: float | None = None) -> GaitProblem:
-    """Plan and solve a configuration's problem (0.4 s for the biped, a few seconds for the quadruped).
-
-    The robot is checked against the domain before planning (every quantity bound) and against the solved bounds
-    after (every commanded joint inside its range).
-
-    Args:
-        config: the configuration (its planning settings are used).
-        plan_time_limit_s: give up the loop search after this many seconds; None: no limit.
-
-    Returns:
-        The problem, to pass to every attempt of the configuration.
-
-    Raises:
-        InputError: the robot, the domain or the plan is wrong (the message names the file and the problem).
-    """
-    spec = robot_spec(config.robot)
-    model = load_model(spec.scene)
-    check_model(spec, model, spec.scene)
-    domain = load_domain(config.domain_path)
-    check_domain(spec, domain)
-    plan = find_loop_plan(domain, max_depth=config.max_depth, time_limit_s=plan_time_limit_s)
-    constraints = solve_plan(domain, plan, margin=config.margin, tie_prefix=config.tie_prefix,
-                             symmetric=config.symmetric)  # fmt: skip
-    check_ranges(spec, model, constraints, domain)
-    return GaitProblem(domain, plan, constraints, planning_key(config))
 
 
 # ---- one attempt ----------------------------------------------------------------------------------------------
 def attempt_perturbation(seed: int, config: GaitConfig) -> tuple[float, float]:
-    """The attempt's (mass, friction) scales: fixed scales times a seeded random factor."""
+    """The robot's perturbation in the attempt of ``seed``.
+
+    Args:
+        seed: the attempt's seed.
+        config: the configuration (its fixed scales and ``perturb_sd``).
+
+    Returns:
+        The (mass, friction) scales: the fixed scales times a seeded random factor.
+    """
     rng = np.random.default_rng([seed, 1])
     m, f = (1.0 + config.perturb_sd * rng.standard_normal(2)) if config.perturb_sd > 0 else (1.0, 1.0)
     return config.mass_scale * max(0.5, float(m)), config.friction_scale * max(0.2, float(f))
 
 
 def controller_config(config: GaitConfig) -> ControllerConfig:
-    """The trial as the configuration and its robot set it: target, time limit, the robot's joint speed."""
+    """The trial as the configuration and its robot set it.
+
+    Args:
+        config: the configuration.
+
+    Returns:
+        The plan controller's target, time limit and the robot's default joint speed.
+    """
     speed = robot_spec(config.robot).default_speed_rad_s
     return ControllerConfig(target_m=config.target_m, time_limit_s=config.time_limit_s, default_speed=speed)
 
 
 def build_runner(config: GaitConfig, seed: int, gait_problem: GaitProblem) -> tuple[ParameterSpace, PlanController]:
-    """The attempt's search space and a plan controller on a robot of its own, perturbed and seeded by ``seed``."""
+    """What an attempt's trials run on.
+
+    Args:
+        config: the attempt's configuration.
+        seed: the attempt's seed (its robot's perturbation and realism).
+        gait_problem: the configuration's solved problem.
+
+    Returns:
+        The attempt's search space, and a plan controller on a robot of its own, perturbed and seeded by ``seed``.
+    """
     space = gait_problem.space(config)
     mass, friction = attempt_perturbation(seed, config)
     robot = Robot(RobotConfig(robot=robot_spec(config.robot), mass_scale=mass, friction_scale=friction,
@@ -118,7 +77,14 @@ def build_runner(config: GaitConfig, seed: int, gait_problem: GaitProblem) -> tu
 
 
 def start_point(space: ParameterSpace, params: Mapping[str, float]) -> np.ndarray:
-    """The free parameters of ``params`` (a run's ``best_params``) as a point of ``space``.
+    """A run's parameters as a point of ``space``.
+
+    Args:
+        space: the space.
+        params: parameters by name (a run's ``best_params``).
+
+    Returns:
+        The free parameters of ``params``, in the space's order.
 
     Raises:
         ValueError: a free parameter is missing, or the point is outside the space's constraints.
@@ -134,8 +100,18 @@ def start_point(space: ParameterSpace, params: Mapping[str, float]) -> np.ndarra
 
 
 def search_settings(config: GaitConfig, space: ParameterSpace) -> SearchSettings:
-    """What the learner of an attempt is given: the budget, the hill climber's settings and the start point (the
-    configuration's ``start`` as a point of ``space``; a ValueError when it is not one)."""
+    """What the learner of an attempt is given.
+
+    Args:
+        config: the attempt's configuration.
+        space: the space it searches.
+
+    Returns:
+        The budget, the hill climber's settings and the start point (the configuration's ``start`` in ``space``).
+
+    Raises:
+        ValueError: the configuration's start is not a point of ``space``.
+    """
     start = None if config.start is None else tuple(map(float, start_point(space, dict(config.start))))
     return SearchSettings(config.hill.max_trials, config.hill, start)
 
@@ -193,7 +169,15 @@ _OPTIONAL = ("restarts", "learner")
 
 
 def record_schema(what: str, **more: JsonObject) -> JsonObject:
-    """The JSON Schema of an attempt's record with the required fields ``more`` (a cell's, say) besides its own."""
+    """The JSON Schema of an attempt's record.
+
+    Args:
+        what: what the record is, for errors ("an attempt's record").
+        **more: required fields besides the attempt's own (a cell's), with their schemas.
+
+    Returns:
+        The schema.
+    """
     fields = {**ATTEMPT_FIELDS, **more}
     required = [k for k in fields if k not in _OPTIONAL]
     return {"type": "object", "required": required, "properties": fields, "description": f"{what} (an object)"}
@@ -242,7 +226,7 @@ class Attempt(SavedJson):
 
     @property
     def history(self) -> tuple[AttemptTrial, ...]:
-        """Each trial, in order."""
+        """Each trial, in order (the learning curve as typed records)."""
         best, out = -float("inf"), []
         for i, d in enumerate(self.distances_m, 1):
             best = max(best, d)
@@ -274,7 +258,17 @@ class Attempt(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> Attempt:
-        """The attempt of a ``gait learn --json`` file (with or without its format key)."""
+        """The attempt of a ``gait learn --json`` file.
+
+        Args:
+            obj: the file's JSON (with its format key, or without one: a file of version 1 written before).
+
+        Returns:
+            The attempt.
+
+        Raises:
+            FormatError: another format, or a field missing or of the wrong type.
+        """
         return cls.from_record(versioned(obj, cls.FORMAT))
 
     @classmethod
@@ -284,6 +278,9 @@ class Attempt(SavedJson):
         Args:
             obj: the record.
             learner: the learner when the record does not name one (an experiment's configuration's).
+
+        Returns:
+            The attempt.
 
         Raises:
             FormatError: the record lacks a field or has one of the wrong type (the message says which).
@@ -303,8 +300,13 @@ class Attempt(SavedJson):
 
 
 def best_attempt(attempts: Iterable[Attempt]) -> Attempt:
-    """The best of a run's attempts, the one ``--init-from`` starts from: a success in the fewest trials, else the
-    longest walk.
+    """The best of a run's attempts, the one ``--init-from`` starts from.
+
+    Args:
+        attempts: the attempts.
+
+    Returns:
+        A success in the fewest trials, else the longest walk.
 
     Raises:
         ValueError: there are no attempts.

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planlearn.gait.learning.attempt import Attempt, GaitProblem, attempt_perturbation, build_runner, problem
+from planlearn.gait.learning.attempt import Attempt, attempt_perturbation, build_runner
 from planlearn.gait.learning.comparison import (
     CellAttempt,
     CompareConfig,
@@ -31,6 +31,7 @@ from planlearn.gait.learning.comparison import (
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.hillclimb import TrialOutcome
 from planlearn.gait.learning.optimizers import SearchSettings, run_optimizer
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.learning.results import domain_sha256
 from planlearn.gait.planning.parameter_space import ParameterSpace
 from planlearn.gait.planning.search_spaces import search_space
@@ -49,7 +50,17 @@ class TrialSetup:
 
 
 def trial_setup(space_name: str, seed: int, gait: GaitConfig, gait_problem: GaitProblem) -> TrialSetup:
-    """The attempt's space and trial: the same plan controller and robot as ``gait experiment``'s attempt."""
+    """What a cell's attempt is given: the same plan controller and robot as ``gait experiment``'s attempt.
+
+    Args:
+        space_name: the cell's search space.
+        seed: the attempt's seed.
+        gait: the gait configuration.
+        gait_problem: its solved problem.
+
+    Returns:
+        The space, the trial and the robot's scales.
+    """
     _, runner = build_runner(gait, seed, gait_problem)
     space = search_space(space_name, gait_problem.constraints)
 

@@ -30,12 +30,24 @@ LIBRARIES = ("cma", "optuna")
 
 
 def cell_name(optimizer: str, space: str) -> str:
-    """A cell's name: ``"tpe/constrained"``."""
+    """A cell's name.
+
+    Args:
+        optimizer: the cell's learner.
+        space: the cell's search space.
+
+    Returns:
+        ``"tpe/constrained"``.
+    """
     return f"{optimizer}/{space}"
 
 
 def library_versions() -> dict[str, str]:
-    """The installed versions of the optimisation libraries (a learner's attempts depend on them)."""
+    """The installed versions of the optimisation libraries (a learner's attempts depend on them).
+
+    Returns:
+        Each library's version, or ``"not installed"``.
+    """
     out = {}
     for name in LIBRARIES:
         try:
@@ -113,7 +125,13 @@ class CellAttempt:
 
     @classmethod
     def from_record(cls, obj: Any) -> CellAttempt:
-        """The cell attempt a record holds.
+        """The cell attempt a record of the comparison file holds.
+
+        Args:
+            obj: the record.
+
+        Returns:
+            The cell attempt.
 
         Raises:
             FormatError: a field is missing or of the wrong type.
@@ -140,7 +158,15 @@ class CellSummary:
 
     @classmethod
     def of(cls, records: Iterable[CellAttempt], max_trials: int) -> CellSummary:
-        """The summary of a cell's attempts with a budget of ``max_trials``."""
+        """A cell's row.
+
+        Args:
+            records: the cell's attempts.
+            max_trials: their budget (a failure counts as this many trials in ``mean_at_budget``).
+
+        Returns:
+            The summary.
+        """
         rows = list(records)
         trials = [r.attempt.trials for r in rows if r.attempt.success]
         charged = [r.attempt.trials if r.attempt.success else max_trials for r in rows]
@@ -158,8 +184,16 @@ class CellSummary:
 
 
 def format_markdown(summary: Mapping[str, CellSummary], max_trials: int) -> str:
-    """One Markdown row per cell: successes within the budget, trials of the successes, the mean with failures at
-    the budget, wall time (the attempts' own, summed)."""
+    """The comparison's Markdown table, as ``gait compare`` prints it.
+
+    Args:
+        summary: each cell's row, by the cell's name.
+        max_trials: the budget (named in the failures-at-the-budget column).
+
+    Returns:
+        One row per cell: successes within the budget, trials of the successes, the mean with failures at the
+        budget, wall time (the attempts' own, summed).
+    """
 
     def num(v: float | None) -> str:
         return "–" if v is None else f"{v:.1f}" if isinstance(v, float) else str(v)
@@ -251,8 +285,17 @@ class Comparison(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> Comparison:
-        """The comparison of a file :meth:`to_json` wrote (or a ``gait compare --json`` file without a format
-        key); the summaries are recomputed from the attempts."""
+        """The comparison of a file :meth:`to_json` wrote.
+
+        Args:
+            obj: the file's JSON (with its format key, or without one: a file of version 1 written before).
+
+        Returns:
+            The comparison (its summaries are recomputed from its attempts).
+
+        Raises:
+            FormatError: another format, or a field missing or of the wrong type (the message says which).
+        """
         o = checked(versioned(obj, cls.FORMAT), COMPARISON_SCHEMA)
         cells = {str(c): tuple(CellAttempt.from_record(r) for r in rs) for c, rs in o["cells"].items()}
         counts = {k: int(o[k]) if isinstance(o.get(k), int) else None for k in ("seed", "attempts", "attempts_run")}
@@ -264,7 +307,14 @@ class Comparison(SavedJson):
 
 
 def finished_cells(path: Path, config: CompareConfig) -> dict[str, dict[int, CellAttempt]]:
-    """The finished attempts of a comparison file, by cell and seed ({} when there is none).
+    """What a resumed comparison already has.
+
+    Args:
+        path: the comparison file (it need not exist).
+        config: the resumed run's comparison.
+
+    Returns:
+        The file's finished attempts by cell and seed ({} when there is no file).
 
     Raises:
         InputError: the file is not a comparison file, or holds attempts of other settings (each named).

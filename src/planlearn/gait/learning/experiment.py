@@ -21,8 +21,9 @@ from typing import Any, ClassVar
 
 from planlearn.errors import InputError, SourceLocation
 from planlearn.formats import FormatError, JsonObject, SavedJson
-from planlearn.gait.learning.attempt import ATTEMPT_SCHEMA, Attempt, GaitProblem, problem, run_attempt
+from planlearn.gait.learning.attempt import ATTEMPT_SCHEMA, Attempt, run_attempt
 from planlearn.gait.learning.config import CONFIG_SCHEMA, GaitConfig
+from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.learning.results import (
     INTEGER,
     TEXT,
@@ -52,7 +53,14 @@ class Summary:
 
     @classmethod
     def of(cls, attempts: Iterable[Attempt]) -> Summary:
-        """The summary of ``attempts``."""
+        """The paper's row of some attempts.
+
+        Args:
+            attempts: the attempts.
+
+        Returns:
+            Their summary.
+        """
         rows = list(attempts)
         trials = [a.trials for a in rows if a.success]
         if not trials:
@@ -72,7 +80,14 @@ PAPER_NAME = "paper (Cycloid II, §6)"
 
 
 def format_table(rows: Mapping[str, Summary]) -> str:
-    """A plain-text table of summaries, one row per name (``–`` where a value is None)."""
+    """A plain-text table of summaries, as ``gait experiment`` prints it.
+
+    Args:
+        rows: a summary per row name (``PAPER_NAME: PAPER`` for the paper's row).
+
+    Returns:
+        The table, one row per name (``–`` where a value is None).
+    """
     width = max(28, *(len(name) for name in rows))
     head = f"{'':{width}s} {'attempts':>8s} {'successes':>9s} {'min':>5s} {'max':>5s} {'mean':>6s} {'median':>6s}"
     lines = [head, "-" * len(head)]
@@ -154,8 +169,20 @@ class Experiment(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> Experiment:
-        """The experiment of a file :meth:`to_json` wrote (or a ``gait experiment --json`` file without a format
-        key); its summary is recomputed from its attempts."""
+        """The experiment of a file :meth:`to_json` wrote.
+
+        Args:
+            obj: the file's JSON (with its format key, or without one: a file of version 1 written before).
+
+        Returns:
+            The experiment (its summary is recomputed from its attempts; attempts that name no learner get the
+            configuration's).
+
+        Raises:
+            FormatError: another format, or a field missing or of the wrong type (the message says which).
+            TypeError: a hill-climber or realism setting that does not exist.
+            ValueError: a setting out of its range.
+        """
         o = checked(versioned(obj, cls.FORMAT), EXPERIMENT_SCHEMA)
         config = GaitConfig.from_json(o["config"])
         attempts = tuple(Attempt.from_record(r, config.optimizer) for r in o["attempts"])
@@ -166,7 +193,14 @@ class Experiment(SavedJson):
 
 
 def finished_attempts(path: Path, config: GaitConfig) -> dict[int, Attempt]:
-    """The finished attempts of an experiment file by seed ({} when there is none).
+    """What a resumed experiment already has.
+
+    Args:
+        path: the experiment file (it need not exist).
+        config: the resumed run's configuration.
+
+    Returns:
+        The file's finished attempts by seed ({} when there is no file).
 
     Raises:
         InputError: the file is not an experiment file, or holds attempts of other settings (each named).

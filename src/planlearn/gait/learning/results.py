@@ -33,8 +33,15 @@ NUMBERS: JsonObject = {"type": "array", "items": NUMBER, "description": "an arra
 
 
 def versioned(obj: Any, fmt: str) -> Mapping[str, Any]:
-    """``obj`` as a JSON object of format ``fmt``: its ``"format"`` is ``fmt``, or absent (a version-1 file written
-    before formats were named; ``fmt`` is then a ``…/1``).
+    """``obj`` as a JSON object of format ``fmt``.
+
+    Args:
+        obj: a file's JSON.
+        fmt: the format, ``"planlearn.gait.experiment/1"``.
+
+    Returns:
+        ``obj``, whose ``"format"`` is ``fmt`` or absent (a version-1 file written before formats were named, when
+        ``fmt`` is a ``…/1``).
 
     Raises:
         FormatError: ``obj`` is not an object, or names another format.
@@ -48,7 +55,14 @@ def versioned(obj: Any, fmt: str) -> Mapping[str, Any]:
 
 
 def checked(obj: Mapping[str, Any], schema: Mapping[str, Any]) -> Mapping[str, Any]:
-    """``obj`` if it matches the JSON Schema ``schema``.
+    """``obj``, checked against a JSON Schema.
+
+    Args:
+        obj: the JSON object.
+        schema: the schema (each value's ``description`` is what an error says was expected).
+
+    Returns:
+        ``obj``.
 
     Raises:
         FormatError: the first mismatch, with its place in the object (``attempts[2].trials: expected …``).
@@ -61,6 +75,12 @@ def checked(obj: Mapping[str, Any], schema: Mapping[str, Any]) -> Mapping[str, A
 
 def domain_sha256(path: str | Path) -> str:
     """The digest of a domain file's bytes (the planner reads nothing else of it).
+
+    Args:
+        path: the domain file.
+
+    Returns:
+        The first 16 hex digits of its SHA-256.
 
     Raises:
         InputError: the file cannot be read.
