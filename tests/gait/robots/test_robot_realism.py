@@ -1,4 +1,4 @@
-"""Servo and sensor realism (issue 11 §2): each effect does what it says and nothing else, is seeded per trial,
+"""Servo and sensor realism: each effect does what it says and nothing else, is seeded per trial,
 refuses bad values, and with every effect at zero the realism's tick path is the plain servo model bit for bit."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The servo ramp (issue 11 §4): ``ramp_tick`` is the ``np.clip`` rule bit for bit, ``ramp_ticks`` never claims a
+"""The servo ramp: ``ramp_tick`` is the ``np.clip`` rule bit for bit, ``ramp_ticks`` never claims a
 ramp needs more ticks than it does (a controller skips its "reached?" test until then), and the biped keeps its
 per-tick step in line with its speeds."""
 

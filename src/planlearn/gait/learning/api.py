@@ -37,7 +37,8 @@ __all__ = ["COMPARED", "Attempt", "Comparison", "Experiment", "compare", "config
 COMPARED = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")
 """The learners :func:`compare` compares by default (``gp`` needs torch)."""
 
-Robotish = str | Path | RobotSpec
+RobotLike = str | Path | RobotSpec
+"""A robot as the front door takes it: a registered name, a description file, or a description."""
 
 
 def load_robot(name_or_path: str | Path) -> RobotSpec:
@@ -60,7 +61,7 @@ def load_robot(name_or_path: str | Path) -> RobotSpec:
     return robot_spec(_robot_name(name_or_path))
 
 
-def _robot_name(robot: Robotish) -> str:
+def _robot_name(robot: RobotLike) -> str:
     """What a configuration records for ``robot``: a registered name, else the description file's absolute path."""
     if isinstance(robot, RobotSpec):
         named = [n for n, p in ROBOTS.items() if p.resolve() == Path(robot.path).resolve()]
@@ -73,7 +74,7 @@ def _robot_name(robot: Robotish) -> str:
     return str(Path(robot).resolve())
 
 
-def configure(robot: Robotish, *, optimizer: str = DEFAULT_OPTIMIZER, max_trials: int = 150,
+def configure(robot: RobotLike, *, optimizer: str = DEFAULT_OPTIMIZER, max_trials: int = 150,
               target_m: float | None = None, **settings: Any) -> GaitConfig:  # fmt: skip
     """The configuration of an attempt on ``robot`` (what :func:`learn` and :func:`experiment` run).
 
@@ -102,7 +103,7 @@ def configure(robot: Robotish, *, optimizer: str = DEFAULT_OPTIMIZER, max_trials
 
 
 def learn(
-    robot: Robotish,
+    robot: RobotLike,
     *,
     optimizer: str = DEFAULT_OPTIMIZER,
     seed: int = 0,
@@ -135,7 +136,7 @@ def learn(
 
 
 def experiment(
-    robot: Robotish,
+    robot: RobotLike,
     *,
     attempts: int = 15,
     seed: int = 0,
@@ -173,7 +174,7 @@ def experiment(
 
 
 def compare(
-    robot: Robotish,
+    robot: RobotLike,
     *,
     optimizers: Sequence[str] = COMPARED,
     spaces: Sequence[str] = ("constrained",),

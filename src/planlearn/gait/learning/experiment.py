@@ -141,7 +141,12 @@ class Experiment(SavedJson):
         return Summary.of(self.attempts)
 
     def name(self) -> str:
-        """The row's name: the learner, constrained or the ablation, and the robot when it is not the cycloid."""
+        """The experiment's row name in :meth:`table`.
+
+        Returns:
+            ``"planlearn (tpe-centred, plan-constrained)"``: the learner, constrained or the ablation, and the
+            robot's name when it is not the cycloid.
+        """
         c = self.config
         name = f"planlearn ({c.optimizer}, " + ("plan-constrained" if c.constrained else "unconstrained")
         if c.robot == DEFAULT_ROBOT:
