@@ -107,4 +107,5 @@ nav:
       - notes/index.md
       - Gait: notes/gait.md
       - Terrain: notes/terrain.md
+      - How the settings' defaults were chosen: notes/settings.md
       - Benchmarks (make bench output): notes/benchmarks.md
