@@ -133,5 +133,5 @@ def _evaluation(field_id: str) -> dict[str, Any]:
 
 @pytest.fixture(scope="session")
 def evaluation_json() -> Callable[[str], dict[str, Any]]:
-    """``evaluation_json(field_id)``: an evaluation record (format /1) of one field, with recorded paths."""
+    """``evaluation_json(field_id)``: an evaluation record of one field, with recorded paths."""
     return _evaluation

@@ -119,7 +119,7 @@ def _room(name: str) -> str:
 
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
-GROUND = {"errors", "io", "formats", "locks", "records", "search", "parallel", "sim", "toml_table", "_lazy"}
+GROUND = {"errors", "io", "formats", "config", "locks", "records", "search", "parallel", "sim", "toml_table", "_lazy"}
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
 GAIT_ROOMS = ["gait.language", "gait.planning", "gait.robots", "gait.learning"]
 GAIT = {"gait", *GAIT_ROOMS}
@@ -128,6 +128,7 @@ ALLOWED: dict[str, set[str]] = {
     "errors": set(),
     "io": {"errors"},
     "formats": {"errors", "io"},
+    "config": set(),
     "locks": {"errors"},
     "records": set(),
     "search": set(),

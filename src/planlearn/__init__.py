@@ -1,8 +1,115 @@
 """planlearn: robot learning constrained by planning and reasoning.
 
-Two systems from Sammut, Sheh & Yik: a gait learner whose trial-and-error search is bounded by a
-looping plan's constraints (:mod:`planlearn.gait`), and a terrain controller cloned from an A*
-instructor (:mod:`planlearn.terrain`). Both run on the MuJoCo layer in :mod:`planlearn.sim`.
+The two systems of Sammut, Sheh & Yik, in MuJoCo, behind one front door:
+
+* **Terrain** (paper §2): a skid-steer rover on NIST-style step fields. :func:`fields` makes fields,
+  :func:`load_tree` loads the shipped tree (or yours), and controllers drive on them: :class:`TreeController`,
+  :class:`InstructorController`, :class:`EnvisageController`, :class:`AlwaysForward`, :class:`RandomController`, or
+  any object obeying the :class:`Controller` protocol (it reads the :class:`Rover`'s sensors). :func:`evaluate`
+  returns an :class:`Evaluation` (``table()``, ``save()``, ``summary()``); :func:`plot_evaluation` draws it and
+  :func:`record_terrain_run` films a run.
+* **Gait** (paper §3–6): :func:`load_robot` (``"cycloid"``, ``"quadruped"`` or your description file),
+  :func:`learn` one attempt (an :class:`Attempt`), :func:`experiment` of many (an :class:`Experiment`),
+  :func:`compare` learners and search spaces (a :class:`Comparison`).
+
+Every result is a frozen dataclass with ``table()``, ``to_json()``/``from_json()`` and ``save()``/``load()``.
+Importing planlearn registers its Gymnasium environments (``planlearn/StepField-v0``, ``planlearn/BipedWalk-v0``);
+the rest loads on first use.
+
+Examples:
+    >>> import planlearn as pl
+    >>> [f.field_id for f in pl.fields(2, pattern="rubble")]
+    ['rubble-s0', 'rubble-s1']
 """
 
-__version__ = "0.1.0"
+from __future__ import annotations
+
+from importlib.metadata import version
+from typing import TYPE_CHECKING
+
+import planlearn.envs  # noqa: F401  (registers the Gymnasium ids: gym.make("planlearn/StepField-v0") just works)
+from planlearn._lazy import lazy_face
+
+if TYPE_CHECKING:
+    from planlearn.gait.learning.api import Attempt, Comparison, Experiment, compare, experiment, learn, load_robot
+    from planlearn.terrain.control.controllers import (
+        AlwaysForward,
+        Controller,
+        ControllerBase,
+        EnvisageController,
+        InstructorController,
+        RandomController,
+        TreeController,
+    )
+    from planlearn.terrain.control.envisage import EnvisageConfig
+    from planlearn.terrain.control.evaluate import evaluate
+    from planlearn.terrain.control.evaluation import Evaluation
+    from planlearn.terrain.control.instructor import InstructorConfig
+    from planlearn.terrain.learning.pretrained import load_tree
+    from planlearn.terrain.world.physics import WorldPhysics
+    from planlearn.terrain.world.rover import Rover
+    from planlearn.terrain.world.sources import fields, hand_made_sources
+    from planlearn.viz.terrain_film import record_terrain_run
+    from planlearn.viz.terrain_plots import plot_evaluation
+
+__version__ = version("planlearn")
+
+_EXPORTS = {
+    # terrain: fields, the tree, controllers, evaluation
+    "fields": "planlearn.terrain.world.sources",
+    "hand_made_sources": "planlearn.terrain.world.sources",
+    "load_tree": "planlearn.terrain.learning.pretrained",
+    "Controller": "planlearn.terrain.control.controllers",
+    "ControllerBase": "planlearn.terrain.control.controllers",
+    "TreeController": "planlearn.terrain.control.controllers",
+    "InstructorController": "planlearn.terrain.control.controllers",
+    "EnvisageController": "planlearn.terrain.control.controllers",
+    "AlwaysForward": "planlearn.terrain.control.controllers",
+    "RandomController": "planlearn.terrain.control.controllers",
+    "InstructorConfig": "planlearn.terrain.control.instructor",
+    "EnvisageConfig": "planlearn.terrain.control.envisage",
+    "WorldPhysics": "planlearn.terrain.world.physics",
+    "Rover": "planlearn.terrain.world.rover",
+    "evaluate": "planlearn.terrain.control.evaluate",
+    "Evaluation": "planlearn.terrain.control.evaluation",
+    "plot_evaluation": "planlearn.viz.terrain_plots",
+    "record_terrain_run": "planlearn.viz.terrain_film",
+    # gait: robots, one attempt, the experiment, the learners compared
+    "load_robot": "planlearn.gait.learning.api",
+    "learn": "planlearn.gait.learning.api",
+    "experiment": "planlearn.gait.learning.api",
+    "compare": "planlearn.gait.learning.api",
+    "Attempt": "planlearn.gait.learning.api",
+    "Experiment": "planlearn.gait.learning.api",
+    "Comparison": "planlearn.gait.learning.api",
+}
+__getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
+
+__all__ = [
+    "AlwaysForward",
+    "Attempt",
+    "Comparison",
+    "Controller",
+    "ControllerBase",
+    "EnvisageConfig",
+    "EnvisageController",
+    "Evaluation",
+    "Experiment",
+    "InstructorConfig",
+    "InstructorController",
+    "RandomController",
+    "Rover",
+    "TreeController",
+    "WorldPhysics",
+    "__version__",
+    "compare",
+    "evaluate",
+    "experiment",
+    "fields",
+    "hand_made_sources",
+    "learn",
+    "load_robot",
+    "load_tree",
+    "plot_evaluation",
+    "record_terrain_run",
+]

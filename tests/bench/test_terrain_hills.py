@@ -25,7 +25,7 @@ def test_the_section_counts_and_compares(monkeypatch: pytest.MonkeyPatch, small_
         return ["| diagonal-hill-varied | 1/3 = 33% | … |"], ["| diagonal-hill-varied | … |"], []
 
     monkeypatch.setattr(terrain_hills, "compared_rows", rows)
-    monkeypatch.setattr(terrain_hills, "mix_tree", lambda work, workers, model: (small_tree, tmp_path / "m.json"))
+    monkeypatch.setattr(terrain_hills, "mix_tree", lambda model: (small_tree, tmp_path / "m.json"))
     text = terrain_hills.bench_varied_hills(tmp_path, workers=1, n_fields=3)
     assert groups_asked == [{"diagonal-hill-varied": 3, "perpendicular-hill-varied": 3}]
     assert text.startswith("## Terrain: varied diagonal and perpendicular hills (seeds 30000–30002)")

@@ -39,7 +39,8 @@ def _faked(monkeypatch: pytest.MonkeyPatch, small_tree: TreeModel, other_rate: f
     monkeypatch.setattr(
         terrain_mix_tree, "InstructorController", lambda: SimpleNamespace(name="instructor", model=None)
     )
-    monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda work, workers: (small_tree, work / "model-dagger.json"))
+    monkeypatch.setattr(terrain_mix_tree, "mix_tree", lambda model=None: (small_tree, Path("mix-dagger.json")))
+    monkeypatch.setattr(terrain_mix_tree, "recipe_data", lambda work, workers: work)  # the recipe's rows are there
     return asked
 
 

@@ -26,15 +26,24 @@ def _refused(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
     ("argv", "expected"),
     [
         (["terrain", "instruct", "--count", "-1", "--out", "x.csv"], "--count: expected a positive integer, got '-1'"),
-        (["terrain", "instruct", "--count", "2", "--weight", "nan", "--out", "x.csv"], "--weight: expected a finite"),
+        (
+            ["terrain", "instruct", "--count", "2", "--weight", "nan", "--out", "x.csv"],
+            "--weight: expected a number from 0 to 100, got 'nan'",
+        ),
         (["terrain", "generate", "--post-width-m", "0", "--out", "f.csv"], "--post-width-m: expected a post width"),
         (["terrain", "generate", "--post-width-m", "100", "--out", "f.csv"], "of 0.01 to 1 m, got '100'"),
         (
             ["terrain", "import-png", "m.png", "--post-width-m", "1e-9", "--height-scale-m", "1", "--out", "f.csv"],
             "--post-width-m: expected a post width of 0.01 to 1 m",
         ),
-        (["terrain", "generate", "--pallets", "0", "--out", "f.csv"], "--pallets: expected a positive integer"),
-        (["terrain", "generate", "--max-units", "0", "--out", "f.csv"], "--max-units: expected a positive integer"),
+        (
+            ["terrain", "generate", "--pallets", "0", "--out", "f.csv"],
+            "--pallets: expected a whole number ≥ 1, got '0'",
+        ),
+        (
+            ["terrain", "generate", "--max-units", "0", "--out", "f.csv"],
+            "--max-units: expected a whole number ≥ 1, got '0'",
+        ),
         (["terrain", "generate", "--seed", "1_000", "--out", "f.csv"], "--seed: expected an integer ≥ 0, got '1_000'"),
         (["terrain", "import-png", "m.png", "--height-scale-m", "inf", "--out", "f.csv"], "--height-scale-m: expected"),
         (["terrain", "import-png", "m.png", "--height-scale-m", "1", "--unit-m", "0", "--out", "f.csv"], "--unit-m"),

@@ -79,25 +79,16 @@ def test_evaluate_drives_in_a_world_with_a_reality_gap(tmp_path, capsys, toy_fie
 
 
 @pytest.mark.parametrize(
-    ("option", "value", "message"),
-    [("--world-friction-scale", "12", "--world-friction-scale 12: expected a scale from 0.1 to 10"),
-     ("--world-mass-scale", "0.05", "--world-mass-scale 0.05: expected a scale from 0.1 to 10"),
-     ("--actuation-noise", "1.5", "--actuation-noise 1.5: expected at most 1")],
+    ("option", "value", "expected"),
+    [("--world-friction-scale", "12", "a number from 0.1 to 10"), ("--world-mass-scale", "0.05", "a number from"),
+     ("--actuation-noise", "1.5", "a number from 0 to 1"), ("--world-friction-scale", "0", "a number from 0.1 to 10"),
+     ("--world-mass-scale", "nan", "a number from 0.1 to 10"), ("--actuation-noise", "-0.1", "a number from 0 to 1"),
+     ("--actuation-noise", "inf", "a number from 0 to 1"), ("--world-seed", "-1", "a whole number from 0 to")],
 )  # fmt: skip
-def test_evaluate_refuses_worlds_out_of_bounds(option: str, value: str, message: str) -> None:
-    with pytest.raises(OptionError, match=message):
-        run(["terrain", "evaluate", "--count", "1", option, value])
-
-
-@pytest.mark.parametrize(
-    ("option", "value"),
-    [("--world-friction-scale", "0"), ("--world-mass-scale", "nan"), ("--actuation-noise", "-0.1"),
-     ("--actuation-noise", "inf")],
-)  # fmt: skip
-def test_evaluate_refuses_world_values_that_are_not_numbers_in_range(option: str, value: str, capsys) -> None:
+def test_evaluate_refuses_worlds_out_of_bounds(option: str, value: str, expected: str, capsys) -> None:
     with pytest.raises(SystemExit):
         run(["terrain", "evaluate", "--count", "1", option, value])
-    assert f"argument {option}: expected a finite number" in capsys.readouterr().err
+    assert f"argument {option}: expected {expected}" in capsys.readouterr().err
 
 
 def test_evaluate_refuses_to_film_a_world_it_cannot_film(tmp_path) -> None:

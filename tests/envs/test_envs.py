@@ -4,6 +4,7 @@ Stable-Baselines3 run (skipped without torch / stable_baselines3)."""
 from __future__ import annotations
 
 import math
+import os
 import warnings
 
 import gymnasium as gym
@@ -298,3 +299,28 @@ def test_stable_baselines3_ppo_runs(env_id: str) -> None:
     action, _ = model.predict(obs, deterministic=True)
     assert env.action_space.contains(action)
     env.close()
+
+
+def test_vector_env_workers_make_the_ids(tmp_path) -> None:
+    """Subprocess workers start fresh: a script that imports planlearn has the ids in its spawned workers, and the
+    "planlearn.envs:" prefix registers them in a worker whose main module imports nothing (``python -c``)."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "train.py"
+    script.write_text(
+        "import functools\nimport gymnasium as gym\nimport planlearn  # registers the ids\n"
+        "if __name__ == '__main__':\n"
+        "    env = gym.vector.AsyncVectorEnv([functools.partial(gym.make, 'planlearn/StepField-v0')] * 2,"
+        " context='spawn')\n"
+        "    print(env.reset(seed=0)[0].shape)\n    env.close()\n"
+    )
+    bare = (
+        "import functools, gymnasium as gym\n"
+        "env = gym.vector.AsyncVectorEnv([functools.partial(gym.make, 'planlearn.envs:planlearn/StepField-v0')] * 2,"
+        " context='spawn')\nprint(env.reset(seed=0)[0].shape)\nenv.close()\n"
+    )
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    for argv in ([sys.executable, str(script)], [sys.executable, "-c", bare]):
+        done = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=tmp_path, env=env)
+        assert done.returncode == 0 and done.stdout.strip().startswith("(2, "), (argv[1], done.stderr[-2000:])

@@ -10,21 +10,21 @@ import numpy as np
 import pytest
 
 from planlearn.errors import InputError
+from planlearn.formats import FormatError
 from planlearn.io import atomic_write_json
 from planlearn.terrain.control.controllers import AlwaysForward
-from planlearn.terrain.control.evaluation import Evaluation
+from planlearn.terrain.control.evaluation import Evaluation, FieldResult
 from planlearn.terrain.learning.trees import model_to_json, save_model
 from planlearn.terrain.world.stepfield import FieldConfig, generate, read_csv, write_csv
 from planlearn.viz.region_plot import plot_region_layout
 from planlearn.viz.terrain_plots import (
     evaluation_paths,
-    field_from_id,
-    field_of_entry,
+    field_of,
     map_png_path,
+    plot_evaluation,
+    plot_evaluation_summary,
     plot_height_map,
-    plot_summary,
     trace_paths,
-    write_evaluation_plots,
 )
 from planlearn.viz.tree_plots import plot_tree, write_tree_plot
 
@@ -60,42 +60,40 @@ def test_paths_and_fields_from_an_evaluation(tmp_path: Path, evaluation_json) ->
     paths, outcomes = found[csv]
     assert set(paths) == {"tree", "instructor"} and paths["tree"].shape == (4, 3)
     assert outcomes == {"tree": "stuck", "instructor": "success"}
-    assert field_from_id(csv) == read_csv(csv)
-    assert field_from_id("random-s7") == generate("random", 7)
-    assert field_from_id("perpendicular-hill-s2") == generate("perpendicular-hill", 2)
-    assert field_from_id("no-such-thing") is None
 
 
 def test_evaluation_plots_beside_the_json(tmp_path: Path, evaluation_json) -> None:
     csv = str(DATA / "random_seed0.csv")
     result = Evaluation.from_json(evaluation_json(csv))
-    written = write_evaluation_plots(tmp_path / "eval.json", result)
+    written = plot_evaluation(result, tmp_path / "eval.json")
     assert written == [tmp_path / "eval.summary.png", map_png_path(tmp_path / "eval.json", csv)]
     assert written[1].name == "eval.random_seed0.map.png"
     for p in written:
         assert min(png_size(p)) > 300
-    assert png_size(plot_summary(result, tmp_path / "s.png"))[0] > 600
+    assert png_size(plot_evaluation_summary(result, tmp_path / "s.png"))[0] > 600
 
 
 def test_fields_rebuilt_from_a_recorded_source(tmp_path: Path) -> None:
-    # format /2 records where each field came from, options included: no guessing from the id
+    # the record says where each field came from, options included: no guessing from the id
+    def result(field_id: str, source: dict[str, object], sha: str = "") -> FieldResult:
+        return FieldResult.from_json({"field": field_id, "source": source | {"field_sha256": sha}, "controllers": {}})
+
     two_pallets = {"pattern": "random", "seed": 3, "config": {"pallets": 2, "max_units": 3}}
-    rebuilt = field_of_entry({"field": "my-course", "source": two_pallets})
+    rebuilt = field_of(result("my-course", two_pallets))
     assert rebuilt == generate("random", 3, FieldConfig(pallets=2, max_units=3)) and rebuilt.rows == 24
     (tmp_path / "sub").mkdir()
     write_csv(read_csv(DATA / "random_seed0.csv"), tmp_path / "sub" / "f.csv")
-    entry = {"field": "f.csv", "source": {"csv": "f.csv", "post_width_m": 0.1}}
-    assert field_of_entry(entry, tmp_path / "sub") == read_csv(DATA / "random_seed0.csv")  # relative to the JSON
-    assert field_of_entry(entry, tmp_path) is None  # not there: skipped, not fatal
-    assert field_of_entry({"field": "random-s7"}) == generate("random", 7)  # format /1: from the id
-    with pytest.raises(InputError, match=r"eval\.json: field 'x': source has no 'seed'"):
-        field_of_entry({"field": "x", "source": {"pattern": "random"}}, where="eval.json")
-    with pytest.raises(InputError, match=r"field 'x': source.*unexpected keyword"):
-        field_of_entry({"field": "x", "source": {"pattern": "random", "seed": 1, "config": {"rows": 3}}})
-    stamped = {"pattern": "random", "seed": 7, "field_sha256": generate("random", 7).fingerprint()}
-    assert field_of_entry({"field": "random-s7", "source": stamped}) == generate("random", 7)
-    with pytest.raises(InputError, match=r"field 'random-s7': the terrain its source names now is not"):
-        field_of_entry({"field": "random-s7", "source": stamped | {"field_sha256": "0" * 16}}, where="eval.json")
+    entry = result("f.csv", {"csv": "f.csv", "post_width_m": 0.1})
+    assert field_of(entry, tmp_path / "sub") == read_csv(DATA / "random_seed0.csv")  # relative to the JSON
+    assert field_of(entry, tmp_path) is None  # not there: skipped, not fatal
+    with pytest.raises(FormatError, match=r"field 'x': source has no 'seed'"):
+        result("x", {"pattern": "random"})
+    with pytest.raises(FormatError, match=r"field 'x': source.*unexpected keyword"):
+        result("x", {"pattern": "random", "seed": 1, "config": {"rows": 3}})
+    stamped = result("random-s7", {"pattern": "random", "seed": 7}, generate("random", 7).fingerprint())
+    assert field_of(stamped) == generate("random", 7)
+    with pytest.raises(InputError, match=r"eval\.json: field 'random-s7': the terrain its source names now is not"):
+        field_of(result("random-s7", {"pattern": "random", "seed": 7}, "0" * 16), where="eval.json")
 
 
 def test_recorded_paths_are_drawn_as_they_are(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, evaluation_json,
@@ -109,7 +107,7 @@ def test_recorded_paths_are_drawn_as_they_are(tmp_path: Path, monkeypatch: pytes
     recorded = Evaluation.from_json(evaluation_json("random-s0"))
     with monkeypatch.context() as m:
         m.setattr(plots, "trace_paths", no_rerun)
-        written = write_evaluation_plots(tmp_path / "new.json", recorded)
+        written = plot_evaluation(recorded, tmp_path / "new.json")
     assert [p.name for p in written] == ["new.summary.png", "new.random-s0.map.png"]
     recorded.save(tmp_path / "new.json")
     assert main(["plot", "evaluation", str(tmp_path / "new.json"), "--trace"]) == 2

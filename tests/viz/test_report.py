@@ -140,5 +140,5 @@ def test_an_evaluation_in_a_reality_gap_says_so(run_dir: Path, evaluation_json) 
     gap = nominal | {"friction_scale": 0.8, "actuation_noise": 0.05}
     atomic_write_json(run_dir / "eval.json", evaluation_json("field.csv") | {"world": gap})
     page = write_report(run_dir).read_text(encoding="utf-8")
-    assert "Driven in a world the planners do not know: friction_scale 0.800" in page
-    assert "actuation_noise 0.050" in page
+    assert "Driven in a world the planners do not know: world friction × 0.8" in page
+    assert "actuation noise 5% per wheel per action" in page

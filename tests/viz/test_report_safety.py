@@ -175,7 +175,15 @@ def test_a_torn_last_log_line_is_a_note(tmp_path: Path) -> None:
 
 
 _EVAL = EVAL_FORMAT
-_PATH = {"tree": {"outcome": "success", "path": [[0, 0, 0], [0.3, 0, 0]]}}
+_PATH = {
+    "tree": {
+        "outcome": "success",
+        "reason": "success",
+        "actions": 1,
+        "distance_m": 0.3,
+        "path": [[0, 0, 0], [0.3, 0, 0]],
+    }
+}
 HOSTILE_SHAPES: dict[str, str] = {
     "attempts-not-objects": json.dumps({"config": {}, "attempts": [1, 2], "summary": {}}),
     "summary-a-string": json.dumps({"config": {}, "attempts": [], "summary": "x"}),
@@ -252,18 +260,21 @@ def test_wrongly_shaped_files_become_notes(tmp_path: Path, content: str) -> None
 
 
 @pytest.mark.parametrize(
-    "entry",
+    ("entry", "note"),
     [
-        {"field": "randomx999999999-s1"},
-        {"field": "f", "source": {"pattern": "random", "seed": 1, "config": {"cols": 10**300, "pallets": 1e300}}},
-        {"field": "f", "source": {"pattern": "random", "seed": 1, "config": {"rows_per_pallet": 600, "cols": 600}}},
+        ({"field": "randomx999999999-s1"}, "KeyError: &#x27;source&#x27;"),
+        ({"field": "f", "source": {"pattern": "random", "seed": 1, "config": {"cols": 10**300, "pallets": 1e300}}},
+         "FieldConfig.pallets must be a whole number ≥ 1"),
+        ({"field": "f", "source": {"pattern": "random", "seed": 1, "config": {"rows_per_pallet": 600, "cols": 600}}},
+         "not drawn: its record names a field of over 250000 posts"),
     ],
-)
-def test_a_record_cannot_make_the_report_generate_a_huge_field(tmp_path: Path, entry: dict[str, Any]) -> None:
-    evaluation = {"format": _EVAL, "summary": {}, "fields": [entry | {"controllers": _PATH}]}
+)  # fmt: skip
+def test_a_record_cannot_make_the_report_generate_a_huge_field(tmp_path: Path, entry: dict[str, Any],
+                                                               note: str) -> None:  # fmt: skip
+    evaluation = {"format": _EVAL, "controllers": ["tree"], "summary": {}, "fields": [entry | {"controllers": _PATH}]}
     (tmp_path / "eval.json").write_text(json.dumps(evaluation))
     page = _report(tmp_path)
-    assert "not drawn: its record names a field of over 250000 posts" in page
+    assert note in page and "paths from above" not in page
 
 
 def test_only_files_of_the_run_are_read(tmp_path: Path) -> None:

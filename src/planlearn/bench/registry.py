@@ -30,6 +30,7 @@ from planlearn.bench import (
     terrain_mapping,
     terrain_mix_tree,
     terrain_nist,
+    terrain_pretrained,
     terrain_scene,
     video,
 )
@@ -99,6 +100,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-scene-size": _plain(scene_size.report),
         "terrain-mapping": _plain(terrain_mapping.report),
         **_terrain_sections(),
+        "terrain-pretrained": _with_workdir(terrain_pretrained.bench_pretrained, "terrain-mix"),
         "terrain-reality-gap": _with_workdir(terrain_gap.bench_reality_gap, "terrain-gap"),
         "terrain-envisage-settings": _with_workdir(terrain_envisage.bench_settings, "terrain-mix"),
         "terrain-envisage": _with_workdir(terrain_envisage.bench_envisage, "terrain-mix"),

@@ -1,4 +1,4 @@
-"""The envisaging rover on held-out fields (issue 10 §2 and §4): its settings measured, then beside the others.
+"""The envisaging rover on held-out fields: its settings measured, then beside the others.
 
 ``terrain-envisage-settings``: the controller's choices on 12 held-out rubble and 12 random fields (seeds from
 31000, never used in development): unseen cells as the floor, the tallest known neighbour or the tallest seen; one
@@ -25,23 +25,24 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.bench.terrain_pretrained import MIX
 from planlearn.parallel import make_executor
 from planlearn.terrain.cloning.experiment import Recipe, check_recipe, run_recipe
 from planlearn.terrain.control.controllers import ControllerSettings, EnvisageController, make_controllers
 from planlearn.terrain.control.envisage import EnvisageConfig
 from planlearn.terrain.control.evaluate import evaluate, run_controller
-from planlearn.terrain.learning.trees import TreeModel, load_model, model_from_json, model_to_json
+from planlearn.terrain.learning.pretrained import PRETRAINED, load_tree
+from planlearn.terrain.learning.trees import TreeModel, model_from_json, model_to_json
 from planlearn.terrain.world.map_accuracy import map_accuracy
 from planlearn.terrain.world.mapping import MapConfig
 from planlearn.terrain.world.rover import Rover
-from planlearn.terrain.world.sources import FieldSource, PatternMix, sources_from_seeds
+from planlearn.terrain.world.sources import FieldSource, sources_from_seeds
 from planlearn.terrain.world.stepfield import FieldConfig
 
 PY = ".venv/bin/python -m planlearn.bench"
 HELD_OUT_SEED = 30000
 SETTINGS_SEED = 31000
 PATTERNS = ("random", "rubble", "diagonal-hill", "perpendicular-hill")
-MIX = PatternMix.parse("random=4,rubble=3,diagonal-hill=1,perpendicular-hill=1,pinnacle=1,valley=1")
 # The documented pattern-mix recipe: ``planlearn terrain experiment --pattern-mix MIX``.
 MIX_RECIPE = Recipe(mix=MIX)
 UNIT_M = FieldConfig().unit_m  # the generator's height unit (half-cubic 10 cm posts: 5 cm)
@@ -135,14 +136,18 @@ def action_cost_ms(runs: Sequence[EnvisageRun]) -> float:
 
 
 # ---- the tree ----------------------------------------------------------------------------------------------------
-def mix_tree(work: Path, workers: int, model: Path | None = None) -> tuple[TreeModel, Path]:
-    """``model``, or the DAgger tree of the pattern-mix recipe in ``work`` (run or resumed there first)."""
-    path = model or work / "model-dagger.json"
-    if model is None:
-        check_recipe(work, MIX_RECIPE)  # a directory made with another recipe is refused, not used
-    if model is None and not path.exists():
-        run_recipe(work, MIX_RECIPE, workers=workers, command=f"{PY} --only terrain-envisage")
-    return load_model(path), path
+def mix_tree(model: Path | None = None) -> tuple[TreeModel, Path]:
+    """``model``, or the tree that ships with planlearn (the pattern-mix recipe's DAgger tree: terrain-pretrained)."""
+    path = model or PRETRAINED
+    return load_tree(path), path
+
+
+def recipe_data(work: Path, workers: int) -> Path:
+    """``work`` with the pattern-mix recipe's data in it (run or resumed there first): for sections that retrain."""
+    check_recipe(work, MIX_RECIPE)  # a directory made with another recipe is refused, not used
+    if not (work / "model-dagger.json").exists():
+        run_recipe(work, MIX_RECIPE, workers=workers, command=f"{PY} --only terrain-pretrained")
+    return work
 
 
 # ---- the sections ------------------------------------------------------------------------------------------------
@@ -170,7 +175,7 @@ def bench_settings(
     work: Path, workers: int = 2, n_fields: int = 12, seed: int = SETTINGS_SEED, model: Path | None = None
 ) -> str:
     """Envisage's settings on held-out rubble and random fields (``n_fields`` of each)."""
-    tree, path = mix_tree(work, workers, model)
+    tree, path = mix_tree(model)
     sources = [*sources_from_seeds(n_fields, seed, "rubble"), *sources_from_seeds(n_fields, seed, "random")]
     rows, costs = [], []
     for label, config in settings_variants().items():
@@ -218,7 +223,7 @@ def bench_envisage(
     work: Path, workers: int = 2, n_fields: int = 50, n_courses: int = 20, model: Path | None = None
 ) -> str:
     """Envisage beside the mix-trained tree, the instructor and always-forward on every held-out pattern."""
-    tree, path = mix_tree(work, workers, model)
+    tree, path = mix_tree(model)
     groups = {p: sources_from_seeds(n_fields, HELD_OUT_SEED, p) for p in PATTERNS}
     groups["mixed 3-pallet courses"] = sources_from_seeds(n_courses, HELD_OUT_SEED, MIX, FieldConfig(pallets=3))
     rows, map_rows, all_runs = compared_rows(groups, tree, workers)

@@ -1,4 +1,4 @@
-"""The reality gap (issue 10 §3): each controller's success on held-out fields in the nominal world and in worlds
+"""The reality gap: each controller's success on held-out fields in the nominal world and in worlds
 whose physics the planners' model does not know (``planlearn.terrain.world.physics.WorldPhysics``).
 
 ``python -m planlearn.bench --only terrain-reality-gap``. The controllers are a parameter (any names of the

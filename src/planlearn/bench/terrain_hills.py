@@ -27,7 +27,7 @@ def distinct_fields(pattern: str, n_fields: int, seed: int = HELD_OUT_SEED) -> i
 
 
 def bench_varied_hills(work: Path, workers: int = 2, n_fields: int = 50, model: Path | None = None) -> str:
-    tree, path = mix_tree(work, workers, model)
+    tree, path = mix_tree(model)
     counts = "\n".join(f"| {p} | {distinct_fields(p, n_fields)} |" for p in COUNTED)
     groups = {pattern: sources_from_seeds(n_fields, HELD_OUT_SEED, pattern) for pattern in VARIED}
     rows, map_rows, _ = compared_rows(groups, tree, workers)

@@ -1,4 +1,4 @@
-"""How well the rover maps a field from its own sensors (issue 10 §1): seen share, heights within half a unit, cost.
+"""How well the rover maps a field from its own sensors: seen share, heights within half a unit, cost.
 
 ``python -m planlearn.bench --only terrain-mapping`` prints a Markdown section. On held-out fields (seeds from
 7000, which the project never developed on) the rover drives the A* instructor's path (the instructor searches the
@@ -221,7 +221,7 @@ def report(patterns: Sequence[str] = PATTERNS, seeds: Sequence[int] = SEEDS) -> 
     runs_text = "; ".join(f"{p}: {runs[p]}" for p in patterns)
     sense_text = ", ".join(f"{sense[p]:.2f} ms ({p})" for p in patterns)
     return (
-        "### Terrain: the rover's own map (issue 10 §1)\n\n"
+        "### Terrain: the rover's own map\n\n"
         "Command: `.venv/bin/python -m planlearn.bench --only terrain-mapping`\n\n"
         f"{len(seeds)} held-out fields of each pattern (seeds {seeds_text}; 12 × 12 posts of 10 cm, half-cubic "
         "unit 5 cm, up to 4 units), the instructor's path driven, the range imager's noise 1 cm per metre of range "

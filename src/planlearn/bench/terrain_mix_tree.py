@@ -1,13 +1,10 @@
-"""``--only terrain-mix-tree``: the mix-trained tree with larger leaves, beside the recipe's (issue 10 §4).
+"""``--only terrain-mix-tree``: the mix-trained tree with larger leaves, beside the recipe's.
 
 The pattern-mix recipe (``runs/terrain-mix``) trains its DAgger tree with at least 5 examples per leaf, as the
-random-field recipe does. On the mix that tree is 175 leaves deep in special cases and crosses fewer random fields
-than the random-field tree did. Here the same data (the recipe's ``examples.csv`` and ``dagger.csv``, nothing
-re-instructed) trains a tree with at least ``LEAF`` examples per leaf, and both trees drive the held-out fields of
-``terrain-envisage`` (seeds 30000–) beside the full-knowledge instructor. ``LEAF`` was chosen on development seeds
-41000–41049 and 42000–42049 of random fields (leaf 2, 5, 10, 20: 87 %, 90 %, 93 %, 95 %; 40 was smaller still and
-worse on rubble and varied hills); the held-out seeds here were not used to choose it. The envisaging rover's prior
-stays the recipe's tree (its figures in ``terrain-envisage`` are with that prior).
+random-field recipe does: the tree that ships with planlearn. Here the same data (the recipe's ``examples.csv`` and
+``dagger.csv``, nothing re-instructed) trains a tree with at least ``LEAF`` examples per leaf, and both trees drive
+the held-out fields of ``terrain-envisage`` (seeds 30000–) beside the full-knowledge instructor. The envisaging
+rover's prior stays the shipped tree.
 
 ``--only terrain-mix-tree-precision``: 50 fields give a rate to about ±8 points (95 %), too loose to tell 0.9 × the
 instructor from 0.8 ×, so both trees and the instructor also drive ``PRECISE_FIELDS`` more held-out random fields
@@ -20,7 +17,7 @@ from pathlib import Path
 
 from scipy.stats import binomtest
 
-from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree, rate
+from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree, rate, recipe_data
 from planlearn.terrain.cloning.experiment import labelled_files
 from planlearn.terrain.control.controllers import InstructorController, TreeController
 from planlearn.terrain.control.evaluate import evaluate
@@ -47,8 +44,8 @@ def leafier_tree(work: Path, leaf: int = LEAF) -> tuple[TreeModel, Path]:
 
 
 def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
-    recipe, recipe_path = mix_tree(work, workers)
-    leafy, leafy_path = leafier_tree(work)
+    recipe, recipe_path = mix_tree()
+    leafy, leafy_path = leafier_tree(recipe_data(work, workers))
     rows = []
     for pattern in PATTERNS:
         sources = sources_from_seeds(n_fields, HELD_OUT_SEED, pattern)
@@ -69,7 +66,7 @@ def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
         f"| fields | tree, leaves ≥ {RECIPE_LEAF} (the recipe's, {recipe.n_leaves} leaves) | tree, leaves ≥ {LEAF}"
         f" ({leafy.n_leaves} leaves) | instructor (knows the field) | ÷ instructor, ≥ {RECIPE_LEAF} | ÷ instructor,"
         f" ≥ {LEAF} |\n|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
-        f"The recipe's tree is `{recipe_path}`. Targets (issue 10 §4): the mix-trained tree ≥ 0.9 × the instructor on"
+        f"The recipe's tree is `{recipe_path}`. Target: the mix-trained tree ≥ 0.9 × the instructor on"
         " random and diagonal-hill held-out fields.\n"
     )
 
@@ -81,8 +78,8 @@ def rate_interval(successes: int, n: int) -> str:
 
 
 def bench_tree_precision(work: Path, workers: int = 2, n_fields: int = PRECISE_FIELDS, seed: int = PRECISE_SEED) -> str:
-    recipe, recipe_path = mix_tree(work, workers)
-    leafy, leafy_path = leafier_tree(work)
+    recipe, recipe_path = mix_tree()
+    leafy, leafy_path = leafier_tree(recipe_data(work, workers))
     sources = sources_from_seeds(n_fields, seed, "random")
     both = evaluate(sources, [TreeController(recipe), InstructorController()], workers=workers).summary()
     leafy_tree = evaluate(sources, [TreeController(leafy)], workers=workers).summary()["tree"]
@@ -101,6 +98,6 @@ def bench_tree_precision(work: Path, workers: int = 2, n_fields: int = PRECISE_F
         f" `--model {leafy_path} --controllers tree`).\n\n"
         "| controller | crossed (95 % interval) | ÷ instructor | failures |\n|---|---|---|---|\n"
         + "\n".join(rows)
-        + "\n\nTarget (issue 10 §4): the mix-trained tree ≥ 0.9 × the instructor on random"
+        + "\n\nTarget: the mix-trained tree ≥ 0.9 × the instructor on random"
         " held-out fields; the 50 fields of the table above are the issue's benchmark, these the precise rate.\n"
     )

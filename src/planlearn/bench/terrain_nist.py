@@ -1,8 +1,8 @@
-"""The hand-made NIST-style fields (issue 10): ten fields no generator produced — uniform random posts, stairs,
+"""The hand-made NIST-style fields: ten fields no generator produced — uniform random posts, stairs,
 hills, a cross slope, pinnacles, a saddle, a trench, a chicane (``terrain/world/fields/nist``) — driven by envisage
 (its default settings, the mix-trained tree as its prior), that tree, the full-knowledge instructor and
-always-forward. ``python -m planlearn.bench --only terrain-nist-fields``; the tree comes from the pattern-mix
-recipe's work directory (``runs/terrain-mix``), run first if it is not there.
+always-forward. ``python -m planlearn.bench --only terrain-nist-fields``; the tree is the one that ships with
+planlearn (the pattern-mix recipe's, ``--only terrain-pretrained``).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ DRIVEN = ("envisage", "tree", "instructor", "always-forward")
 
 def bench_nist_fields(work: Path, workers: int = 2, model: Path | None = None) -> str:
     """Each controller on each hand-made field: its outcome per field and its successes in all."""
-    tree, path = mix_tree(work, workers, model)
+    tree, path = mix_tree(model)
     sources = hand_made_sources()
     result = evaluate(sources, make_controllers(DRIVEN, ControllerSettings(tree)), workers=workers)
     rows = []

@@ -308,7 +308,7 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p = gait.add_parser("learn", help="one learning attempt; prints each trial's distance")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--seed", type=non_negative_int, default=0, help="the attempt's seed (its start, its noise)")
     p.add_argument("--json", default=None, type=output_file, help="write the attempt's record here; on a robot "
                    "the learning state, saved after every trial: an existing one is resumed")  # fmt: skip
     p.add_argument("--no-pause", action="store_true", help="on a robot: no pause between trials for the operator")
@@ -318,7 +318,7 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p = gait.add_parser("experiment", help="the paper's experiment: attempts in parallel, the paper's table")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--attempts", type=positive_int, default=15)
+    p.add_argument("--attempts", type=positive_int, default=15, help="learning attempts (the paper made 15)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="attempt i uses seed SEED+i")
     p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
     p.add_argument(
@@ -333,8 +333,8 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     add_learning_options(p)
     p.add_argument("--samples", type=positive_int, default=100, help="random feasible points to run on the robot")
     p.add_argument("--volume-samples", type=positive_int, default=200_000, help="Monte Carlo samples for the volume")
-    p.add_argument("--seed", type=non_negative_int, default=0)
-    p.add_argument("--workers", type=positive_int, default=2)
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random points and the volume")
+    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_space))
     _add_film_and_export_commands(gait)

@@ -96,10 +96,14 @@ def cmd_import_png(args: argparse.Namespace) -> int:
 def add_export_png_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV")
     p.add_argument("--out", required=True, type=output_file, help="PNG to write (16-bit greyscale)")
-    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument(
+        "--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="the CSV's post size, metres"
+    )
     p.add_argument("--height-scale-m", type=positive_float, default=0.001, help="metres per grey level (default 1 mm)")
-    p.add_argument("--pixels-per-post", type=positive_int, default=1)
-    p.add_argument("--orientation", choices=("map", "rows"), default="map")
+    p.add_argument("--pixels-per-post", type=positive_int, default=1, help="each post is a square of N × N pixels")
+    p.add_argument("--orientation", choices=("map", "rows"), default="map",
+                   help="map: travel to the right, the robot's left up (as planlearn draws fields); rows: image row = "
+                        "CSV row")  # fmt: skip
 
 
 def cmd_export_png(args: argparse.Namespace) -> int:
@@ -169,7 +173,9 @@ def cmd_import_ply(args: argparse.Namespace) -> int:
 def add_scan_ply_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV to scan")
     p.add_argument("--out", required=True, type=output_file, help="PLY to write (world frame: the field's own)")
-    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument(
+        "--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="the CSV's post size, metres"
+    )
     p.add_argument("--per-side", type=positive_int, default=3, help="rover poses along each of the field's four sides")
     p.add_argument("--standoff-m", type=positive_float, default=0.45, help="how far outside the field the rover stands")
     p.add_argument(

@@ -14,11 +14,46 @@ import signal
 import sys
 import traceback
 from collections.abc import Sequence
+from importlib.metadata import version
 
 from planlearn.cli.interrupts import Interrupts
 from planlearn.errors import PlanlearnError
 
 INTERRUPTED = "planlearn: interrupted; files written so far are complete and a rerun resumes them"
+
+
+class DefaultsFormatter(argparse.HelpFormatter):
+    """Help that shows every option's default (unless its help already says it, or it is a plain on/off flag)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        plain_flag = isinstance(action, argparse._StoreTrueAction | argparse._StoreFalseAction)
+        if (not action.option_strings or plain_flag or action.default is argparse.SUPPRESS
+                or "default" in text.lower()):  # fmt: skip
+            return text
+        return f"{text} (default: {shown_default(action)})".replace("%(default)", "%%(default)")
+
+
+def shown_default(action: argparse.Action) -> str:
+    """An option's default as ``--help`` shows it: ``none``, ``on``/``off`` for a switch, a list space-separated."""
+    value = action.default
+    if isinstance(action, argparse.BooleanOptionalAction):
+        return "on" if value else "off"
+    if value is None:
+        return "none"
+    if isinstance(value, list | tuple):
+        return " ".join(map(str, value))
+    return str(value).replace("%", "%%")
+
+
+def with_defaults_shown(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """``parser`` and every sub-command's parser below it, formatted by :class:`DefaultsFormatter`."""
+    parser.formatter_class = DefaultsFormatter
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                with_defaults_shown(sub)
+    return parser
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -31,6 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     from planlearn.cli.viz import add_viz_parsers
 
     parser = argparse.ArgumentParser(prog="planlearn", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"planlearn {version('planlearn')}")
     sub = parser.add_subparsers(dest="command", required=True)
     add_gait_parser(sub)
     terrain = add_terrain_parser(sub)
@@ -38,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_viz_parsers(sub)
     add_robot_parser(sub)
     add_demo_parser(sub)
-    return parser
+    return with_defaults_shown(parser)
 
 
 def command() -> int:

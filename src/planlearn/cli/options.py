@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
-from dataclasses import replace
 from typing import Any
 
 from planlearn.cli.argtypes import (
@@ -24,6 +23,7 @@ from planlearn.cli.argtypes import (
     positive_int,
     post_width_m,
 )
+from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.errors import MissingDependencyError, OptionError
 from planlearn.parallel import (
     EXECUTOR_KINDS,
@@ -34,16 +34,16 @@ from planlearn.parallel import (
     use_executor,
 )
 from planlearn.terrain.control.controllers import Controller, ControllerSettings, make_controller
-from planlearn.terrain.control.envisage import PRIORS, EnvisageConfig
-from planlearn.terrain.control.identification import IdentifyConfig
+from planlearn.terrain.control.envisage import EnvisageConfig
 from planlearn.terrain.control.instructor import InstructorConfig
-from planlearn.terrain.learning.features import FeatureConfig, feature_names
+from planlearn.terrain.learning import pretrained
 from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
-from planlearn.terrain.learning.trees import TreeModel, load_model
-from planlearn.terrain.world.mapping import UNKNOWN_FILLS
+from planlearn.terrain.learning.trees import TreeModel
+from planlearn.terrain.world.mapping import MapConfig
 from planlearn.terrain.world.patterns import PATTERNS
+from planlearn.terrain.world.physics import WorldPhysics
 from planlearn.terrain.world.sources import FieldSource, PatternSpec, sources_from_files, sources_from_seeds
-from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, FieldConfig
+from planlearn.terrain.world.stepfield import FieldConfig
 from planlearn.viz.video import VideoConfig
 
 Handler = Callable[[argparse.Namespace], int]
@@ -112,12 +112,10 @@ def add_field_options(p: argparse.ArgumentParser) -> None:
         help="draw each field's pattern (each pallet's, with --pallets) from these weights, e.g. "
         "random=4,rubble=3,valley=1: a fixed interleaving by seed, so a field keeps its pattern as --count grows",
     )  # fmt: skip
-    p.add_argument("--pallets", type=positive_int, default=1, help="pallets in a row along the course")
-    p.add_argument("--cubic", choices=sorted(CUBIC_UNITS), default="half", help="height unit: post width × 1 or ½")
-    p.add_argument(
-        "--max-units", type=positive_int, default=FieldConfig.max_units, help="tallest post, in height units"
-    )
-    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
+    add_config_options(p, FIELD_OPTIONS)
+
+
+FIELD_OPTIONS = ConfigOptions(FieldConfig, types={"post_width_m": post_width_m})
 
 
 def pattern_spec(args: argparse.Namespace) -> PatternSpec:
@@ -132,13 +130,13 @@ def pattern_spec(args: argparse.Namespace) -> PatternSpec:
 
 def field_config(args: argparse.Namespace) -> FieldConfig:
     """The generator's configuration, refused (naming the options) when its fields would pass the field limits."""
-    config = FieldConfig(
-        pallets=args.pallets, cubic=args.cubic, max_units=args.max_units, post_width_m=args.post_width_m
-    )
+    config: FieldConfig = config_from_args(args, FIELD_OPTIONS)
     try:
         config.check()
     except ValueError as exc:
-        raise OptionError(f"--pallets, --cubic, --max-units and --post-width-m: {exc}") from None
+        raise OptionError(
+            f"--pallets, --rows-per-pallet, --cols, --cubic, --max-units and --post-width-m: {exc}"
+        ) from None
     return config
 
 
@@ -169,70 +167,57 @@ def sources(args: argparse.Namespace) -> list[FieldSource]:
 
 
 # ---- the instructor's search -----------------------------------------------------------------------------------
+INSTRUCTOR_OPTIONS = ConfigOptions(
+    InstructorConfig, prefix="instructor-", names={"budget": "budget", "weight": "weight"},
+    title="the A* instructor's search",
+)  # fmt: skip
+
+
 def add_instructor_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--budget", type=positive_int, default=InstructorConfig.budget, help="A* node expansions per field")
-    p.add_argument(
-        "--weight", type=non_negative_float, default=InstructorConfig.weight, help="heuristic weight (1: plain A*)"
-    )
+    """The instructor's search, an option per field of :class:`InstructorConfig` (``--budget``, ``--weight``,
+    ``--instructor-*``), and ``--workers``."""
+    add_config_options(p, INSTRUCTOR_OPTIONS)
     p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
 
 
 def instructor_config(args: argparse.Namespace) -> InstructorConfig:
-    return InstructorConfig(budget=args.budget, weight=args.weight)
+    config: InstructorConfig = config_from_args(args, INSTRUCTOR_OPTIONS)
+    return config
+
+
+# ---- the world's physics (a reality gap) ------------------------------------------------------------------------
+WORLD_OPTIONS = ConfigOptions(
+    WorldPhysics, prefix="world-", names={"actuation_noise": "actuation-noise"},
+    title="the world: its physics may differ from the nominal model the planners search",
+)  # fmt: skip
+
+
+def add_world_options(p: argparse.ArgumentParser) -> None:
+    """The world's physics, an option per field of :class:`WorldPhysics` (``--world-*``, ``--actuation-noise``)."""
+    add_config_options(p, WORLD_OPTIONS)
+
+
+def world_config(args: argparse.Namespace) -> WorldPhysics:
+    world: WorldPhysics = config_from_args(args, WORLD_OPTIONS)
+    return world
 
 
 # ---- the envisaging rover ----------------------------------------------------------------------------------------
-_ENVISAGE = EnvisageConfig()
+ENVISAGE_OPTIONS = ConfigOptions(
+    EnvisageConfig, prefix="envisage-", omit=frozenset({"model_world", "imager"}),
+    nested={"map": ConfigOptions(MapConfig, prefix="envisage-")}, switches=frozenset({"identify"}),
+    title="envisage: the envisaging rover (used when it is one of the controllers)",
+)  # fmt: skip
 
 
 def add_envisage_options(p: argparse.ArgumentParser) -> None:
-    """The envisaging rover's settings (``--controllers … envisage``; docs/terrain.md, "Envisaging")."""
-    g = p.add_argument_group("envisage", "the envisaging rover (used when it is one of the controllers)")
-    g.add_argument("--envisage-budget", type=positive_int, default=_ENVISAGE.budget, metavar="N",
-                   help=f"--no-envisage-lazy: A* expansions per decision (default {_ENVISAGE.budget})")  # fmt: skip
-    g.add_argument("--envisage-lazy", action=argparse.BooleanOptionalAction, default=_ENVISAGE.lazy,
-                   help="deferred A*: simulate an action only when its estimated child comes first "
-                        f"(default: {'on' if _ENVISAGE.lazy else 'off'})")  # fmt: skip
-    g.add_argument("--envisage-lazy-budget", type=positive_int, default=_ENVISAGE.lazy_budget, metavar="N",
-                   help="--envisage-lazy: simulated actions per decision (default "
-                        f"{_ENVISAGE.lazy_budget})")  # fmt: skip
-    g.add_argument("--envisage-deadline-s", type=positive_float, default=None, metavar="S",
-                   help="real time: no expansion after a decision has taken S seconds (default: none, the budget "
-                        "alone, the same run on every machine)")  # fmt: skip
-    g.add_argument("--envisage-horizon-m", type=positive_float, default=_ENVISAGE.horizon_m, metavar="M",
-                   help=f"the local goal at most M ahead (default {_ENVISAGE.horizon_m:g})")  # fmt: skip
-    g.add_argument("--envisage-unknown", choices=UNKNOWN_FILLS, default=_ENVISAGE.unknown,
-                   help=f"what the model puts in unseen cells (default {_ENVISAGE.unknown})")  # fmt: skip
-    g.add_argument("--envisage-prior", choices=PRIORS, default=_ENVISAGE.prior,
-                   help=f"how the tree (--model) guides the search (default {_ENVISAGE.prior})")  # fmt: skip
-    g.add_argument("--envisage-act-k", type=positive_int, default=_ENVISAGE.act_k, metavar="K",
-                   help=f"actions of each plan driven before planning again (default {_ENVISAGE.act_k})")  # fmt: skip
-    g.add_argument("--envisage-goal-lookahead", type=non_negative_int, default=_ENVISAGE.goal_lookahead, metavar="N",
-                   help="a local goal counts only where some N further actions survive in the model (default "
-                        f"{_ENVISAGE.goal_lookahead}; 0: reaching it is enough)")  # fmt: skip
-    g.add_argument("--envisage-partial-side-margin-m", type=non_negative_float, default=_ENVISAGE.partial_side_margin_m,
-                   metavar="M", help="a budget-exhausted search's anytime path stops M inside the sides if it can "
-                                     f"(default {_ENVISAGE.partial_side_margin_m:g}; 0: anywhere)")  # fmt: skip
-    g.add_argument("--envisage-partial-side-heading", action=argparse.BooleanOptionalAction,
-                   default=_ENVISAGE.partial_side_heading,
-                   help="... and after the states it can reach, those whose heading would take them there "
-                        f"(default: {'on' if _ENVISAGE.partial_side_heading else 'off'})")  # fmt: skip
-    g.add_argument("--envisage-carve", action=argparse.BooleanOptionalAction, default=_ENVISAGE.map.carve,
-                   help="cap the model's unseen cells at the heights the imager's rays flew over them")  # fmt: skip
-    g.add_argument("--envisage-identify", action=argparse.BooleanOptionalAction,
-                   default=_ENVISAGE.identify is not None,
-                   help="learn the world's friction and mass from the rover's motion and plan with them")  # fmt: skip
+    """The envisaging rover's settings, an option per field of :class:`EnvisageConfig` (``--envisage-*``)."""
+    add_config_options(p, ENVISAGE_OPTIONS)
 
 
 def envisage_config(args: argparse.Namespace) -> EnvisageConfig:
-    identify = (_ENVISAGE.identify or IdentifyConfig()) if args.envisage_identify else None
-    return replace(
-        _ENVISAGE, budget=args.envisage_budget, deadline_s=args.envisage_deadline_s, horizon_m=args.envisage_horizon_m,
-        unknown=args.envisage_unknown, prior=args.envisage_prior, act_k=args.envisage_act_k, identify=identify,
-        goal_lookahead=args.envisage_goal_lookahead, map=replace(_ENVISAGE.map, carve=args.envisage_carve),
-        partial_side_margin_m=args.envisage_partial_side_margin_m, lazy=args.envisage_lazy,
-        lazy_budget=args.envisage_lazy_budget, partial_side_heading=args.envisage_partial_side_heading,
-    )  # fmt: skip
+    config: EnvisageConfig = config_from_args(args, ENVISAGE_OPTIONS)
+    return config
 
 
 # ---- tree learners ---------------------------------------------------------------------------------------------
@@ -266,14 +251,16 @@ def named_controllers(names: list[str], settings: ControllerSettings) -> list[Co
     return [make_controller(name, settings) for name in names]
 
 
-def load_tree(path: str | None) -> TreeModel | None:
-    """The ``--model`` a command drives (``None`` without one), checked against the features the rover senses —
-    before any work, instead of failing in every worker."""
-    if path is None:
-        return None
-    model = load_model(path)
-    model.require_features(feature_names(FeatureConfig()), path)
-    return model
+def load_tree(path: str | None) -> TreeModel:
+    """The ``--model`` a command drives (the tree that ships with planlearn without one), checked against the
+    features the rover senses — before any work, instead of failing in every worker."""
+    return pretrained.load_tree(path)
+
+
+SHIPPED_MODEL = f"the shipped tree ({pretrained.PRETRAINED.name})"
+MODEL_HELP = (
+    "tree model JSON from `terrain train`, `dagger` or `experiment` (default: the tree that ships with planlearn)"
+)
 
 
 # ---- videos ----------------------------------------------------------------------------------------------------

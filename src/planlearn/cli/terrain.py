@@ -14,12 +14,13 @@ from planlearn.cli.argtypes import (
     non_negative_int,
     output_dir,
     output_file,
-    positive_float,
     positive_int,
     post_width_m,
 )
 from planlearn.cli.gait import say_video
 from planlearn.cli.options import (
+    MODEL_HELP,
+    SHIPPED_MODEL,
     add_envisage_options,
     add_executor_options,
     add_field_options,
@@ -28,6 +29,7 @@ from planlearn.cli.options import (
     add_source_options,
     add_video_config_options,
     add_video_option,
+    add_world_options,
     controller_settings,
     field_config,
     instructor_config,
@@ -38,6 +40,7 @@ from planlearn.cli.options import (
     sources,
     video_config,
     with_executor,
+    world_config,
 )
 from planlearn.cli.terrain_experiment import add_experiment_parser
 from planlearn.errors import OptionError
@@ -50,7 +53,7 @@ from planlearn.terrain.learning.examples import read_example_sets
 from planlearn.terrain.learning.learners import LEARNERS
 from planlearn.terrain.learning.trees import format_rules, save_model
 from planlearn.terrain.learning.validation import cross_validate, train_summary
-from planlearn.terrain.world.physics import MAX_ACTUATION_NOISE, WORLD_SCALE_RANGE, WorldPhysics
+from planlearn.terrain.world.physics import WorldPhysics
 from planlearn.terrain.world.scene import export_scene
 from planlearn.terrain.world.sources import FieldSource, sources_from_files
 from planlearn.terrain.world.stepfield import DEFAULT_POST_WIDTH_M, read_csv, write_csv
@@ -137,24 +140,24 @@ def cmd_dagger(args: argparse.Namespace) -> int:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from planlearn.terrain.control.evaluate import evaluate
-    from planlearn.viz.terrain_plots import write_evaluation_plots
+    from planlearn.viz.terrain_plots import plot_evaluation
     from planlearn.viz.tree_plots import write_tree_plot
 
     world = world_physics(args)
     settings = controller_settings(args)
-    names = args.controllers if settings.model is not None else [c for c in args.controllers if c != "tree"]
+    names = args.controllers
     controllers = named_controllers(names, settings)
     todo = sources(args)
     result = evaluate(todo, controllers, world=world, workers=args.workers, progress=not args.quiet)
-    result = replace(result, model=args.model)
+    result = replace(result, model=args.model or SHIPPED_MODEL)
     print(result.table())
     if args.json:
         result.save(args.json)
         print(f"per-field results in {args.json}")
         if not args.no_plots:
             # the paths recorded in the JSON are drawn as they are: nothing is re-run for the figures
-            figures = write_evaluation_plots(args.json, result, max_fields=args.plot_fields or len(todo))
-            if settings.model is not None and "tree" in names:
+            figures = plot_evaluation(result, args.json, max_fields=args.plot_fields or len(todo))
+            if "tree" in names:
                 figures.append(write_tree_plot(args.json, settings.model))  # results.json → results.tree.png
             print("figures: " + ", ".join(str(f) for f in figures))
     if args.video:
@@ -163,16 +166,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def world_physics(args: argparse.Namespace) -> WorldPhysics:
-    """evaluate's world (the reality gap), its bounds checked before any work."""
-    low, high = WORLD_SCALE_RANGE
-    for option, value in (("--world-friction-scale", args.world_friction_scale),
-                          ("--world-mass-scale", args.world_mass_scale)):  # fmt: skip
-        if not low <= value <= high:
-            raise OptionError(f"{option} {value:g}: expected a scale from {low:g} to {high:g} (1 = nominal)")
-    if args.actuation_noise > MAX_ACTUATION_NOISE:
-        raise OptionError(f"--actuation-noise {args.actuation_noise:g}: expected at most {MAX_ACTUATION_NOISE:g} "
-                          "(a standard deviation as a fraction of the commanded speed: 0.05 is 5 %)")  # fmt: skip
-    world = WorldPhysics(args.world_friction_scale, args.world_mass_scale, args.actuation_noise, args.world_seed)
+    """evaluate's world (the reality gap); a film is of the nominal world."""
+    world = world_config(args)
     if args.video and not world.nominal:
         raise OptionError("--video films the nominal world: leave it out with --world-friction-scale, "
                           "--world-mass-scale or --actuation-noise")  # fmt: skip
@@ -236,22 +231,24 @@ def _add_field_commands(terrain: argparse._SubParsersAction) -> None:
     """generate, calibrate, export-scene."""
     p = terrain.add_parser("generate", help="write a seeded NIST-style step field as CSV (heights in metres)")
     add_field_options(p)
-    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--seed", type=non_negative_int, default=0, help="the field's seed")
     p.add_argument("--out", required=True, type=output_file, help="CSV file to write")
     p.set_defaults(handler=cmd_generate)
 
     p = terrain.add_parser("calibrate", help="always-forward failure rate (and a search's) on seeded fields")
     add_field_options(p)
     p.add_argument("--count", type=positive_int, default=30, help="fields, seeds SEED … SEED+COUNT-1")
-    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--seed", type=non_negative_int, default=0, help="first seed of the fields")
     p.add_argument("--budget", type=non_negative_int, default=0, help="search expansions per field (0: forward only)")
-    p.add_argument("--workers", type=positive_int, default=2)
+    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_calibrate))
 
     p = terrain.add_parser("export-scene", help="write scene.xml + rover.xml of a field for MuJoCo's viewer")
     p.add_argument("field", help="step-field CSV")
-    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M)
+    p.add_argument(
+        "--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="the CSV's post size, metres"
+    )
     p.add_argument("--out", required=True, type=output_dir, help="directory to write")
     p.set_defaults(handler=cmd_export_scene)
 
@@ -289,7 +286,7 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
         "--dagger-out", required=True, type=output_file, help="CSV collecting the labelled examples (resumable)"
     )
     p.add_argument("--out", required=True, type=output_file, help="model JSON trained on everything")
-    p.add_argument("--rounds", type=positive_int, default=2)
+    p.add_argument("--rounds", type=positive_int, default=2, help="DAgger rounds: the tree drives, then retrains")
     p.add_argument("--count", type=positive_int, default=60, help="fresh fields per round")
     p.add_argument(
         "--seed", type=non_negative_int, default=20000, help="first seed; round r uses SEED + r·COUNT onwards"
@@ -307,9 +304,9 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--budget", type=positive_int, default=150, help="A* expansions per labelling search")
     p.add_argument("--weight", type=non_negative_float, default=2.0, help="heuristic weight of the labelling searches")
-    p.add_argument("--workers", type=positive_int, default=2)
+    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
     add_learner_options(p)
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no rules printed")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_dagger))
 
@@ -317,21 +314,14 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
 def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     """evaluate, video."""
     p = terrain.add_parser("evaluate", help="drive the tree closed loop beside the instructor, forward and random")
-    p.add_argument("--model", help="model JSON from `terrain train` (without it the tree is left out)")
+    p.add_argument("--model", default=None, help=MODEL_HELP)
     add_source_options(p)
     add_instructor_options(p)
     p.add_argument("--controllers", nargs="+", default=list(DEFAULT_CONTROLLERS), choices=list(CONTROLLERS),
                    help=f"default: {' '.join(DEFAULT_CONTROLLERS)}")  # fmt: skip
     p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
     add_envisage_options(p)
-    # the reality gap: the world's physics differ from the nominal model the planners search (docs/terrain.md)
-    p.add_argument("--world-friction-scale", type=positive_float, default=1.0, metavar="F",
-                   help="every contact's sliding friction in the world × F (0.1–10; the planners keep 1)")  # fmt: skip
-    p.add_argument("--world-mass-scale", type=positive_float, default=1.0, metavar="M",
-                   help="the rover's masses and inertias in the world × M (0.1–10)")  # fmt: skip
-    p.add_argument("--actuation-noise", type=non_negative_float, default=0.0, metavar="S",
-                   help="each wheel's commanded speed × (1 + N(0, S)) per action in the world (0–1)")  # fmt: skip
-    p.add_argument("--world-seed", type=non_negative_int, default=0, help="seed of the actuation noise (per field)")
+    add_world_options(p)
     p.add_argument("--json", type=output_file, help="write per-field results (each run's path and actions too) here")
     p.add_argument("--no-plots", action="store_true", help="no figures beside --json (summary, height maps, tree)")
     p.add_argument(
@@ -347,8 +337,8 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     p.add_argument("--field", default=None, metavar="CSV", help="step-field CSV (else generated: --pattern, --seed)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the generated field")
     add_field_options(p)
-    p.add_argument("--controller", default="instructor", choices=list(CONTROLLERS))
-    p.add_argument("--model", default=None, help="tree model JSON (for --controller tree)")
+    p.add_argument("--controller", default="instructor", choices=list(CONTROLLERS), help="the controller filmed")
+    p.add_argument("--model", default=None, help=MODEL_HELP)
     p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
     p.add_argument("--max-actions", type=positive_int, default=None, help="stop after this many actions")
     add_instructor_options(p)

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from planlearn.cli.argtypes import non_negative_int, output_file
-from planlearn.cli.options import load_tree, named_controllers
+from planlearn.cli.options import MODEL_HELP, load_tree, named_controllers
 from planlearn.errors import OptionError
 from planlearn.io import read_json
 from planlearn.sim.render import check_gl
@@ -28,11 +28,11 @@ def cmd_plot_gait(args: argparse.Namespace) -> int:
 
 def cmd_plot_evaluation(args: argparse.Namespace) -> int:
     from planlearn.terrain.control.evaluation import Evaluation
-    from planlearn.viz.terrain_plots import write_evaluation_plots
+    from planlearn.viz.terrain_plots import plot_evaluation
 
     if args.trace:
         raise OptionError("--trace is gone: every evaluation file records its paths (leave the option out)")
-    for p in write_evaluation_plots(args.json, Evaluation.load(args.json), args.max_fields):
+    for p in plot_evaluation(Evaluation.load(args.json), args.json, args.max_fields):
         print(p)
     return 0
 
@@ -51,8 +51,7 @@ def cmd_plot_field(args: argparse.Namespace) -> int:
 
     field = read_csv(args.field)
     settings = ControllerSettings(model=load_tree(args.model))
-    names = [c for c in args.controllers if c != "tree" or settings.model is not None]  # no model: no tree
-    traced = trace_paths(field, named_controllers(names, settings), field_id=args.field)
+    traced = trace_paths(field, named_controllers(args.controllers, settings), field_id=args.field)
     out = args.out or str(Path(args.field).with_suffix(".map.png"))
     print(plot_height_map(field, out, traced.paths, outcomes=traced.outcomes, title=f"{args.field}: paths"))
     return 0
@@ -101,8 +100,14 @@ def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
 
     p = plot.add_parser("field", help="a field's height map with the controllers' paths (runs them)")
     p.add_argument("field", help="step-field CSV")
-    p.add_argument("--controllers", nargs="+", default=["instructor", "tree"], choices=list(CONTROLLERS))
-    p.add_argument("--model", default=None, help="tree model JSON (the tree is left out without it)")
+    p.add_argument(
+        "--controllers",
+        nargs="+",
+        default=["instructor", "tree"],
+        choices=list(CONTROLLERS),
+        help="the controllers driven on the field (the tree only with --model)",
+    )
+    p.add_argument("--model", default=None, help=MODEL_HELP)
     p.add_argument("--out", default=None, type=output_file, help="PNG to write (default FIELD.map.png)")
     p.set_defaults(handler=cmd_plot_field)
 

@@ -16,10 +16,10 @@ if TYPE_CHECKING:
     from planlearn.viz.report import write_report
     from planlearn.viz.terrain_film import record_terrain_run
     from planlearn.viz.terrain_plots import (
+        plot_evaluation,
         plot_evaluation_summary,
         plot_height_map,
         trace_paths,
-        write_evaluation_plots,
     )
     from planlearn.viz.tree_plots import plot_tree, write_tree_plot
     from planlearn.viz.video import BIPED_CAMERA, ROVER_CAMERA, VideoConfig, VideoInfo, VideoRecorder
@@ -35,7 +35,7 @@ _EXPORTS = {
     "plot_evaluation_summary": "planlearn.viz.terrain_plots",
     "plot_height_map": "planlearn.viz.terrain_plots",
     "trace_paths": "planlearn.viz.terrain_plots",
-    "write_evaluation_plots": "planlearn.viz.terrain_plots",
+    "plot_evaluation": "planlearn.viz.terrain_plots",
     "plot_tree": "planlearn.viz.tree_plots",
     "write_tree_plot": "planlearn.viz.tree_plots",
     "BIPED_CAMERA": "planlearn.viz.video",
@@ -51,6 +51,7 @@ __all__ = [
     "VideoConfig",
     "VideoInfo",
     "VideoRecorder",
+    "plot_evaluation",
     "plot_evaluation_summary",
     "plot_height_map",
     "plot_learning_curves",
@@ -60,7 +61,6 @@ __all__ = [
     "record_gait_trial",
     "record_terrain_run",
     "trace_paths",
-    "write_evaluation_plots",
     "write_experiment_plots",
     "write_report",
     "write_tree_plot",

@@ -1,9 +1,5 @@
-"""Filming the robots: one plan-controller trial of a gait robot, or a controller driving the rover over a step field.
-
-Built on :mod:`planlearn.viz.video`: :func:`record_gait_trial` films one trial of the plan controller on the
-configuration's robot (the biped by default);
-:func:`record_terrain_run` films a controller of :mod:`planlearn.terrain.control.policies` driving the rover, through
-the same run loop as the evaluation (``drive_run``), frames within each one-second action.
+"""Filming a gait robot: one plan-controller trial (:func:`record_gait_trial`), on the configuration's robot (the biped
+by default), built on :mod:`planlearn.viz.video`. A terrain run is filmed by :mod:`planlearn.viz.terrain_film`.
 """
 
 from __future__ import annotations

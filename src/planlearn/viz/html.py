@@ -26,12 +26,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import quote
 
+from planlearn.errors import PlanlearnError
+
 REPORT_NAME = "report.html"  # the page `planlearn report RUN_DIR` writes into RUN_DIR
 # The media the page embeds, by suffix: the MIME type of a data: URI comes from here, never from a file.
 MIME = {".png": "image/png", ".gif": "image/gif", ".mp4": "video/mp4"}
 MAX_TEXT = 2000  # characters of one value in a cell or note: far above any benign value, far below a hostile one
 # C0 and C1 controls other than tab, newline, form feed and carriage return: HTML parse errors, never content.
 _CONTROLS = re.compile("[\x00-\x08\x0b\x0e-\x1f\x7f-\x9f]")
+
+
+# What hostile or damaged content can raise in a section: wrong types and shapes (a list where a mapping was
+# expected, text where a number was), nesting too deep for Python, a file that cannot be read, and planlearn's own
+# errors from the readers the sections reuse. Each becomes a note in the page, never a traceback.
+CONTENT_ERRORS: tuple[type[BaseException], ...] = (
+    LookupError, TypeError, ValueError, AttributeError, ArithmeticError, RecursionError, OSError, PlanlearnError,
+)  # fmt: skip
 
 
 def text_of(v: object) -> str:

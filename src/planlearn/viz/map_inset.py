@@ -1,5 +1,5 @@
 """The envisaging rover's own map as an inset of its film: the field seen from above as the map knows it, so a
-video shows the map growing as the rover drives (issue 10 §2).
+video shows the map growing as the rover drives.
 
 Known posts are coloured by their mapped height (viridis, 0 to ``top_m``), unseen ones dark grey, and the rover is
 a red dot. The image is oriented as a driver sees the field from behind: x (forward, the field's rows) up, y (left,

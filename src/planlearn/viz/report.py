@@ -30,16 +30,9 @@ from typing import Any
 
 from planlearn.errors import InputError
 from planlearn.io import atomic_write_text
-from planlearn.viz.html import MIME, REPORT_NAME, ReportRun, esc, within
-from planlearn.viz.report_sections import (
-    CONTENT_ERRORS,
-    evaluation,
-    examples,
-    gait_attempt,
-    gait_experiment,
-    kind_of,
-    tree,
-)
+from planlearn.viz.html import CONTENT_ERRORS, MIME, REPORT_NAME, ReportRun, esc, within
+from planlearn.viz.report_sections import gait_attempt, gait_experiment, kind_of
+from planlearn.viz.report_terrain import evaluation, examples, tree
 
 _CSS = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }

@@ -1,14 +1,13 @@
-"""Terrain figures (PNG): the height map with controllers' paths, the evaluation summary, the region layout.
+"""Terrain figures (PNG): the height map with controllers' paths, the evaluation summary.
 
 * :func:`plot_height_map` draws a step field from above (x along travel to the right, y left up, as in
   ``planlearn.terrain.world.stepfield``) with any number of paths — the instructor's, the tree's … — each a sequence
   of tracked poses ``(x, y[, yaw])``, its start, its end (○ success, × failure) and the goal line.
-* :func:`paths_from_evaluation` reads paths from ``planlearn terrain evaluate --json`` where each controller's
-  result has a ``"path"`` ([x, y, yaw] before the first and after each action); :func:`trace_paths` re-runs
-  controllers on a field to get them when it does not (format /1 files; ``record_terrain_run`` without a video).
-  :func:`field_of_entry` rebuilds a field from its recorded ``source`` (format /2) or its id.
-* :func:`write_evaluation_plots` writes the figures beside the JSON they come from; :func:`check_evaluation` refuses
-  (``InputError``) another kind of JSON or one without what the figures read (``EVALUATION_SCHEMA``).
+* :func:`evaluation_paths` reads every run's recorded path from an
+  :class:`~planlearn.terrain.control.evaluation.Evaluation`; :func:`field_of` rebuilds a field from its recorded
+  source (checking its terrain is what was driven); :func:`trace_paths` drives controllers on a field to get them.
+* :func:`plot_evaluation` writes an evaluation's figures beside its JSON; :func:`plot_evaluation_summary` is its
+  outcome per controller.
 * Figure 2 (the feature regions) is :mod:`planlearn.viz.region_plot`; the learned tree is
   :mod:`planlearn.viz.tree_plots`.
 """
@@ -28,14 +27,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from planlearn.errors import InputError
-from planlearn.io import validate_json
 from planlearn.terrain.control.controllers import Controller
-from planlearn.terrain.control.evaluation import FORMAT, Evaluation, FieldResult
+from planlearn.terrain.control.evaluation import Evaluation, FieldResult
 from planlearn.terrain.control.policies import NoPathError
-from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.rover import RoverConfig
-from planlearn.terrain.world.sources import source_from_json
-from planlearn.terrain.world.stepfield import FieldConfig, StepField, generate, read_csv
+from planlearn.terrain.world.stepfield import StepField, read_csv
 from planlearn.viz.terrain_film import record_terrain_run
 
 PathLike = np.ndarray | Sequence[Sequence[float]]
@@ -47,64 +43,6 @@ CONTROLLER_STYLE: dict[str, dict[str, Any]] = {
     "random": {"color": "tab:purple", "ls": "-.", "lw": 1.2},
     "envisage": {"color": "tab:orange", "ls": "-", "lw": 2.2},
 }
-
-
-# What the figures read of `planlearn terrain evaluate --json` (the file has more; the rest is not looked at). A pose
-# may be NaN (a run that ended in a physics failure): it is drawn as nothing.
-_COUNT = {"type": "integer", "minimum": 0, "description": "a non-negative integer"}
-_POSE = {"type": "array", "minItems": 2, "maxItems": 3, "items": {"type": "number"}, "description": "[x, y(, yaw)]"}
-_RUN = {
-    "type": "object",
-    "properties": {
-        "path": {"type": "array", "items": _POSE, "description": "an array of poses"},
-        "outcome": {"type": "string", "description": "a string"},
-        "reason": {"type": "string", "description": "a string"},
-    },
-    "description": "a controller's run (an object)",
-}
-EVALUATION_SCHEMA: dict[str, Any] = {
-    "type": "object",
-    "required": ["format", "fields", "summary"],
-    "properties": {
-        "format": {"const": FORMAT},
-        "model": {"type": ["string", "null"], "description": "the model's path or null"},
-        "fields": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "required": ["field", "controllers"],
-                "properties": {
-                    "field": {"type": "string", "description": "a field id (a string)"},
-                    "controllers": {"type": "object", "additionalProperties": _RUN, "description": "an object"},
-                },
-                "description": "a field's results (an object)",
-            },
-            "description": "the fields' results (an array)",
-        },
-        "summary": {
-            "type": "object",
-            "additionalProperties": {
-                "type": "object",
-                "required": ["fields", "successes", "failures"],
-                "properties": {
-                    "fields": _COUNT,
-                    "successes": _COUNT,
-                    "failures": {"type": "object", "additionalProperties": _COUNT, "description": "an object"},
-                },
-                "description": "a controller's summary (an object)",
-            },
-            "description": "the summary per controller (an object)",
-        },
-    },
-}
-
-
-def check_evaluation(result: Any, where: str | Path) -> None:
-    """Refuse (an ``InputError`` naming ``where``) anything but an evaluation record the figures can read."""
-    if not isinstance(result, Mapping) or result.get("format") != FORMAT:
-        raise InputError(where, f'not an evaluation JSON (expected "format" "{FORMAT}", as `terrain evaluate --json` '
-                                "writes)")  # fmt: skip
-    validate_json(dict(result), EVALUATION_SCHEMA, where)
 
 
 def _style(name: str, index: int) -> dict[str, Any]:
@@ -187,65 +125,6 @@ def plot_height_map(
     return _save(fig, out)
 
 
-def paths_from_evaluation(
-    result: Mapping[str, Any], where: str | Path = "evaluation JSON"
-) -> dict[str, tuple[dict[str, np.ndarray], dict[str, str]]]:
-    """field id → (controller → poses, controller → outcome) for every field whose results carry ``"path"``; a result
-    that is not an evaluation record is an ``InputError`` naming ``where``."""
-    check_evaluation(result, where)
-    return _recorded_paths(result)
-
-
-def _recorded_paths(result: Mapping[str, Any]) -> dict[str, tuple[dict[str, np.ndarray], dict[str, str]]]:
-    out: dict[str, tuple[dict[str, np.ndarray], dict[str, str]]] = {}
-    for entry in result.get("fields", []):
-        paths, outcomes = {}, {}
-        for name, run in entry.get("controllers", {}).items():
-            if run.get("path"):
-                paths[name] = np.asarray(run["path"], dtype=float)
-                outcomes[name] = "success" if run.get("outcome") == "success" else str(run.get("reason", "failure"))
-        if paths:
-            out[str(entry["field"])] = (paths, outcomes)
-    return out
-
-
-_GENERATED_ID = re.compile(r"^(?P<pattern>[a-z][a-z-]*?)(?:x(?P<pallets>\d+))?-s(?P<seed>\d+)$")
-
-
-def field_from_id(field_id: str, base: str | Path | None = None) -> StepField | None:
-    """The field an evaluation or dataset names: a CSV path (as given, or relative to ``base``), or a generated id
-    like ``random-s17`` / ``valleyx2-s3`` (default field options assumed: ids and format /1 do not record them)."""
-    for candidate in (Path(field_id), Path(base or ".") / field_id):
-        if candidate.suffix.lower() == ".csv" and candidate.is_file():
-            return read_csv(candidate)
-    m = _GENERATED_ID.match(field_id)
-    if m and m["pattern"] in PATTERNS:
-        return generate(m["pattern"], int(m["seed"]), FieldConfig(pallets=int(m["pallets"] or 1)))
-    return None
-
-
-def field_of_entry(
-    entry: Mapping[str, Any], base: str | Path | None = None, where: str = "evaluation JSON"
-) -> StepField | None:
-    """The field of one evaluation entry: from its recorded ``source`` (format /2: the CSV, as given or relative to
-    ``base``, or the pattern, seed and field options exactly), else guessed from its id (:func:`field_from_id`).
-    ``where`` (the JSON file) is named if the source is malformed."""
-    fid = str(entry["field"])
-    if "source" not in entry:
-        return field_from_id(fid, base)
-    source = source_from_json(fid, entry["source"], where)
-    found = source.load() if source.path is None else None
-    for candidate in () if source.path is None else (Path(source.path), Path(base or ".") / source.path):
-        if candidate.is_file():
-            found = read_csv(candidate, source.post_width_m)
-            break
-    logged = entry["source"].get("field_sha256")
-    if found is not None and logged and found.fingerprint() != logged:
-        why = "the generator or the CSV changed; its paths would be drawn on other terrain"
-        raise InputError(where, f"field {fid!r}: the terrain its source names now is not what was evaluated ({why})")
-    return found
-
-
 @dataclass(frozen=True)
 class TracedPaths:
     paths: dict[str, np.ndarray]
@@ -295,30 +174,33 @@ def field_of(result: FieldResult, base: str | Path | None = None, where: str = "
     return found
 
 
-def plot_summary(evaluation: Evaluation, out: str | Path) -> Path:
-    """Per controller: successes and failures by reason, stacked, as fractions of the fields."""
-    return plot_evaluation_summary({"summary": {k: v.to_json() for k, v in evaluation.summary().items()}}, out)
+def plot_evaluation_summary(evaluation: Evaluation, out: str | Path) -> Path:
+    """Per controller: successes and failures by reason, stacked, as fractions of the fields.
 
+    Args:
+        evaluation: the evaluation.
+        out: the PNG to write.
 
-def plot_evaluation_summary(result: Mapping[str, Any], out: str | Path) -> Path:
-    """Per controller: successes and failures by reason, stacked, as fractions of the fields."""
-    summary: Mapping[str, Mapping[str, Any]] = result["summary"]
+    Returns:
+        The PNG written.
+    """
+    summary = evaluation.summary()
     names = list(summary)
-    reasons = sorted({r for s in summary.values() for r in s["failures"]})
+    reasons = sorted({r for s in summary.values() for r in s.failures})
     fig, ax = plt.subplots(figsize=(7, 0.6 * len(names) + 1.8), dpi=110)
     left = np.zeros(len(names))
-    fields = np.array([max(1, s["fields"]) for s in summary.values()], dtype=float)
+    fields = np.array([max(1, s.fields) for s in summary.values()], dtype=float)
     parts: list[tuple[str, list[Any], str | tuple[float, float, float, float]]] = [
-        ("success", [s["successes"] for s in summary.values()], "tab:green")
+        ("success", [s.successes for s in summary.values()], "tab:green")
     ]
     cmap = plt.get_cmap("Set2")
-    parts += [(r, [s["failures"].get(r, 0) for s in summary.values()], cmap(i % 8)) for i, r in enumerate(reasons)]
+    parts += [(r, [s.failures.get(r, 0) for s in summary.values()], cmap(i % 8)) for i, r in enumerate(reasons)]
     for label, counts, colour in parts:
         frac = np.array(counts, dtype=float) / fields
         ax.barh(names, frac, left=left, color=colour, label=label, edgecolor="white")
         left += frac
     for i, s in enumerate(summary.values()):
-        ax.text(1.01, i, f"{s['successes']}/{s['fields']}", va="center", fontsize=8)
+        ax.text(1.01, i, f"{s.successes}/{s.fields}", va="center", fontsize=8)
     ax.set_xlim(0, 1.12)
     ax.invert_yaxis()
     ax.set_xlabel("fraction of fields")
@@ -328,21 +210,23 @@ def plot_evaluation_summary(result: Mapping[str, Any], out: str | Path) -> Path:
     return _save(fig, out)
 
 
-def write_evaluation_plots(json_path: str | Path, evaluation: Evaluation, max_fields: int = 4) -> list[Path]:
-    """Figures beside an evaluation's JSON: ``out.json`` → ``out.summary.png`` and ``out.<field>.map.png`` for the
-    first ``max_fields`` fields (a field whose CSV is not there is skipped).
+def plot_evaluation(evaluation: Evaluation, path: str | Path, max_fields: int = 4) -> list[Path]:
+    """An evaluation's figures, named after ``path`` (its JSON, saved or not): ``out.json`` → ``out.summary.png``
+    (each controller's outcomes) and ``out.<field>.map.png`` (the field from above with every controller's path) for
+    the first ``max_fields`` fields (a field whose CSV is not there is skipped).
 
     Args:
-        json_path: where the evaluation's JSON is (the figures go beside it).
-        evaluation: the evaluation.
+        evaluation: the evaluation (:func:`~planlearn.terrain.control.evaluate.evaluate`, or ``Evaluation.load``).
+        path: where its JSON is or would be; the figures go beside it.
         max_fields: height maps of at most this many fields.
 
     Returns:
         The figures written.
     """
+    json_path = path
     base = Path(json_path)
     stem = base.with_suffix("")
-    written = [plot_summary(evaluation, stem.with_suffix(".summary.png"))]
+    written = [plot_evaluation_summary(evaluation, stem.with_suffix(".summary.png"))]
     recorded = evaluation_paths(evaluation)
     for result in evaluation.fields[:max_fields]:
         fid = result.field_id
@@ -356,7 +240,7 @@ def write_evaluation_plots(json_path: str | Path, evaluation: Evaluation, max_fi
 
 
 def map_png_path(json_path: str | Path, field_id: str) -> Path:
-    """Where ``write_evaluation_plots`` puts a field's map: ``out.json`` → ``out.<field>.map.png``."""
+    """Where ``plot_evaluation`` puts a field's map: ``out.json`` → ``out.<field>.map.png``."""
     base = Path(json_path)
     safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(field_id).stem if field_id.endswith(".csv") else field_id)
     return base.with_name(f"{base.stem}.{safe}.map.png")

@@ -60,7 +60,7 @@ def test_the_setter_writes_scales_from_the_nominal_and_back() -> None:
     [
         ({"friction_scales": (0.8, 0.9)}, "includes 1.0"),
         ({"mass_scales": ()}, "non-empty"),
-        ({"friction_scales": (1.0, 50.0)}, "friction scale"),
+        ({"friction_scales": (1.0, 50.0)}, "friction_scale"),
         ({"min_actions": -1}, "min_actions"),
         ({"level_deg": 0.0}, "level_deg"),
     ],

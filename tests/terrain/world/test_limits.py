@@ -132,13 +132,13 @@ def test_limits_themselves_are_checked() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"post_width_m": 0.0}, r"FieldConfig\.post_width_m: the post width must be positive and finite"),
-        ({"post_width_m": float("inf")}, r"FieldConfig\.post_width_m: the post width must be positive and finite"),
-        ({"pallets": 0}, r"FieldConfig\.pallets must be at least 1 \(a whole number\), got 0"),
-        ({"max_units": 0}, r"FieldConfig\.max_units must be at least 1"),
-        ({"rows_per_pallet": 2.5}, r"FieldConfig\.rows_per_pallet must be at least 1 \(a whole number\), got 2\.5"),
-        ({"cols": True}, r"FieldConfig\.cols must be at least 1"),
-        ({"cubic": "quarter"}, r"FieldConfig\.cubic: unknown cubic kind 'quarter'; known: full, half"),
+        ({"post_width_m": 0.0}, r"FieldConfig\.post_width_m must be a number > 0, got 0\.0"),
+        ({"post_width_m": float("inf")}, r"FieldConfig\.post_width_m must be a number > 0, got inf"),
+        ({"pallets": 0}, r"FieldConfig\.pallets must be a whole number ≥ 1, got 0"),
+        ({"max_units": 0}, r"FieldConfig\.max_units must be a whole number ≥ 1"),
+        ({"rows_per_pallet": 2.5}, r"FieldConfig\.rows_per_pallet must be a whole number ≥ 1, got 2\.5"),
+        ({"cols": True}, r"FieldConfig\.cols must be a whole number ≥ 1, got True"),
+        ({"cubic": "quarter"}, r"FieldConfig\.cubic must be one of full, half, got 'quarter'"),
     ],
 )
 def test_field_config_messages_name_the_value(kwargs: dict[str, object], message: str) -> None:

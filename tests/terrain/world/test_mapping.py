@@ -208,7 +208,7 @@ def test_the_tracked_pose_is_the_chassis_pose_and_pose_noise_perturbs_it() -> No
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"estimator": "mean"}, "unknown estimator 'mean'"),
+        ({"estimator": "mean"}, r"MapConfig\.estimator must be one of median, max, got .mean."),
         ({"edge_margin_m": -0.01}, "edge_margin_m"),
         ({"edge_margin_m": math.nan}, "edge_margin_m"),
         ({"min_returns": 0}, "min_returns"),

@@ -85,7 +85,8 @@ def test_each_field_draws_its_own_noise_from_the_seed() -> None:
      {"actuation_noise": -0.01}, {"actuation_noise": 1.5}, {"seed": -1}],
 )  # fmt: skip
 def test_out_of_range_worlds_are_refused(kwargs: dict[str, float]) -> None:
-    with pytest.raises(ValueError, match=r"world|noise"):
+    (name,) = kwargs
+    with pytest.raises(ValueError, match=rf"WorldPhysics\.{name} must be a (whole )?number"):
         WorldPhysics(**kwargs)  # type: ignore[arg-type]
 
 

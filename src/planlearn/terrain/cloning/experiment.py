@@ -59,9 +59,7 @@ class Recipe:
     dagger: DaggerConfig = field(default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100)))
     # Rounds after those that label only where the tree failed: no state of a run it crossed, and the window
     # reaching 4 states past the failure's onset (a blocked tree repeats its action there). They start from the
-    # DAgger tree and write ``dagger-failures.csv``. 0: none, every benchmark's recipe: on the mix recipe's tree,
-    # 2 rounds of 80 fields moved random development fields from 268/300 to 276/300 and 4 rounds to 264/300,
-    # within the spread of trees retrained on a little more data (docs/terrain.md, "DAgger").
+    # DAgger tree and write ``dagger-failures.csv``. 0: none, every benchmark's recipe.
     failure_rounds: int = 0
     failure_fields: int = 80  # per round
     failure_seed: int = 44000
@@ -283,7 +281,8 @@ def _failures_by_hand(recipe: Recipe, pat: str) -> list[str]:
 _NOT_RECORDED = ("test_fields", "test_seed", "cv_folds", "j48")  # re-run on every run: free to change on a resume
 
 
-def _recorded(recipe: Recipe) -> dict[str, Any]:
+def recipe_settings(recipe: Recipe) -> dict[str, Any]:
+    """What a work directory records of the recipe: every setting that changes the training data."""
     return plain({k: v for k, v in asdict(recipe).items() if k not in _NOT_RECORDED})
 
 
@@ -292,7 +291,7 @@ def check_recipe(workdir: Path, recipe: Recipe) -> None:
 
     Only what changes the training data counts (the test fields are evaluated afresh on every run). A directory
     without a record (the benchmark's, before records) is taken as made with this recipe."""
-    settings, defaults = _recorded(recipe), _recorded(Recipe())
+    settings, defaults = recipe_settings(recipe), recipe_settings(Recipe())
     record = workdir / "recipe.json"
     if record.exists():
         recorded = read_json(record)

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.terrain.control.identification import IdentifyConfig, PhysicsIdentifier
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig, survives
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
@@ -49,8 +50,8 @@ from planlearn.terrain.world.rover import Pose, Rover, RoverSnapshot
 from planlearn.terrain.world.sensors import RangeImager, RangeImagerConfig
 from planlearn.terrain.world.stepfield import FieldConfig
 
-# The SR-3000's range noise: about 1 cm at 1 m, growing with range as a time-of-flight camera's does (docs/terrain.md,
-# "Sensors" and "Mapping"); the map's benchmark (terrain-mapping) uses the same.
+# The SR-3000's range noise: about 1 cm at 1 m, growing with range as a time-of-flight camera's does; the map's
+# benchmark (terrain-mapping) uses the same.
 REALISTIC_IMAGER = RangeImagerConfig(noise_sd_per_m=0.01)
 _SENSING_STREAM = 0x5E45E  # tags the imager-noise stream of a run
 # How the learned tree guides the search: not at all; by ordering A*'s children and discounting its action; or by
@@ -60,89 +61,66 @@ PRIORS = ("none", "order", "dive")
 
 @dataclass(frozen=True)
 class EnvisageConfig:
-    """The search per decision, the receding horizon, the model's assumption for unseen cells and the sensing."""
+    """The envisaging rover's settings: the search per decision, the receding horizon, the model's assumption for
+    unseen cells, the tree's part as the search's prior, and the sensing."""
 
-    # Plain (eager) A*'s expansions per decision, each simulating 8 one-second actions in the model (``lazy``
-    # off). 20: on the settings benchmark's 24 held-out fields as many crossings as 40, at 2.8 expansions per
-    # decision against 5.4 and a p95 of 1.7 s against 2.3 s (terrain-envisage-settings, before lazy search).
-    budget: int = 20
-    # Deferred generation (InstructorConfig.lazy): an action is simulated only when its estimated child comes
-    # first, and ``lazy_budget`` simulated actions (the goal lookahead's too) bound a decision's search instead of
-    # ``budget`` expansions of 8. On by default: on development fields (seeds 5000-) rubble 47/50 against 43/50,
-    # varied diagonal hills 57/60 against 52/60, random 30/30 both, 3-pallet courses 12/20 against 11/20,
-    # at a third of the simulated actions per decision (docs/terrain.md, "Lazy search"). 80: 60 lost 2 of 20
-    # development rubble fields.
+    budget: int = knob(20, low=1, high=100_000)
+    """Plain (eager) A*'s node expansions per decision, each simulating the eight one-second actions in the model
+    (used when ``lazy`` is off)."""
     lazy: bool = True
-    lazy_budget: int = 80
-    # The local goal counts only from a state that survives this many more actions in the model (the dive's end
-    # too): InstructorConfig.goal_lookahead. 1: on 30 development varied hills (seeds 5020-) 25 crossings against 22
-    # without, 2 the same 25 (docs/terrain.md, "Diagonal hills").
-    goal_lookahead: int = 1
-    # The anytime path (budget spent before the local goal) stops this far inside the sides while it can:
-    # InstructorConfig.partial_side_margin_m. 0.15 m: development varied hills 5020- and 5050- 52/60 against 49/60,
-    # rubble 28/30 both (docs/terrain.md, "Diagonal hills"; 0.0 lets the path end anywhere).
-    partial_side_margin_m: float = 0.15
-    # ... and ranks a state headed into that margin after those that are not: InstructorConfig.partial_side_heading.
-    # Off: it trades rubble for hills. Development perpendicular hills (seeds 6000-) 100/100 against 98/100 and
-    # varied hills 58/60 against 57/60, but rubble 5050- 42/50 against 46/50; held out, +1 perpendicular hill,
-    # +2 varied hills, -5 rubble fields of 50 (docs/terrain.md, "Diagonal hills").
+    """Deferred A*: an action is simulated only when its estimated child comes first, and ``lazy_budget`` simulated
+    actions bound a decision instead of ``budget`` expansions."""
+    lazy_budget: int = knob(80, low=1, high=1_000_000)
+    """With ``lazy``: the simulated one-second actions a decision may spend (the goal lookahead's included)."""
+    goal_lookahead: int = knob(1, low=0, high=100)
+    """The local goal counts only from a state where this many more actions survive in the model (0: reaching it is
+    enough)."""
+    partial_side_margin_m: float = knob(0.15, low=0.0, high=10.0)
+    """When the budget ends before the local goal, the path acted on stops at least this far inside the field's
+    sides while it can (metres; 0: anywhere)."""
     partial_side_heading: bool = False
-    weight: float = 2.0  # the instructor's heuristic weight
-    # The local goal is at most this far ahead of the rover. 0.7: development perpendicular hills (seeds 6000-) 100/100
-    # against 98/100 at 1 m, validation ones (37000-) 100/100 against 98/100, rubble 91/100 and 86/100 against 93 and
-    # 87, varied hills 56/60 against 57/60, courses 13/20 against 12/20 (docs/terrain.md, "Diagonal hills").
-    horizon_m: float = 0.7
-    min_known_share: float = 0.5  # a row of the corridor ahead counts as mapped when this share of it is known
-    corridor_m: float = 0.6  # the width of the corridor (centred on the rover) that decides how far is mapped
-    unknown: str = "neighbours"  # what the model puts in unseen cells (mapping.UNKNOWN_FILLS)
-    act_k: int = 1  # actions of each path executed before searching again
-    prior: str = "dive"  # how the tree (when given) guides the search: one of PRIORS
-    prior_discount: float = 0.25  # "order" and "dive": the tree's action costs 1 - this in A*
-    dive_actions: int = 8  # "dive": the most actions the tree may take in the model to reach the local goal
-    # The model's physics step (None: the world scene's, 5 ms). A coarser step is a cheaper envisaged second.
-    model_timestep_s: float | None = None
-    # Real time: the search expands no node once the decision has taken this long (wall clock; the expansion under
-    # way finishes, ~50 ms), and the rover acts on the best path so far. None: only ``budget`` bounds it, and a
-    # run is the same on every machine; with a deadline, a slower or busier machine searches less.
-    deadline_s: float | None = None
-    # The physics the model assumes (friction and mass scales; its actuation noise is ignored): nominal by default.
+    """... and a state whose heading would take it into that margin ranks after those whose heading would not."""
+    weight: float = knob(2.0, above=0.0, high=100.0)
+    """The A* heuristic's weight (1: plain A*, the fewest actions; more: greedier, fewer expansions)."""
+    horizon_m: float = knob(0.7, above=0.0, high=100.0)
+    """The local goal is at most this far ahead of the rover (metres)."""
+    min_known_share: float = knob(0.5, above=0.0, high=1.0)
+    """A row of the corridor ahead counts as mapped when this share of its cells is known."""
+    corridor_m: float = knob(0.6, above=0.0, high=100.0)
+    """The width of the corridor, centred on the rover, that decides how far ahead is mapped (metres)."""
+    unknown: str = knob("neighbours", choices=UNKNOWN_FILLS)
+    """What the model puts in the cells the rover has not seen: the floor, the tallest post seen, or the tallest of
+    each cell's known neighbours."""
+    act_k: int = knob(1, low=1, high=100)
+    """Actions of each plan driven before planning again."""
+    prior: str = knob("dive", choices=PRIORS)
+    """How the tree, when given, guides the search: not at all (none); by ordering A*'s children and discounting its
+    action (order); or by first following it in the model and searching only when that does not reach the local
+    goal (dive)."""
+    prior_discount: float = knob(0.25, low=0.0, below=1.0)
+    """With the order and dive priors: the tree's action costs 1 − this in A*."""
+    dive_actions: int = knob(8, low=1, high=1000)
+    """With the dive prior: the most actions the tree may take in the model to reach the local goal."""
+    model_timestep_s: float | None = knob(None, above=0.0, high=0.1)
+    """The model's physics step in seconds (None: the world scene's, 5 ms); a coarser step is a cheaper envisaged
+    second."""
+    deadline_s: float | None = knob(None, above=0.0, high=3600.0)
+    """Real time: no node is expanded once a decision has taken this long (seconds of wall clock; the expansion under
+    way finishes), and the rover acts on the best path so far. None: only the budget bounds a decision, so a run is
+    the same on every machine."""
     model_world: WorldPhysics = NOMINAL_WORLD
-    # Learn the world's friction and mass from the rover's own motion and plan with them (identification.py);
-    # None: the model keeps ``model_world``. On by default: under the issue's reality gap (friction 0.8, mass
-    # 1.15, noise 5 %) it kept 10 of 10 development random fields (seeds 5200–; 8 without); with its level gate
-    # it left nominal runs as they were (diagonal hills 5/10 both); figures of record: terrain-reality-gap.
+    """The physics the model assumes (friction and mass scales; its actuation noise is ignored)."""
     identify: IdentifyConfig | None = field(default_factory=IdentifyConfig)
+    """Learn the world's friction and mass from the rover's own motion and plan with them (None: the model keeps
+    ``model_world``)."""
     imager: RangeImagerConfig = REALISTIC_IMAGER
-    # The map snaps known heights to the course's height unit, as an operator knows the lumber (the generator's
-    # half-cubic 5 cm): worth 25 points on held-out rubble before the map's ceilings, none since on the 12 of
-    # terrain-envisage-settings (11/12 both), with fewer simulated actions a decision. None: not snapped.
+    """The range imager the rover senses with (its range noise on, as the real camera's)."""
     map: MapConfig = field(default_factory=lambda: MapConfig(unit_m=FieldConfig().unit_m))
+    """How the map fuses the returns; by default it snaps known heights to the course's height unit, as an operator
+    knows the lumber (None in ``MapConfig.unit_m``: not snapped)."""
 
     def __post_init__(self) -> None:
-        for name in ("budget", "lazy_budget"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and value >= 1):
-                raise ValueError(f"EnvisageConfig.{name} must be a whole number ≥ 1, got {value!r}")
-        if not (isinstance(self.goal_lookahead, int) and self.goal_lookahead >= 0):
-            raise ValueError(f"EnvisageConfig.goal_lookahead must be a whole number ≥ 0, got {self.goal_lookahead!r}")
-        if not (isinstance(self.act_k, int) and self.act_k >= 1):
-            raise ValueError(f"EnvisageConfig.act_k must be a whole number ≥ 1, got {self.act_k!r}")
-        if self.prior not in PRIORS:
-            raise ValueError(f"EnvisageConfig.prior: {self.prior!r}; known: {', '.join(PRIORS)}")
-        if self.unknown not in UNKNOWN_FILLS:
-            raise ValueError(f"EnvisageConfig.unknown: {self.unknown!r}; known: {', '.join(UNKNOWN_FILLS)}")
-        if self.deadline_s is not None and not (math.isfinite(self.deadline_s) and self.deadline_s > 0):
-            raise ValueError(f"EnvisageConfig.deadline_s must be None or a finite number > 0, got {self.deadline_s!r}")
-        if self.model_timestep_s is not None and not (
-            math.isfinite(self.model_timestep_s) and self.model_timestep_s > 0
-        ):
-            raise ValueError(f"EnvisageConfig.model_timestep_s must be None or > 0, got {self.model_timestep_s!r}")
-        for name in ("horizon_m", "corridor_m", "weight"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"EnvisageConfig.{name} must be a finite number > 0, got {value!r}")
-        if not 0.0 < self.min_known_share <= 1.0:
-            raise ValueError(f"EnvisageConfig.min_known_share must be in (0, 1], got {self.min_known_share!r}")
+        check_knobs(self)
 
     @property
     def instructor(self) -> InstructorConfig:

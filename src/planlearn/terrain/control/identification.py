@@ -1,5 +1,5 @@
 """Online identification of the world's physics from the rover's own motion: the envisaging rover's model learns
-the friction and mass the nominal model got wrong (issue 10 §3, the reality gap).
+the friction and mass the nominal model got wrong (a reality gap).
 
 After every action the rover knows where its tracker says it went. :class:`PhysicsIdentifier` replays that action,
 from the state it started in, in the model under each candidate physics of a small grid (friction × mass scales)
@@ -42,7 +42,7 @@ class IdentifyConfig:
     # Only actions that begin and end this level (pitch and roll, from the attitude sensor) are replayed: on a
     # slope the rover slides and tips where the map's model is least exact (unseen cells, post edges), and those
     # errors are the map's, not the physics'. Without the gate, nominal worlds had non-nominal physics "identified"
-    # on diagonal hills (2 of 10 development fields crossed against 5 with the gate, and without identification).
+    # on diagonal hills.
     level_deg: float = 8.0
 
     def __post_init__(self) -> None:

@@ -26,6 +26,7 @@ from typing import TypedDict
 import mujoco
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.search import astar, lazy_astar
 from planlearn.sim import require_names
 from planlearn.terrain.world.rover import ACTIONS, LEFT_DRIVES, RIGHT_DRIVES, Outcome, Pose, Rover, RoverSnapshot
@@ -40,46 +41,39 @@ SEARCH_ORDER: tuple[str, ...] = (
 
 @dataclass(frozen=True)
 class InstructorConfig:
-    """Search budget, heuristic and duplicate cells."""
+    """The A* instructor's search: its budget, its heuristic, which poses count as one node, and what it does when
+    the budget ends before the goal."""
 
-    budget: int = 400  # node expansions
-    weight: float = 2.0  # heuristic weight: 1 = plain A* (fewest actions); 2 = weighted A* (docs/terrain.md)
-    cell_m: float = 0.05  # poses within one cell of x, y and yaw are one node
-    cell_yaw_deg: float = 15.0
-    # The farthest one action can advance, as a multiple of full wheel speed × wheel radius × action time. A little
-    # over 1: dropping off a post, the rover lurches, and the tracker on the chassis top swings forward when it
-    # pitches nose down. The largest advance any child made is reported (``max_advance_m``) and tested to be below.
-    advance_margin: float = 1.6
-    # Round the heuristic up to whole actions: still admissible (a whole number of actions remains) and consistent,
-    # and f becomes an integer, so plain A* takes the deepest of the many nodes tied on f first. Off by default:
-    # with weight 2 the exact remaining distance breaks ties towards the action that advances most, instead of
-    # towards whichever action comes first in the list (which biased the labels to forward-left).
+    budget: int = knob(400, low=1, high=10_000_000)
+    """Node expansions per search (with ``lazy``: simulated one-second actions)."""
+    weight: float = knob(2.0, low=0.0, high=100.0)
+    """The heuristic's weight: 1 is plain A* (the fewest actions); 2, weighted A*, expands far fewer nodes."""
+    cell_m: float = knob(0.05, above=0.0, high=10.0)
+    """Poses within one cell of x and y (metres) and of yaw (``cell_yaw_deg``) are one node."""
+    cell_yaw_deg: float = knob(15.0, above=0.0, high=360.0)
+    """The yaw cell of duplicate poses (degrees)."""
+    advance_margin: float = knob(1.6, above=0.0, high=100.0)
+    """The farthest one action can advance, as a multiple of full wheel speed × wheel radius × action time (a little
+    over 1: dropping off a post the rover lurches, and the tracker on the chassis swings forward as it pitches)."""
     whole_actions: bool = False
-    # A nearer local goal (a receding-horizon search) counts only from a state some sequence of this many further
-    # actions survives: a rover planning to its map's edge otherwise ends in states that every action fails from,
-    # nose down off a ridge's end (docs/terrain.md, "Diagonal hills"). 0: reaching it is enough. The field's goal line
-    # is never checked: the run ends there.
-    goal_lookahead: int = 0
-    # When the budget ends before the goal, the anytime path leads to the generated state nearest the goal, but only
-    # among states at least this far inside the field's sides while any is (0: wherever the side is). Without it a
-    # receding-horizon rover short of budget headed for the most x and slid off the side (docs/terrain.md).
-    partial_side_margin_m: float = 0.0
-    # With a margin: a state whose heading, held to the search's goal line, would cross into it ranks after every
-    # state that would not (and before those already in it). A rover that turned towards a side otherwise kept
-    # the turn while it bought the most x, and drifted across a hill into the side (docs/terrain.md).
+    """Round the heuristic up to whole actions (still admissible and consistent; with weight 1, plain A* then takes
+    the deepest of the nodes tied on f first)."""
+    goal_lookahead: int = knob(0, low=0, high=100)
+    """A nearer local goal counts only from a state where some sequence of this many further actions survives
+    (0: reaching it is enough); the field's goal line is never checked."""
+    partial_side_margin_m: float = knob(0.0, low=0.0, high=10.0)
+    """When the budget ends before the goal, the path returned leads to the state nearest the goal among those at
+    least this far inside the field's sides while any is (metres; 0: wherever)."""
     partial_side_heading: bool = False
-    # Deferred generation (``planlearn.search.lazy_astar``): an expanded node queues its eight actions at the f
-    # its child would have if the action moved the rover its nominal distance, and an action is simulated only
-    # when it comes off the queue, so a child that makes its nominal progress spares the siblings behind it. The
-    # budget then counts simulated actions, the search's cost, instead of expansions of eight each.
+    """With a margin: a state whose heading, held to the goal line, would cross into it ranks after every state that
+    would not."""
     lazy: bool = False
+    """Deferred generation: an expanded node queues its eight actions at the cost its child would have after a
+    nominal move, and an action is simulated only when it comes off the queue; the budget then counts simulated
+    actions."""
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.goal_lookahead, int) and self.goal_lookahead >= 0):
-            raise ValueError(f"InstructorConfig.goal_lookahead must be a whole number ≥ 0, got {self.goal_lookahead!r}")
-        if not (math.isfinite(self.partial_side_margin_m) and self.partial_side_margin_m >= 0):
-            margin = self.partial_side_margin_m
-            raise ValueError(f"InstructorConfig.partial_side_margin_m must be finite and ≥ 0 (metres), got {margin!r}")
+        check_knobs(self)
 
 
 _NEAR_SIDE = 1e6  # added to a near-side state's rank: any state inside the margin comes first

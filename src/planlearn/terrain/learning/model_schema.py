@@ -43,6 +43,7 @@ MODEL_SCHEMA: dict[str, Any] = {
         "format": {"const": FORMAT, "description": json.dumps(FORMAT)},
         "learner": {"type": "string", "minLength": 1, "description": "the learner's name (a string)"},
         "params": {"type": "object", "description": "the learner's hyperparameters (an object)"},
+        "provenance": {"type": "object", "description": "how the tree was made: command, data, figures (an object)"},
         # sklearn compares float32(x) <= threshold, J48 doubles: nothing else is ever written
         "input_dtype": {"enum": ["float32", "float64"], "description": '"float32" or "float64"'},
         "feature_names": {

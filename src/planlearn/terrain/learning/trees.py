@@ -57,6 +57,7 @@ class TreeModel:
     params: dict[str, Any] | None = None
     # sklearn compares float32(x) <= threshold (it casts X to float32); J48 compares doubles.
     input_dtype: str = "float32"
+    provenance: dict[str, Any] | None = None  # how the tree was made (a shipped tree says: command, data, figures)
 
     def __post_init__(self) -> None:
         # Python lists for the per-decision walk: indexing them is several times faster than numpy scalars.
@@ -203,6 +204,7 @@ def model_to_json(model: TreeModel) -> dict[str, Any]:
         "classes": list(model.classes),
         "leaves": model.n_leaves,
         "depth": model.depth,
+        **({"provenance": model.provenance} if model.provenance else {}),
         "tree": _node_json(model, 0),
     }
 
@@ -215,7 +217,7 @@ def model_from_json(obj: Any, where: str = "<model>") -> TreeModel:
     nodes = read_nodes(obj["tree"], names, classes, where)
     model = tree_from_nodes(nodes, names, classes, obj["learner"], obj["input_dtype"])
     check_stated_size(obj, model.n_leaves, model.depth, where)
-    return replace(model, params=obj.get("params") or None)
+    return replace(model, params=obj.get("params") or None, provenance=obj.get("provenance") or None)
 
 
 def save_model(model: TreeModel, path: str | Path) -> None:

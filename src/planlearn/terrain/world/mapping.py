@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.terrain.world.carving import ray_ceilings
 from planlearn.terrain.world.posts import post_cells
 from planlearn.terrain.world.rover import Rover
@@ -94,29 +95,23 @@ class Footprint:
 
 @dataclass(frozen=True)
 class MapConfig:
-    """How returns are fused into cells (one cell per post). Defaults measured in ``terrain-mapping``."""
+    """How range returns are fused into the map's cells (one cell per post)."""
 
-    estimator: str = "median"  # one of ESTIMATORS
-    edge_margin_m: float = 0.02  # returns this close to a post square's edge are ignored; 0: all count
-    min_returns: int = 2  # returns a cell needs to be known
-    outlier_m: float = 0.03  # "max" only: returns farther than this from the cell's median are dropped first
-    unit_m: float | None = None  # the height unit known cells are snapped to (None: not snapped)
-    carve: bool = True  # rays given with their origin cap unknown cells at the heights they flew over
+    estimator: str = knob("median", choices=ESTIMATORS)
+    """A known cell's height from its returns: their median, or their highest after outliers are dropped (max)."""
+    edge_margin_m: float = knob(0.02, low=0.0, high=1.0)
+    """Returns this close to a post square's edge are ignored (metres; 0: all count)."""
+    min_returns: int = knob(2, low=1, high=10_000)
+    """Returns a cell needs to be known."""
+    outlier_m: float = knob(0.03, above=0.0, high=10.0)
+    """With the max estimator: returns farther than this from the cell's median are dropped first (metres)."""
+    unit_m: float | None = knob(None, above=0.0, high=10.0)
+    """The height unit known cells are snapped to (metres; None: not snapped)."""
+    carve: bool = True
+    """Cap unknown cells at the heights the imager's rays flew over them."""
 
     def __post_init__(self) -> None:
-        if self.estimator not in ESTIMATORS:
-            raise ValueError(f"MapConfig.estimator: unknown estimator {self.estimator!r}; known: "
-                             f"{', '.join(ESTIMATORS)}")  # fmt: skip
-        if not (_finite(self.edge_margin_m) and self.edge_margin_m >= 0):
-            raise ValueError(
-                f"MapConfig.edge_margin_m must be a finite number ≥ 0 (metres), got {self.edge_margin_m!r}"
-            )
-        if not (_whole(self.min_returns) and self.min_returns >= 1):
-            raise ValueError(f"MapConfig.min_returns must be a whole number ≥ 1, got {self.min_returns!r}")
-        if not (_finite(self.outlier_m) and self.outlier_m > 0):
-            raise ValueError(f"MapConfig.outlier_m must be a finite number > 0 (metres), got {self.outlier_m!r}")
-        if self.unit_m is not None and not (_finite(self.unit_m) and self.unit_m > 0):
-            raise ValueError(f"MapConfig.unit_m must be None or a finite number > 0 (metres), got {self.unit_m!r}")
+        check_knobs(self)
 
     def check(self, footprint: Footprint) -> None:
         """A ``ValueError`` unless the margin leaves some of every post square to count."""

@@ -8,13 +8,13 @@ nothing; a ``Rover`` given another applies it to its own compiled model only (``
 
 from __future__ import annotations
 
-import math
 import zlib
 from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.sim import Sim, require_names
 
 # The scales a world may have: beyond ×10 (or below ×0.1) it is another robot or a unit mistake, not a gap; noise
@@ -38,22 +38,17 @@ class WorldPhysics:
       ``for_field``).
     """
 
-    friction_scale: float = 1.0
-    mass_scale: float = 1.0
-    actuation_noise: float = 0.0
-    seed: int = 0
+    friction_scale: float = knob(1.0, low=WORLD_SCALE_RANGE[0], high=WORLD_SCALE_RANGE[1])
+    """Every contact's sliding friction in the world × this (the planners keep 1)."""
+    mass_scale: float = knob(1.0, low=WORLD_SCALE_RANGE[0], high=WORLD_SCALE_RANGE[1])
+    """The rover's masses and inertias in the world × this."""
+    actuation_noise: float = knob(0.0, low=0.0, high=MAX_ACTUATION_NOISE)
+    """Each wheel's commanded speed × (1 + N(0, this)) per action in the world (0.05: 5 %)."""
+    seed: int = knob(0, low=0, high=2**63 - 1)
+    """The actuation noise's seed (each field draws its own stream from it and its id)."""
 
     def __post_init__(self) -> None:
-        low, high = WORLD_SCALE_RANGE
-        for name in ("friction_scale", "mass_scale"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"world {name.replace('_', ' ')} {value!r} is outside [{low:g}, {high:g}]")
-        noise = self.actuation_noise
-        if not (math.isfinite(noise) and 0.0 <= noise <= MAX_ACTUATION_NOISE):
-            raise ValueError(f"actuation noise {noise!r} is outside [0, {MAX_ACTUATION_NOISE:g}]")
-        if self.seed < 0:
-            raise ValueError(f"world seed {self.seed} is negative")
+        check_knobs(self)
 
     @property
     def nominal(self) -> bool:

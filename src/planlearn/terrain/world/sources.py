@@ -18,7 +18,7 @@ from __future__ import annotations
 import dataclasses
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -104,7 +104,7 @@ class FieldSource:
     path: str | None = None
     pattern: str | tuple[str, ...] = "random"
     seed: int = 0
-    config: FieldConfig = field(default_factory=FieldConfig)
+    config: FieldConfig = dataclasses.field(default_factory=FieldConfig)
     post_width_m: float = DEFAULT_POST_WIDTH_M
 
     def load(self) -> StepField:
@@ -140,7 +140,12 @@ HAND_MADE_DIR = Path(__file__).resolve().parent / "fields" / "nist"
 
 
 def hand_made_sources() -> list[FieldSource]:
-    """The hand-made NIST-style fields, by name (``nist/stair-up`` …), in name order."""
+    """Ten hand-made NIST-style step fields that ship with planlearn: fields no generator produced (uniform random
+    posts, stairs, hills, a cross slope, pinnacles, a saddle, a trench, a chicane).
+
+    Returns:
+        Their sources, named ``nist/<name>``, in name order.
+    """
     paths = sorted(HAND_MADE_DIR.glob("*.csv"), key=lambda p: p.stem)
     return [FieldSource(f"nist/{p.stem}", path=str(p)) for p in paths]
 
@@ -172,6 +177,32 @@ def sources_from_seeds(
 ) -> list[FieldSource]:
     """``count`` generated fields with seeds ``seed … seed+count-1`` (see :func:`seeded_source`)."""
     return [seeded_source(seed + i, pattern, config) for i in range(count)]
+
+
+def fields(
+    count: int, seed: int = 0, pattern: PatternSpec = "random", *, pallets: int = 1, config: FieldConfig | None = None
+) -> list[FieldSource]:
+    """Generated step fields, named by pattern and seed (``rubble-s3``): what :func:`planlearn.evaluate` drives on.
+
+    Args:
+        count: how many fields, seeds ``seed`` … ``seed + count - 1``.
+        seed: the first seed.
+        pattern: a topography of :data:`~planlearn.terrain.world.patterns.PATTERNS` (``"random"``, ``"rubble"``,
+            ``"diagonal-hill"`` …), one per pallet in turn (a list), or a mix such as ``"random=4,rubble=3"``.
+        pallets: pallets in a row along the course (with a mix: a mixed course).
+        config: the generator's options (post size, height unit, tallest post); ``pallets`` overrides its own.
+
+    Returns:
+        The fields' sources, in seed order.
+
+    Examples:
+        >>> [f.field_id for f in fields(2, seed=5, pattern="rubble")]
+        ['rubble-s5', 'rubble-s6']
+    """
+    spec: PatternSpec = PatternMix.parse(pattern) if isinstance(pattern, str) and "=" in pattern else pattern
+    base = dataclasses.replace(config or FieldConfig(), pallets=pallets)
+    base.check()
+    return sources_from_seeds(count, seed, spec, base)
 
 
 def source_json(source: FieldSource) -> dict[str, Any]:

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.errors import InputError, SourceLocation
 from planlearn.io import atomic_write_text
 from planlearn.terrain.world.patterns import PATTERNS
@@ -211,25 +212,21 @@ class StepField:
 class FieldConfig:
     """How a generated field is shaped: pallet size, post width, height unit and the tallest post."""
 
-    rows_per_pallet: int = 12
-    cols: int = 12
-    post_width_m: float = DEFAULT_POST_WIDTH_M
-    cubic: str = "half"  # key of CUBIC_UNITS: the height unit is this fraction of the post width
-    max_units: int = 4  # tallest post, in height units
-    pallets: int = 1
+    rows_per_pallet: int = knob(12, low=1)
+    """Rows of posts in one pallet, along the course."""
+    cols: int = knob(12, low=1)
+    """Columns of posts, across the course."""
+    post_width_m: float = knob(DEFAULT_POST_WIDTH_M, above=0.0)
+    """The posts' size (square, metres)."""
+    cubic: str = knob("half", choices=tuple(CUBIC_UNITS))
+    """The height unit: the post width (full cubic) or half of it (half cubic)."""
+    max_units: int = knob(4, low=1)
+    """The tallest post, in height units."""
+    pallets: int = knob(1, low=1)
+    """Pallets in a row along the course (a field's size is checked against the field limits by ``check``)."""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.cubic, str) or self.cubic not in CUBIC_UNITS:
-            raise ValueError(f"FieldConfig.cubic: unknown cubic kind {self.cubic!r}; known: {', '.join(CUBIC_UNITS)}")
-        for name in ("rows_per_pallet", "cols", "max_units", "pallets"):
-            value = getattr(self, name)
-            if not (_is_whole(value) and value >= 1):
-                raise ValueError(f"FieldConfig.{name} must be at least 1 (a whole number), got {value!r}")
-        if not (_is_real(self.post_width_m) and math.isfinite(self.post_width_m) and self.post_width_m > 0):
-            raise ValueError(
-                "FieldConfig.post_width_m: the post width must be positive and finite (metres), got "
-                f"{self.post_width_m!r}"
-            )
+        check_knobs(self)
 
     @property
     def unit_m(self) -> float:
