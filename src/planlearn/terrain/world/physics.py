@@ -52,20 +52,39 @@ class WorldPhysics:
 
     @property
     def nominal(self) -> bool:
+        """Whether this world is the nominal model's (it changes nothing)."""
         return self.friction_scale == 1.0 and self.mass_scale == 1.0 and self.actuation_noise == 0.0
 
     def for_field(self, field_id: str) -> WorldPhysics:
-        """The world of one field: its own noise stream from the seed and the field id (same seed, same runs)."""
+        """The world of one field: its own actuation-noise stream, from the seed and the field's id.
+
+        Args:
+            field_id: the field's id (``rubble-s3``).
+
+        Returns:
+            This world with the field's own ``seed`` (the same seed and id give the same runs); itself when it has
+            no actuation noise.
+        """
         if self.actuation_noise == 0.0:
             return self
         state = np.random.SeedSequence([self.seed, zlib.crc32(field_id.encode())]).generate_state(1)
         return replace(self, seed=int(state[0]))
 
     def to_json(self) -> dict[str, float | int]:
+        """The world as a results file records it.
+
+        Returns:
+            ``friction_scale``, ``mass_scale``, ``actuation_noise`` and ``seed`` by name.
+        """
         return {"friction_scale": self.friction_scale, "mass_scale": self.mass_scale,
                 "actuation_noise": self.actuation_noise, "seed": self.seed}  # fmt: skip
 
     def describe(self) -> str:
+        """The world in words, for tables and reports.
+
+        Returns:
+            ``"nominal world physics"``, or each scale and the noise (``"world friction × 0.7, …"``).
+        """
         if self.nominal:
             return "nominal world physics"
         return (f"world friction × {self.friction_scale:g}, rover mass × {self.mass_scale:g}, actuation noise "

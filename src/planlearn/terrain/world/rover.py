@@ -1,10 +1,8 @@
 """The rover on a step field: the paper's eight one-second actions, its tracked pose and attitude, and outcomes.
 
-``Rover(field, config)`` compiles the scene once; ``reset()`` and ``restore()`` are cheap (a state copy), so a
-search can branch from a snapshot per node. An action never raises on bad physics: MuJoCo warnings or a
-non-finite state end the run with ``Status.PHYSICS``. ``Rover(field, config, world)`` can drive in a world whose
-physics differ from the nominal model (``WorldPhysics``: a reality gap); every planner keeps the nominal one.
-"""
+``Rover(field, config)`` compiles the scene once; ``reset()`` and ``restore()`` are cheap state copies, so a search
+branches from a snapshot per node. Bad physics (MuJoCo warnings, a non-finite state) end a run with ``Status.PHYSICS``,
+never raise. ``Rover(field, config, world)`` drives in physics other than the nominal model's (a reality gap)."""
 
 from __future__ import annotations
 
@@ -31,16 +29,14 @@ from planlearn.terrain.world.stepfield import StepField
 
 @dataclass(frozen=True)
 class Action:
-    """Wheel speeds on each side as fractions of the full wheel speed (positive drives forward)."""
+    """One of the rover's actions, by ``name``: the ``left`` and ``right`` wheels' speeds as fractions of full speed
+    (-1 to 1, positive drives forward)."""
 
     name: str
     left: float
     right: float
 
 
-# The paper's eight actions, in its order (§2). On flat ground: the forward turns keep the inner side at 30 %
-# speed; spins counter-rotate the sides; the backward turns reverse along the same arcs, so "back-left" ends up
-# behind and to the left (the tail swings left, the nose turns right, like a car reversing with the wheel left).
 ACTIONS: dict[str, Action] = {
     a.name: a
     for a in (
@@ -54,12 +50,18 @@ ACTIONS: dict[str, Action] = {
         Action("back-right", -1.0, 0.0),
     )
 }
+"""The paper's eight actions by name, in its order (§2). Spins counter-rotate the sides; the backward turns reverse
+along the forward turns' arcs: ``back-left`` ends behind and to the left, like a car reversing with the wheel left."""
 ACTION_NAMES: tuple[str, ...] = tuple(ACTIONS)
+"""The eight action names in the paper's order; an action's index here is its number (``Rover.apply(1)``)."""
 LEFT_DRIVES = ("drive_fl", "drive_rl")
 RIGHT_DRIVES = ("drive_fr", "drive_rr")
 
 
 class Status(StrEnum):
+    """How a run stands: ``running``, or why it ended: ``success``, ``flipped``, ``stuck``, ``left-field``, ``timeout``
+    or ``physics`` (a MuJoCo warning or a non-finite state)."""
+
     RUNNING = "running"
     SUCCESS = "success"
     FLIPPED = "flipped"
@@ -73,24 +75,38 @@ class Status(StrEnum):
 class RoverConfig:
     """Action timing, the start pose and the outcome limits."""
 
-    wheel_speed_rad_s: float = 3.0  # full speed: 0.3 m/s on flat ground with 0.1 m wheels
+    wheel_speed_rad_s: float = 3.0
+    """Full wheel speed (radians per second): 0.3 m/s on flat ground with 0.1 m wheels."""
     action_s: float = 1.0
-    check_every_s: float = 0.1  # flips and side exits are checked this often within an action
-    start_gap_m: float = 0.35  # from the front of the front tyres to row 0 at the start
-    settle_s: float = 0.5  # the rover drops onto the floor and settles before the first action
-    goal_margin_m: float = 0.30  # success: the rover's centre this far past the last row (its tail is off)
-    flip_limit_rad: float = math.radians(55)  # |roll| or |pitch| past this: flipped
-    side_margin_m: float = 0.0  # the centre this far beyond a side of the field: left it
-    stuck_after_s: float = 5.0  # no progress for this long: stuck
-    stuck_progress_m: float = 0.05  # what counts as progress along the field
+    """How long one action drives (seconds)."""
+    check_every_s: float = 0.1
+    """How often flips and side exits are checked within an action (seconds)."""
+    start_gap_m: float = 0.35
+    """From the front of the front tyres to row 0 at the start (metres)."""
+    settle_s: float = 0.5
+    """How long the rover drops onto the floor and settles before the first action (seconds)."""
+    goal_margin_m: float = 0.30
+    """Success: the rover's centre this far past the last row, its tail off the field (metres)."""
+    flip_limit_rad: float = math.radians(55)
+    """Flipped: the magnitude of roll or pitch past this (radians)."""
+    side_margin_m: float = 0.0
+    """Left the field: the centre this far beyond a side (metres)."""
+    stuck_after_s: float = 5.0
+    """Stuck: no progress for this long (seconds)."""
+    stuck_progress_m: float = 0.05
+    """What counts as progress along the field (metres)."""
     time_limit_s: float = 120.0
+    """Timed out: this much driving (simulated seconds, settling excluded)."""
     scene: SceneConfig = field(default_factory=SceneConfig)
+    """The MuJoCo scene built from the field."""
     imager: RangeImagerConfig = field(default_factory=RangeImagerConfig)
+    """The range imager on the mast."""
 
 
 @dataclass(frozen=True)
 class Pose:
-    """Tracked position on the ground plane and heading (the paper's laser tracker)."""
+    """Tracked position and heading (the paper's laser tracker): ``x_m`` along the field (row 0 starts at 0) and
+    ``y_m`` across it, positive left of the centre line (metres); ``yaw_rad``, 0 along the field, positive left."""
 
     x_m: float
     y_m: float
@@ -102,23 +118,33 @@ class Outcome:
     """Where an action left the rover and whether the run is over."""
 
     pose: Pose
+    """The tracked pose."""
     attitude: Attitude
-    progress_m: float  # x gained since the start
-    time_s: float  # simulated time since the start (settling excluded)
+    """Pitch and roll of the chassis."""
+    progress_m: float
+    """Distance gained along the field since the start (metres)."""
+    time_s: float
+    """Simulated time since the start (seconds, settling excluded)."""
     actions: int
+    """Actions driven so far."""
     status: Status
+    """Running, or why the run ended."""
     detail: str = ""
+    """What ended the run, in words (``"pitch 60°, roll 3°"``); empty while running."""
 
     @property
     def done(self) -> bool:
+        """Whether the run is over (any status but running)."""
         return self.status is not Status.RUNNING
 
     @property
     def success(self) -> bool:
+        """Whether the rover crossed the field."""
         return self.status is Status.SUCCESS
 
     @property
     def failed(self) -> bool:
+        """Whether the run ended any other way than crossing the field."""
         return self.done and not self.success
 
 
@@ -151,7 +177,12 @@ def _axis_quat(axis: tuple[float, float, float], angle_rad: float) -> np.ndarray
 
 
 class Rover:
-    """One rover on one field. Not thread-safe; one per process."""
+    """One rover on one field, settled at ``start_x_m`` before row 0, to cross past ``goal_x_m``; not thread-safe.
+
+    Args:
+        field: the step field to drive on.
+        config: the action timing, the start pose and the outcome limits.
+        world: the physics of the world it drives in, where they differ from the nominal model."""
 
     def __init__(
         self, field: StepField, config: RoverConfig = RoverConfig(), world: WorldPhysics = NOMINAL_WORLD
@@ -179,7 +210,6 @@ class Rover:
         self._tracker = _Tracker()
         self.reset()
 
-    # ---- set-up ---------------------------------------------------------------------------------------------
     def _front_reach_m(self) -> float:
         """How far the front tyres reach ahead of the chassis origin (from the model, not a constant)."""
         m = self.sim.model
@@ -187,11 +217,8 @@ class Rover:
         return float(m.body_pos[m.geom_bodyid[wheel]][0] + m.geom_size[wheel][0])
 
     def _settled_start(self) -> Snapshot:
-        """Place the rover before row 0, a little above the floor, and let it settle with the drives holding.
-
-        The start pose also becomes the model's default configuration (``qpos0``), so that ``mj_resetData`` and
-        any tool that steps the bare model (``step_clean``, the viewer) start there rather than inside the posts.
-        """
+        """Place the rover before row 0, a little above the floor, and let it settle with the drives holding; the
+        start pose becomes ``qpos0`` too, so tools stepping the bare model (``step_clean``, the viewer) start there."""
         q = self._root_qpos
         model = self.sim.model
         self._rest_z_m = float(model.qpos0[q + 2])  # the chassis height in rover.xml: wheels just on the floor
@@ -205,8 +232,17 @@ class Rover:
     def place(
         self, x_m: float, y_m: float, yaw_rad: float = 0.0, pitch_rad: float = 0.0, roll_rad: float = 0.0
     ) -> Outcome:
-        """Put the rover at rest at a pose (just above the tallest post under its footprint) and restart the run
-        bookkeeping there. For tests and for starting runs elsewhere than the start area."""
+        """Put the rover at rest at a pose, just above the tallest post under its footprint, and restart the run there.
+
+        Args:
+            x_m: the position along the field (metres).
+            y_m: the position across the field (metres, 0 the centre line).
+            yaw_rad: the heading (radians, 0 along the field).
+            pitch_rad: the pitch (radians, positive nose down).
+            roll_rad: the roll (radians, positive left side up).
+
+        Returns:
+            The outcome there: running, no actions, no progress."""
         half = 0.3  # about half the rover's length and width
         ground = max(self.field.height_at(x_m + dx, y_m + dy) for dx in (-half, 0, half) for dy in (-half, 0, half))
         quat = _mul_quat(_mul_quat(_axis_quat((0, 0, 1), yaw_rad), _axis_quat((0, 1, 0), pitch_rad)),
@@ -226,34 +262,62 @@ class Rover:
         """Index in ``qpos`` of the chassis' free joint (x, y, z, then the quaternion w, x, y, z)."""
         return self._root_qpos
 
-    # ---- state ----------------------------------------------------------------------------------------------
     def reset(self) -> Outcome:
+        """Back to the settled start, a new run.
+
+        Returns:
+            The outcome at the start."""
         self.sim.restore(self._start)
         self._tracker = _Tracker(best_x_m=self.pose().x_m, best_time_s=0.0)
         return self.observe()
 
     def snapshot(self) -> RoverSnapshot:
+        """The whole state, bit-exact (a state copy, cheap).
+
+        Returns:
+            The snapshot, for ``restore``."""
         return RoverSnapshot(self.sim.snapshot(), self._tracker)
 
     def restore(self, snap: RoverSnapshot) -> None:
+        """Return to a snapshot: the same physics and run, so the same actions give the same outcomes.
+
+        Args:
+            snap: a snapshot this rover took."""
         self.sim.restore(snap.sim)
         self._tracker = snap.tracker
 
     def pose(self) -> Pose:
+        """The tracked pose now.
+
+        Returns:
+            Position on the ground plane (metres) and heading (radians)."""
         yaw, _, _ = euler_zyx(self._tracker_quat)
         return Pose(float(self._tracker_pos[0]), float(self._tracker_pos[1]), yaw)
 
     def attitude(self) -> Attitude:
+        """The attitude sensor's reading now.
+
+        Returns:
+            The chassis' pitch and roll (radians)."""
         return self._attitude.read()
 
     def range_image(self, rng: np.random.Generator | None = None) -> RangeImage:
-        """A frame of the range imager in the current state (points in the chassis frame)."""
+        """A frame of the range imager in the current state.
+
+        Args:
+            rng: draws the range noise when the imager has any; None: a fresh generator.
+
+        Returns:
+            Range per pixel and the returns as points in the chassis frame (metres)."""
         if self._imager is None:
             self._imager = RangeImager(self.sim, self.config.imager)
         return self._imager.capture(rng)
 
     def observe(self) -> Outcome:
-        """The current outcome record (the terminal one once the run is over)."""
+        """The current outcome, without acting.
+
+        Returns:
+            The outcome now; once the run is over, the one that ended it."""
         return self._tracker.outcome or self._outcome(Status.RUNNING, "")
 
     def _outcome(self, status: Status, detail: str) -> Outcome:
@@ -264,11 +328,17 @@ class Rover:
 
     @property
     def done(self) -> bool:
+        """Whether the run is over."""
         return self._tracker.outcome is not None
 
-    # ---- acting ---------------------------------------------------------------------------------------------
     def apply(self, action: int | str) -> Outcome:
-        """Drive one action for ``action_s`` seconds; after the run is over this returns the final outcome."""
+        """Drive one action for ``config.action_s`` seconds.
+
+        Args:
+            action: the action's name (``"forward"``) or its index in ``ACTION_NAMES``.
+
+        Returns:
+            Where the action left the rover; once the run is over, the outcome that ended it (nothing is driven)."""
         if self._tracker.outcome is not None:
             return self._tracker.outcome
         act = ACTIONS[action] if isinstance(action, str) else ACTIONS[ACTION_NAMES[action]]

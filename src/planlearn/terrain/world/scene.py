@@ -27,22 +27,30 @@ TERRAIN_GROUP = 0  # geom group of everything the range imager can see (the rove
 class SceneConfig:
     """Physics options and the floor around the field."""
 
-    timestep_s: float = 0.005  # contact time constant 20 ms = 4 steps; 10 ms would sit at MuJoCo's limit of 2
-    # Newton converges in a few iterations on this small model; the cap only bounds the worst case.
+    timestep_s: float = 0.005
+    """The physics step (seconds): the contact time constant of 20 ms is 4 steps (10 ms would be MuJoCo's limit)."""
     solver_iterations: int = 20
+    """The cap on Newton iterations (it converges in a few on this small model; the cap bounds the worst case)."""
     ls_iterations: int = 8
-    # Skid steering drags every tyre sideways as it rolls; the pyramidal cone (condim 3) is the diamond inscribed
-    # in the friction circle and under-grips diagonally. Elliptic costs ~15 % more per step (docs/terrain.md).
+    """The cap on line-search iterations per solver iteration."""
     cone: str = "elliptic"
+    """The friction cone. Skid steering drags every tyre sideways as it rolls; the pyramidal cone (condim 3) is the
+    diamond inscribed in the friction circle and under-grips diagonally. Elliptic costs ~15 % more per step."""
     impratio: float = 1.0
-    start_area_m: float = 1.5  # flat floor shown before row 0
-    runout_m: float = 1.5  # flat floor shown after the last row
-    terrain_friction: float = 0.5  # wood; the tyre's 1.0 wins in a wheel contact (MuJoCo takes the larger)
+    """MuJoCo's ratio of frictional to normal constraint impedance."""
+    start_area_m: float = 1.5
+    """Flat floor shown before row 0 (metres)."""
+    runout_m: float = 1.5
+    """Flat floor shown after the last row (metres)."""
+    terrain_friction: float = 0.5
+    """The posts' and floor's sliding friction (wood); the tyres' 1.0 wins in a wheel contact (MuJoCo takes the
+    larger)."""
     merge_posts: bool = True
-    # MuJoCo's compile time grows about with the square of the geoms (400² random posts: 35k boxes, 4 s; 1000²:
-    # 219k boxes, over 3 minutes; the terrain-scene-size benchmark), so a scene past this is refused before
-    # compiling, with a message, instead of a silent wait. A pallet is under 100 boxes.
+    """Merge touching posts of equal height into one box (False: one box per post)."""
     max_boxes: int = 50_000
+    """The most boxes a scene may have; a larger one is refused (``SceneTooLargeError``) before compiling. MuJoCo's
+    compile time grows about with the square of the geoms (400² random posts: 35k boxes, 4 s; 1000²: 219k boxes,
+    over 3 minutes); a pallet is under 100 boxes."""
 
 
 @dataclass(frozen=True)
@@ -200,7 +208,18 @@ def rover_xml() -> str:
 
 
 def build_model(field: StepField, config: SceneConfig = SceneConfig()) -> mujoco.MjModel:
-    """Compile the scene of ``field`` with the rover in it; a :class:`SceneTooLargeError` past ``max_boxes``."""
+    """Compile the scene of ``field`` with the rover in it.
+
+    Args:
+        field: the step field.
+        config: the physics options and the floor around the field.
+
+    Returns:
+        The compiled MuJoCo model: floor, post boxes and the rover at the start.
+
+    Raises:
+        SceneTooLargeError: the scene would have more than ``config.max_boxes`` boxes.
+    """
     boxes = post_boxes(field, config.merge_posts)
     if len(boxes) > config.max_boxes:
         raise SceneTooLargeError(
@@ -212,7 +231,16 @@ def build_model(field: StepField, config: SceneConfig = SceneConfig()) -> mujoco
 
 
 def export_scene(field: StepField, directory: str | Path, config: SceneConfig = SceneConfig()) -> Path:
-    """Write ``scene.xml`` and ``rover.xml`` side by side (opens in ``python -m mujoco.viewer``); returns the scene."""
+    """Write ``scene.xml`` and ``rover.xml`` side by side, a scene that opens in ``python -m mujoco.viewer``.
+
+    Args:
+        field: the step field.
+        directory: where to write the two files (made if missing).
+        config: the physics options and the floor around the field.
+
+    Returns:
+        The path of ``scene.xml``.
+    """
     from planlearn.io import atomic_write_text
 
     directory = Path(directory)

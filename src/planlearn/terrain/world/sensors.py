@@ -23,24 +23,38 @@ ROBOT_GROUP = 1  # geom group of the rover's geoms (models/rover.xml)
 
 @dataclass(frozen=True)
 class RangeImagerConfig:
-    """Resolution, field of view and range; the default is the SR-3000 at a quarter of its resolution per axis."""
+    """Resolution, field of view and range; the default is the SR-3000 at a quarter of its resolution per axis.
+
+    Raises:
+        ValueError: a noise that is not a finite number ≥ 0.
+    """
 
     width_px: int = 44
+    """Pixels across the image."""
     height_px: int = 36
+    """Pixels down the image."""
     hfov_deg: float = 47.5
+    """The horizontal field of view (degrees)."""
     vfov_deg: float = 39.6
+    """The vertical field of view (degrees)."""
     min_range_m: float = 0.3
+    """Returns nearer than this are dropped (metres)."""
     max_range_m: float = 7.5
-    noise_sd_m: float = 0.0  # Gaussian range noise (the SR-3000's is about 1 cm at 1 m); 0: exact
-    # Range-dependent noise: the sd is ``noise_sd_m + noise_sd_per_m · range``. A time-of-flight camera's phase
-    # noise grows as its return weakens with range (Lange & Seitz 2001, IEEE J. Quantum Electron. 37(3): the sd is
-    # inversely proportional to the demodulation amplitude, which falls with distance); linear in range is the
-    # shot-noise-limited case. 0.01 (with noise_sd_m 0) is the SR-3000's ~1 cm at 1 m, 1.5 cm at 1.5 m. 0: off.
+    """Returns farther than this are dropped (metres; the SR-3000's unambiguous range)."""
+    noise_sd_m: float = 0.0
+    """Gaussian range noise, its standard deviation (metres; the SR-3000's is about 1 cm at 1 m); 0: exact."""
     noise_sd_per_m: float = 0.0
-    site: str = "range_imager"  # optical axis = the site's +x, image rows run down, columns to the right
-    # Re-aims the imager on its mount: the optical axis is pitched this much up from the site's axis (45° down in
-    # models/rover.xml). A site carries no mass, so the physics are unchanged and recorded paths replay exactly.
+    """Range-dependent noise: the standard deviation is ``noise_sd_m + noise_sd_per_m · range`` (metres per metre of
+    range; 0: off). A time-of-flight camera's phase noise grows as its return weakens with range (Lange & Seitz 2001,
+    IEEE J. Quantum Electron. 37(3): the sd is inversely proportional to the demodulation amplitude, which falls with
+    distance); linear in range is the shot-noise-limited case. 0.01 (with ``noise_sd_m`` 0) is the SR-3000's ~1 cm at
+    1 m, 1.5 cm at 1.5 m."""
+    site: str = "range_imager"
+    """The MJCF site of the imager: the optical axis is the site's +x, image rows run down, columns to the right."""
     tilt_up_deg: float = 0.0
+    """Re-aims the imager on its mount: the optical axis pitched this much up from the site's axis (degrees; the
+    site points 45° down in models/rover.xml). A site carries no mass, so the physics and recorded paths are
+    unchanged."""
 
     def __post_init__(self) -> None:
         for name in ("noise_sd_m", "noise_sd_per_m"):
@@ -51,13 +65,18 @@ class RangeImagerConfig:
 
 @dataclass(frozen=True, eq=False)
 class RangeImage:
-    """One frame: radial range per pixel (NaN: no return) and the returns as points in the robot frame."""
+    """One frame: radial range per pixel (NaN: no return) and the returns as points in the robot frame. Read-only."""
 
-    range_m: np.ndarray  # (height_px, width_px)
-    points_m: np.ndarray  # (n, 3) robot-frame x forward, y left, z up, row-major order of the valid pixels
-    valid: np.ndarray  # (height_px, width_px) bool
-    # The imager's own position in the same robot frame (where every ray began); None for frames made elsewhere.
+    range_m: np.ndarray
+    """Radial range per pixel (metres), shape (height_px, width_px); NaN where there was no return."""
+    points_m: np.ndarray
+    """The returns as points (metres), shape (n, 3), in the robot frame (x forward, y left, z up), in row-major order
+    of the valid pixels."""
+    valid: np.ndarray
+    """Which pixels have a return, shape (height_px, width_px), bool."""
     origin_m: np.ndarray | None = None
+    """The imager's own position in the same robot frame, where every ray began (metres); None for frames made
+    elsewhere."""
 
     def __post_init__(self) -> None:
         for array in (self.range_m, self.points_m, self.valid, *(() if self.origin_m is None else (self.origin_m,))):
@@ -132,7 +151,9 @@ class Attitude:
     """REP 103 angles of the chassis: pitch > 0 is nose down, roll > 0 is left side up."""
 
     pitch_rad: float
+    """Pitch (radians, positive nose down)."""
     roll_rad: float
+    """Roll (radians, positive left side up)."""
 
 
 def euler_zyx(quat: np.ndarray) -> tuple[float, float, float]:

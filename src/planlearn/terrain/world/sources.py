@@ -98,16 +98,33 @@ PatternSpec = str | Sequence[str] | PatternMix  # one pattern, one per pallet in
 
 @dataclass(frozen=True)
 class FieldSource:
-    """A field by id: a CSV file (``path``) or a pattern (one per pallet for a mixed course) and a seed."""
+    """A field by id: a CSV file (``path``) or a pattern (one per pallet for a mixed course) and a seed.
+
+    ``load()`` builds the field; results files record a source exactly enough to rebuild it.
+    """
 
     field_id: str
+    """The field's id, unique in a run: ``random-s17``, ``rubble+valley-s4``, or a CSV's path as given."""
     path: str | None = None
+    """The CSV file of post heights; None for a generated field."""
     pattern: str | tuple[str, ...] = "random"
+    """A generated field's topography, or one per pallet in turn (ignored for a CSV)."""
     seed: int = 0
+    """A generated field's seed."""
     config: FieldConfig = dataclasses.field(default_factory=FieldConfig)
+    """A generated field's pallet size, post width, height unit and tallest post."""
     post_width_m: float = DEFAULT_POST_WIDTH_M
+    """A CSV field's post width (metres; the file has none)."""
 
     def load(self) -> StepField:
+        """Build the field: read the CSV, or generate the pattern from the seed.
+
+        Returns:
+            The step field (the same every time).
+
+        Raises:
+            InputError: a CSV that cannot be read or has a bad height.
+        """
         if self.path is not None:
             return read_csv(self.path, self.post_width_m)
         return generate(self.pattern, self.seed, self.config)
@@ -151,7 +168,15 @@ def hand_made_sources() -> list[FieldSource]:
 
 
 def sources_from_files(paths: Sequence[str | Path], post_width_m: float = DEFAULT_POST_WIDTH_M) -> list[FieldSource]:
-    """One source per CSV; the id is the path as given (unique per run)."""
+    """One source per CSV file; each id is the path as given (a path named twice is one source).
+
+    Args:
+        paths: the CSV files of post heights.
+        post_width_m: their posts' size (square, metres).
+
+    Returns:
+        The sources, in the order given.
+    """
     return [FieldSource(str(p), path=str(p), post_width_m=post_width_m) for p in dict.fromkeys(map(str, paths))]
 
 
@@ -175,7 +200,17 @@ def seeded_source(seed: int, pattern: PatternSpec = "random", config: FieldConfi
 def sources_from_seeds(
     count: int, seed: int, pattern: PatternSpec = "random", config: FieldConfig | None = None
 ) -> list[FieldSource]:
-    """``count`` generated fields with seeds ``seed … seed+count-1`` (see :func:`seeded_source`)."""
+    """``count`` generated fields with seeds ``seed … seed+count-1``, ids like ``random-s17`` or ``rubble+valley-s4``.
+
+    Args:
+        count: how many fields.
+        seed: the first seed.
+        pattern: a topography (``"random"``), one per pallet in turn (a sequence), or a ``PatternMix``.
+        config: the generator's options; None: the defaults.
+
+    Returns:
+        The sources, in seed order.
+    """
     return [seeded_source(seed + i, pattern, config) for i in range(count)]
 
 

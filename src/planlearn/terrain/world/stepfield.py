@@ -4,14 +4,12 @@ Conventions (also in docs/terrain.md): rows run along the direction of travel �
 and must pass the last row — and columns run across it. In the world frame row ``i`` spans
 ``x ∈ [i·w, (i+1)·w]`` and column ``j`` spans ``y ∈ [−W/2 + j·w, −W/2 + (j+1)·w]`` (``W`` the field's width):
 column 0 is on the robot's *right* (−y), so ``heights_m.T`` drawn with the origin at the lower left is a map with
-x to the right and y up. Heights are metres above the floor (0 = no post, floor level).
-
-The CSV interchange format is one line per row of posts, heights in metres, comma separated.
+x to the right and y up. Heights are metres above the floor (0 = no post, floor level). The CSV interchange format
+is one line per row of posts, heights in metres, comma separated.
 
 Every field is checked against ``FieldLimits`` (heights, post width, rows and columns): the defaults admit every
 field a sensible generator configuration makes and refuse what can only be a mistake (a wall of 1e18 m posts, a
-file in millimetres read as metres); a caller who needs more passes ``limits=FieldLimits(...)``.
-"""
+file in millimetres read as metres); a caller who needs more passes ``limits=FieldLimits(...)``."""
 
 from __future__ import annotations
 
@@ -49,21 +47,12 @@ def _is_whole(value: object) -> bool:
 @dataclass(frozen=True)
 class FieldLimits:
     """What a step field may be; every ``StepField`` (and so every reader and the generator) is checked against
-    these. Heights run from 0 (the floor) to ``max_height_m``.
-
-    Why these defaults:
-
-    - ``max_height_m`` 5 m: a step field is terrain a ground robot drives over (the default tallest post is 0.2 m);
-      the generator's tallest configuration asked for, 40 full-cubic units of 10 cm posts, is 4 m. Above 5 m a
-      "post" is a wall or a mistake: a file in millimetres read as metres (150 → 150 m), a scale off by powers of
-      ten, a float that overflowed.
-    - ``min_post_width_m`` 1 cm … ``max_post_width_m`` 1 m: NIST's posts are 4 × 4 in lumber (89 mm), the default
-      10 cm. Narrower posts are gravel under the rover's wheels (and a scene of millions of geoms); wider ones are
-      platforms, not a step field. Both ends are far from any field in use and catch unit mistakes (100 → 100 m).
-    - ``max_rows`` × ``max_cols`` 1000 × 1000 posts: 100 m × 100 m at 10 cm posts, far beyond a course (a pallet is
-      12 × 12); it keeps a field's arrays small (8 MB) and its MuJoCo scene buildable, and stops a huge declared
-      size (an image, a point-cloud grid) from allocating without bound.
-    """
+    these. Heights run from 0 (the floor) to ``max_height_m``, 5 m: a step field is terrain a ground robot drives over
+    (the default tallest post is 0.2 m); taller is a wall or a mistake (a file in millimetres read as metres, a scale
+    off by powers of ten, a float that overflowed). Posts are 1 cm (narrower is gravel, and a scene of millions of
+    geoms) to 1 m wide (wider is a platform); NIST's are 4 × 4 in lumber (89 mm), the default 10 cm. At most 1000 ×
+    1000 posts, 100 m square at 10 cm (a pallet is 12 × 12): a field's arrays stay small (8 MB), its scene buildable,
+    and a huge declared size (an image, a point-cloud grid) cannot allocate without bound."""
 
     max_height_m: float = 5.0
     min_post_width_m: float = 0.01
@@ -134,12 +123,15 @@ DEFAULT_LIMITS = FieldLimits()
 class StepField:
     """Post heights in metres (rows along travel, columns across) and the post width, within ``limits``.
 
-    The limits are not part of the field: equality, hash and fingerprint ignore them.
-    """
+    The limits are not part of the field: equality, hash and fingerprint ignore them. Heights that are not a non-empty
+    2-D grid, or a grid, post width or height outside ``limits``, are a ``ValueError``."""
 
     heights_m: np.ndarray
+    """Post heights (metres above the floor, 0 for none), shape (rows, cols); a read-only copy of the caller's."""
     post_width_m: float = DEFAULT_POST_WIDTH_M
+    """The posts' size (square, metres)."""
     limits: FieldLimits = dataclasses.field(default=DEFAULT_LIMITS, repr=False)
+    """What the field was checked against."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.limits, FieldLimits):
@@ -153,13 +145,14 @@ class StepField:
         heights.setflags(write=False)
         object.__setattr__(self, "heights_m", heights)
 
-    # ---- geometry ----------------------------------------------------------------------------------------
     @property
     def rows(self) -> int:
+        """Rows of posts, along the direction of travel."""
         return int(self.heights_m.shape[0])
 
     @property
     def cols(self) -> int:
+        """Columns of posts, across the direction of travel."""
         return int(self.heights_m.shape[1])
 
     @property
@@ -173,12 +166,26 @@ class StepField:
         return self.cols * self.post_width_m
 
     def post_center(self, row: int, col: int) -> tuple[float, float]:
-        """World (x, y) of a post's centre."""
+        """Where a post's centre is.
+
+        Args:
+            row: the post's row (0 nearest the start).
+            col: the post's column (0 on the robot's right, at -y).
+
+        Returns:
+            The world (x, y) of its centre (metres)."""
         w = self.post_width_m
         return (row + 0.5) * w, (col + 0.5) * w - self.width_m / 2
 
     def height_at(self, x_m: float, y_m: float) -> float:
-        """Surface height under a world point (0 off the field: the floor)."""
+        """The surface height under a world point.
+
+        Args:
+            x_m: the point's x, along the field (metres).
+            y_m: the point's y, across the field (metres, 0 the centre line).
+
+        Returns:
+            The height of the post under it (metres; 0 off the field, the floor)."""
         row = math.floor(x_m / self.post_width_m)
         col = math.floor((y_m + self.width_m / 2) / self.post_width_m)
         if 0 <= row < self.rows and 0 <= col < self.cols:
@@ -194,20 +201,27 @@ class StepField:
         return hash((self.post_width_m, self.heights_m.shape, self.heights_m.tobytes()))
 
     def fingerprint(self) -> str:
-        """A stable digest of the post width and heights: logs record it, so that a resumed run can tell when
-        the field behind an id has changed (a new generator, an edited CSV)."""
+        """A stable digest of the post width and heights: logs record it, so a resumed run sees a changed field.
+
+        Returns:
+            16 hexadecimal digits of the SHA-256 of the post width, shape and heights."""
         digest = hashlib.sha256(repr((self.post_width_m, self.heights_m.shape)).encode())
         digest.update(np.ascontiguousarray(self.heights_m, dtype="<f8").tobytes())
         return digest.hexdigest()[:16]
 
     def then(self, other: StepField) -> StepField:
-        """This field followed by ``other`` (pallets in a row make a longer course)."""
+        """This field followed by ``other`` (pallets in a row make a longer course).
+
+        Args:
+            other: the field that follows, of the same columns and post width.
+
+        Returns:
+            The longer field, this one's rows first, within this one's limits."""
         if other.cols != self.cols or other.post_width_m != self.post_width_m:
             raise ValueError("pallets in a row need the same number of columns and post width")
         return StepField(np.vstack([self.heights_m, other.heights_m]), self.post_width_m, self.limits)
 
 
-# ---- the generator ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class FieldConfig:
     """How a generated field is shaped: pallet size, post width, height unit and the tallest post."""
@@ -230,6 +244,7 @@ class FieldConfig:
 
     @property
     def unit_m(self) -> float:
+        """The height unit (metres): the post width for full cubic, half of it for half cubic."""
         return CUBIC_UNITS[self.cubic] * self.post_width_m
 
     @property
@@ -238,8 +253,11 @@ class FieldConfig:
         return round(self.max_units * self.unit_m, _HEIGHT_DECIMALS)
 
     def check(self, limits: FieldLimits = DEFAULT_LIMITS) -> None:
-        """A ``ValueError`` (saying which value to change) unless every field of this configuration is within
-        ``limits``; checked before anything is generated, so that a huge configuration allocates nothing."""
+        """Check that the fields this configuration makes are within ``limits``, before anything is allocated.
+
+        Args:
+            limits: what a step field may be; a post width, size or tallest post outside them is a ``ValueError``
+                saying which value to change."""
         limits.check_post_width(self.post_width_m, "FieldConfig.post_width_m")
         rows = self.rows_per_pallet * self.pallets
         what = f"FieldConfig(pallets={self.pallets}, rows_per_pallet={self.rows_per_pallet}, cols={self.cols})"
@@ -255,7 +273,17 @@ class FieldConfig:
 def generate(
     pattern: str | Sequence[str], seed: int, config: FieldConfig = FieldConfig(), limits: FieldLimits = DEFAULT_LIMITS
 ) -> StepField:
-    """A seeded field of ``config.pallets`` pallets; a sequence of patterns names each pallet in turn (cycled)."""
+    """A seeded field of ``config.pallets`` pallets.
+
+    Args:
+        pattern: a topography of ``PATTERNS`` (``"random"``, ``"rubble"`` …), or a sequence of them naming each
+            pallet in turn (cycled); an unknown one is a ``ValueError``.
+        seed: the random seed: the same seed, pattern and configuration give the same field.
+        config: the pallet size, post width, height unit and tallest post.
+        limits: what the field may be.
+
+    Returns:
+        The field."""
     names = [pattern] if isinstance(pattern, str) else list(pattern)
     for name in names:
         if name not in PATTERNS:
@@ -273,9 +301,12 @@ def generate(
     return StepField(heights, config.post_width_m, limits)
 
 
-# ---- CSV interchange ---------------------------------------------------------------------------------------
 def write_csv(field: StepField, path: str | Path) -> None:
-    """One line per row of posts, heights in metres (shortest exact decimal, so reading gives the same floats)."""
+    """Write a field as CSV, atomically: a line per row of posts, heights in metres as their shortest exact decimals.
+
+    Args:
+        field: the field.
+        path: the CSV file to write (its directory is made if missing)."""
     lines = [",".join(repr(float(h)) for h in row) for row in field.heights_m]
     atomic_write_text(path, "\n".join(lines) + "\n")
 
@@ -285,9 +316,17 @@ def read_csv(
 ) -> StepField:
     """Read a CSV grid of post heights; blank lines and ``#`` comment lines are skipped.
 
-    Every height is a plain decimal number of metres within ``limits`` (an ``InputError`` names the line and column
-    of the first that is not); ``post_width_m`` is the caller's, so a bad one is a ``ValueError``.
-    """
+    Args:
+        path: the CSV file: one line per row of posts, each height a plain decimal number of metres.
+        post_width_m: the posts' size (square, metres; the file has none); outside ``limits``, a ``ValueError``.
+        limits: what the field may be.
+
+    Returns:
+        The field.
+
+    Raises:
+        InputError: an unreadable file, a height not a number of metres within ``limits`` (naming its line and
+            column), a ragged row, or no rows."""
     limits.check_post_width(post_width_m)  # before reading: a bad width is not the file's fault
     path = Path(path)
     try:
