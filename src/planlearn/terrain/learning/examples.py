@@ -25,20 +25,38 @@ MISSING = ("", "nan", "NaN", "?")  # read as NaN; written as ""
 
 @dataclass(frozen=True, eq=False)
 class Examples:
-    """A loaded examples CSV: features (NaN = missing), action labels, and the field and step of each row."""
+    """A loaded examples CSV: features (NaN = missing), action labels, and the field and step of each row.
+
+    ``len(examples)`` is the number of rows.
+    """
 
     X: np.ndarray
-    y: np.ndarray  # action names (str)
+    """The features, one row per example (float, NaN where missing), columns in ``feature_names`` order."""
+    y: np.ndarray
+    """The action each example is labelled with (str), one per row."""
     feature_names: tuple[str, ...]
+    """The feature columns' names."""
     fields: tuple[str, ...]
+    """The id of the field each row was recorded on."""
     steps: np.ndarray
+    """The step of its field's drive each row was recorded at (int)."""
 
     def __len__(self) -> int:
         return len(self.y)
 
 
 def read_examples(path: str | Path) -> Examples:
-    """Read and validate an examples CSV; every problem is an ``InputError`` naming the line (and column)."""
+    """Read and validate an examples CSV (``field``, ``step``, the features, ``action``).
+
+    Args:
+        path: the CSV file, as ``instruct`` or DAgger writes it.
+
+    Returns:
+        The examples.
+
+    Raises:
+        InputError: a file that cannot be read or has a mistake, naming the line (and column).
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")

@@ -39,20 +39,20 @@ class Region:
     """An axis-aligned rectangle in the heading frame: ``x`` forward of and ``y`` left of the chassis origin."""
 
     name: str
+    """The region's name, the prefix of its features (``region_near_left.…``)."""
     x_m: tuple[float, float]
+    """Its near and far edges, forward of the chassis origin (metres)."""
     y_m: tuple[float, float]
+    """Its right and left edges, left of the chassis origin (metres)."""
     why: str = ""
+    """What the region tells a controller, in words."""
 
     @property
     def area_m2(self) -> float:
+        """The region's area on the ground (square metres)."""
         return (self.x_m[1] - self.x_m[0]) * (self.y_m[1] - self.y_m[0])
 
 
-# The layout. The imager sees the ground from about 0.31 m to 1.2 m ahead of the chassis origin (the front tyres
-# reach 0.26 m), ±0.36 m wide nearest and ±0.55 m farthest. The tyres run at y = ±0.16 … ±0.24 m, so the near
-# and middle bands are split into the two wheel tracks and the gap between them, where a pillar or hole decides
-# the next action; the flanks lie outside the tracks (what a turn would drive onto); the far band and the whole
-# view give the general layout — hill, valley, flat — that sets the longer-range strategy (§2).
 REGIONS: dict[str, Region] = {
     r.name: r
     for r in (
@@ -68,6 +68,11 @@ REGIONS: dict[str, Region] = {
         Region("ahead", (0.30, 1.30), (-0.60, 0.60), "everything in view: hill, valley or flat"),
     )
 }
+"""The regions by name, the default layout. The imager sees the ground from about 0.31 m to 1.2 m ahead of the chassis
+origin (the front tyres reach 0.26 m), ±0.36 m wide nearest and ±0.55 m farthest. The tyres run at y = ±0.16 … ±0.24 m,
+so the near and middle bands are split into the two wheel tracks and the gap between them, where a pillar or hole
+decides the next action; the flanks lie outside the tracks (what a turn would drive onto); the far band and the whole
+view give the general layout — hill, valley, flat — that sets the longer-range strategy (§2)."""
 
 # Per-region features: suffix → meaning (docs/terrain.md has the table).
 REGION_FEATURES: dict[str, str] = {
@@ -104,24 +109,38 @@ class FeatureConfig:
     """Which regions, how many points a region needs, and the frame conventions."""
 
     regions: tuple[Region, ...] = field(default_factory=lambda: tuple(REGIONS.values()))
-    min_points: int = 12  # fewer returns than this: the region's features are NaN
-    # The plane is fitted to the points within this of the region's median height (0: to all its points, plain
-    # least squares). A post standing in a region otherwise drags the plain fit into a steep ramp between the floor
-    # and the post top — measured: one 10 cm post in near_left tilted it 37° and made a floor point the "deviant"
-    # one — so the post no longer stands out. With the band, the plane is the region's dominant surface.
+    """The regions, in the order their features come (the default: ``REGIONS``)."""
+    min_points: int = 12
+    """Fewer returns than this in a region: its features are NaN."""
     inlier_band_m: float = 0.03
-    base_height_m: float = 0.14  # chassis origin above the wheel plane at rest (models/rover.xml)
-    flat_tilt_rad: float = math.radians(0.5)  # a plane this close to level has no heading (NaN)
-    # No point deviates from the plane by more than this: none stands out, and the "deviant" is the centroid, so
-    # that the three features are not the arbitrary argmax of rounding noise on flat ground.
+    """The plane is fitted to the points within this of the region's median height (metres; 0: to all its points,
+    plain least squares). A post standing in a region otherwise drags the plain fit into a steep ramp between the
+    floor and the post top (one 10 cm post in near_left tilted it 37° and made a floor point the "deviant" one), so
+    the post no longer stands out. With the band, the plane is the region's dominant surface."""
+    base_height_m: float = 0.14
+    """The chassis origin above the wheel plane at rest (metres; models/rover.xml): heights are measured from it."""
+    flat_tilt_rad: float = math.radians(0.5)
+    """A plane this close to level has no heading (NaN) (radians)."""
     flat_deviation_m: float = 0.005
-    level: bool = True  # level the points with the measured pitch and roll (heading frame); False: chassis frame
-    tracker: bool = True  # append TRACKER_FEATURES
-    deviation: bool = True  # add DEVIATION_FEATURE (rise_m) to each region's six
+    """No point deviates from the plane by more than this (metres): none stands out, and the "deviant" is the
+    centroid, so that the three features are not the arbitrary argmax of rounding noise on flat ground."""
+    level: bool = True
+    """Level the points with the measured pitch and roll (the heading frame); False: the chassis frame."""
+    tracker: bool = True
+    """Append the tracker's three features (``TRACKER_FEATURES``)."""
+    deviation: bool = True
+    """Add ``rise_m``, how far the highest point rises above the plane, to each region's six."""
 
 
 def feature_names(config: FeatureConfig = FeatureConfig()) -> tuple[str, ...]:
-    """Column names in the order ``extract`` returns them: region by region, pitch and roll, then the tracker's."""
+    """The features' names, in the order ``FeatureExtractor.extract`` returns them.
+
+    Args:
+        config: which regions and features.
+
+    Returns:
+        Region by region (``region_near_left.mean_height_m`` …), pitch and roll, then the tracker's.
+    """
     suffixes = [*REGION_FEATURES, *([DEVIATION_FEATURE] if config.deviation else [])]
     names = [f"region_{r.name}.{suffix}" for r in config.regions for suffix in suffixes]
     return (*names, *ATTITUDE_FEATURES, *(TRACKER_FEATURES if config.tracker else ()))
@@ -147,7 +166,15 @@ def _levelling(attitude: Attitude) -> np.ndarray:
 
 
 class FeatureExtractor:
-    """Turns a range image and the attitude into the feature vector; the region bounds are cached as arrays."""
+    """Turns a range image and the attitude into the feature vector; the region bounds are cached as arrays.
+
+    Args:
+        config: which regions, how many points a region needs, and the frame conventions.
+
+    Attributes:
+        config: the configuration.
+        names: the features' names, in the order ``extract`` returns them.
+    """
 
     def __init__(self, config: FeatureConfig = FeatureConfig()) -> None:
         self.config = config
@@ -156,21 +183,48 @@ class FeatureExtractor:
         self._x0, self._x1, self._y0, self._y1 = (bounds[:, i : i + 1] for i in range(4))  # (R, 1) each
 
     def points(self, image: RangeImage, attitude: Attitude) -> np.ndarray:
-        """The image's points in the heading frame, heights above the wheel plane."""
+        """The image's points in the heading frame (levelled unless ``config.level`` is off).
+
+        Args:
+            image: a range image.
+            attitude: the chassis' pitch and roll when it was taken.
+
+        Returns:
+            The points (metres), shape (n, 3), heights above the wheel plane.
+        """
         pts = image.points_m @ _levelling(attitude).T if self.config.level else np.array(image.points_m)
         pts[:, 2] += self.config.base_height_m
         return pts
 
     def membership(self, points: np.ndarray) -> np.ndarray:
-        """(regions, points) bool: which points fall in which region."""
+        """Which points fall in which region.
+
+        Args:
+            points: points in the heading frame (metres), shape (n, 3), as ``points`` gives them.
+
+        Returns:
+            A bool array of shape (regions, n).
+        """
         x, y = points[:, 0], points[:, 1]
         return (x >= self._x0) & (x < self._x1) & (y >= self._y0) & (y < self._y1)
 
     def extract(
         self, image: RangeImage, attitude: Attitude, pose: Pose | None = None, previous: Pose | None = None
     ) -> np.ndarray:
-        """The feature vector (float64, NaN where missing), in ``self.names`` order. With tracker features on,
-        ``pose`` is the tracked pose now and ``previous`` the one before the last action (None at the start)."""
+        """The feature vector of one moment.
+
+        Args:
+            image: the range image now.
+            attitude: the chassis' pitch and roll now.
+            pose: the tracked pose now (needed with the tracker features on).
+            previous: the tracked pose before the last action; None at the start.
+
+        Returns:
+            The features (float64, NaN where missing), in ``names`` order.
+
+        Raises:
+            ValueError: the tracker features are on and ``pose`` is None.
+        """
         pts = self.points(image, attitude)
         n_regions = len(self.config.regions)
         out = np.full((n_regions, len(REGION_FEATURES) + self.config.deviation), np.nan)
@@ -225,6 +279,17 @@ class FeatureExtractor:
         return np.where(enough[:, None], inliers, member)
 
     def region_of(self, name: str) -> Region:
+        """A region of the configuration by name.
+
+        Args:
+            name: the region's name (``near_left``).
+
+        Returns:
+            The region.
+
+        Raises:
+            KeyError: no region has that name.
+        """
         for r in self.config.regions:
             if r.name == name:
                 return r

@@ -42,22 +42,38 @@ from planlearn.terrain.learning.model_schema import (
 
 @dataclass(frozen=True, eq=False)
 class TreeModel:
-    """A binary decision tree in flat arrays (node 0 the root; ``feature`` −1 marks a leaf)."""
+    """A binary decision tree in flat arrays (node 0 the root; ``feature`` −1 marks a leaf).
+
+    Make one with ``fit_tree`` or read one with ``load_model``; ``predict_one`` is the controller's call,
+    ``format_rules`` prints it like the paper's Table 1.
+    """
 
     feature_names: tuple[str, ...]
+    """The features a feature vector holds, in order (``FeatureExtractor.names``)."""
     classes: tuple[str, ...]
-    feature: np.ndarray  # (nodes,) int
-    threshold: np.ndarray  # (nodes,) float64; go left when x <= threshold
-    left: np.ndarray  # (nodes,) int, −1 at leaves
+    """The actions the tree decides between."""
+    feature: np.ndarray
+    """Per node (int): the index of the feature it tests; −1 at a leaf."""
+    threshold: np.ndarray
+    """Per node (float64): a vector goes left when its feature is at most this."""
+    left: np.ndarray
+    """Per node (int): the left child, −1 at a leaf."""
     right: np.ndarray
-    missing_left: np.ndarray  # (nodes,) bool: where NaN goes
-    label: np.ndarray  # (nodes,) int: index into classes of the node's decision
-    distribution: np.ndarray  # (nodes, classes) training weight per class at the node
+    """Per node (int): the right child, −1 at a leaf."""
+    missing_left: np.ndarray
+    """Per node (bool): whether a missing (NaN) feature goes left."""
+    label: np.ndarray
+    """Per node (int): the index in ``classes`` of the node's decision."""
+    distribution: np.ndarray
+    """Per node and class, shape (nodes, classes): the training weight of each class at the node."""
     learner: str = "sklearn"
+    """Which learner made the tree (``sklearn``, ``j48``)."""
     params: dict[str, Any] | None = None
-    # sklearn compares float32(x) <= threshold (it casts X to float32); J48 compares doubles.
+    """The learner's settings."""
     input_dtype: str = "float32"
-    provenance: dict[str, Any] | None = None  # how the tree was made (a shipped tree says: command, data, figures)
+    """What features are cast to before the tests: scikit-learn compares ``float32(x) <= threshold``, J48 doubles."""
+    provenance: dict[str, Any] | None = None
+    """How the tree was made (a shipped tree records the command, data and figures)."""
 
     def __post_init__(self) -> None:
         # Python lists for the per-decision walk: indexing them is several times faster than numpy scalars.
@@ -80,27 +96,52 @@ class TreeModel:
         return np.asarray(X, dtype=self.input_dtype).astype(np.float64)
 
     def predict_one(self, x: np.ndarray) -> str:
-        """The action for one feature vector (the closed-loop controller's call)."""
+        """The action for one feature vector (the closed-loop controller's call).
+
+        Args:
+            x: the features, in ``feature_names`` order; NaN where missing.
+
+        Returns:
+            The action's name.
+        """
         return self.classes[self._walk[5][self._leaf(self._cast(x).tolist())]]  # type: ignore[attr-defined]
 
     def apply(self, X: np.ndarray) -> np.ndarray:
-        """Leaf index of every row."""
+        """The leaf each feature vector reaches.
+
+        Args:
+            X: feature vectors, one per row (a single vector is one row).
+
+        Returns:
+            The node index of each row's leaf.
+        """
         return np.array([self._leaf(row) for row in self._cast(np.atleast_2d(X)).tolist()], dtype=np.intp)
 
     def predict(self, X: np.ndarray) -> np.ndarray:
+        """The action for every feature vector.
+
+        Args:
+            X: feature vectors, one per row.
+
+        Returns:
+            The actions' names, one per row.
+        """
         return np.array(self.classes, dtype=object)[self.label[self.apply(X)]].astype(str)
 
     # ---- size ----------------------------------------------------------------------------------------------
     @property
     def n_nodes(self) -> int:
+        """Nodes in the tree, internal and leaves."""
         return len(self.feature)
 
     @property
     def n_leaves(self) -> int:
+        """Leaves in the tree."""
         return int((self.feature < 0).sum())
 
     @property
     def depth(self) -> int:
+        """The longest path from the root to a leaf, in tests (0 for a single leaf)."""
         depth = np.zeros(self.n_nodes, dtype=int)
         for i in range(self.n_nodes):  # parents come before children in both constructions
             for child in (self.left[i], self.right[i]):
@@ -109,13 +150,24 @@ class TreeModel:
         return int(depth.max())
 
     def require_features(self, names: Sequence[str], where: str | Path) -> None:
-        """Refuse (an ``InputError`` naming ``where``, the model's file) features other than the model's: the
-        check before any work that would otherwise fail in a worker, once per field."""
+        """Refuse features other than the model's: the check before any work that would otherwise fail in a worker.
+
+        Args:
+            names: the feature names a run's feature configuration gives.
+            where: the model's file, for the message.
+
+        Raises:
+            InputError: the names differ from ``feature_names`` (the message says how).
+        """
         if tuple(names) != self.feature_names:
             raise InputError(where, feature_mismatch(self.feature_names, tuple(names)))
 
     def n_rules(self) -> int:
-        """Leaves once subtrees that decide one action throughout are printed as one rule."""
+        """How many rules ``format_rules`` prints: leaves, once subtrees that decide one action throughout are one.
+
+        Returns:
+            The number of rules.
+        """
         return sum(1 for line in format_rules(self).splitlines() if line.lstrip().startswith("→"))
 
 
@@ -221,10 +273,27 @@ def model_from_json(obj: Any, where: str = "<model>") -> TreeModel:
 
 
 def save_model(model: TreeModel, path: str | Path) -> None:
+    """Write a model as JSON (never a pickle), atomically.
+
+    Args:
+        model: the tree.
+        path: the JSON file to write (its directory is made if missing).
+    """
     atomic_write_json(path, model_to_json(model))
 
 
 def load_model(path: str | Path) -> TreeModel:
+    """Read a model's JSON file, checked node by node.
+
+    Args:
+        path: the JSON file (``save_model``'s form).
+
+    Returns:
+        The tree.
+
+    Raises:
+        InputError: a file that cannot be read or is not a tree model, naming the JSON path of the bad value.
+    """
     return model_from_json(read_json(path), str(path))
 
 
@@ -251,8 +320,18 @@ def _uniform(model: TreeModel, i: int) -> bool:
 
 
 def format_rules(model: TreeModel, indent: str = "  ") -> str:
-    """Nested if/else rules (Table 1 of the paper). A subtree that decides one action throughout is one rule;
-    each rule shows its training weight and how much of it agrees. NaN goes where ``(or missing)`` says."""
+    """The tree as nested if/else rules, like Table 1 of the paper.
+
+    A subtree that decides one action throughout is one rule; each rule shows its training weight and how much of it
+    agrees. A missing (NaN) feature goes where ``(or missing)`` says.
+
+    Args:
+        model: the tree.
+        indent: what each level of nesting is indented by.
+
+    Returns:
+        The rules, one per line.
+    """
     lines: list[str] = []
 
     def leaf(i: int, pad: str) -> None:
