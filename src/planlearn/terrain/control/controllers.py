@@ -48,16 +48,30 @@ class Controller(Protocol):
     name: str
 
     def reset(self, rover: Rover, field_id: str) -> None:
-        """Start a run: ``rover`` is at the field's start; ``field_id`` names the field (seed per-field streams
-        from it, so the same field gives the same run wherever it is driven)."""
+        """Start a run on a field.
+
+        Args:
+            rover: the rover, at the field's start.
+            field_id: the field's id; seed per-field streams from it, so the same field gives the same run wherever
+                it is driven."""
 
     def act(self, rover: Rover) -> str:
-        """The next action, one of :data:`~planlearn.terrain.world.rover.ACTION_NAMES`, from what ``rover``
-        senses (``rover.range_image()``, ``rover.attitude()``, ``rover.pose()``). Raise
-        :class:`~planlearn.terrain.control.policies.OutOfActions` to end the run early."""
+        """The next action, from what the rover senses.
+
+        Args:
+            rover: the rover: read ``rover.range_image()``, ``rover.attitude()`` and ``rover.pose()``.
+
+        Returns:
+            One of the eight action names (``ACTION_NAMES``).
+
+        Raises:
+            OutOfActions: to end the run early."""
 
     def figures(self) -> JsonObject:
-        """What the run since the last :meth:`reset` cost or found, as JSON values (decision times, …)."""
+        """What the run since the last ``reset`` cost or found.
+
+        Returns:
+            JSON values by name (decision times, nodes searched, …); empty when there is nothing to report."""
 
 
 class ControllerBase:
@@ -65,14 +79,31 @@ class ControllerBase:
     ``act``."""
 
     name: str = "controller"
+    """What tables, files and figures call the controller."""
 
     def reset(self, rover: Rover, field_id: str) -> None:
+        """Start a run: nothing to do unless a subclass keeps per-run state.
+
+        Args:
+            rover: the rover, at the field's start.
+            field_id: the field's id."""
         del rover, field_id  # nothing to start
 
     def act(self, rover: Rover) -> str:
+        """The next action: write a subclass's own (this one raises ``NotImplementedError``).
+
+        Args:
+            rover: the rover, to sense with.
+
+        Returns:
+            One of the eight action names."""
         raise NotImplementedError(f"{type(self).__name__}.act: name the next action")
 
     def figures(self) -> JsonObject:
+        """No figures.
+
+        Returns:
+            An empty object."""
         return {}
 
 
@@ -90,12 +121,28 @@ class TreeController(ControllerBase):
         self._policy = TreePolicy(model, self.features)
 
     def reset(self, rover: Rover, field_id: str) -> None:
+        """Start a run: the tree's previous pose (the tracker features' cue) and its decision times start afresh.
+
+        Args:
+            rover: the rover, at the field's start.
+            field_id: the field's id (unused: the tree is deterministic)."""
         self._policy = TreePolicy(self.model, self.features)
 
     def act(self, rover: Rover) -> str:
+        """Sense, extract the features, and follow the tree to a leaf.
+
+        Args:
+            rover: the rover, to sense with.
+
+        Returns:
+            The leaf's action."""
         return self._policy(rover)
 
     def figures(self) -> JsonObject:
+        """The run's decision time.
+
+        Returns:
+            ``decision_ms``, the mean time per decision (milliseconds); empty before the first decision."""
         return self._policy.figures()
 
 
@@ -115,6 +162,14 @@ class InstructorController(ControllerBase):
         self._path = ActionSequence(())
 
     def reset(self, rover: Rover, field_id: str) -> None:
+        """Search the field from the start in the nominal model and keep the path.
+
+        Args:
+            rover: the rover, at the field's start.
+            field_id: the field's id (unused: the search is deterministic).
+
+        Raises:
+            NoPathError: the search found no path to the goal."""
         found = Instructor(self.config).search(planning_rover(rover))
         if not found.found:
             raise NoPathError(found)
@@ -123,9 +178,23 @@ class InstructorController(ControllerBase):
                                                     "simulated_steps": found.simulated_steps})  # fmt: skip
 
     def act(self, rover: Rover) -> str:
+        """The path's next action.
+
+        Args:
+            rover: the rover (not sensed: the path is driven open loop).
+
+        Returns:
+            The next action of the path.
+
+        Raises:
+            OutOfActions: the path is driven to its end."""
         return self._path(rover)
 
     def figures(self) -> JsonObject:
+        """What the search cost.
+
+        Returns:
+            ``expanded`` (nodes) and ``simulated_steps`` (physics steps) of the search."""
         return self._path.figures()
 
 
@@ -149,14 +218,34 @@ class EnvisageController(ControllerBase):
         self.policy: EnvisagePolicy | None = None
 
     def reset(self, rover: Rover, field_id: str) -> None:
+        """Start a run with an empty map.
+
+        Args:
+            rover: the rover, at the field's start.
+            field_id: the field's id, combined with ``seed`` for the imager's noise."""
         self.policy = EnvisagePolicy(rover, self.config, self.prior, self.features, self.seed, field_id)
 
     def act(self, rover: Rover) -> str:
+        """Sense, add the range image to the map, and search the map's model for the next action.
+
+        Args:
+            rover: the rover, to sense with.
+
+        Returns:
+            The first action of the best path found.
+
+        Raises:
+            RuntimeError: no run was started (``reset`` first)."""
         if self.policy is None:
             raise RuntimeError("EnvisageController.act before reset: start a run first")
         return self.policy(rover)
 
     def figures(self) -> JsonObject:
+        """What the run's planning cost and found.
+
+        Returns:
+            The decisions and their times (milliseconds), how each plan was found, the A* expansions and simulated
+            actions per planning decision, and the map's figures; empty before the first decision."""
         return self.policy.figures() if self.policy is not None else {}
 
 
@@ -166,6 +255,13 @@ class AlwaysForward(ControllerBase):
     name = "always-forward"
 
     def act(self, rover: Rover) -> str:
+        """Forward.
+
+        Args:
+            rover: the rover (never sensed).
+
+        Returns:
+            ``"forward"``."""
         del rover  # the baseline never looks
         return "forward"
 
@@ -185,9 +281,21 @@ class RandomController(ControllerBase):
         self._rng = np.random.default_rng(seed)
 
     def reset(self, rover: Rover, field_id: str) -> None:
+        """Start the run's own random stream, from ``seed`` and the field's id.
+
+        Args:
+            rover: the rover, at the field's start.
+            field_id: the field's id."""
         self._rng = np.random.default_rng([self.seed, zlib.crc32(field_id.encode())])
 
     def act(self, rover: Rover) -> str:
+        """An action drawn uniformly from the eight.
+
+        Args:
+            rover: the rover (never sensed).
+
+        Returns:
+            The action's name."""
         return ACTION_NAMES[int(self._rng.integers(len(ACTION_NAMES)))]
 
 

@@ -124,6 +124,7 @@ class EnvisageConfig:
 
     @property
     def instructor(self) -> InstructorConfig:
+        """The search each decision runs: these settings' budget, weight, lookahead and side margin."""
         return InstructorConfig(
             budget=self.lazy_budget if self.lazy else self.budget, weight=self.weight,
             goal_lookahead=self.goal_lookahead, partial_side_margin_m=self.partial_side_margin_m,

@@ -1,18 +1,7 @@
 """The result of an evaluation, typed, and the one owner of its file format (``planlearn.terrain.evaluation/2``).
 
-:class:`Evaluation` holds, for every field, each controller's :class:`Run` (outcome, reason, actions, distance, the
-actions driven and the tracked path, and the controller's own figures); :meth:`Evaluation.summary` gives each
-controller's :class:`ControllerSummary`; :meth:`~Evaluation.table` prints them; ``save``/``load`` write and read the
-JSON that ``planlearn terrain evaluate --json`` writes.
-
-The JSON: ``format``; ``controllers`` (names, in order); ``fields``, each ``{"field": id, "source": {…how to
-rebuild it…, "field_sha256": …}, "controllers": {name: run}}``, a run ``{"outcome": "success"|"failure", "reason":
-"success"|"stuck"|"flipped"|"left-field"|"timeout"|"physics"|"no-path"|"path-ended", "detail", "actions",
-"distance_m", "wall_s", …figures…, "action_sequence": [names], "path": [[x_m, y_m, yaw_rad], …]}``; ``summary``
-per controller (recomputed from the fields when read); ``world`` (the reality gap; nominal when absent);
-``envisage`` (the envisaging rover's settings, when it drove); ``model`` (the tree's file, when the command line
-had one); ``wall_time_s``.
-"""
+``Evaluation`` holds each controller's ``Run`` on every field; ``summary()`` and ``table()`` sum them up; ``save`` and
+``load`` write and read ``planlearn terrain evaluate --json``'s file (docs/reference/formats/evaluation-json.md)."""
 
 from __future__ import annotations
 
@@ -50,9 +39,8 @@ class Run:
 
     Attributes:
         success: it crossed the field.
-        reason: ``"success"``, how it failed (``"stuck"``, ``"flipped"``, ``"left-field"``, ``"timeout"``,
-            ``"physics"``), ``"no-path"`` (the instructor's search found none) or ``"path-ended"`` (a planned path
-            used up in a world that did not follow the plan).
+        reason: ``"success"``, or how it failed: ``"stuck"``, ``"flipped"``, ``"left-field"``, ``"timeout"``,
+            ``"physics"``, ``"no-path"`` (none found) or ``"path-ended"`` (a path used up, the world off the plan).
         detail: what the rover's run said of its end.
         actions: actions driven.
         distance_m: x gained from the start.
@@ -73,18 +61,31 @@ class Run:
     figures: Mapping[str, JsonValue] = field(default_factory=dict)
 
     def number(self, name: str) -> float | None:
-        """A figure that is one number (``expanded``, ``decisions``, …); None when the controller reports none."""
+        """A figure of the controller's that is one number.
+
+        Args:
+            name: the figure's name (``expanded``, ``decisions``, …).
+
+        Returns:
+            Its value; None when the controller reports none, or not a number."""
         value = self.figures.get(name)
         return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
 
     def numbers(self, name: str) -> tuple[float, ...]:
-        """A figure that is a list of numbers (``decision_ms``, ``expanded`` per decision, …); () when none."""
+        """A figure of the controller's that is a list of numbers.
+
+        Args:
+            name: the figure's name (``decision_ms``, ``expanded`` per decision, …).
+
+        Returns:
+            Its numbers; empty when the controller reports none."""
         value = self.figures.get(name)
         if not isinstance(value, list | tuple):
             return ()
         return tuple(float(v) for v in value if isinstance(v, int | float) and not isinstance(v, bool))
 
     def to_json(self) -> JsonObject:
+        """The run as the evaluation file holds it: its attributes, ``outcome`` for ``success``, the figures inline."""
         return {
             "outcome": "success" if self.success else "failure",
             "reason": self.reason,
@@ -99,6 +100,7 @@ class Run:
 
     @classmethod
     def from_json(cls, obj: Any) -> Run:
+        """The run ``to_json``'s object holds (a ``FormatError`` for a value of the wrong kind)."""
         if not isinstance(obj, Mapping):
             raise FormatError(f"a run is an object, got {type(obj).__name__}")
         if obj["outcome"] not in ("success", "failure"):
@@ -133,9 +135,11 @@ class FieldResult:
 
     @property
     def field_id(self) -> str:
+        """The field's id."""
         return self.source.field_id
 
     def to_json(self) -> JsonObject:
+        """The field's results as the evaluation file holds them: id, source (with the fingerprint) and runs."""
         return {
             "field": self.field_id,
             "source": {**source_json(self.source), "field_sha256": self.field_sha256},
@@ -144,6 +148,7 @@ class FieldResult:
 
     @classmethod
     def from_json(cls, obj: Any) -> FieldResult:
+        """The field's results ``to_json``'s object holds (a ``FormatError`` for a value of the wrong kind)."""
         if not isinstance(obj, Mapping):
             raise FormatError(f"a field's results are an object, got {type(obj).__name__}")
         fid = _text(obj["field"], "field")
@@ -185,10 +190,18 @@ class ControllerSummary:
 
     @property
     def success_rate(self) -> float:
+        """Successes over fields, rounded to 4 decimals (0 without fields)."""
         return round(self.successes / self.fields, 4) if self.fields else 0.0
 
     @classmethod
     def of(cls, runs: Sequence[Run]) -> ControllerSummary:
+        """The summary of a controller's runs.
+
+        Args:
+            runs: its run on each field.
+
+        Returns:
+            The counts and means over them."""
         wins = [r for r in runs if r.success]
         return cls(
             fields=len(runs),
@@ -200,10 +213,14 @@ class ControllerSummary:
         )
 
     def rate(self) -> str:
-        """``successes/fields = rate``, as the tables print it."""
+        """The success rate as the tables print it.
+
+        Returns:
+            ``successes/fields = rate`` (``7/10 = 70%``)."""
         return f"{self.successes}/{self.fields} = {self.success_rate:.0%}"
 
     def to_json(self) -> JsonObject:
+        """The summary as the evaluation file holds it: its attributes and ``success_rate``, by name."""
         return {
             "fields": self.fields,
             "successes": self.successes,
@@ -252,35 +269,60 @@ class Evaluation(SavedJson):
     wall_time_s: float = 0.0
 
     def runs(self, controller: str) -> tuple[Run, ...]:
-        """``controller``'s run on every field, in field order."""
+        """One controller's run on every field.
+
+        Args:
+            controller: the controller's name (a ``KeyError`` when none of that name drove).
+
+        Returns:
+            Its runs, in field order."""
         if controller not in self.controllers:
             raise KeyError(f"no controller {controller!r} in this evaluation; it has {', '.join(self.controllers)}")
         return tuple(f.runs[controller] for f in self.fields)
 
     def summary(self) -> dict[str, ControllerSummary]:
-        """Each controller's :class:`ControllerSummary`, by name."""
+        """Each controller over the fields.
+
+        Returns:
+            Each controller's ``ControllerSummary``, by name, in order."""
         return {name: ControllerSummary.of(self.runs(name)) for name in self.controllers}
 
     def table(self) -> str:
-        """The summary as a Markdown table (and the reality gap, if any)."""
+        """The summary as a table.
+
+        Returns:
+            Markdown: success, failures and mean actions per controller; then the reality gap, if any."""
         return format_table(self.summary(), self.world)
 
     def subset(self, keep: Iterable[str] | Callable[[FieldResult], bool]) -> Evaluation:
-        """The same evaluation on some of its fields: those whose ids are in ``keep`` (in that order), or those
-        ``keep(field)`` accepts (in field order)."""
+        """The same evaluation on some of its fields.
+
+        Args:
+            keep: field ids, kept in that order (a ``KeyError`` for an id of no field), or a test of each
+                ``FieldResult``, kept in field order.
+
+        Returns:
+            The evaluation of those fields."""
         if callable(keep):
             return replace(self, fields=tuple(f for f in self.fields if keep(f)))
         by_id = {f.field_id: f for f in self.fields}
         return replace(self, fields=tuple(by_id[i] for i in keep))
 
     def by_group(self) -> dict[str, Evaluation]:
-        """The evaluation of each group of fields (a pattern's fields; a CSV alone), in first-seen order."""
+        """The evaluation of each group of fields: a pattern's fields (``rubble``), a CSV alone.
+
+        Returns:
+            Each group's evaluation, by group, in first-seen order."""
         groups: dict[str, list[str]] = {}
         for f in self.fields:
             groups.setdefault(f.source.group, []).append(f.field_id)
         return {name: self.subset(ids) for name, ids in groups.items()}
 
     def to_json(self) -> JsonObject:
+        """The evaluation as a JSON object.
+
+        Returns:
+            What ``save`` writes (``planlearn.terrain.evaluation/2``)."""
         out: JsonObject = {
             "format": FORMAT,
             "controllers": list(self.controllers),
@@ -297,6 +339,13 @@ class Evaluation(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> Evaluation:
+        """Read an evaluation from ``to_json``'s object (``load`` reads a file).
+
+        Args:
+            obj: the JSON object; another format or a value of the wrong kind is a ``FormatError``.
+
+        Returns:
+            The evaluation."""
         obj = expect_format(obj, (FORMAT,))
         controllers = obj["controllers"]
         if not isinstance(controllers, list) or not all(isinstance(c, str) for c in controllers):
@@ -321,7 +370,6 @@ class Evaluation(SavedJson):
         )
 
 
-# ---- value checks of from_json ----------------------------------------------------------------------------------
 def _why(exc: BaseException) -> str:
     return f"missing key {exc}" if isinstance(exc, KeyError) else str(exc)
 

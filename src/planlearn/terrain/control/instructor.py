@@ -1,18 +1,13 @@
 """The autonomous instructor (§2.1): A* over the eight actions in the simulator, from a snapshot per node.
 
-Each node holds a bit-exact snapshot of the simulation (physics and run bookkeeping); expanding it restores the
-snapshot and simulates each of the eight one-second actions. g counts actions; the heuristic is the remaining
-distance to the goal line over the farthest any action can advance in one second, so it never overestimates the
-actions still needed (admissible). Children that fail — flipped, stuck, off the field's side, bad physics — are
-pruned; children whose poses fall in one cell of a discretised (x, y, yaw) grid are merged (the cheaper is kept);
-a node budget caps the search. The instructor never looks at sensor data: its only knowledge is what the
-simulator does (NOTES, System 1). ``weight`` > 1 turns it into weighted A* (bounded-suboptimal, cost ≤ weight ×
-optimal) for large searches; the default is plain A*.
-
-The generic search is ``planlearn.search.astar`` (``lazy_astar`` with ``InstructorConfig.lazy``: an action is
-simulated only when its estimated child comes first); this module supplies the problem (successors, heuristic, goal,
-key) and keeps the statistics the benchmarks report, including every physics step it simulated.
-"""
+Each node holds a bit-exact snapshot of the simulation; expanding it restores the snapshot and simulates each of the
+eight one-second actions. g counts actions; the heuristic, the remaining distance to the goal line over the farthest
+any action can advance in one second, never overestimates (admissible). Children that fail (flipped, stuck, off a
+side, bad physics) are pruned; children whose poses share a cell of an (x, y, yaw) grid are merged (the cheaper kept);
+a node budget caps the search. The instructor never senses: it knows only what the simulator does. A ``weight`` over 1
+(the default is 2) makes it weighted A* (bounded-suboptimal, cost ≤ weight × optimal). The generic search is
+``planlearn.search.astar`` (``lazy_astar`` with ``InstructorConfig.lazy``); this module supplies the problem and keeps
+the statistics the benchmarks report, every simulated physics step included."""
 
 from __future__ import annotations
 
@@ -112,7 +107,10 @@ class _SearchStats(TypedDict):
 
 @dataclass(frozen=True)
 class InstructorResult:
-    """The path found (empty unless ``found``), its outcomes, and what it cost."""
+    """The path found (empty unless ``found``), its outcomes, and what it cost: ``status`` is the search's end
+    (``found``, ``exhausted``, ``budget`` or ``stopped``); ``actions`` and ``outcomes`` the path and the outcome after
+    each (a replay gives the same); ``expanded``, ``simulated_actions`` and ``simulated_steps`` the nodes, children and
+    physics steps; ``partial_actions`` the path to the state nearest the goal when none reached it."""
 
     status: str  # astar's: "found", "exhausted" (every branch failed), "budget" or "stopped" (the deadline)
     actions: tuple[str, ...]
@@ -132,10 +130,12 @@ class InstructorResult:
 
     @property
     def found(self) -> bool:
+        """Whether the search reached the goal."""
         return self.status == "found"
 
     @property
     def final(self) -> Outcome:
+        """The outcome at the path's end (the start's for an empty path)."""
         return self.outcomes[-1] if self.outcomes else self.start
 
 
@@ -184,7 +184,10 @@ def survives(rover: Rover, depth: int, order: tuple[str, ...] = SEARCH_ORDER) ->
 
 
 class Instructor:
-    """A* over action sequences on one rover's field. ``search()`` starts at the rover's start or a snapshot."""
+    """A* over action sequences on one rover's field. ``search()`` starts at the rover's start or a snapshot.
+
+    Args:
+        config: the search's budget, heuristic, duplicate cells and what it does when the budget ends."""
 
     def __init__(self, config: InstructorConfig = InstructorConfig()) -> None:
         self.config = config
@@ -200,15 +203,24 @@ class Instructor:
         previous: Pose | None = None,
         deadline_s: float | None = None,
     ) -> InstructorResult:
-        """A* to the field's goal line, or to ``goal_x_m`` if nearer (a receding-horizon search: it then knows the
-        terrain only as far as its paths reach, about ``goal_x_m`` + one action).
+        """A* to the field's goal line, or to ``goal_x_m`` if nearer.
 
-        ``prior`` (e.g. the learned tree) names an action at each expanded node: it is simulated first and costs
-        ``1 - prior_discount`` instead of 1, so that where the prior is right the search follows it with fewer
-        expansions; the path is then at most ``1 / (1 - prior_discount)`` times longer than without it (before
-        the heuristic's weight). ``previous`` is the pose before the start's last action, for the prior.
-        ``deadline_s``: a ``time.perf_counter()`` instant after which no node is expanded (a real-time caller's;
-        the expansion under way finishes, so the search ends at most one expansion late, status "stopped")."""
+        Args:
+            rover: the rover on the field (its state is moved; the nominal model's, for a planner).
+            start: the snapshot to search from; None: the rover's start.
+            record_physics: keep every simulated child's start state and steps (``physics``, for the benchmarks).
+            goal_x_m: a nearer goal line (metres; a receding-horizon search, which then knows the terrain only as far
+                as its paths reach, about ``goal_x_m`` + one action); None: the field's.
+            prior: names an action at each expanded node (the learned tree, say): it is simulated first and costs
+                ``1 - prior_discount`` instead of 1, so where it is right the search follows it with fewer expansions.
+            prior_discount: from 0 to under 1; the path is then at most ``1 / (1 - prior_discount)`` times longer
+                than without the prior (before the heuristic's weight); outside, a ``ValueError``.
+            previous: the tracked pose before the action that led to ``start``, for the prior.
+            deadline_s: a ``time.perf_counter()`` instant after which no node is expanded (a real-time caller's; the
+                expansion under way finishes, so the search ends at most one expansion late, status "stopped").
+
+        Returns:
+            The path found (or the partial one), its outcomes, and what the search cost."""
         if not 0.0 <= prior_discount < 1.0:
             raise ValueError(f"prior_discount must be in [0, 1), got {prior_discount}")
         cfg = self.config

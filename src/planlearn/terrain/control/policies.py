@@ -34,11 +34,15 @@ class DrivenRun:
     """A closed-loop run: the outcome at the start, each action taken and the outcome after it."""
 
     start: Outcome
+    """The outcome the run started at."""
     actions: tuple[str, ...]
+    """Each action taken, by name."""
     outcomes: tuple[Outcome, ...]
+    """The outcome after each action."""
 
     @property
     def final(self) -> Outcome:
+        """The outcome the run ended at (the start's when no action was taken)."""
         return self.outcomes[-1] if self.outcomes else self.start
 
     @property
@@ -54,8 +58,19 @@ def drive_run(
     on_action: ActionHook | None = None,
     max_actions: int | None = None,
 ) -> DrivenRun:
-    """Apply the policy's action until the run ends (success, failure or the time limit) or ``max_actions``;
-    ``start`` is the outcome the rover is at (default: reset it to the field's start)."""
+    """Apply the policy's action until the run ends (success, failure or the time limit).
+
+    Args:
+        rover: the rover.
+        policy: names the next action from the rover (a controller's ``act``); raising ``OutOfActions`` ends the run
+            there, still running.
+        start: the outcome the rover is at; None: reset it to the field's start.
+        on_action: called after each action with the snapshot before it, the action and its outcome.
+        max_actions: stop after this many actions; None: no limit but the rover's own.
+
+    Returns:
+        The run: its start, each action and the outcome after it.
+    """
     first = outcome = start or rover.reset()
     actions: list[str] = []
     outcomes: list[Outcome] = []
@@ -74,7 +89,16 @@ def drive_run(
 
 
 def drive(rover: Rover, policy: Policy, start: Outcome | None = None) -> Outcome:
-    """Apply the policy's action until the run ends; the final outcome."""
+    """Apply the policy's action until the run ends.
+
+    Args:
+        rover: the rover.
+        policy: names the next action from the rover.
+        start: the outcome the rover is at; None: reset it to the field's start.
+
+    Returns:
+        The final outcome.
+    """
     return drive_run(rover, policy, start).final
 
 
@@ -95,7 +119,14 @@ def planning_rover(rover: Rover) -> Rover:
 
 
 class NoPathError(PlanlearnError):
-    """The instructor's search found no path on the field, so it has nothing to drive."""
+    """The instructor's search found no path on the field, so it has nothing to drive.
+
+    Args:
+        found: the search's result (``status``, ``expanded``).
+
+    Attributes:
+        found: the search's result.
+    """
 
     def __init__(self, found: InstructorResult) -> None:
         self.found = found
@@ -106,7 +137,15 @@ class NoPathError(PlanlearnError):
 
 
 class TreePolicy:
-    """The learned controller: range image + attitude → features → tree → action. Times every decision."""
+    """The learned controller: range image + attitude → features → tree → action. Times every decision.
+
+    Args:
+        model: the tree.
+        features: the features it was trained on; None: the default configuration.
+
+    Raises:
+        ValueError: the model was trained on other features than ``features`` extracts.
+    """
 
     def __init__(self, model: TreeModel, features: FeatureConfig | None = None) -> None:
         self.model = model
@@ -117,6 +156,7 @@ class TreePolicy:
         self.previous: Pose | None = None  # the pose before the last action (the tracker's advance feature)
 
     def reset(self) -> None:
+        """Forget the previous pose, for a new run."""
         self.previous = None
 
     def __call__(self, rover: Rover) -> str:
@@ -127,6 +167,11 @@ class TreePolicy:
         return action
 
     def figures(self) -> dict[str, Any]:
+        """The mean decision time.
+
+        Returns:
+            ``decision_ms``, the mean time per decision (milliseconds); empty before the first decision.
+        """
         return {"decision_ms": round(1e3 * float(np.mean(self.decision_s)), 4)} if self.decision_s else {}
 
 
