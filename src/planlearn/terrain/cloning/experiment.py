@@ -6,8 +6,7 @@ models are retrained deterministically), so the long benchmark can be interrupte
 fields from 20000, test fields from 0 (the calibration's default random fields). With a pattern mix the training and
 DAgger fields are drawn from it (``PatternMix``) and the test fields are ``test_fields`` of each of its patterns,
 reported per pattern, with the fields where the instructor finds no path counted as such. ``run_recipe`` returns
-Markdown with the commands that reproduce each stage and writes it to ``report.md``.
-"""
+Markdown with the commands that reproduce each stage and writes it to ``report.md``."""
 
 from __future__ import annotations
 
@@ -43,37 +42,58 @@ from planlearn.terrain.world.stepfield import FieldConfig
 
 @dataclass(frozen=True)
 class Recipe:
-    pattern: str = "random"  # of every field: training, DAgger and test (unless there is a mix)
-    mix: PatternMix | None = None  # training and DAgger fields drawn from it; test_fields of each of its patterns
-    fields: FieldConfig = field(default_factory=FieldConfig)  # pallets > 1 with a mix: mixed courses (Figure 1)
+    """Every setting of the terrain experiment (``run_recipe``): each stage's fields, the learners, the searches."""
+
+    pattern: str = "random"
+    """The topography of every field, training, DAgger and test, unless there is a mix."""
+    mix: PatternMix | None = None
+    """Draw the training and DAgger fields from this mix, and test on ``test_fields`` of each of its patterns."""
+    fields: FieldConfig = field(default_factory=FieldConfig)
+    """The fields' shape (more than one pallet with a mix: mixed courses, as in Figure 1)."""
     train_fields: int = 400
+    """Fields the instructor's paths are recorded on."""
     train_seed: int = 10000
+    """The first training field's seed."""
     dagger_rounds: int = 3
-    dagger_fields: int = 60  # per round
+    """DAgger rounds after the instructor's examples."""
+    dagger_fields: int = 60
+    """Fields per DAgger round."""
     dagger_seed: int = 20000
+    """The first DAgger field's seed."""
     test_fields: int = 50
+    """Held-out fields the controllers are evaluated on (of each pattern, with a mix)."""
     test_seed: int = 0
+    """The first test field's seed."""
     sklearn: dict[str, Any] = field(default_factory=lambda: {"min_samples_leaf": 5, "ccp_alpha": 0.0})
+    """The scikit-learn tree's settings."""
     j48: dict[str, Any] = field(default_factory=lambda: {"confidence": 0.25, "min_instances": 5})
+    """Weka J48's settings (trained when Weka is available)."""
     instructor: InstructorConfig = field(default_factory=InstructorConfig)
+    """The instructor's search on the training fields."""
     dagger: DaggerConfig = field(default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100)))
-    # Rounds after those that label only where the tree failed: no state of a run it crossed, and the window
-    # reaching 4 states past the failure's onset (a blocked tree repeats its action there). They start from the
-    # DAgger tree and write ``dagger-failures.csv``. 0: none, every benchmark's recipe.
+    """The DAgger rounds' settings (their number is ``dagger_rounds``)."""
     failure_rounds: int = 0
-    failure_fields: int = 80  # per round
+    """Rounds after DAgger's that label only where the tree failed (no state of a run it crossed; the window up to 4
+    states past a failure's onset), from the DAgger tree, into ``dagger-failures.csv``; 0: none."""
+    failure_fields: int = 80
+    """Fields per failure round."""
     failure_seed: int = 44000
+    """The first failure round's field seed."""
     failure_dagger: DaggerConfig = field(
         default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100), success_states=0, after_onset=4)
     )
+    """The failure rounds' settings (their number is ``failure_rounds``)."""
     cv_folds: int = 5
+    """Folds of the field-grouped cross-validation reported for each tree (1: none)."""
 
     @property
     def dagger_config(self) -> DaggerConfig:
+        """The DAgger settings with ``dagger_rounds`` rounds."""
         return replace(self.dagger, rounds=self.dagger_rounds)
 
     @property
     def failure_config(self) -> DaggerConfig:
+        """The failure rounds' settings with ``failure_rounds`` rounds."""
         return replace(self.failure_dagger, rounds=self.failure_rounds)
 
     @property
@@ -83,11 +103,18 @@ class Recipe:
 
     @property
     def test_patterns(self) -> tuple[str, ...]:
+        """The patterns the test fields are drawn from: the mix's, or ``pattern``."""
         return self.mix.names if self.mix is not None else (self.pattern,)
 
     def test_groups(self, n_test: int) -> dict[str, list[FieldSource]]:
-        """``n_test`` held-out fields of each test pattern (the same seeds for each: other patterns, other fields),
-        and with a mix of courses of several pallets ``n_test`` mixed courses too."""
+        """The held-out fields, by group.
+
+        Args:
+            n_test: fields per test pattern (the same seeds for each: other patterns, other fields); with a mix of
+                courses of several pallets, as many mixed courses too.
+
+        Returns:
+            Each group's fields, by its name (the pattern, ``randomx2``, ``mixed courses of 2``)."""
         groups = {f"{p}x{self.fields.pallets}" if self.fields.pallets > 1 else p:
                   sources_from_seeds(n_test, self.test_seed, p, self.fields) for p in self.test_patterns}  # fmt: skip
         if self.mix is not None and self.fields.pallets > 1:
@@ -97,14 +124,20 @@ class Recipe:
         return groups
 
     def test_sources(self, n_test: int) -> list[FieldSource]:
-        # a mixed course that drew one pattern throughout is also in that pattern's group: evaluated once
+        """Every held-out field once (a mixed course of one pattern throughout is in two groups).
+
+        Args:
+            n_test: fields per test pattern.
+
+        Returns:
+            The fields, in group order."""
         return list(dict.fromkeys(s for group in self.test_groups(n_test).values() for s in group))
 
 
 QUICK = Recipe(train_fields=12, dagger_rounds=1, dagger_fields=6, test_fields=4, cv_folds=3, failure_fields=6)
+"""A small recipe, every stage on a few fields (``terrain experiment --quick``, ``planlearn demo``)."""
 # --quick with a mix: hills and valleys make longer searches than random fields (a field with no path spends the
-# whole budget), so fewer fields and smaller budgets keep it near a minute on 2 cores: one interleaving cycle of
-# training fields for the issue's mix (11), and 2 test fields of each pattern.
+# whole budget): fewer fields (11, one interleaving cycle of an 11-weight mix) and smaller budgets keep it quick.
 QUICK_MIX = replace(QUICK, train_fields=11, dagger_fields=4, test_fields=2, instructor=InstructorConfig(budget=150),
                     dagger=DaggerConfig(query=InstructorConfig(budget=60), states_per_run=3), failure_fields=4,
                     failure_dagger=DaggerConfig(query=InstructorConfig(budget=60), success_states=0,
@@ -308,7 +341,19 @@ def check_recipe(workdir: Path, recipe: Recipe) -> None:
 def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progress: bool = False,
                test_fields: int | None = None,
                command: str = ".venv/bin/python -m planlearn.bench --only terrain-learning") -> str:  # fmt: skip
-    """Run (or resume) every stage; the Markdown report of what was measured (also written to ``report.md``)."""
+    """Run (or resume) every stage in ``workdir``: instruct, train, DAgger, evaluate on held-out fields.
+
+    Args:
+        workdir: the work directory (made if missing); a rerun resumes it, and one made with another recipe is
+            refused (an ``InputError``).
+        recipe: the settings.
+        workers: parallel processes.
+        progress: show progress bars.
+        test_fields: held-out fields per pattern; None: the recipe's.
+        command: the command the report says reproduces the run.
+
+    Returns:
+        The Markdown report of what was measured (also written to ``workdir/report.md``)."""
     t0 = time.perf_counter()
     workdir.mkdir(parents=True, exist_ok=True)
     check_recipe(workdir, recipe)

@@ -65,8 +65,28 @@ def instruct(
     progress: bool = True,
     max_fields: int | None = None,
 ) -> InstructSummary:
-    """Search, replay and record every field not already in ``out``; ``max_fields`` stops after that many new
-    fields (as an interruption would)."""
+    """Search each field with the instructor, replay its path sensing before each action, and append the examples.
+
+    Resumable: fields already in ``out`` (its per-field log, ``OUT.fields.jsonl``) are skipped, and a field whose
+    terrain changed since is refused.
+
+    Args:
+        sources: the fields.
+        out: the examples CSV to write or resume.
+        instructor: the search's settings; None: the defaults.
+        rover: the rover's settings; None: the defaults.
+        features: the features recorded; None: the defaults.
+        workers: parallel processes.
+        progress: show a progress bar.
+        max_fields: stop after this many new fields, as an interruption would; None: all of them.
+
+    Returns:
+        How many fields were asked for, skipped, run and found, and the rows written.
+
+    Raises:
+        InputError: ``out`` was made with other settings (naming the differences).
+        OutputLockedError: another process is writing ``out``.
+    """
     instructor, rover, features = instructor or InstructorConfig(), rover or RoverConfig(), features or FeatureConfig()
     jobs = [InstructJob(FieldSetup(s, rover, features), instructor) for s in sources]
     settings = {"made_by": "instruct", "instructor": instructor, "rover": rover, "features": features}
@@ -98,8 +118,24 @@ def rerecord(
     rover: RoverConfig | None = None,
     workers: int = 2,
 ) -> InstructSummary:
-    """Replay the paths an earlier ``instruct`` logged and record them with other features (no search: the
-    paths replay bit-exactly), for trying feature and region changes cheaply."""
+    """Replay the paths an earlier ``instruct`` logged and record them with other features, to try feature and region
+    changes cheaply (no search: the paths replay bit-exactly).
+
+    Args:
+        log: the earlier run's per-field log (``OUT.fields.jsonl``).
+        sources: the fields; logged fields not among them are left out.
+        out: the new examples CSV.
+        features: the features to record.
+        rover: the rover's settings (the earlier run's, for an exact replay); None: the defaults.
+        workers: parallel processes.
+
+    Returns:
+        How many fields were replayed and the rows written.
+
+    Raises:
+        InputError: ``out`` was made with other settings.
+        OutputLockedError: another process is writing ``out``.
+    """
     by_id = {s.field_id: s for s in sources}
     jobs = [
         RerecordJob(FieldSetup(by_id[str(e["field"])], rover or RoverConfig(), features), tuple(e["actions"]))  # type: ignore[arg-type]
