@@ -34,9 +34,13 @@ class EnvEntry:
     """What ``gymnasium.register`` needs for one id: the class, the episode limit and fixed constructor kwargs."""
 
     entry_point: str
+    """The environment class, as ``module:Class``."""
     max_episode_steps: int
+    """The episode limit (steps; Gymnasium's ``TimeLimit`` truncates there)."""
     kwargs: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    """Constructor keywords fixed for this id."""
     description: str = ""
+    """What the id is, in words."""
 
 
 # The one registry. Episode limits: the biped's 400 steps of 50 ms are 20 s, ample for the paper's 50 cm walk (the
@@ -65,11 +69,18 @@ REGISTRY: Mapping[str, EnvEntry] = MappingProxyType(
         ),
     }
 )
+"""Every environment id, with its entry point, episode limit and fixed keywords."""
 
 
 def register_envs() -> tuple[str, ...]:
-    """Register every id in :data:`REGISTRY` with Gymnasium; ids already registered to the same class are left
-    alone (so a second call, or a re-import, neither warns nor replaces a spec someone has since looked up)."""
+    """Register every id in ``REGISTRY`` with Gymnasium (importing ``planlearn.envs`` does).
+
+    Ids already registered to the same class are left alone, so a second call, or a re-import, neither warns nor
+    replaces a spec someone has since looked up.
+
+    Returns:
+        The ids.
+    """
     for env_id, entry in REGISTRY.items():
         existing = gymnasium.registry.get(env_id)
         if existing is not None and existing.entry_point == entry.entry_point:

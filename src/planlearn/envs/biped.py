@@ -60,15 +60,27 @@ class BipedWalkConfig:
     """The environment's knobs; every field can be given to ``gymnasium.make`` as a keyword."""
 
     robot: BipedConfig = field(default_factory=BipedConfig)
-    ticks_per_step: int = 5  # control interval = 5 × 10 ms = 50 ms
-    action_mode: str = "normalized"  # one of ACTION_MODES
-    offset_scale_rad: float = 0.5  # "stand_offset": |a| = 1 moves a joint this far from the stand
-    forward_weight: float = 100.0  # reward per metre of Biped.progress() (1 per cm walked)
-    alive_bonus: float = 0.05  # per step that ends upright: 20 over a full 400-step episode, worth 20 cm
-    ctrl_cost_weight: float = 0.01  # × Σ_j (τ_j / τ_stall)², averaged over the interval's ticks
-    mass_sd: float = 0.0  # > 0: each reset draws mass and friction scales N(1, sd) from the env's RNG
+    """The simulated biped: servos, perturbations, fall limits."""
+    ticks_per_step: int = 5
+    """The robot's 10 ms command periods per step: 5 is a 50 ms control interval."""
+    action_mode: str = "normalized"
+    """How an action becomes the twelve servo goals: ``normalized`` (-1 … 1 onto each joint's range), ``radians``
+    (the goals themselves) or ``stand_offset`` (-1 … 1 times ``offset_scale_rad`` added to the standing pose, so the
+    zero action holds the robot up)."""
+    offset_scale_rad: float = 0.5
+    """With ``stand_offset``: how far an action of magnitude 1 moves a joint from the stand (radians)."""
+    forward_weight: float = 100.0
+    """Reward per metre of ``Biped.progress()`` (1 per centimetre walked)."""
+    alive_bonus: float = 0.05
+    """Reward per step that ends upright: 20 over a full 400-step episode, worth 20 cm."""
+    ctrl_cost_weight: float = 0.01
+    """The effort cost: this × Σ_j (τ_j / τ_stall)², averaged over the interval's ticks."""
+    mass_sd: float = 0.0
+    """Above 0: each reset draws the mass scale from N(1, this) with the env's RNG (clipped to 0.5 … 1.5)."""
     friction_sd: float = 0.0
+    """Above 0: each reset draws the friction scale from N(1, this) with the env's RNG (clipped to 0.5 … 1.5)."""
     camera: CameraConfig = field(default_factory=lambda: CameraConfig(distance_m=1.0))
+    """The ``rgb_array`` frames' size and the camera following the torso."""
 
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
@@ -80,7 +92,22 @@ class BipedWalkConfig:
 
 
 class BipedWalkEnv(gym.Env[np.ndarray, np.ndarray]):
-    """Walk forward (+x) without falling. See ``docs/envs.md`` for the spaces, reward and termination."""
+    """Walk forward (+x) without falling. See ``docs/envs.md`` for the spaces, reward and termination.
+
+    Args:
+        render_mode: ``"rgb_array"`` for ``render()`` frames; None: no frames.
+        config: the environment's settings; None: the defaults.
+        **overrides: fields of ``BipedWalkConfig`` replacing the config's (``gymnasium.make`` passes its keywords
+            here; a ``camera`` may be a plain mapping).
+
+    Raises:
+        ValueError: an unknown render mode or a bad setting.
+
+    Attributes:
+        biped: the simulated robot.
+        observation_names: what each entry of an observation is.
+        action_names: the joint each entry of an action drives.
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}  # noqa: RUF012 - Gymnasium's class attribute
 
@@ -127,8 +154,16 @@ class BipedWalkEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # ---- API ------------------------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
-        """Back to the settled standing pose. ``options`` may fix ``mass_scale`` / ``friction_scale`` for this
-        episode; otherwise, with ``mass_sd`` or ``friction_sd`` > 0, they are drawn from the seeded RNG."""
+        """Back to the settled standing pose, a new episode.
+
+        Args:
+            seed: seeds the env's RNG (Gymnasium's convention); None: carry on with it.
+            options: may fix ``mass_scale`` and ``friction_scale`` for this episode; otherwise, with ``mass_sd`` or
+                ``friction_sd`` above 0, they are drawn from the RNG.
+
+        Returns:
+            The observation and an info dict: ``mass_scale``, ``friction_scale``, ``progress_m``.
+        """
         super().reset(seed=seed)
         cfg, options = self.config, options or {}
         mass, friction = cfg.robot.mass_scale, cfg.robot.friction_scale
@@ -147,6 +182,19 @@ class BipedWalkEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._observe(), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Set the twelve servo goals and run one control interval.
+
+        Args:
+            action: the goals, as ``config.action_mode`` says (shape (12,), in ``action_names`` order).
+
+        Returns:
+            The observation, the reward, whether the episode terminated (a fall or a physics failure), whether it
+            was truncated (never: the ``TimeLimit`` wrapper does that), and an info dict of the reward's terms,
+            ``progress_m``, ``fallen``, ``failure`` and ``foot_forces``.
+
+        Raises:
+            ValueError: an action of the wrong shape or with non-finite entries.
+        """
         cfg, biped = self.config, self.biped
         goals = self._goals(np.asarray(action, dtype=np.float64))
         biped.command(dict(zip(JOINTS, goals.tolist(), strict=True)))
@@ -179,9 +227,15 @@ class BipedWalkEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._observe(), reward, terminated, False, info
 
     def render(self) -> np.ndarray | None:
+        """A frame of the robot now, from a camera following its torso.
+
+        Returns:
+            An RGB image (height × width × 3, uint8); None, with a warning, without a render mode.
+        """
         return self._camera.render(self.render_mode, self.biped.sim)
 
     def close(self) -> None:
+        """Release the renderer (and its GL context), if a frame made one."""
         self._camera.close()
 
     # ---- helpers --------------------------------------------------------------------------------------------

@@ -37,20 +37,31 @@ _PENALISED = frozenset({Status.FLIPPED, Status.STUCK, Status.LEFT_FIELD})
 class StepFieldConfig:
     """The environment's knobs; every field can be given to ``gymnasium.make`` as a keyword."""
 
-    observation: str = "features"  # one of OBSERVATIONS
-    patterns: tuple[str, ...] = ("random",)  # a reset draws one of these (planlearn.terrain.world.patterns) uniformly
+    observation: str = "features"
+    """What the policy observes: ``features`` (the cloned controller's, with a mask of which are present) or
+    ``range_image`` (metres per pixel)."""
+    patterns: tuple[str, ...] = ("random",)
+    """A reset draws one of these topographies uniformly (``PATTERNS``)."""
     field_config: FieldConfig = field(default_factory=FieldConfig)
+    """The random fields' shape: pallet size, post width, height unit, tallest post."""
     rover: RoverConfig = field(default_factory=RoverConfig)
+    """The rover's action timing, start and outcome limits, and its range imager."""
     features: FeatureConfig = field(default_factory=FeatureConfig)
-    progress_weight: float = 10.0  # per metre gained along the field (x); a crossing is worth about 21
-    success_bonus: float = 10.0  # on reaching the goal line (the rover's centre 0.3 m past the last row)
-    failure_penalty: float = 10.0  # on flipping, getting stuck (no progress for 5 s) or leaving the field's sides
-    missing_fill: float = 0.0  # "features": the value of a missing feature (its mask entry is then 0)
-    no_return_m: float = 0.0  # "range_image": the value of a pixel without a return (valid ranges are >= 0.3 m)
-    # behind and a little to the right of the rover, looking along +x over the field
+    """With ``features``: which regions and features."""
+    progress_weight: float = 10.0
+    """Reward per metre gained along the field (x); a crossing is worth about 21."""
+    success_bonus: float = 10.0
+    """Reward on reaching the goal line (the rover's centre 0.3 m past the last row)."""
+    failure_penalty: float = 10.0
+    """Penalty on flipping, getting stuck (no progress for 5 s) or leaving the field's sides."""
+    missing_fill: float = 0.0
+    """With ``features``: the value of a missing feature (its mask entry is then 0), within ±π."""
+    no_return_m: float = 0.0
+    """With ``range_image``: the value of a pixel without a return (metres; valid ranges are at least 0.3 m)."""
     camera: CameraConfig = field(
         default_factory=lambda: CameraConfig(distance_m=2.0, elevation_deg=-25.0, azimuth_deg=20.0)
     )
+    """The ``rgb_array`` frames: behind and a little to the right of the rover, looking along +x over the field."""
 
     def __post_init__(self) -> None:
         if self.observation not in OBSERVATIONS:
@@ -64,7 +75,26 @@ class StepFieldConfig:
 
 
 class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
-    """Cross the step field (+x) without flipping, sticking or driving off its sides. See ``docs/envs.md``."""
+    """Cross the step field (+x) without flipping, sticking or driving off its sides. See ``docs/envs.md``.
+
+    Args:
+        render_mode: ``"rgb_array"`` for ``render()`` frames; None: no frames.
+        field: a fixed field for every episode, or the path of its CSV; None: a seeded random field per reset.
+        config: the environment's settings; None: the defaults.
+        **overrides: fields of ``StepFieldConfig`` replacing the config's (``gymnasium.make`` passes its keywords
+            here; ``patterns`` may be one name, ``camera`` a plain mapping).
+
+    Raises:
+        ValueError: an unknown render mode, pattern or observation, or a bad setting.
+        InputError: a field CSV that cannot be read.
+
+    Attributes:
+        rover: the rover of the current episode (None before the first reset).
+        field: the current episode's field.
+        fixed_field: the field given to the constructor, if any.
+        observation_names: what each entry of a ``features`` observation is (empty for the range image).
+        action_names: the eight actions, by index.
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 1}  # noqa: RUF012 - Gymnasium's class attribute
 
@@ -117,7 +147,18 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
     # ---- API ------------------------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """A new episode on a seeded random field (drawn from the env's RNG), or on the fixed field.
-        ``options={"field": StepField}`` runs this one episode on the given field."""
+
+        Args:
+            seed: seeds the env's RNG (Gymnasium's convention); None: carry on with it.
+            options: ``{"field": StepField}`` runs this one episode on the given field.
+
+        Returns:
+            The observation and an info dict: the field's ``pattern`` and ``field_seed`` and the outcome's values
+            (``status``, ``pose``, ``pitch_rad``, ``progress_m`` …).
+
+        Raises:
+            TypeError: ``options["field"]`` is not a ``StepField``.
+        """
         super().reset(seed=seed)
         options = options or {}
         if "field" in options:
@@ -143,6 +184,20 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
         return self._observe(), {**info, **_outcome_info(outcome)}
 
     def step(self, action: int | np.integer) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Drive one of the eight one-second actions.
+
+        Args:
+            action: the action's index in ``action_names``.
+
+        Returns:
+            The observation, the reward, whether the episode terminated (success, a failure or bad physics), whether
+            it was truncated (the rover's time limit), and an info dict of the reward's terms, the field's and the
+            outcome's values and the ``action``'s name.
+
+        Raises:
+            RuntimeError: no episode was started, or it is over (``reset()`` first).
+            ValueError: an action outside the eight.
+        """
         if self.rover is None:
             raise RuntimeError("call reset() before step()")
         if self.rover.done:  # the rover would repeat its final outcome, and its bonus or penalty with it
@@ -169,9 +224,18 @@ class StepFieldEnv(gym.Env[np.ndarray, np.int64]):
         return self._observe(), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
+        """A frame of the rover now, from a camera following its chassis.
+
+        Returns:
+            An RGB image (height × width × 3, uint8); None, with a warning, without a render mode.
+
+        Raises:
+            RuntimeError: no episode was started.
+        """
         return self._camera.render(self.render_mode, self.rover.sim if self.rover is not None else None)
 
     def close(self) -> None:
+        """Release the renderer (and its GL context), if a frame made one."""
         self._camera.close()
 
     # ---- helpers --------------------------------------------------------------------------------------------
