@@ -18,7 +18,8 @@ from typing import Literal as TypingLiteral
 from planlearn.errors import SourceLocation
 from planlearn.gait.language.expr import LinearExpr, Literal, Term, format_number
 
-DEFAULT_DOMAIN = Path(__file__).resolve().parent / "domains" / "walking.domain"  # the paper's walking gait
+DEFAULT_DOMAIN = Path(__file__).resolve().parent / "domains" / "walking.domain"
+"""The action-domain file of the paper's walking gait (Tables 2–3), the biped's."""
 
 Kind = TypingLiteral["quantity", "sensor", "parameter"]
 
@@ -139,28 +140,70 @@ def match_declaration(
 
 @dataclass(frozen=True)
 class Domain:
+    """A parsed action-domain file (docs/domain-language.md): its types, quantities and their bounds, aliases, the
+    initial state and the action schemas. ``load_domain`` reads and checks one."""
+
     name: str
+    """The domain's name, as the file declares it."""
     path: str
+    """The file it was read from."""
     types: tuple[TypeDecl, ...]
+    """The types and their constants (``type Side = {Left, Right}``)."""
     quantities: tuple[QuantityDecl, ...]
+    """The quantity, sensor and parameter declarations, each with its unit and global bounds."""
     defines: tuple[Define, ...]
+    """The aliases: ground terms that are linear expressions of others."""
     rate: RateBound | None
+    """The bound on every commanded joint speed, if the domain has one."""
     initial: tuple[Literal, ...]
+    """The initial state's literals."""
     initial_location: SourceLocation
+    """Where the initial state is in the file."""
     actions: tuple[ActionSchema, ...]
+    """The action schemas, in file order."""
 
     def type_members(self, name: str) -> tuple[str, ...]:
+        """A type's constants.
+
+        Args:
+            name: the type's name (``Side``).
+
+        Returns:
+            Its constants, in declaration order.
+
+        Raises:
+            KeyError: no type has that name.
+        """
         for t in self.types:
             if t.name == name:
                 return t.members
         raise KeyError(name)
 
     def decl_matching(self, functor: str, args: tuple[str, ...], type_of: Mapping[str, str]) -> QuantityDecl | None:
-        """The declaration a term belongs to; ``type_of`` gives the types of action parameters in ``args``."""
+        """The declaration a term belongs to.
+
+        Args:
+            functor: the term's name (``theta``).
+            args: its arguments: constants or action parameters.
+            type_of: the type of each action parameter among ``args``.
+
+        Returns:
+            The declaration, or None when the term fits none.
+        """
         return match_declaration(self.quantities, self.types, functor, args, type_of)
 
     def decl_of(self, term: Term) -> QuantityDecl:
-        """The declaration of a ground term (KeyError if none)."""
+        """The declaration of a ground term.
+
+        Args:
+            term: a ground term (``theta(Hip.x, Left)``).
+
+        Returns:
+            Its declaration.
+
+        Raises:
+            KeyError: no declaration has the term.
+        """
         decl = self._decl_index.get(term)
         if decl is None:
             raise KeyError(str(term))
@@ -183,6 +226,7 @@ class Domain:
 
     @cached_property
     def aliases(self) -> dict[Term, LinearExpr]:
+        """Each alias's term and the expression it stands for."""
         return {d.term: d.value for d in self.defines}
 
     @property
@@ -191,12 +235,39 @@ class Domain:
         return tuple(t for t in self.ground_terms if t not in self.aliases)
 
     def kind_of(self, term: Term) -> Kind:
+        """Whether a ground term is a quantity, a sensor or a parameter.
+
+        Args:
+            term: a ground term.
+
+        Returns:
+            ``"quantity"``, ``"sensor"`` or ``"parameter"``.
+
+        Raises:
+            KeyError: no declaration has the term.
+        """
         return self.decl_of(term).kind
 
     def canonical(self, expr: LinearExpr) -> LinearExpr:
+        """An expression over canonical terms only.
+
+        Args:
+            expr: a linear expression over ground terms.
+
+        Returns:
+            The expression with every alias replaced by what it stands for.
+        """
         return expr.substitute(self.aliases)
 
     def canonical_literal(self, lit: Literal) -> Literal:
+        """A literal over canonical terms only.
+
+        Args:
+            lit: a literal over ground terms.
+
+        Returns:
+            The literal with every alias replaced by what it stands for.
+        """
         return lit.substitute(self.aliases)
 
     @cached_property
@@ -210,5 +281,16 @@ class Domain:
         return tuple(out)
 
     def quantity_bounds(self, term: Term) -> tuple[Fraction, Fraction]:
+        """A ground term's global bounds, in its declared unit.
+
+        Args:
+            term: a ground term.
+
+        Returns:
+            Its lower and upper bound, as exact fractions.
+
+        Raises:
+            KeyError: no declaration has the term.
+        """
         decl = self.decl_of(term)
         return decl.lower, decl.upper

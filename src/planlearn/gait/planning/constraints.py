@@ -97,26 +97,47 @@ class StepInfo:
 
 @dataclass(frozen=True, eq=False)
 class PlanConstraints:
-    """The plan's constraint system, its state-by-state bounds and the learner's parameter space."""
+    """The plan's constraint system, its state-by-state bounds and the learner's parameter space (``solve_plan``)."""
 
     domain_path: str
+    """The domain file."""
     plan: LoopPlan
+    """The looping plan the system is of."""
     margin: float
+    """How far a strict inequality ``e > 0`` is kept from equality (``e >= margin``)."""
     variables: tuple[Variable, ...]
+    """Every solver variable: parameters, sensors, initial quantities."""
     states: tuple[StateConstraints, ...]
+    """Each unrolled state's constraints and the bounds after adding it."""
     final_bounds: Mapping[str, Interval]
+    """Every variable's bounds once all the states are added, by name."""
     space: ParameterSpace
+    """The learner's space: the free parameters, the dependent ones, the membership test."""
     steps: tuple[StepInfo, ...]
+    """What the plan controller needs for each action instance of the unrolled plan."""
 
     @property
     def parameters(self) -> tuple[Variable, ...]:
+        """The plan's parameters (the ``set`` and ``rate`` parameters and the global ones), in order."""
         return tuple(v for v in self.variables if v.kind in PARAMETER_KINDS)
 
     def steps_for(self, phase: str) -> tuple[StepInfo, ...]:
-        """The ``prefix``, ``loop`` (first pass) or ``repeat`` (later passes) steps, in order."""
+        """The steps of one part of the unrolled plan.
+
+        Args:
+            phase: ``"prefix"``, ``"loop"`` (the first pass) or ``"repeat"`` (later passes).
+
+        Returns:
+            Its steps, in order.
+        """
         return tuple(s for s in self.steps if s.phase == phase)
 
     def format(self) -> str:
+        """The system as text (``planlearn gait plan`` prints it after the plan).
+
+        Returns:
+            Each state's constraints and bounds, then every parameter's final bounds, free or dependent.
+        """
         lines = [f"Constraints of the plan for {self.domain_path} (strict inequalities: margin {self.margin:g})"]
         for st in self.states:
             lines.append(st.title)
@@ -136,11 +157,21 @@ def solve_plan(
 ) -> PlanConstraints:
     """Build the plan's constraint system and solve it state by state (see the module docstring).
 
-    With ``tie_prefix`` the prefix, when it is the loop's tail (the run-up into the loop), reuses the
-    parameters of its twin instances in the loop: fewer parameters to learn, one step shape throughout.
-    With ``symmetric`` a loop instance whose mirror image (every two-member type's constants swapped,
-    e.g. LiftLeg(Left,Right) for LiftLeg(Right,Left)) comes earlier in the loop reuses its parameters:
-    the robot is bilaterally symmetric, so a left step and a right step are one step shape.
+    Args:
+        domain: the action domain.
+        plan: a looping plan of it (``find_loop_plan``).
+        margin: strict inequalities ``e > 0`` become ``e >= margin``.
+        tie_prefix: the prefix, when it is the loop's tail (the run-up into the loop), reuses the parameters of
+            its twin instances in the loop: fewer parameters to learn, one step shape throughout.
+        symmetric: a loop instance whose mirror image (every two-member type's constants swapped, e.g.
+            LiftLeg(Left,Right) for LiftLeg(Right,Left)) comes earlier in the loop reuses its parameters: the robot
+            is bilaterally symmetric, so a left step and a right step are one step shape.
+
+    Returns:
+        The system, its bounds and the learner's parameter space.
+
+    Raises:
+        PlanlearnError: the constraints are infeasible, listing a minimal set of conflicting ones.
     """
     system = _System(domain, plan, tie_prefix, symmetric)
     propagator = BoundsPropagator(system.variables, margin)

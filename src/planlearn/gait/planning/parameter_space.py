@@ -6,8 +6,7 @@ otherwise on the *latest* parameter, so the dependent one is the one set last; t
 free and learned. The inequalities, after substitution, are projected onto the free parameters by
 Fourier–Motzkin elimination of the remaining existential variables, which makes :meth:`is_feasible` one
 vectorised matrix test. (If the projection would grow too large, the residual existential variables are
-kept and each candidate that passes the cheap test gets a HiGHS feasibility LP instead.)
-"""
+kept and each candidate that passes the cheap test gets a HiGHS feasibility LP instead.)"""
 
 from __future__ import annotations
 
@@ -28,13 +27,22 @@ _TOL = 1e-9
 
 @dataclass(frozen=True, eq=False)
 class ParameterSpace:
-    """Free (learned) parameters ``free`` within LP bounds ``lower``/``upper``; all parameters ``names``.
+    """The learner's space: the free parameters, an affine map to every plan parameter, exact membership.
 
-    ``to_assignment(x) = dict(zip(names, map_matrix @ x + map_offset))``. ``A_ub x <= b_ub``, ``A_eq x =
-    b_eq`` is the whole system over ``columns`` (parameters, then sensor and initial-value variables) for
-    reference; ``G x <= h`` is its exact projection onto the free parameters (plus ``residual`` columns
-    only when the projection was abandoned).
-    """
+    ``A_ub x <= b_ub``, ``A_eq x = b_eq`` is the whole system over ``columns`` (parameters, then sensor and
+    initial-value variables), for reference; ``G x <= h`` its projection (plus ``residual`` columns, bounded by
+    ``residual_bounds``, only when the projection was abandoned); ``param_bounds`` each of ``names``' global bounds.
+
+    Attributes:
+        names: every plan parameter, dependent ones and globals such as ``eps`` included.
+        free: the free (learned) parameters, the space's axes.
+        lower: each free parameter's least feasible value (the LP bounds).
+        upper: each free parameter's greatest feasible value.
+        joint_lower: each free parameter's global lower bound (its joint's range).
+        joint_upper: each free parameter's global upper bound.
+        map_matrix: the affine map to every parameter: ``names``' values are ``map_matrix @ x + map_offset``.
+        G: the system's exact projection onto the free parameters: ``x`` is feasible when ``G x <= h``.
+        dependent: each dependent parameter as a linear expression of the free ones."""
 
     names: tuple[str, ...]
     free: tuple[str, ...]
@@ -59,21 +67,42 @@ class ParameterSpace:
 
     @property
     def dimension(self) -> int:
+        """How many free parameters the learner searches."""
         return len(self.free)
 
     def to_assignment(self, x: np.ndarray) -> dict[str, float]:
-        """Every parameter's value (dependent ones and globals such as eps included)."""
+        """Every plan parameter's value at a point of the space.
+
+        Args:
+            x: the free parameters' values, in ``free`` order.
+
+        Returns:
+            Every parameter's value by name, dependent ones and globals such as ``eps`` included."""
         values = self.map_matrix @ np.asarray(x, dtype=float) + self.map_offset
         return {n: float(v) for n, v in zip(self.names, values, strict=True)}
 
     def from_assignment(self, assignment: Mapping[str, float]) -> np.ndarray:
+        """The point of the space an assignment holds.
+
+        Args:
+            assignment: parameter values by name (at least the free ones).
+
+        Returns:
+            The free parameters' values, in ``free`` order."""
         return np.array([assignment[n] for n in self.free], dtype=float)
 
     def dependent_expressions(self) -> dict[str, str]:
+        """The dependent parameters as text.
+
+        Returns:
+            Each dependent parameter's expression in the free ones, by name."""
         return {n: str(e) for n, e in self.dependent.items()}
 
     def pinned_values(self) -> Mapping[str, LinearExpr]:
-        """Existential variables (initial values) that the equalities fix in terms of free parameters."""
+        """The existential variables (initial values) the equalities fix.
+
+        Returns:
+            Each one's expression in the free parameters, by name."""
         return self.pinned
 
     @property
@@ -82,7 +111,13 @@ class ParameterSpace:
         return not self.residual and bool(np.all(np.count_nonzero(self.G, axis=1) <= 1))
 
     def is_feasible(self, x: np.ndarray) -> bool | np.ndarray:
-        """Exact membership test for one point (bool) or a batch of rows (bool array)."""
+        """The exact membership test.
+
+        Args:
+            x: one point (the free parameters' values) or a batch of them, one per row.
+
+        Returns:
+            Whether the point satisfies every constraint (a bool), or each row does (a bool array)."""
         pts = np.atleast_2d(np.asarray(x, dtype=float))
         ok = np.all(pts @ self.G[:, : self.dimension].T <= self.h + _TOL * (1 + np.abs(self.h)), axis=1)
         if self.residual:
@@ -98,7 +133,15 @@ class ParameterSpace:
         return res.status == 0
 
     def sample_feasible(self, rng: np.random.Generator, n: int | None = None) -> np.ndarray:
-        """Uniform samples: rejection in the LP box, or hit-and-run when acceptance is tiny."""
+        """Uniform samples of the feasible set: rejection in the LP box, or hit-and-run when acceptance is tiny (a
+        ``PlanlearnError`` when the space is too thin for either).
+
+        Args:
+            rng: the random generator.
+            n: how many points; None: one.
+
+        Returns:
+            One point, or ``n`` points one per row."""
         want = 1 if n is None else n
         found: list[np.ndarray] = []
         drawn = 0
@@ -146,11 +189,16 @@ class ParameterSpace:
         return np.array(out)
 
     def volume_fraction(self, n_samples: int, rng: np.random.Generator) -> tuple[float, float]:
-        """Feasible volume / joint-limit box volume of the free parameters, with a standard error.
+        """The share of the joint-limit box of the free parameters that is feasible, with its standard error.
 
-        Sampled in the LP box (which contains the feasible set) and scaled by the exact ratio of the LP box
-        to the joint-limit box, which is far more precise than sampling the joint-limit box directly.
-        """
+        Sampled in the LP box, scaled by its exact ratio to the joint-limit box (far more precise than sampling that).
+
+        Args:
+            n_samples: points drawn.
+            rng: the random generator.
+
+        Returns:
+            The fraction and its standard error."""
         width, joint = self.upper - self.lower, self.joint_upper - self.joint_lower
         ratio = float(np.prod(np.where(joint > 0, width / np.where(joint > 0, joint, 1), 1.0)))
         hits = 0
@@ -161,7 +209,10 @@ class ParameterSpace:
         return ratio * p, ratio * float(np.sqrt(p * (1 - p) / n_samples))
 
     def box_space(self) -> ParameterSpace:
-        """The unconstrained ablation: every plan parameter independent within its global bounds."""
+        """The unconstrained ablation: every plan parameter independent within its global bounds.
+
+        Returns:
+            The box space of every plan parameter."""
         k = len(self.names)
         jl, ju = self.param_bounds[:, 0].copy(), self.param_bounds[:, 1].copy()
         g, h = np.r_[np.eye(k), -np.eye(k)], np.r_[ju, -jl]
@@ -196,8 +247,7 @@ def _eliminate_equalities(
     """Solve the equalities for one variable each; returns {variable: expression in the others}.
 
     The pivot is an existential variable if there is one, else the latest parameter, except in a prefix
-    tie (prefix parameter = loop parameter), where the prefix's one becomes the dependent one.
-    """
+    tie (prefix parameter = loop parameter), where the prefix's one becomes the dependent one."""
     subst: dict[Term, LinearExpr] = {}
     for lit in eqs:
         e = lit.expr.substitute(subst)

@@ -105,23 +105,38 @@ class State:
 
 @dataclass(frozen=True)
 class LoopPlan:
-    """prefix + loop; ``states[k]`` holds after the k-th action and ``states[-1] == states[len(prefix)]``."""
+    """A looping plan: a run-up ``prefix``, then a ``loop`` that returns to the state it started in, and repeats.
+
+    ``states[k]`` holds after the k-th action and ``states[-1] == states[len(prefix)]``.
+    """
 
     domain_name: str
+    """The domain's name."""
     domain_path: str
+    """The domain file the plan was found in."""
     prefix: tuple[GroundAction, ...]
+    """The actions before the loop."""
     loop: tuple[GroundAction, ...]
+    """The loop's actions (at least one moves the robot forward)."""
     states: tuple[State, ...]
+    """The initial state and the state after each action."""
 
     @property
     def actions(self) -> tuple[GroundAction, ...]:
+        """The prefix and then the loop's actions."""
         return self.prefix + self.loop
 
     @property
     def loop_start(self) -> int:
+        """The index of the loop's first action (and of the state it starts and ends in)."""
         return len(self.prefix)
 
     def format(self) -> str:
+        """The plan as text (``planlearn gait plan``).
+
+        Returns:
+            One line per action, each followed by the state after it, and a line where the loop starts.
+        """
         lines = [
             f"Loop plan for domain {self.domain_name} ({self.domain_path}): "
             f"{len(self.prefix)} prefix + {len(self.loop)} loop actions",
@@ -305,8 +320,22 @@ def find_loop_plan(
     budget: int = 2_000_000,
     time_limit_s: float | None = None,
 ) -> LoopPlan:
-    """The first loop (shortest, with ``iterative``) whose loop segment contains a forward action; the search gives
-    up after ``budget`` expanded states or ``time_limit_s`` seconds, with a :class:`PlanlearnError` saying which."""
+    """Find a looping plan: a depth-bounded search for a loop that contains a forward action (Algorithm 1).
+
+    Args:
+        domain: the action domain.
+        max_depth: the longest plan searched, in actions (prefix and loop).
+        iterative: deepen one action at a time, so the first loop found is a shortest.
+        budget: give up after expanding this many states.
+        time_limit_s: give up after this many seconds; None: no limit.
+
+    Returns:
+        The first loop found.
+
+    Raises:
+        PlanlearnError: no action applies in the initial state, no action is flagged ``forward``, or no loop was
+            found within the depth, budget or time limit (saying which).
+    """
     actions = ground_actions(domain)
     reasoner = Reasoner(domain)
     start = initial_state(domain)

@@ -8,8 +8,7 @@
 - ``box``: the full joint box, every plan parameter (43) independent within its joint range.
 
 Each is a :class:`~planlearn.gait.planning.parameter_space.ParameterSpace`, so ``to_assignment`` maps a point back to
-the
-full parameter vector the controller needs.
+the full parameter vector the controller needs.
 """
 
 from __future__ import annotations
@@ -93,6 +92,7 @@ def tied_box_space(constraints: PlanConstraints) -> ParameterSpace:
 SPACES: Mapping[str, Callable[[PlanConstraints], ParameterSpace]] = MappingProxyType(
     {"constrained": _constrained, "symmetric": tied_box_space, "box": _box}
 )
+"""The search spaces by name (``constrained``, ``symmetric``, ``box``), each made from the plan's constraints."""
 
 
 def check_space_names(names: Iterable[str]) -> None:
@@ -103,5 +103,18 @@ def check_space_names(names: Iterable[str]) -> None:
 
 
 def search_space(name: str, constraints: PlanConstraints) -> ParameterSpace:
+    """A search space of the plan, by name.
+
+    Args:
+        name: ``constrained`` (the plan-constrained space, the paper's), ``symmetric`` (only the mirror-image and
+            run-up ties kept) or ``box`` (every plan parameter independent within its joint range).
+        constraints: the solved plan (``solve_plan``).
+
+    Returns:
+        The space a learner searches.
+
+    Raises:
+        OptionError: an unknown name.
+    """
     check_space_names([name])
     return SPACES[name](constraints)
