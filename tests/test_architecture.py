@@ -119,12 +119,14 @@ def _room(name: str) -> str:
 
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
-GROUND = {"errors", "io", "formats", "config", "locks", "records", "search", "parallel", "sim", "toml_table", "_lazy"}
+GROUND = {"errors", "io", "formats", "config", "locks", "records", "search", "parallel", "sim", "toml_table", "_lazy",
+          "_version"}  # fmt: skip
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
 GAIT_ROOMS = ["gait.language", "gait.planning", "gait.robots", "gait.learning"]
 GAIT = {"gait", *GAIT_ROOMS}
 ALLOWED: dict[str, set[str]] = {
     "_lazy": set(),
+    "_version": set(),
     "errors": set(),
     "io": {"errors"},
     "formats": {"errors", "io"},

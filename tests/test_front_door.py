@@ -16,7 +16,8 @@ def test_the_surface_is_small_listed_and_loads() -> None:
     assert len(pl.__all__) <= 30 and len(set(pl.__all__)) == len(pl.__all__)
     for name in pl.__all__:
         assert getattr(pl, name) is not None, name
-    assert pl.__version__ == "0.1.0"
+    pyproject = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text(encoding="utf-8")
+    assert f'\nversion = "{pl.__version__}"\n' in pyproject, "one version: pyproject's"
 
 
 def _public_callables() -> list[tuple[str, object]]:

@@ -13,8 +13,9 @@ The two systems of Sammut, Sheh & Yik, in MuJoCo, behind one front door:
   :func:`compare` learners and search spaces (a :class:`Comparison`).
 
 Every result is a frozen dataclass with ``table()``, ``to_json()``/``from_json()`` and ``save()``/``load()``.
-Importing planlearn registers its Gymnasium environments (``planlearn/StepField-v0``, ``planlearn/BipedWalk-v0``);
-the rest loads on first use.
+Everything loads on first use, so ``import planlearn`` is quick. The Gymnasium environments are
+:mod:`planlearn.envs` (importing it registers ``planlearn/StepField-v0`` and ``planlearn/BipedWalk-v0``; in a worker
+that imports nothing, ``gym.make("planlearn.envs:planlearn/StepField-v0")`` imports it itself).
 
 Examples:
     >>> import planlearn as pl
@@ -24,11 +25,10 @@ Examples:
 
 from __future__ import annotations
 
-from importlib.metadata import version
 from typing import TYPE_CHECKING
 
-import planlearn.envs  # noqa: F401  (registers the Gymnasium ids: gym.make("planlearn/StepField-v0") just works)
 from planlearn._lazy import lazy_face
+from planlearn._version import __version__
 
 if TYPE_CHECKING:
     from planlearn.gait.learning.api import Attempt, Comparison, Experiment, compare, experiment, learn, load_robot
@@ -52,7 +52,6 @@ if TYPE_CHECKING:
     from planlearn.viz.terrain_film import record_terrain_run
     from planlearn.viz.terrain_plots import plot_evaluation
 
-__version__ = version("planlearn")
 
 _EXPORTS = {
     # terrain: fields, the tree, controllers, evaluation

@@ -146,7 +146,7 @@ def test_every_option_of_every_command_has_help_and_shows_its_default() -> None:
         if not action.help:
             missing.append(f"{path} {action.option_strings[0]}")
         shown = parser._get_formatter()._get_help_string(action)  # what --help prints for it
-        flag = isinstance(action, argparse._StoreTrueAction | argparse._StoreFalseAction | argparse._HelpAction
+        flag = isinstance(action, argparse._StoreConstAction | argparse._HelpAction
                           | argparse._VersionAction)  # fmt: skip
         if not flag and "default" not in shown.lower():
             undefaulted.append(f"{path} {action.option_strings[0]}")

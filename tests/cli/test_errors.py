@@ -47,8 +47,8 @@ def _refused(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
         (["terrain", "generate", "--seed", "1_000", "--out", "f.csv"], "--seed: expected an integer ≥ 0, got '1_000'"),
         (["terrain", "import-png", "m.png", "--height-scale-m", "inf", "--out", "f.csv"], "--height-scale-m: expected"),
         (["terrain", "import-png", "m.png", "--height-scale-m", "1", "--unit-m", "0", "--out", "f.csv"], "--unit-m"),
-        (["gait", "learn", "--max-trials", "0"], "--max-trials: expected a positive integer"),
-        (["gait", "experiment", "--noise", "-0.1"], "--noise: expected a finite number > 0"),
+        (["gait", "learn", "--max-trials", "0"], "--max-trials: expected a whole number from 1 to"),
+        (["gait", "experiment", "--noise", "-0.1"], "--noise: expected a number > 0"),
         (["gait", "video", "--out", "x.mp4", "--video-fps", "inf"], "--video-fps: expected a finite number > 0"),
     ],
 )

@@ -302,14 +302,14 @@ def test_stable_baselines3_ppo_runs(env_id: str) -> None:
 
 
 def test_vector_env_workers_make_the_ids(tmp_path) -> None:
-    """Subprocess workers start fresh: a script that imports planlearn has the ids in its spawned workers, and the
-    "planlearn.envs:" prefix registers them in a worker whose main module imports nothing (``python -c``)."""
+    """Subprocess workers start fresh: a script that imports planlearn.envs has the ids in its spawned workers, and
+    the "planlearn.envs:" prefix registers them in a worker whose main module imports nothing (``python -c``)."""
     import subprocess
     import sys
 
     script = tmp_path / "train.py"
     script.write_text(
-        "import functools\nimport gymnasium as gym\nimport planlearn  # registers the ids\n"
+        "import functools\nimport gymnasium as gym\nimport planlearn.envs  # registers the ids\n"
         "if __name__ == '__main__':\n"
         "    env = gym.vector.AsyncVectorEnv([functools.partial(gym.make, 'planlearn/StepField-v0')] * 2,"
         " context='spawn')\n"

@@ -1,7 +1,8 @@
 """Command-line options generated from config dataclasses: one declaration of every setting.
 
 :class:`ConfigOptions` names a config class and how its fields appear (a prefix such as ``envisage-``, fields left
-out, nested configs whose fields join in, optional nested configs as ``--x/--no-x`` switches).
+out, nested configs whose fields join in, optional nested configs as ``--x/--no-x`` switches, fields whose default
+comes from elsewhere — the robot's own target, a preset —, a unit the command line takes instead of the field's).
 :func:`add_config_options` adds an option per field — its type from the annotation, its range or choices from the
 field's :func:`~planlearn.config.knob`, its help from the field's docstring, its default from the config — and
 :func:`config_from_args` builds the config back from the parsed arguments. Adding a field to a config adds its
@@ -14,12 +15,21 @@ import argparse
 import dataclasses
 import math
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from planlearn.config import Bounds, bounds_of, field_kind, knob_docs
 from planlearn.errors import OptionError
+
+
+@dataclass(frozen=True)
+class Scaled:
+    """A field the command line takes in another unit: ``--tilt-deg`` for ``tilt_rad`` (value × ``factor``)."""
+
+    flag: str
+    factor: float
+    unit: str
 
 
 @dataclass(frozen=True)
@@ -36,6 +46,10 @@ class ConfigOptions:
             class's defaults), off is None.
         types: fields whose values a parser of their own reads (an argparse type: ``post_width_m`` checked against
             the field limits).
+        inherit: fields whose default comes from the config the options are applied to (the robot's own target, a
+            preset): unset, they keep it; ``inherit_help`` says where it comes from.
+        inherit_help: what an inherited default is, for ``--help``.
+        scaled: fields the command line takes in another unit.
         title: the options' group in ``--help`` (None: the parser's own list).
     """
 
@@ -46,17 +60,23 @@ class ConfigOptions:
     nested: Mapping[str, ConfigOptions] = field(default_factory=dict)
     switches: frozenset[str] = frozenset()
     types: Mapping[str, Callable[[str], Any]] = field(default_factory=dict)
+    inherit: frozenset[str] = frozenset()
+    inherit_help: str = "the preset's"
+    scaled: Mapping[str, Scaled] = field(default_factory=dict)
     title: str | None = None
 
     def flag(self, name: str) -> str:
+        if name in self.scaled:
+            return "--" + self.scaled[name].flag
         return "--" + self.names.get(name, self.prefix + name).replace("_", "-")
 
     def dest(self, name: str) -> str:
-        return self.names.get(name, self.prefix + name).replace("-", "_")
+        return self.flag(name).removeprefix("--").replace("-", "_")
 
 
-def _number(kind: str, bounds: Bounds | None, optional: bool) -> Callable[[str], Any]:
-    """An argparse type: a finite number (whole for ``int``) within the bounds; ``none`` where None is allowed."""
+def _number(kind: str, bounds: Bounds | None, optional: bool, factor: float = 1.0) -> Callable[[str], Any]:
+    """An argparse type: a finite number (whole for ``int``) whose value × ``factor`` is within the bounds;
+    ``none`` where None is allowed."""
 
     def parse(text: str) -> Any:
         if optional and text.strip().lower() == "none":
@@ -66,8 +86,9 @@ def _number(kind: str, bounds: Bounds | None, optional: bool) -> Callable[[str],
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected {'a whole number' if kind == 'int' else 'a number'}, "
                                              f"got {text!r}") from None  # fmt: skip
-        if not math.isfinite(value) or (bounds is not None and bounds.problem(value, kind)):
-            expected = bounds.describe(kind) if bounds is not None else "a finite number"
+        in_field_unit = value if factor == 1.0 else value * factor
+        if not math.isfinite(value) or (bounds is not None and bounds.problem(in_field_unit, kind)):
+            expected = _described(bounds, kind, factor) if bounds is not None else "a finite number"
             raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
         return value
 
@@ -75,16 +96,31 @@ def _number(kind: str, bounds: Bounds | None, optional: bool) -> Callable[[str],
     return parse
 
 
-def _help(doc: str, bounds: Bounds | None, kind: str, optional: bool, options: ConfigOptions) -> str:
+def _described(bounds: Bounds, kind: str, factor: float) -> str:
+    """The bounds in the option's unit (``factor``: from it to the field's)."""
+    if factor == 1.0:
+        return bounds.describe(kind)
+    scale = {k: None if v is None else v / factor for k, v in dataclasses.asdict(bounds).items() if k != "choices"}
+    return Bounds(**scale).describe(kind)
+
+
+def _help(doc: str, kind: str, optional: bool, options: ConfigOptions, name: str) -> str:
     """The field's docstring (its first paragraph) with ``name`` of a sibling field shown as its option, and the
     range where the docstring does not say it."""
     first = doc.split("\n\n", 1)[0].replace("\n", " ") if doc else ""
     names = {f.name for f in dataclasses.fields(options.config)}
     first = re.sub(r"``([^`]+)``", lambda m: options.flag(m[1]) if m[1] in names else m[1], first)
+    bounds = bounds_of(next(f for f in dataclasses.fields(options.config) if f.name == name))
+    scaled = options.scaled.get(name)
+    if scaled is not None:
+        first += f" (here in {scaled.unit})"
     if bounds is not None and bounds.choices is None and kind in ("int", "float"):
-        first += f" [{bounds.describe(kind)}{'; none: unset' if optional else ''}]"
+        shown = _described(bounds, kind, scaled.factor if scaled else 1.0)
+        first += f" [{shown}{'; none: unset' if optional else ''}]"
     elif optional and kind in ("int", "float"):
         first += " [none: unset]"
+    if name in options.inherit:
+        first += f" (default: {options.inherit_help})"
     return first.replace("%", "%%")
 
 
@@ -105,25 +141,27 @@ def add_config_options(parser: Any, options: ConfigOptions, defaults: Any | None
         if not doc:
             raise TypeError(f"{options.config.__name__}.{f.name} has no docstring: say what the setting means")
         flag, dest = options.flag(f.name), options.dest(f.name)
+        kind, optional = field_kind(f)
+        shown = _help(doc, kind, optional, options, f.name)
+        default = None if f.name in options.inherit else value
+        scaled = options.scaled.get(f.name)
+        if scaled is not None and default is not None:
+            default = default / scaled.factor
         if f.name in options.switches:
             target.add_argument(flag, dest=dest, action=argparse.BooleanOptionalAction, default=value is not None,
-                                help=_help(doc, None, "", False, options))  # fmt: skip
+                                help=shown)  # fmt: skip
             continue
-        kind, optional = field_kind(f)
         bounds = bounds_of(f)
         if kind == "bool":
-            target.add_argument(flag, dest=dest, action=argparse.BooleanOptionalAction, default=value,
-                                help=_help(doc, None, kind, False, options))  # fmt: skip
+            target.add_argument(flag, dest=dest, action=argparse.BooleanOptionalAction, default=default, help=shown)
         elif kind == "str" and bounds is not None and bounds.choices is not None:
-            target.add_argument(flag, dest=dest, choices=bounds.choices, default=value,
-                                help=_help(doc, bounds, kind, optional, options))  # fmt: skip
+            target.add_argument(flag, dest=dest, choices=bounds.choices, default=default, help=shown)
         elif kind in ("int", "float"):
-            parse = options.types.get(f.name) or _number(kind, bounds, optional)
-            target.add_argument(flag, dest=dest, type=parse, default=value,
-                                metavar=kind.upper() if kind == "int" else "X",
-                                help=_help(doc, bounds, kind, optional, options))  # fmt: skip
+            parse = options.types.get(f.name) or _number(kind, bounds, optional, scaled.factor if scaled else 1.0)
+            target.add_argument(flag, dest=dest, type=parse, default=default, help=shown,
+                                metavar=kind.upper() if kind == "int" else "X")  # fmt: skip
         elif kind == "str":
-            target.add_argument(flag, dest=dest, default=value, help=_help(doc, bounds, kind, optional, options))
+            target.add_argument(flag, dest=dest, type=options.types.get(f.name, str), default=default, help=shown)
         else:
             raise TypeError(f"{options.config.__name__}.{f.name}: a {f.type} is not an option; omit it or nest it")
 
@@ -139,16 +177,59 @@ def config_from_args(args: argparse.Namespace, options: ConfigOptions, defaults:
         current = getattr(base, f.name)
         if f.name in options.nested:
             values[f.name] = config_from_args(args, options.nested[f.name], current)
-        elif f.name in options.switches:
-            on = getattr(args, options.dest(f.name))
-            values[f.name] = (current if current is not None else _field_default(f)) if on else None
+            continue
+        given = getattr(args, options.dest(f.name))
+        if f.name in options.switches:
+            values[f.name] = (current if current is not None else _field_default(f)) if given else None
+        elif given is None and f.name in options.inherit:
+            continue  # unset: the base's own value
         else:
-            values[f.name] = getattr(args, options.dest(f.name))
+            scaled = options.scaled.get(f.name)
+            values[f.name] = given * scaled.factor if scaled is not None and given is not None else given
     try:
         return dataclasses.replace(base, **values)
     except ValueError as exc:
         flags = ", ".join(options.flag(n) for n in values if n not in options.nested)
         raise OptionError(f"{exc} (options {flags})") from None
+
+
+def given_flags(args: argparse.Namespace, options: ConfigOptions, names: Sequence[str]) -> list[str]:
+    """The options of ``names`` (fields) the command line set to something else than their default."""
+    defaults = options.config()
+    out = []
+    for name in names:
+        value = getattr(args, options.dest(name))
+        if (name in options.inherit and value is not None) or value != getattr(defaults, name):
+            out.append(options.flag(name))
+    return out
+
+
+def add_aliases(parser: Any, options: ConfigOptions, aliases: Mapping[str, tuple[str, Any]]) -> None:
+    """Other names of a setting's value (``--unconstrained`` for ``--no-constrained``): old flag → (field, value)."""
+    for old, (name, value) in aliases.items():
+        shown = f"{options.flag(name)} {value}" if not isinstance(value, bool) else (
+            options.flag(name) if value else "--no-" + options.flag(name).removeprefix("--"))  # fmt: skip
+        parser.add_argument(old, dest=options.dest(name), action="store_const", const=value,
+                            help=f"the same as {shown}")  # fmt: skip
+
+
+class Renamed(argparse.Action):
+    """An option that was renamed: refused, naming its new name (a user's script says what to change)."""
+
+    def __init__(self, option_strings: list[str], dest: str, new: str = "", **kwargs: Any) -> None:
+        self.new = new
+        super().__init__(option_strings, dest, nargs=0, help=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:  # fmt: skip
+        parser.error(f"{option_string} is now {self.new}")
+
+
+def add_renamed(parser: argparse.ArgumentParser, renamed: Mapping[str, str]) -> None:
+    """Options that were renamed (old → new, e.g. ``--unconstrained`` → ``--no-constrained``): each refused with
+    its new name."""
+    for old, new in renamed.items():
+        parser.add_argument(old, action=Renamed, new=new)
 
 
 def _field_default(f: dataclasses.Field[Any]) -> Any:

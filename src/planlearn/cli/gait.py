@@ -16,8 +16,17 @@ from planlearn.cli.argtypes import (
     positive_float,
     positive_int,
 )
+from planlearn.cli.config_options import config_from_args
 from planlearn.cli.gait_compare import add_compare_parser
-from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config, robot_kind
+from planlearn.cli.gait_options import (
+    PLAN_OPTIONS,
+    add_learner_options,
+    add_plan_options,
+    add_trial_options,
+    gait_settings,
+    hill_only_flags,
+    robot_kind,
+)
 from planlearn.cli.gait_results import best_attempt_of, init_params, pick_attempt
 from planlearn.cli.options import (
     add_executor_options,
@@ -27,13 +36,11 @@ from planlearn.cli.options import (
     with_executor,
 )
 from planlearn.errors import InputError, OptionError
-from planlearn.gait.learning.hillclimb import HillClimbConfig
-from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
+from planlearn.gait.learning.config import GaitConfig
 
 # The handlers import the planner, solvers, learning and filming when they run, so `planlearn --help` stays quick.
 if TYPE_CHECKING:
     from planlearn.gait.learning.attempt import Attempt
-    from planlearn.gait.learning.config import GaitConfig
     from planlearn.gait.learning.hillclimb import Trial
     from planlearn.gait.learning.problem import GaitProblem
     from planlearn.viz.video import VideoInfo
@@ -41,79 +48,38 @@ if TYPE_CHECKING:
 
 # ---- options -------------------------------------------------------------------------------------------------
 def add_gait_options(p: argparse.ArgumentParser) -> None:
-    add_robot_option(p)
-    p.add_argument("--domain", default=None, help="action-domain file (default: the robot's own; the cycloid's "
-                   "is walking.domain)")  # fmt: skip
-    p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
-    p.add_argument("--margin", type=positive_float, default=1e-3, help="margin that makes strict inequalities closed")
+    """The robot, the plan's settings and the loop search's time limit."""
+    add_plan_options(p)
     p.add_argument(
         "--plan-time-limit-s", type=positive_float, default=120.0,
         help="give up the loop search after this many seconds (an explosive domain can take minutes)",
     )  # fmt: skip
-    p.add_argument("--asymmetric", action="store_true", help="left and right steps get their own parameters")
-    p.add_argument("--untied-prefix", action="store_true", help="the run-up into the loop gets its own parameters")
 
 
 def add_learning_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--unconstrained", action="store_true", help="ablation: joint-limit box, no plan constraints")
-    p.add_argument("--max-trials", type=positive_int, default=150, help="trial budget per attempt")
-    p.add_argument("--noise", type=positive_float, default=None,
-                   help="hill-climb: its Gaussian sd as a fraction of each bound width (default 0.1)")  # fmt: skip
-    p.add_argument(
-        "--restart-after",
-        type=positive_int,
-        default=None,
-        help="hill-climb: restart after N trials without improvement",
-    )
-    p.add_argument("--optimizer", default=DEFAULT_OPTIMIZER, choices=list(OPTIMIZERS),
-                   help=f"the learner (default {DEFAULT_OPTIMIZER}, the best measured; the paper's is hill-climb; "
-                        "`gait compare` measures them)")  # fmt: skip
+    """The learner, its start, and what a trial is."""
+    add_learner_options(p)
     p.add_argument("--init-from", default=None, metavar="JSON",
                    help="start from the best parameters of a `gait learn --json` record or a `gait experiment "
                         "--json` file (its best attempt), e.g. learned on the nominal robot")  # fmt: skip
-    add_trial_options(p, robot_defaults=True)
+    add_trial_options(p)
 
 
 def plan_config(args: argparse.Namespace) -> GaitConfig:
     """The configuration of the gait options alone (planning, no learning): on the robot, with its own domain,
     target and time limit unless the options give them."""
-    from planlearn.gait.learning.config import GaitConfig
-
     if robot_kind(args.robot) == "hardware":
         raise OptionError(f"--robot {args.robot}: a hardware robot file; only `gait learn` runs on a robot")
-    domain = {} if args.domain is None else {"domain_path": args.domain}
-    return GaitConfig.for_robot(
-        args.robot,
-        max_depth=args.max_depth,
-        margin=args.margin,
-        tie_prefix=not args.untied_prefix,
-        symmetric=not args.asymmetric,
-        **domain,
-    )
+    config: GaitConfig = config_from_args(args, PLAN_OPTIONS, GaitConfig.for_robot(args.robot))
+    return config
 
 
 def gait_config(args: argparse.Namespace) -> GaitConfig:
     """The configuration of the gait and learning options."""
-    base = plan_config(args)
-    return dataclasses.replace(
-        base,
-        constrained=not args.unconstrained,
-        target_m=base.target_m if args.target_m is None else args.target_m,
-        time_limit_s=base.time_limit_s if args.time_limit_s is None else args.time_limit_s,
-        mass_scale=args.mass_scale,
-        friction_scale=args.friction_scale,
-        perturb_sd=args.perturb_sd,
-        hill=HillClimbConfig(
-            max_trials=args.max_trials, noise_frac=_hill_noise(args), restart_after=args.restart_after
-        ),
-        realism=realism_config(args),
-        optimizer=args.optimizer,
-        start=None if args.init_from is None else init_params(args.init_from),
-    )
-
-
-def _hill_noise(args: argparse.Namespace) -> float:
-    return HillClimbConfig().noise_frac if args.noise is None else args.noise
+    if robot_kind(args.robot) == "hardware":
+        raise OptionError(f"--robot {args.robot}: a hardware robot file; only `gait learn` runs on a robot")
+    config = gait_settings(args)
+    return dataclasses.replace(config, start=None if args.init_from is None else init_params(args.init_from))
 
 
 def check_learning(args: argparse.Namespace, config: GaitConfig, gait: GaitProblem) -> None:
@@ -132,7 +98,7 @@ def check_learning(args: argparse.Namespace, config: GaitConfig, gait: GaitProbl
     from planlearn.gait.learning.optimizers import check_optimizers
 
     check_optimizers([config.optimizer])
-    hill_only = [flag for flag, given in (("--noise", args.noise), ("--restart-after", args.restart_after)) if given]
+    hill_only = hill_only_flags(args)
     if hill_only and config.optimizer != "hill-climb":
         raise OptionError(f"{' and '.join(hill_only)}: the hill climber's; add --optimizer hill-climb "
                           f"(the learner is {config.optimizer})")  # fmt: skip

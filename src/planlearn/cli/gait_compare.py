@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import non_negative_int, output_file, positive_float, positive_int
-from planlearn.cli.gait_options import add_robot_option, add_trial_options, realism_config, robot_kind
+from planlearn.cli.gait_options import add_plan_options, add_trial_options, gait_settings, robot_kind
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.errors import OptionError
 from planlearn.gait.learning.optimizers import OPTIMIZERS
@@ -19,23 +20,11 @@ if TYPE_CHECKING:
 def compare_config(args: argparse.Namespace) -> CompareConfig:
     """The comparison's configuration; an unknown optimiser, or one whose package is missing, is one line."""
     from planlearn.gait.learning.comparison import CompareConfig
-    from planlearn.gait.learning.config import GaitConfig
-    from planlearn.gait.learning.hillclimb import HillClimbConfig
 
     if robot_kind(args.robot) == "hardware":
         raise OptionError(f"--robot {args.robot}: a hardware robot file; `gait compare` runs on simulated robots")
-    own = {k: v for k, v in (("domain_path", args.domain), ("target_m", args.target_m),
-                             ("time_limit_s", args.time_limit_s)) if v is not None}  # fmt: skip
-    gait = GaitConfig.for_robot(
-        args.robot,
-        **own,
-        max_depth=args.max_depth,
-        mass_scale=args.mass_scale,
-        friction_scale=args.friction_scale,
-        perturb_sd=args.perturb_sd,
-        hill=HillClimbConfig(max_trials=args.max_trials, noise_frac=args.noise),
-        realism=realism_config(args),
-    )
+    gait = gait_settings(args, learner=False, budget=False)
+    gait = replace(gait, hill=replace(gait.hill, max_trials=args.max_trials))
     optimizers, spaces = tuple(dict.fromkeys(args.optimizers)), tuple(dict.fromkeys(args.spaces))
     return CompareConfig(optimizers=optimizers, spaces=spaces, max_trials=args.max_trials, gait=gait)
 
@@ -82,11 +71,8 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
         "--json", default=None, type=output_file,
         help="results file (every finished attempt; a rerun with the same settings resumes and may add cells)",
     )  # fmt: skip
-    add_robot_option(p)
-    p.add_argument("--domain", default=None, help="action-domain file (default: the robot's own)")
-    p.add_argument("--max-depth", type=positive_int, default=24, help="depth bound of the loop search")
+    add_plan_options(p)
     p.add_argument("--plan-time-limit-s", type=positive_float, default=120.0, help="give up the loop search after")
-    p.add_argument("--noise", type=positive_float, default=0.1, help="the hill climber's sd, a fraction of each width")
-    add_trial_options(p, robot_defaults=True)
+    add_trial_options(p, budget=False)
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_compare))

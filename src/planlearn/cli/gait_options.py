@@ -1,7 +1,9 @@
-"""Option helpers the gait commands share: the robot, the trial (target, time limit, perturbations, realism).
+"""Option helpers the gait commands share: the robot, the plan, the trial, the hill climber and the realism.
 
-``gait learn``, ``experiment``, ``space`` and ``compare`` take them; the preset's names are repeated here (not
-imported from ``planlearn.gait.robots.realism``) so that ``planlearn --help`` stays quick. ``--robot`` names a robot of
+Every setting of :class:`~planlearn.gait.learning.config.GaitConfig`, its
+:class:`~planlearn.gait.learning.hillclimb.HillClimbConfig` and its
+:class:`~planlearn.gait.robots.realism.RealismConfig` is an option generated from the field
+(``planlearn.cli.config_options``): its range, its docstring as help, its default. ``--robot`` names a robot of
 ``planlearn.gait.robots.registry.ROBOTS`` or a robot description file (docs/own-robot.md); for ``gait learn`` it may
 also be a hardware robot file (a TOML file with a ``[bus]`` table, docs/hardware.md): :func:`robot_kind` tells which.
 """
@@ -12,62 +14,69 @@ import argparse
 import dataclasses
 import math
 import tomllib
+from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from planlearn.cli.argtypes import non_negative_float, non_negative_int, positive_float
+from planlearn.cli.config_options import (
+    ConfigOptions,
+    Scaled,
+    add_aliases,
+    add_config_options,
+    config_from_args,
+    given_flags,
+)
 from planlearn.errors import InputError, OptionError
+from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.hillclimb import HillClimbConfig
+from planlearn.gait.learning.optimizers import OPTIMIZERS
+from planlearn.gait.robots.realism import REALISM_PRESETS, RealismConfig
 from planlearn.gait.robots.registry import DEFAULT_ROBOT, ROBOTS
 
-if TYPE_CHECKING:
-    from planlearn.gait.robots.realism import RealismConfig
+_PLAN = ("domain_path", "max_depth", "margin", "tie_prefix", "symmetric")
+_LEARNER = ("constrained", "optimizer")
+_NOT_OPTIONS = ("start", "robot", "hill", "realism")  # --init-from, --robot; their own options
+_FIELDS = tuple(f.name for f in dataclasses.fields(GaitConfig))
 
-
-# flag, RealismConfig field, factor from the flag's unit to the field's, help (docs/biped.md gives the sources)
-_REALISM_OPTIONS = (
-    ("--goal-step-deg", "goal_step_rad", math.radians(1.0), "round servo goals to multiples of this (AX-12: 0.293)"),
-    ("--read-step-deg", "read_step_rad", math.radians(1.0), "resolution of the servo position read-back"),
-    ("--read-noise-deg", "read_noise_sd_rad", math.radians(1.0), "Gaussian sd of the position read-back"),
-    ("--deadband-deg", "deadband_rad", math.radians(1.0), "compliance margin: no torque while the error is within"),
-    ("--backlash-deg", "backlash_rad", math.radians(1.0), "gear free play, total"),
-    ("--force-noise", "force_noise_frac", 1.0, "foot-sensor noise sd, a fraction of each reading"),
-    ("--force-drift", "force_drift_sd", 1.0, "per-trial foot-sensor gain error sd (relative)"),
-    ("--force-min-n", "force_min_n", 1.0, "a foot-sensor reading below this many N reads 0"),
-    ("--push-dv", "push_dv_mps", 1.0, "one push on the torso per trial, at a random time: velocity change, m/s"),
-    ("--tilt-deg", "tilt_max_deg", 1.0, "a random floor incline per trial, up to this many degrees"),
-)
-REALISM_PRESET_NAMES = (
-    "off",
-    "ax12",
-)  # planlearn.gait.robots.realism.REALISM_PRESETS (not imported: --help stays quick)
+PLAN_OPTIONS = ConfigOptions(
+    GaitConfig, names={"domain_path": "domain"}, omit=frozenset(_FIELDS) - set(_PLAN),
+    inherit=frozenset({"domain_path"}), inherit_help="the robot's own",
+)  # fmt: skip
+LEARNER_OPTIONS = ConfigOptions(GaitConfig, omit=frozenset(_FIELDS) - set(_LEARNER))
+TRIAL_OPTIONS = ConfigOptions(
+    GaitConfig, omit=frozenset({*_PLAN, *_LEARNER, *_NOT_OPTIONS}), inherit=frozenset({"target_m", "time_limit_s"}),
+    inherit_help="the robot's own",
+)  # fmt: skip
+HILL_OPTIONS = ConfigOptions(
+    HillClimbConfig, names={"max_trials": "max-trials", "noise_frac": "noise"},
+    title="the trial budget and the hill climber (the paper's learner)",
+)  # fmt: skip
+_DEG = math.radians(1.0)
+REALISM_OPTIONS = ConfigOptions(
+    RealismConfig,
+    names={"force_noise_frac": "force-noise", "force_drift_sd": "force-drift", "push_dv_mps": "push-dv",
+           "tilt_max_deg": "tilt-deg", "seed": "realism-seed"},
+    scaled={name: Scaled(name.removesuffix("_rad").replace("_sd", "").replace("_", "-") + "-deg", _DEG, "degrees")
+            for name in ("goal_step_rad", "read_step_rad", "read_noise_sd_rad", "deadband_rad", "backlash_rad")},
+    inherit=frozenset(f.name for f in dataclasses.fields(RealismConfig)), inherit_help="the --robot-noise preset's",
+    title="robot realism (off by default): a preset, and each effect alone",
+)  # fmt: skip
+# the short forms a user's scripts have used, kept: each the same as its --no- option
+ALIASES = {"--unconstrained": ("constrained", False), "--asymmetric": ("symmetric", False),
+           "--untied-prefix": ("tie_prefix", False)}  # fmt: skip
 
 
 def add_realism_options(p: argparse.ArgumentParser) -> None:
     """Servo and sensor realism: a preset, and each effect alone (overriding the preset's value)."""
-    g = p.add_argument_group("robot realism (off by default; docs/biped.md, 'Servo and sensor realism')")
-    g.add_argument(
-        "--robot-noise", choices=REALISM_PRESET_NAMES, default="off",
-        help="ax12: every effect below at its documented AX-12/FSR/floor magnitude",
-    )  # fmt: skip
-    for flag, _, _, text in _REALISM_OPTIONS:
-        g.add_argument(flag, type=non_negative_float, default=None, help=text)
-    g.add_argument("--realism-seed", type=non_negative_int, default=0, help="seed of the realism's random draws")
+    p.add_argument("--robot-noise", choices=tuple(REALISM_PRESETS), default="off",
+                   help="ax12: every effect at its documented AX-12/FSR/floor magnitude")  # fmt: skip
+    add_config_options(p, REALISM_OPTIONS)
 
 
 def realism_config(args: argparse.Namespace) -> RealismConfig:
-    """The realism the options ask for; a value out of range is one line."""
-    from planlearn.gait.robots.realism import REALISM_PRESETS, RealismConfig
-
-    values = dataclasses.asdict(REALISM_PRESETS[getattr(args, "robot_noise", "off")])
-    for flag, name, factor, _ in _REALISM_OPTIONS:
-        given = getattr(args, flag.removeprefix("--").replace("-", "_"), None)
-        if given is not None:
-            values[name] = given * factor
-    values["seed"] = getattr(args, "realism_seed", 0)
-    try:
-        return RealismConfig(**values)
-    except ValueError as exc:
-        raise OptionError(str(exc)) from None
+    """The realism the options ask for: the preset's, with each effect given overriding it; out of range is one
+    line."""
+    config: RealismConfig = config_from_args(args, REALISM_OPTIONS, REALISM_PRESETS[args.robot_noise])
+    return config
 
 
 def robot_arg(value: str) -> str:
@@ -121,22 +130,42 @@ def add_robot_option(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
-def add_trial_options(p: argparse.ArgumentParser, robot_defaults: bool = False) -> None:
-    """What a trial is and which robot it runs on: the success distance, the time limit, the perturbations and the
-    realism (``gait learn``, ``experiment`` and ``compare`` take the same). With ``robot_defaults`` the target and
-    time limit default to ``None``: the robot's own (the cycloid's 0.5 m in 60 s)."""
-    target, limit = (None, None) if robot_defaults else (0.5, 60.0)
-    own = " (default: the robot's; the cycloid's is 0.5)" if robot_defaults else ""
-    p.add_argument(
-        "--target-m", type=positive_float, default=target, help=f"distance that makes a trial a success{own}"
-    )
-    p.add_argument(
-        "--time-limit-s", type=positive_float, default=limit,
-        help="simulated seconds before a trial fails" + (" (default: the robot's; the cycloid's is 60)" if own else ""),
-    )  # fmt: skip
-    p.add_argument("--mass-scale", type=positive_float, default=1.0, help="scale every body mass of the robot")
-    p.add_argument("--friction-scale", type=positive_float, default=1.0, help="scale every friction coefficient")
-    p.add_argument(
-        "--perturb-sd", type=non_negative_float, default=0.0, help="per-attempt random mass/friction sd (relative)"
-    )
+def add_plan_options(p: argparse.ArgumentParser) -> None:
+    """The robot and the plan's settings (every command that plans)."""
+    add_robot_option(p)
+    add_config_options(p, PLAN_OPTIONS)
+    add_aliases(p, PLAN_OPTIONS, {k: v for k, v in ALIASES.items() if k != "--unconstrained"})
+
+
+def add_trial_options(p: argparse.ArgumentParser, budget: bool = True) -> None:
+    """What a trial is and which robot it runs on: the success distance, the time limit, the perturbations, the
+    hill climber (``budget``: and the trial budget, ``--max-trials``) and the realism."""
+    add_config_options(p, TRIAL_OPTIONS)
+    hill = HILL_OPTIONS if budget else replace(HILL_OPTIONS, omit=frozenset({"max_trials"}))
+    add_config_options(p, hill)
     add_realism_options(p)
+
+
+def add_learner_options(p: argparse.ArgumentParser) -> None:
+    """The learner and its space (``--optimizer``, ``--constrained/--no-constrained``)."""
+    add_config_options(p, LEARNER_OPTIONS)
+    add_aliases(p, LEARNER_OPTIONS, {"--unconstrained": ALIASES["--unconstrained"]})
+
+
+def gait_settings(args: argparse.Namespace, learner: bool = True, budget: bool = True) -> GaitConfig:
+    """The configuration the options give, on the robot (its own domain, target and time limit unless given)."""
+    config = GaitConfig.for_robot(args.robot)
+    config = config_from_args(args, PLAN_OPTIONS, config)
+    config = config_from_args(args, TRIAL_OPTIONS, config)
+    hill = HILL_OPTIONS if budget else replace(HILL_OPTIONS, omit=frozenset({"max_trials"}))
+    config = replace(config, hill=config_from_args(args, hill, config.hill), realism=realism_config(args))
+    if learner:
+        config = config_from_args(args, LEARNER_OPTIONS, config)
+    if config.optimizer not in OPTIMIZERS:
+        raise OptionError(f"--optimizer {config.optimizer}: no such learner; known: {', '.join(OPTIMIZERS)}")
+    return config
+
+
+def hill_only_flags(args: argparse.Namespace) -> list[str]:
+    """The hill climber's own options the command line set."""
+    return given_flags(args, HILL_OPTIONS, ["noise_frac", "restart_after", "max_redraws"])

@@ -14,8 +14,8 @@ import signal
 import sys
 import traceback
 from collections.abc import Sequence
-from importlib.metadata import version
 
+from planlearn._version import __version__
 from planlearn.cli.interrupts import Interrupts
 from planlearn.errors import PlanlearnError
 
@@ -27,7 +27,9 @@ class DefaultsFormatter(argparse.HelpFormatter):
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
-        plain_flag = isinstance(action, argparse._StoreTrueAction | argparse._StoreFalseAction)
+        plain_flag = isinstance(
+            action, argparse._StoreTrueAction | argparse._StoreFalseAction | argparse._StoreConstAction
+        )
         if (not action.option_strings or plain_flag or action.default is argparse.SUPPRESS
                 or "default" in text.lower()):  # fmt: skip
             return text
@@ -66,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     from planlearn.cli.viz import add_viz_parsers
 
     parser = argparse.ArgumentParser(prog="planlearn", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"planlearn {version('planlearn')}")
+    parser.add_argument("--version", action="version", version=f"planlearn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     add_gait_parser(sub)
     terrain = add_terrain_parser(sub)

@@ -10,13 +10,13 @@ from dataclasses import replace
 from pathlib import Path
 
 from planlearn.cli.argtypes import (
-    non_negative_float,
     non_negative_int,
     output_dir,
     output_file,
     positive_int,
     post_width_m,
 )
+from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.cli.gait import say_video
 from planlearn.cli.options import (
     MODEL_HELP,
@@ -116,10 +116,15 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+DAGGER_OPTIONS = ConfigOptions(
+    DaggerConfig, names={"states_per_run": "states", "path_labels": "labels", "seed": "state-seed"},
+    nested={"query": ConfigOptions(InstructorConfig, prefix="query-", names={"budget": "budget", "weight": "weight"})},
+    title="DAgger: the rounds, the states labelled, the labelling search",
+)  # fmt: skip
+
+
 def cmd_dagger(args: argparse.Namespace) -> int:
-    config = DaggerConfig(rounds=args.rounds, states_per_run=args.states, path_labels=args.labels,
-                          query=InstructorConfig(budget=args.budget, weight=args.weight), seed=args.state_seed,
-                          success_states=args.success_states, after_onset=args.after_onset)  # fmt: skip
+    config: DaggerConfig = config_from_args(args, DAGGER_OPTIONS)
     rounds = [seeded_sources(args, args.count, args.seed + r * args.count) for r in range(args.rounds)]
     learner, params = learner_params(args)
     try:
@@ -286,24 +291,12 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
         "--dagger-out", required=True, type=output_file, help="CSV collecting the labelled examples (resumable)"
     )
     p.add_argument("--out", required=True, type=output_file, help="model JSON trained on everything")
-    p.add_argument("--rounds", type=positive_int, default=2, help="DAgger rounds: the tree drives, then retrains")
+    add_config_options(p, DAGGER_OPTIONS)
     p.add_argument("--count", type=positive_int, default=60, help="fresh fields per round")
     p.add_argument(
         "--seed", type=non_negative_int, default=20000, help="first seed; round r uses SEED + r·COUNT onwards"
     )
     add_field_options(p)
-    p.add_argument("--states", type=positive_int, default=6, help="states of each run the instructor labels")
-    p.add_argument("--success-states", type=non_negative_int, default=None, metavar="N",
-                   help="states labelled of a run the tree crossed (default: --states; 0: failures only)")  # fmt: skip
-    p.add_argument("--after-onset", type=non_negative_int, default=DaggerConfig().after_onset, metavar="N",
-                   help="a failed run's states labelled after its onset, the state after its last progress "
-                        f"(default {DaggerConfig().after_onset})")  # fmt: skip
-    p.add_argument("--labels", type=positive_int, default=3, help="actions of the instructor's path recorded per state")
-    p.add_argument(
-        "--state-seed", type=non_negative_int, default=0, help="seeds the choice of the states labelled at random"
-    )
-    p.add_argument("--budget", type=positive_int, default=150, help="A* expansions per labelling search")
-    p.add_argument("--weight", type=non_negative_float, default=2.0, help="heuristic weight of the labelling searches")
     p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
     add_learner_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar, no rules printed")

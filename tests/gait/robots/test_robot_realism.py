@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from planlearn.cli.gait_options import REALISM_PRESET_NAMES, realism_config
+from planlearn.cli.gait_options import realism_config
 from planlearn.gait.robots.realism import AX12_REALISM, AX12_UNIT, REALISM_PRESETS, RealismConfig, servo_law
 from planlearn.gait.robots.robot import JOINTS, MODELS, Biped, BipedConfig
 
@@ -217,7 +217,7 @@ def test_same_seed_same_trial_and_snapshots_replay_with_realism() -> None:
      {"push_duration_s": 0.0}, {"push_start_s": 5.0, "push_end_s": 1.0}, {"seed": -1}],
 )  # fmt: skip
 def test_bad_values_are_refused_in_one_line(bad: dict[str, float]) -> None:
-    with pytest.raises(ValueError, match="realism") as err:
+    with pytest.raises(ValueError, match="RealismConfig") as err:
         RealismConfig(**bad)  # type: ignore[arg-type]
     assert "\n" not in str(err.value)
 
@@ -228,7 +228,6 @@ def test_cli_preset_and_overrides() -> None:
     from planlearn.cli.gait_options import add_realism_options
     from planlearn.errors import OptionError
 
-    assert set(REALISM_PRESET_NAMES) == set(REALISM_PRESETS)
     assert not REALISM_PRESETS["off"].enabled and AX12_REALISM.enabled
     p = argparse.ArgumentParser()
     add_realism_options(p)
@@ -236,8 +235,10 @@ def test_cli_preset_and_overrides() -> None:
     assert realism_config(p.parse_args(["--robot-noise", "ax12"])) == AX12_REALISM
     got = realism_config(p.parse_args(["--robot-noise", "ax12", "--backlash-deg", "2", "--tilt-deg", "0"]))
     assert got == dataclasses.replace(AX12_REALISM, backlash_rad=math.radians(2.0), tilt_max_deg=0.0)
-    with pytest.raises(OptionError, match="backlash_rad"):
-        realism_config(p.parse_args(["--backlash-deg", "50"]))
+    with pytest.raises(SystemExit):
+        p.parse_args(["--backlash-deg", "50"])  # refused by the option itself: "expected a number from 0 to 11.5"
+    with pytest.raises(OptionError, match="push window must start before it ends"):
+        realism_config(p.parse_args(["--push-start-s", "30", "--push-end-s", "10"]))
 
 
 def test_experiment_records_the_realism_only_when_on() -> None:

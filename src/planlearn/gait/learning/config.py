@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from planlearn.config import check_knobs, knob
 from planlearn.formats import JsonObject
 from planlearn.gait.language.domain import DEFAULT_DOMAIN
 from planlearn.gait.learning.hillclimb import HillClimbConfig
@@ -60,23 +61,42 @@ class GaitConfig:
     """
 
     domain_path: str = str(DEFAULT_DOMAIN)
-    max_depth: int = 24
-    margin: float = 1e-3
-    constrained: bool = True  # False: the ablation, parameters drawn from the joint-limit box only
-    tie_prefix: bool = True  # the run-up into the loop uses the loop's parameters
-    symmetric: bool = True  # mirror-image actions (a left and a right step) share parameters
-    target_m: float = 0.5
-    time_limit_s: float = 60.0
-    mass_scale: float = 1.0
-    friction_scale: float = 1.0
-    perturb_sd: float = 0.0  # per-attempt random perturbation of mass and friction (relative sd)
+    """The action-domain file the plan is found in (the robot's own by default: the biped's is walking.domain)."""
+    max_depth: int = knob(24, low=1, high=1000)
+    """The depth bound of the loop-finding search, in actions."""
+    margin: float = knob(1e-3, above=0.0, high=1.0)
+    """How far inside a strict inequality the bounds stay (a strict constraint made closed)."""
+    constrained: bool = True
+    """Learn in the space the plan's constraints bound; off: the ablation, every plan parameter independent within
+    its joint range."""
+    tie_prefix: bool = True
+    """The run-up into the loop uses the loop's own parameters."""
+    symmetric: bool = True
+    """Mirror-image actions (a left and a right step) share their parameters."""
+    target_m: float = knob(0.5, above=0.0, high=100.0)
+    """The distance that makes a trial a success, metres (the robot's own by default)."""
+    time_limit_s: float = knob(60.0, above=0.0, high=86_400.0)
+    """Simulated seconds before a trial fails (the robot's own by default)."""
+    mass_scale: float = knob(1.0, low=0.1, high=10.0)
+    """Every body mass of the robot × this."""
+    friction_scale: float = knob(1.0, low=0.1, high=10.0)
+    """Every friction coefficient × this."""
+    perturb_sd: float = knob(0.0, low=0.0, high=1.0)
+    """Each attempt's masses and frictions × a random factor of this relative standard deviation (0: none)."""
     hill: HillClimbConfig = field(default_factory=HillClimbConfig)
-    realism: RealismConfig = field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt (off)
-    optimizer: str = DEFAULT_OPTIMIZER  # the learner, by its name in gait.optimizers.OPTIMIZERS (max_trials: hill's)
-    # The first trial's parameters by name (the free ones of the space; e.g. the best of a run on another robot:
-    # ``gait learn --init-from run.json``); None: the learner's own first point.
+    """The trial budget and the hill climber's settings."""
+    realism: RealismConfig = field(default_factory=RealismConfig)
+    """Servo and sensor realism, pushes and tilts (off by default)."""
+    optimizer: str = DEFAULT_OPTIMIZER
+    """The learner: a name of the learner registry (hill-climb, random, cma-es, tpe, tpe-centred, gp)."""
     start: tuple[tuple[str, float], ...] | None = None
-    robot: str = DEFAULT_ROBOT  # a name of gait.robots.ROBOTS or a robot description file
+    """The first trial's parameters by name (the space's free ones, e.g. the best of a run on another robot); None:
+    the learner's own first point."""
+    robot: str = DEFAULT_ROBOT
+    """The robot: a name of the robot registry or a robot description file."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
 
     @classmethod
     def for_robot(cls, robot: str, **settings: Any) -> GaitConfig:

@@ -14,6 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.errors import PlanlearnError
 
 
@@ -49,10 +50,21 @@ class Trial:
 
 @dataclass(frozen=True)
 class HillClimbConfig:
-    max_trials: int = 150
-    noise_frac: float = 0.1  # Gaussian sd of each parameter as a fraction of its bound width
-    max_redraws: int = 100_000  # per candidate; more means the space is (nearly) empty around the best
-    restart_after: int | None = None  # trials without improvement before a fresh random start
+    """The trial budget of an attempt, and the paper's hill climber's own settings."""
+
+    max_trials: int = knob(150, low=1, high=1_000_000)
+    """Trials an attempt may spend before it gives up (every learner's budget)."""
+    noise_frac: float = knob(0.1, above=0.0, high=10.0)
+    """The hill climber's Gaussian step: each parameter's standard deviation as a fraction of its bound width."""
+    max_redraws: int = knob(100_000, low=1, high=10**9)
+    """Candidates outside the constraints re-drawn before one is tried (more means the space around the best is
+    nearly empty)."""
+    restart_after: int | None = knob(None, low=1, high=1_000_000)
+    """Trials without improvement before the hill climber starts afresh from a random point (None: never, the
+    paper's algorithm)."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
 
 
 @dataclass(frozen=True)

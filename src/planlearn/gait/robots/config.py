@@ -27,25 +27,43 @@ def _default_robot() -> RobotSpec:
 class RobotConfig:
     """How to build and run one robot. The scales perturb the compiled model (robustness trials)."""
 
-    robot: RobotSpec = dataclasses.field(default_factory=_default_robot)  # the cycloid biped by default
-    scene: str | None = None  # another MJCF scene with the robot in it (a test's floating scene); None: its own
-    keyframe: str | None = None  # None: the description's standing keyframe ("stand" for the cycloid)
-    control_period: float = 0.01  # s, one tick: the PC-to-servo command rate over the tether
-    timestep: float | None = None  # s, physics step; None keeps the scene's (5 ms)
-    kp: float | None = None  # N m/rad; None: the AX-12 gain of the description's compliance slope (cycloid: 8)
-    max_torque: float = AX12_STALL_TORQUE  # N m
-    max_speed: float = AX12_MAX_SPEED  # rad/s, ceiling for commanded moving speeds
-    # Servo joint properties; None keeps the MJCF's (docs/biped.md derives those).
-    armature: float | None = None  # kg m^2, reflected rotor inertia
-    damping: float | None = None  # N m s/rad, back-EMF
-    frictionloss: float | None = None  # N m, gear-train dry friction
+    robot: RobotSpec = dataclasses.field(default_factory=_default_robot)
+    """The robot's description (the cycloid biped by default)."""
+    scene: str | None = None
+    """Another MJCF scene with the robot in it (a test's floating scene); None: the description's."""
+    keyframe: str | None = None
+    """The standing keyframe; None: the description's (``stand`` for the cycloid)."""
+    control_period: float = 0.01
+    """One tick (seconds): the PC-to-servo command rate over the tether."""
+    timestep: float | None = None
+    """The physics step (seconds); None keeps the scene's (5 ms)."""
+    kp: float | None = None
+    """The servos' P gain (N m/rad); None: the AX-12 gain of the description's compliance slope (cycloid: 8)."""
+    max_torque: float = AX12_STALL_TORQUE
+    """The servos' torque limit (N m), the AX-12's stall torque."""
+    max_speed: float = AX12_MAX_SPEED
+    """The ceiling on commanded moving speeds (rad/s)."""
+    armature: float | None = None
+    """The servo joints' reflected rotor inertia (kg m²); None keeps the MJCF's (docs/biped.md derives it)."""
+    damping: float | None = None
+    """The servo joints' damping, back-EMF (N m s/rad); None keeps the MJCF's."""
+    frictionloss: float | None = None
+    """The servo joints' gear-train dry friction (N m); None keeps the MJCF's."""
     mass_scale: float = 1.0
+    """Every body's mass (and inertia) × this, a perturbation for robustness trials."""
     friction_scale: float = 1.0
-    settle_time: float = 0.5  # s held in the standing pose after reset, so trials start at rest
-    fall_height: float | None = None  # m: torso origin below this is a fall (cycloid: 0.12)
-    fall_tilt: float | None = None  # rad: torso z axis further than this from vertical is a fall (cycloid: 0.8)
-    zero_force: float | None = None  # N: a foot reading at or below this is "no contact" (cycloid: 0.05)
-    realism: RealismConfig = dataclasses.field(default_factory=RealismConfig)  # servo/sensor realism, push, tilt
+    """Every geom's friction × this, a perturbation for robustness trials."""
+    settle_time: float = 0.5
+    """Held in the standing pose after a reset, so trials start at rest (seconds)."""
+    fall_height: float | None = None
+    """A fall: the torso origin below this (metres); None: the description's (cycloid: 0.12)."""
+    fall_tilt: float | None = None
+    """A fall: the torso's z axis further than this from vertical (radians); None: the description's (cycloid:
+    0.8)."""
+    zero_force: float | None = None
+    """No contact: a foot reading at or below this (newtons); None: the description's (cycloid: 0.05)."""
+    realism: RealismConfig = dataclasses.field(default_factory=RealismConfig)
+    """Servo and sensor realism, pushes and tilt (off by default)."""
 
     @property
     def scene_path(self) -> str:
@@ -54,6 +72,7 @@ class RobotConfig:
 
     @property
     def stand_key(self) -> str:
+        """The standing keyframe in force: ``keyframe`` or the description's."""
         return self.robot.keyframe if self.keyframe is None else self.keyframe
 
     @property
@@ -63,19 +82,32 @@ class RobotConfig:
 
     @property
     def fall_height_m(self) -> float:
+        """The fall height in force (metres): ``fall_height`` or the description's."""
         return self.robot.fall_height_m if self.fall_height is None else self.fall_height
 
     @property
     def fall_tilt_rad(self) -> float:
+        """The fall tilt in force (radians): ``fall_tilt`` or the description's."""
         return self.robot.fall_tilt_rad if self.fall_tilt is None else self.fall_tilt
 
     @property
     def zero_force_n(self) -> float:
+        """The no-contact force in force (newtons): ``zero_force`` or the description's."""
         return self.robot.zero_force_n if self.zero_force is None else self.zero_force
 
     @classmethod
     def from_seed(cls, seed: int, mass_sd: float = 0.05, friction_sd: float = 0.05, **overrides: object) -> RobotConfig:
-        """A config whose mass and friction scales are drawn N(1, sd) (clipped to [0.5, 1.5]) from ``seed``."""
+        """A config with mass and friction scales drawn from N(1, sd), clipped to [0.5, 1.5].
+
+        Args:
+            seed: seeds the draw: the same seed gives the same robot.
+            mass_sd: the mass scale's standard deviation.
+            friction_sd: the friction scale's standard deviation.
+            **overrides: other fields of the config.
+
+        Returns:
+            The config.
+        """
         mass, friction = np.random.default_rng(seed).normal(1.0, [mass_sd, friction_sd])
         return cls(
             mass_scale=float(np.clip(mass, 0.5, 1.5)),

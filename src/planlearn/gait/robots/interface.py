@@ -26,8 +26,16 @@ class SpeedCeiling(Protocol):
 
 @runtime_checkable
 class RobotInterface(Protocol):
+    """What the plan controller drives: the simulated robot and the real one both have these members.
+
+    Angles are radians, speeds radians per second, forces newtons, distances metres; joints are named as in the
+    robot's description.
+    """
+
     @property
-    def config(self) -> SpeedCeiling: ...
+    def config(self) -> SpeedCeiling:
+        """The robot's settings; the controller reads ``max_speed``, the fastest moving speed (rad/s)."""
+        ...
 
     @property
     def time(self) -> float:
@@ -38,47 +46,129 @@ class RobotInterface(Protocol):
         """Stand still in the standing pose, ready for a trial; ``time`` and ``progress`` start again at 0."""
 
     def command(self, targets: Mapping[str, float], speeds: Mapping[str, float] | None = None) -> None:
-        """Joint goals (rad, clamped to each joint's limits) and moving speeds (rad/s, clamped to ``max_speed``);
-        non-finite values and non-positive speeds are refused with a ``ValueError``."""
+        """Set joint goals and moving speeds, sent at the next ``tick``.
+
+        Args:
+            targets: goals by joint name (rad, clamped to each joint's limits).
+            speeds: moving speeds by joint name (rad/s, clamped to ``max_speed``); a joint left out moves at
+                ``max_speed``.
+
+        Raises:
+            ValueError: a non-finite value or a non-positive speed.
+        """
 
     def tick(self) -> None:
         """One control period: the goals go out, the servos move, the readings come back."""
 
     def binds(self, quantity: str) -> bool:
-        """Does the robot's binding realise this joint quantity?"""
+        """Whether the robot's binding realises a joint quantity.
+
+        Args:
+            quantity: a domain quantity (``theta(Hip.x, Left)``).
+
+        Returns:
+            True when commanding it moves joints of this robot.
+        """
         ...
 
     def quantity_targets(self, values: Mapping[str, float]) -> dict[str, float]:
-        """Joint goals that realise domain quantities (``theta(Hip.x, Left)`` …) through the quantity binding."""
+        """Joint goals that realise domain quantities, through the description's binding.
+
+        Args:
+            values: quantity values by name (``theta(Hip.x, Left)`` …, rad).
+
+        Returns:
+            Goals by joint name (rad).
+        """
         ...
 
-    def joint_angles(self) -> dict[str, float]: ...
+    def joint_angles(self) -> dict[str, float]:
+        """The joints' measured positions.
+
+        Returns:
+            Angles by joint name (rad).
+        """
+        ...
 
     def setpoints(self) -> dict[str, float]:
-        """Where each servo's moving-speed ramp is now (rad)."""
+        """Where each servo's moving-speed ramp is now.
+
+        Returns:
+            Setpoints by joint name (rad).
+        """
         ...
 
     def ramp_ticks(self, joints: tuple[str, ...]) -> int:
-        """A lower bound on the ticks before the named ramps can have reached their goals."""
+        """A lower bound on the ticks before the named ramps can have reached their goals.
+
+        Args:
+            joints: the joints' names.
+
+        Returns:
+            The number of ticks.
+        """
         ...
 
-    def at_targets(self, tol: float = 0.05, joints: tuple[str, ...] | None = None) -> bool: ...
+    def at_targets(self, tol: float = 0.05, joints: tuple[str, ...] | None = None) -> bool:
+        """Whether the ramps have reached their goals and the measured angles are within ``tol`` of them.
+
+        Args:
+            tol: how near counts (rad); loaded joints rest a little off their goal.
+            joints: the joints to check; None: all.
+
+        Returns:
+            True when every one is there.
+        """
+        ...
 
     def foot_forces(self) -> tuple[float, ...]:
-        """Each foot's force in N, the sum of its sensors, in the description's order of feet: (left, right) for a
-        biped (``Biped.foot_forces`` and the Dynamixel robot's are typed as that pair), four for the quadruped."""
+        """Each foot's force, the sum of its sensors.
+
+        Returns:
+            Forces (N) in the description's order of feet: (left, right) for a biped (``Biped.foot_forces`` and the
+            Dynamixel robot's are typed as that pair), four for the quadruped.
+        """
         ...
 
     def sensor_values(self) -> dict[str, float]:
-        """The domain's sensor quantities as read now: ``{"Force(Left)": N, ...}``."""
+        """The domain's sensor quantities as read now.
+
+        Returns:
+            Values by quantity name: ``{"Force(Left)": N, ...}``.
+        """
         ...
 
-    def corner_forces(self, side: str) -> dict[str, float]: ...
+    def corner_forces(self, side: str) -> dict[str, float]:
+        """A foot's sensors, each on its own.
+
+        Args:
+            side: the foot's name (``Left``).
+
+        Returns:
+            Forces (N) by sensor label (the biped's pad corners ``fl``, ``fr``, ``bl``, ``br``).
+        """
+        ...
 
     def progress(self) -> float:
-        """Distance walked since ``reset``, m (on the robot: from a live tracker, 0 without one)."""
+        """How far the robot has walked since ``reset``.
+
+        Returns:
+            The distance (m; on the real robot from a live tracker, 0 without one).
+        """
         ...
 
-    def fallen(self) -> bool: ...
+    def fallen(self) -> bool:
+        """Whether the robot has fallen (its torso too low or too tilted).
 
-    def failure(self) -> str | None: ...
+        Returns:
+            True once fallen: the trial ends.
+        """
+        ...
+
+    def failure(self) -> str | None:
+        """Why the physics can no longer be trusted, if so.
+
+        Returns:
+            The reason (the trial ends), or None; always None on the real robot, whose faults raise.
+        """
+        ...

@@ -13,7 +13,6 @@ with :class:`RealismConfig`'s defaults the biped never builds one, so its defaul
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -22,48 +21,50 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from planlearn.config import check_knobs, knob
+
 AX12_UNIT = math.radians(300.0 / 1023.0)  # one AX-12 position unit (goal and present position), 0.293 deg
-_LIMITS: dict[str, float] = {  # sanity ceilings: beyond these a value is a unit mistake, not a worn servo
-    "goal_step_rad": 0.1, "read_step_rad": 0.1, "read_noise_sd_rad": 0.1, "deadband_rad": 0.2, "backlash_rad": 0.2,
-    "force_noise_frac": 1.0, "force_drift_sd": 1.0, "force_min_n": 20.0, "push_dv_mps": 2.0, "tilt_max_deg": 30.0,
-}  # fmt: skip
 
 
 @dataclass(frozen=True)
 class RealismConfig:
-    """Each realism effect and its magnitude; 0 turns it off. ``AX12_REALISM`` is the documented set."""
+    """Each realism effect and its magnitude; 0 turns it off. ``AX12_REALISM`` is the documented set. The ceilings
+    of the ranges are where a value stops being a worn servo and becomes a unit mistake."""
 
-    goal_step_rad: float = 0.0  # goals are rounded to multiples of this (the AX-12 goal-position unit)
-    read_step_rad: float = 0.0  # present-position unit of what the controller reads back
-    read_noise_sd_rad: float = 0.0  # Gaussian noise on the read-back, before it is rounded
-    deadband_rad: float = 0.0  # compliance margin: no torque while |goal - read-back| is within it
-    backlash_rad: float = 0.0  # total gear free play; the output moves freely within ±half of it
-    force_noise_frac: float = 0.0  # per-reading Gaussian sd of each pad sensor, a fraction of its reading
-    force_drift_sd: float = 0.0  # per-trial, per-sensor gain error, N(1, sd)
-    force_min_n: float = 0.0  # a sensor reading below this reads 0 (the FSR's actuation force)
-    push_dv_mps: float = 0.0  # one horizontal push per trial: the whole robot's velocity change, m/s
-    push_duration_s: float = 0.1  # over this long (force = mass * dv / duration)
-    push_start_s: float = 1.0  # at a time uniform in [start, end] of the trial (a shorter trial is not pushed)
-    push_end_s: float = 20.0
-    tilt_max_deg: float = 0.0  # floor incline per trial: uniform in [0, max] degrees, uniform downhill direction
-    seed: int = 0  # the realism's own seed (trial k of stream s draws from [seed, s, k])
+    goal_step_rad: float = knob(0.0, low=0.0, high=0.1)
+    """Servo goals are rounded to multiples of this (the AX-12's goal-position unit, 0.293°), radians; 0: off."""
+    read_step_rad: float = knob(0.0, low=0.0, high=0.1)
+    """The unit of the servo position the controller reads back, radians."""
+    read_noise_sd_rad: float = knob(0.0, low=0.0, high=0.1)
+    """Gaussian noise on the position read back (before it is rounded), radians."""
+    deadband_rad: float = knob(0.0, low=0.0, high=0.2)
+    """Compliance margin: no torque while the error between goal and read-back is within it, radians."""
+    backlash_rad: float = knob(0.0, low=0.0, high=0.2)
+    """Total gear free play: the output moves freely within ±half of it, radians."""
+    force_noise_frac: float = knob(0.0, low=0.0, high=1.0)
+    """Each foot-pad reading's Gaussian noise, as a fraction of the reading."""
+    force_drift_sd: float = knob(0.0, low=0.0, high=1.0)
+    """Each pad sensor's gain error per trial: × N(1, this)."""
+    force_min_n: float = knob(0.0, low=0.0, high=20.0)
+    """A pad reading below this many newtons reads 0 (the sensor's actuation force)."""
+    push_dv_mps: float = knob(0.0, low=0.0, high=2.0)
+    """One horizontal push on the torso per trial: the whole robot's velocity change, m/s (0: no push)."""
+    push_duration_s: float = knob(0.1, above=0.0, high=10.0)
+    """The push lasts this long (seconds; its force is mass × velocity change / duration)."""
+    push_start_s: float = knob(1.0, low=0.0, high=3600.0)
+    """The push comes at a time uniform between this and ``push_end_s`` (seconds into the trial)."""
+    push_end_s: float = knob(20.0, low=0.0, high=3600.0)
+    """The latest time the push may come (a shorter trial is not pushed), seconds."""
+    tilt_max_deg: float = knob(0.0, low=0.0, high=30.0)
+    """A floor incline per trial, uniform up to this many degrees, its downhill direction uniform."""
+    seed: int = knob(0, low=0, high=2**32 - 1)
+    """The realism's own seed (trial k draws from it, the attempt and k)."""
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if f.name == "seed":
-                if not (isinstance(v, int) and v >= 0):
-                    raise ValueError(f"realism seed must be a non-negative integer, got {v!r}")
-            elif not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= _LIMITS.get(f.name, 1e6)):
-                top = _LIMITS.get(f.name, 1e6)
-                deg = f" ({math.degrees(top):.3g} deg)" if f.name.endswith("_rad") else ""
-                shown = f" ({math.degrees(v):.3g} deg)" if deg and isinstance(v, (int, float)) else ""
-                raise ValueError(f"realism {f.name} must be in [0, {top:g}]{deg}, got {v!r}{shown}")
-        if self.push_duration_s <= 0 or self.push_start_s > self.push_end_s:
-            raise ValueError(
-                f"realism push: duration must be > 0 and start <= end, got duration {self.push_duration_s}, "
-                f"window [{self.push_start_s}, {self.push_end_s}] s"
-            )
+        check_knobs(self)
+        if self.push_start_s > self.push_end_s:
+            raise ValueError(f"RealismConfig: the push window must start before it ends, got [{self.push_start_s}, "
+                             f"{self.push_end_s}] s")  # fmt: skip
 
     @property
     def reads(self) -> bool:

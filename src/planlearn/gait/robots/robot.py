@@ -245,8 +245,18 @@ class Robot(RobotReadings):
 
 
 class Biped(Robot):
-    """A two-footed robot, the cycloid by default: :meth:`foot_forces` is its (left, right) pair, as the hardware
-    interface (:mod:`planlearn.hardware.interface`) has it."""
+    """A two-footed robot, the cycloid by default: ``foot_forces()`` is its (left, right) pair, as the hardware
+    interface (``planlearn.hardware.interface``) has it.
+
+    Built, settled in its standing pose and ready for a trial; ``command`` goals, ``tick`` control periods, read
+    ``joint_angles``, ``foot_forces`` and ``progress``.
+
+    Args:
+        config: the robot and the run's settings; None: the cycloid's defaults.
+
+    Raises:
+        ValueError: the described robot has other than two feet (use ``Robot``), or a bad setting.
+    """
 
     def __init__(self, config: RobotConfig | None = None) -> None:
         config = config or RobotConfig()
@@ -255,10 +265,15 @@ class Biped(Robot):
         super().__init__(config)
 
     def foot_forces(self) -> tuple[float, float]:
+        """Each foot's force, the sum of its sensors (the cycloid's pad corners).
+
+        Returns:
+            The left and right feet's forces (N).
+        """
         left, right = super().foot_forces()
         return left, right
 
 
-# The historical names of the config and snapshot (the cycloid biped is the default robot).
+# The biped's names for the config and snapshot (the cycloid biped is the default robot).
 BipedConfig = RobotConfig
 BipedSnapshot = RobotSnapshot

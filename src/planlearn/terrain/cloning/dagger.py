@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.terrain.cloning.collect import FieldExamples, collect
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig
 from planlearn.terrain.control.policies import TreePolicy, drive_run
@@ -39,16 +40,28 @@ from planlearn.terrain.world.sources import FieldSource
 
 @dataclass(frozen=True)
 class DaggerConfig:
-    rounds: int = 2
-    states_per_run: int = 6  # learner states labelled per run: the onset window of a failure first, then at random
-    before_onset: int = 2  # states before a failure's onset in its window (where it could still be avoided)
-    after_onset: int = 2  # states after it (being blocked: what to do then)
-    # States labelled on a run that crossed (None: ``states_per_run``). Labels where the tree already drove well
-    # teach it less than the states of its failures, which a small number here leaves the query budget for.
-    success_states: int | None = None
-    path_labels: int = 3  # actions of the instructor's path recorded from each state (1: textbook DAgger)
+    """DAgger's rounds: the tree drives, and the instructor labels states of its runs with the action it would
+    take there."""
+
+    rounds: int = knob(2, low=0, high=1000)
+    """Rounds: each retrains the tree on everything labelled so far, and the new tree drives the next round."""
+    states_per_run: int = knob(6, low=1, high=1000)
+    """States of each run the instructor labels: a failure's onset window first, then states at random."""
+    before_onset: int = knob(2, low=0, high=1000)
+    """States before a failure's onset in its window (where it could still be avoided)."""
+    after_onset: int = knob(2, low=0, high=1000)
+    """States after a failure's onset in its window (being blocked: what to do then)."""
+    success_states: int | None = knob(None, low=0, high=1000)
+    """States labelled on a run the tree crossed (None: ``states_per_run``; 0: failures only)."""
+    path_labels: int = knob(3, low=1, high=100)
+    """Actions of the instructor's path recorded from each labelled state (1: textbook DAgger)."""
     query: InstructorConfig = field(default_factory=lambda: InstructorConfig(budget=150))
-    seed: int = 0
+    """The labelling search (it knows the whole field)."""
+    seed: int = knob(0, low=0, high=2**32 - 1)
+    """Seeds the choice of the states labelled at random."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
 
 
 @dataclass(frozen=True)

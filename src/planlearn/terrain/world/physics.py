@@ -44,7 +44,7 @@ class WorldPhysics:
     """The rover's masses and inertias in the world × this."""
     actuation_noise: float = knob(0.0, low=0.0, high=MAX_ACTUATION_NOISE)
     """Each wheel's commanded speed × (1 + N(0, this)) per action in the world (0.05: 5 %)."""
-    seed: int = knob(0, low=0, high=2**63 - 1)
+    seed: int = knob(0, low=0, high=2**32 - 1)
     """The actuation noise's seed (each field draws its own stream from it and its id)."""
 
     def __post_init__(self) -> None:
