@@ -201,8 +201,6 @@ class AttemptTrial:
 class Attempt(SavedJson):
     """One learning attempt: its seed, outcome, trials and best parameters, the robot's perturbation, its learner.
 
-    ``learner`` is None only for a ``gait learn --json`` record written before records named their learner.
-
     Examples:
         >>> attempt = Attempt.load("attempt.json")  # doctest: +SKIP
         >>> print(attempt.table())  # doctest: +SKIP
@@ -213,16 +211,27 @@ class Attempt(SavedJson):
     KIND: ClassVar[str] = "a gait attempt"
 
     seed: int
+    """The attempt's seed: the same seed and settings give the same attempt."""
     success: bool
-    trials: int  # how many trials ran
-    best_distance_m: float  # -inf when no trial ran
-    best_params: Mapping[str, float]  # every parameter of the plan, by name, of the best trial
-    distances_m: tuple[float, ...]  # each trial's distance, in order (the learning curve)
+    """Whether a trial reached the target distance."""
+    trials: int
+    """How many trials ran."""
+    best_distance_m: float
+    """The longest walk of any trial (metres; -inf when no trial ran)."""
+    best_params: Mapping[str, float]
+    """Every parameter of the plan, by name, of the best trial."""
+    distances_m: tuple[float, ...]
+    """Each trial's distance, in order: the learning curve (metres)."""
     mass_scale: float
+    """The robot's mass perturbation in this attempt."""
     friction_scale: float
+    """The robot's friction perturbation in this attempt."""
     wall_time_s: float
+    """How long the attempt took (seconds)."""
     restarts: int = 0
-    learner: str | None = None  # the learner's name in gait.optimizers.OPTIMIZERS
+    """How many times the hill climber restarted."""
+    learner: str | None = None
+    """The learner's name (``OPTIMIZERS``); None for an older record that does not name it."""
 
     @property
     def history(self) -> tuple[AttemptTrial, ...]:
@@ -234,14 +243,22 @@ class Attempt(SavedJson):
         return tuple(out)
 
     def table(self) -> str:
-        """The attempt as ``gait learn`` prints it: the outcome, then each learned parameter."""
+        """The attempt as ``gait learn`` prints it.
+
+        Returns:
+            The outcome on one line, then each learned parameter and its value.
+        """
         verdict = "reached the target" if self.success else "did not reach the target"
         lines = [f"seed {self.seed}: {verdict} after {self.trials} trials; best distance {self.best_distance_m:.3f} m"]
         lines += [f"  {name:60s} {value: .4f}" for name, value in self.best_params.items()]
         return "\n".join(lines)
 
     def to_record(self) -> JsonObject:
-        """The attempt as a record inside another file (an experiment's, a robot run's): no format key."""
+        """The attempt as a record inside another file (an experiment's, a robot run's).
+
+        Returns:
+            Its fields by name, without a format key.
+        """
         record: JsonObject = {
             "seed": self.seed, "success": self.success, "trials": self.trials,
             "best_distance_m": self.best_distance_m, "best_params": dict(self.best_params),
@@ -253,7 +270,11 @@ class Attempt(SavedJson):
         return record
 
     def to_json(self) -> JsonObject:
-        """The ``gait learn --json`` file: the record with its format."""
+        """The attempt as ``save`` writes it (the ``gait learn --json`` file).
+
+        Returns:
+            The record with its format key.
+        """
         return {"format": self.FORMAT, **self.to_record()}
 
     @classmethod
@@ -261,7 +282,7 @@ class Attempt(SavedJson):
         """The attempt of a ``gait learn --json`` file.
 
         Args:
-            obj: the file's JSON (with its format key, or without one: a file of version 1 written before).
+            obj: the file's JSON (with its format key, or an older version-1 file without one).
 
         Returns:
             The attempt.

@@ -67,9 +67,13 @@ class CompareConfig:
     """
 
     optimizers: tuple[str, ...] = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")
+    """The learners compared (``OPTIMIZERS``)."""
     spaces: tuple[str, ...] = ("constrained", "symmetric", "box")
+    """The search spaces each learner searches (``SPACES``)."""
     max_trials: int = 150
+    """The trial budget of every attempt."""
     gait: GaitConfig = field(default_factory=GaitConfig)
+    """The robot, the trial and the hill climber's settings every attempt shares."""
 
     def __post_init__(self) -> None:
         check_optimizers(self.optimizers)
@@ -81,14 +85,21 @@ class CompareConfig:
         return [cell_name(o, s) for o in self.optimizers for s in self.spaces]
 
     def shared(self) -> GaitConfig:
-        """What every attempt shares, as the file records it: the gait configuration with the budget as the hill
-        climber's, and no learner of its own (each cell names its own; a configuration that names none reads as
-        the hill climber's)."""
+        """What every attempt shares, as the file records it.
+
+        Returns:
+            The gait configuration with the budget as the hill climber's and the hill climber as its learner (each
+            cell names its own).
+        """
         hill = dataclasses.replace(self.gait.hill, max_trials=self.max_trials)
         return dataclasses.replace(self.gait, hill=hill, optimizer="hill-climb")
 
     def settings(self) -> JsonObject:
-        """The settings the file records and a resume compares: :meth:`shared` as JSON."""
+        """The settings the file records and a resume compares.
+
+        Returns:
+            ``shared()`` as JSON.
+        """
         return self.shared().to_json()
 
 
@@ -251,25 +262,47 @@ class Comparison(SavedJson):
     KIND: ClassVar[str] = "a gait comparison"
 
     gait: GaitConfig
+    """The configuration every attempt shares."""
     max_trials: int
+    """The trial budget of every attempt."""
     cells: Mapping[str, tuple[CellAttempt, ...]]
+    """Each cell's attempts (``learner × space``), by cell name."""
     libraries: Mapping[str, str] = field(default_factory=dict)
+    """The learners' libraries and their versions."""
     domain_sha256: str | None = None
+    """The action domain's digest: a resume refuses another domain."""
     seed: int | None = None
+    """A run's first seed (None in a file)."""
     attempts: int | None = None
+    """A run's attempts per cell (None in a file)."""
     wall_time_s: float | None = None
+    """How long a run took (seconds; None in a file)."""
     attempts_run: int | None = None
+    """How many attempts a run ran; the rest came from the file (None in a file)."""
 
     def summary(self) -> dict[str, CellSummary]:
-        """Each cell's row, in the cells' order."""
+        """Each cell's figures: successes, the trials they took (mean, median, min, max), the mean at the budget.
+
+        Returns:
+            Each cell's row, by cell name, in the cells' order.
+        """
         return {cell: CellSummary.of(records, self.max_trials) for cell, records in self.cells.items()}
 
     def table(self) -> str:
-        """The Markdown table ``gait compare`` prints."""
+        """The comparison as ``gait compare`` prints it.
+
+        Returns:
+            A Markdown table, one row per cell.
+        """
         return format_markdown(self.summary(), self.max_trials)
 
     def to_json(self) -> JsonObject:
-        """The comparison file: format, settings, domain digest, library versions, budget, cells, summaries."""
+        """The comparison as ``save`` writes it.
+
+        Returns:
+            The format, settings, domain digest, library versions, budget, cells and summaries (and a run's seed,
+            attempts, wall time and attempts run).
+        """
         out: JsonObject = {"format": self.FORMAT, "config": self.gait.to_json()}
         if self.domain_sha256 is not None:
             out["domain_sha256"] = self.domain_sha256
@@ -288,7 +321,7 @@ class Comparison(SavedJson):
         """The comparison of a file :meth:`to_json` wrote.
 
         Args:
-            obj: the file's JSON (with its format key, or without one: a file of version 1 written before).
+            obj: the file's JSON (with its format key, or an older version-1 file without one).
 
         Returns:
             The comparison (its summaries are recomputed from its attempts).

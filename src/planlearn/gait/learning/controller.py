@@ -31,14 +31,24 @@ R = TypeVar("R", bound=RobotInterface)  # the robot a controller drives: its own
 
 @dataclass(frozen=True)
 class ControllerConfig:
+    """How the plan controller runs a trial: its target and time limit, its waits and tolerances."""
+
     target_m: float = 0.5
-    time_limit_s: float = 60.0  # a trial that takes longer is walking on the spot: a failure
-    gate_timeout_s: float = 2.0  # longest wait for an action's force precondition
-    move_timeout_s: float = 3.0  # longest wait for an action's joints to reach their goals
-    default_speed: float = 0.5  # rad/s for joints of an action with no rate parameter (quasi-static)
-    joint_tol: float = 0.05  # rad: "reached" for a loaded P servo that rests a little off its goal
-    force_tol: float = 0.05  # N: the pad sensors' noise floor, for "> 0" and "= 0"
-    settle_s: float = 0.3  # a target reached must still be standing this long later (not a fall)
+    """The distance that ends a trial in success (metres)."""
+    time_limit_s: float = 60.0
+    """A trial that takes longer is walking on the spot: a failure (simulated seconds)."""
+    gate_timeout_s: float = 2.0
+    """The longest wait for an action's force precondition (seconds); then the action starts anyway."""
+    move_timeout_s: float = 3.0
+    """The longest wait for an action's joints to reach their goals (seconds)."""
+    default_speed: float = 0.5
+    """The moving speed of the joints of an action with no rate parameter (rad/s; quasi-static)."""
+    joint_tol: float = 0.05
+    """How near a goal counts as reached (rad), for a loaded P servo that rests a little off its goal."""
+    force_tol: float = 0.05
+    """The pad sensors' noise floor (N), for "> 0" and "= 0"."""
+    settle_s: float = 0.3
+    """A target reached must still be standing this long later, not falling (seconds)."""
 
 
 class _TrialEnd(Exception):
@@ -57,7 +67,26 @@ def _literal_holds(lit: Literal, values: Mapping[str, float], tol: float) -> boo
 
 
 class PlanController(Generic[R]):
-    """Runs a solved loop plan on one robot; ``run(assignment)`` is one trial."""
+    """Runs a solved loop plan on one robot; ``run(assignment)`` is one trial.
+
+    Each action's joint goals go out at speed-limited rates once the force-sensor part of its precondition holds
+    (or ``gate_timeout_s`` passes): the prefix once, then the loop until the target, a fall or the time limit.
+
+    Args:
+        biped: the robot (the simulated one or the real one: any ``RobotInterface``).
+        plan: the looping plan.
+        constraints: the plan's solved constraints (the steps and their preconditions).
+        config: the waits, tolerances, target and time limit; None: the defaults.
+        target_m: the target distance, replacing the config's (metres).
+        time_limit_s: the time limit, replacing the config's (seconds).
+
+    Raises:
+        KeyError: the robot's binding has no joints for a quantity the plan sets.
+
+    Attributes:
+        log: when each action of the last trial started: its label, the time (s), the progress (m) and each
+            foot's force (N).
+    """
 
     def __init__(
         self,
@@ -88,6 +117,15 @@ class PlanController(Generic[R]):
 
     # ---- one trial ------------------------------------------------------------------------------------
     def run(self, assignment: Mapping[str, float]) -> TrialOutcome:
+        """One trial: reset the robot and drive the plan with these parameters.
+
+        Args:
+            assignment: every plan parameter's value by name (``ParameterSpace.to_assignment``).
+
+        Returns:
+            The distance walked (m), whether it reached the target, why it ended (``target``, ``fall``,
+            ``time limit`` or ``physics: …``) and the time it took.
+        """
         b, _cfg = self.biped, self.config
         b.reset()
         self.log = []

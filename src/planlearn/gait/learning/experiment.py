@@ -45,11 +45,17 @@ class Summary:
     mean, median; None without a success), as the paper reports them."""
 
     attempts: int
+    """Attempts made."""
     successes: int
+    """Attempts that reached the target."""
     min: int | None
+    """The fewest trials a success took."""
     max: int | None
+    """The most trials a success took."""
     mean: float | None
+    """The successes' mean trials."""
     median: float | None
+    """The successes' median trials."""
 
     @classmethod
     def of(cls, attempts: Iterable[Attempt]) -> Summary:
@@ -69,7 +75,11 @@ class Summary:
                    statistics.median(trials))  # fmt: skip
 
     def to_json(self) -> JsonObject:
-        """The summary as the experiment file records it (a key per field)."""
+        """The summary as the experiment file records it.
+
+        Returns:
+            A key per field.
+        """
         return {"attempts": self.attempts, "successes": self.successes, "min": self.min, "max": self.max,
                 "mean": self.mean, "median": self.median}  # fmt: skip
 
@@ -117,9 +127,7 @@ EXPERIMENT_SCHEMA: JsonObject = {
 
 @dataclass(frozen=True)
 class Experiment(SavedJson):
-    """An experiment: its configuration, its first seed, its attempts (attempt i on seed ``seed + i`` when it ran
-    them; a file holds every attempt it kept, in seed order), and the wall time of the run that returned it (None
-    for a file, which records none). ``domain_sha256`` is the digest of the domain file its attempts used.
+    """An experiment: its configuration, its first seed, its attempts, and the wall time of the run that returned it.
 
     Examples:
         >>> experiment = Experiment.load("runs/gait.json")  # doctest: +SKIP
@@ -131,13 +139,22 @@ class Experiment(SavedJson):
     KIND: ClassVar[str] = "a gait experiment"
 
     config: GaitConfig
+    """What every attempt depends on besides its seed."""
     seed: int
+    """The first seed: attempt i ran on seed ``seed + i``."""
     attempts: tuple[Attempt, ...]
+    """The attempts (a file holds every attempt it kept, in seed order)."""
     wall_time_s: float | None = None
+    """How long the run that returned it took (seconds; None for a file, which records none)."""
     domain_sha256: str | None = None
+    """The digest of the domain file its attempts used."""
 
     def summary(self) -> Summary:
-        """The paper's row of the attempts."""
+        """The paper's row of the attempts.
+
+        Returns:
+            Attempts, successes, and the trials of the successes (min, max, mean, median).
+        """
         return Summary.of(self.attempts)
 
     def name(self) -> str:
@@ -158,11 +175,19 @@ class Experiment(SavedJson):
         return f"{name}, {robot})"
 
     def table(self) -> str:
-        """The experiment's summary beside the paper's row, as ``gait experiment`` prints it."""
+        """The experiment's summary beside the paper's row, as ``gait experiment`` prints it.
+
+        Returns:
+            A plain-text table of the two rows.
+        """
         return format_table({self.name(): self.summary(), PAPER_NAME: PAPER})
 
     def to_json(self) -> JsonObject:
-        """The experiment file: format, configuration, domain digest, first seed, attempts, their summary."""
+        """The experiment as ``save`` writes it.
+
+        Returns:
+            The format, configuration, domain digest, first seed, attempts and their summary (and the wall time).
+        """
         out: JsonObject = {"format": self.FORMAT, "config": self.config.to_json()}
         if self.domain_sha256 is not None:
             out["domain_sha256"] = self.domain_sha256
@@ -177,7 +202,7 @@ class Experiment(SavedJson):
         """The experiment of a file :meth:`to_json` wrote.
 
         Args:
-            obj: the file's JSON (with its format key, or without one: a file of version 1 written before).
+            obj: the file's JSON (with its format key, or an older version-1 file without one).
 
         Returns:
             The experiment (its summary is recomputed from its attempts; attempts that name no learner get the

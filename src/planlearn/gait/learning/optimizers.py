@@ -23,7 +23,7 @@ update; rejection keeps each learner's distribution, conditioned on feasibility.
 the constrained space's bounding box is feasible. After ``MAX_REDRAWS`` rejections in a row the candidate is a
 uniform feasible point (counted in ``Trial.redraws``) so that a learner stuck outside the polytope cannot hang.
 The GP is the exception: told only that a rejected candidate failed, it proposes the same point again (refitting
-each time: attempts ran over half an hour), so on a polytope it searches the unit cube of
+each time, an attempt can take over half an hour), so on a polytope it searches the unit cube of
 :class:`~planlearn.gait.planning.cube_map.CubeMap`, where every point is feasible.
 
 **The centre.** A point deep inside the constrained space meets every inequality of the plan (a stability
@@ -348,10 +348,11 @@ OPTIMIZERS: Mapping[str, Optimizer] = MappingProxyType(
         "tpe-centred": _tpe_centred,
     }
 )
-# The default learner of `gait learn|experiment`: of the learners that need nothing optional, the one that needs the
-# fewest trials on the nominal and the perturbed robot (the gait-compare and gait-robust benchmarks give the figures).
-# The paper's hill climber stays by name.
+"""The learners by name: ``hill-climb`` (the paper's), ``random``, ``cma-es``, ``tpe``, ``gp`` and ``tpe-centred``."""
 DEFAULT_OPTIMIZER = "tpe-centred"
+"""The default learner of ``gait learn`` and ``gait experiment``: of the learners that need nothing optional, the one
+that needs the fewest trials on the nominal and the perturbed robot (the gait-compare and gait-robust benchmarks give
+the figures). The paper's hill climber stays by name."""
 # the packages each learner needs beyond planlearn's own (checked before any trial)
 NEEDS: Mapping[str, tuple[str, ...]] = MappingProxyType(
     {"cma-es": ("cma",), "tpe": ("optuna",), "gp": ("optuna", "torch"), "tpe-centred": ("optuna",)}
@@ -375,5 +376,22 @@ def check_optimizers(names: Iterable[str]) -> None:
 def run_optimizer(
     name: str, space: SearchSpace, evaluate: Evaluate, seed: int, settings: SearchSettings, on_trial: OnTrial = None
 ) -> ClimbResult:
+    """One attempt of a learner: trials until the first success or ``settings.max_trials``.
+
+    Args:
+        name: the learner (``OPTIMIZERS``).
+        space: the search space (its bounds and membership test).
+        evaluate: one trial at a point of the space: runs the plan there and gives the outcome.
+        seed: fixes every random choice (the same seed gives the same attempt).
+        settings: the trial budget, the hill climber's settings and an optional start point.
+        on_trial: called after each trial with its record.
+
+    Returns:
+        Whether a trial succeeded, how many ran, the best distance and point, and every trial.
+
+    Raises:
+        OptionError: an unknown learner, or a start point outside the space.
+        MissingDependencyError: the learner's package is not installed.
+    """
     check_optimizers([name])
     return OPTIMIZERS[name](space, evaluate, seed, settings, on_trial)
