@@ -37,15 +37,24 @@ class SensorRow:
 
 @dataclass(frozen=True)
 class CheckReport:
+    """What ``check_robot`` found: a row per servo, the foot-sensor board's, and every problem in one line each."""
+
     robot: str
+    """The robot file's name for the robot."""
     port: str
+    """The serial port it was checked on."""
     baud_rate: int
+    """The bus's baud rate."""
     servos: tuple[ServoRow, ...]
+    """Each servo's model, position, voltage, temperature, torque, error bits and, with ``move``, how it moved."""
     sensors: SensorRow
-    problems: tuple[str, ...]  # one line each; empty: the robot is ready
+    """The foot-sensor board's model, forces and error bits."""
+    problems: tuple[str, ...]
+    """What is wrong, one line each; empty: the robot is ready."""
 
     @property
     def ok(self) -> bool:
+        """Whether there are no problems: the robot is ready."""
         return not self.problems
 
 
@@ -130,8 +139,19 @@ def check_robot(
     speed_rad_s: float = 0.2,
     timeout_s: float = 3.0,
 ) -> CheckReport:
-    """Ping and read everything (the robot's port open, not necessarily connected); with ``move``, move each joint
-    (or those named) by ``move_rad`` at ``speed_rad_s`` and back, holding the others, then torque off."""
+    """Ping and read every servo and the foot-sensor board, and optionally move each joint a little and back.
+
+    Args:
+        robot: the robot, its port open (not necessarily connected: ``open_robot(..., connect=False)``).
+        move: move the joints (only when nothing else is wrong), holding the others, then torque off.
+        joints: the joints to move; None: every one.
+        move_rad: how far each moves (radians; away from the nearer limit).
+        speed_rad_s: how fast (rad/s).
+        timeout_s: how long each move may take (seconds).
+
+    Returns:
+        The report: a row per servo, the board's, and every problem found (a fault while moving is one).
+    """
     problems: list[str] = []
     rows = [_servo_row(robot, j, problems) for j in robot.config.joints]
     sensors = _sensor_row(robot, problems)
@@ -160,7 +180,14 @@ def _cell(value: float | None, fmt: str) -> str:
 
 
 def format_report(report: CheckReport) -> str:
-    """The check as a table, then the foot sensors, then the problems (or "ready")."""
+    """The check as ``planlearn robot check`` prints it.
+
+    Args:
+        report: the check.
+
+    Returns:
+        A table of the servos, a line of the foot sensors, then the problems (or "ready").
+    """
     head = ("joint", "id", "model", "pos (deg)", "volt (V)", "temp (°C)", "torque", "error", "move")
     body = [
         (r.joint, str(r.servo_id), r.model,

@@ -4,14 +4,12 @@
 One control tick is one SYNC_WRITE of goal position and moving speed (four adjacent registers) for all twelve
 servos, then a READ of each servo's present position (the AX-12 has no bulk or sync read), one of the foot-sensor
 board, and one servo's voltage and temperature in turn; with ``pace`` the tick then waits for the period's end.
-The moving-speed ramp is modelled on the PC as the simulator models it
-(:func:`~planlearn.gait.robots.servos.ramp_tick`),
+The moving-speed ramp is modelled on the PC as the simulator models it (``planlearn.gait.robots.servos.ramp_tick``),
 so ``setpoints``/``ramp_ticks``/``at_targets`` mean what they mean on the biped.
 
 Everything that talks to the servos runs inside :class:`~planlearn.hardware.safety.TorqueGuard`; a fall (both pads
 unloaded, :class:`~planlearn.hardware.safety.FallMonitor`) switches torque off and ``fallen()`` turns true, and no
-goal is sent again until ``reset()`` (on some firmwares a goal write switches torque back on).
-"""
+goal is sent again until ``reset()`` (on some firmwares a goal write switches torque back on)."""
 
 from __future__ import annotations
 
@@ -48,9 +46,14 @@ SERVO_MODELS = {12: "AX-12", 18: "AX-18"}  # the same control table
 class DynamixelRobot:
     """The robot file's robot on its bus. ``connect()`` first; ``reset()`` before each trial; ``close()`` at the end.
 
-    ``live_progress`` (m, from a live tracker) feeds ``progress()``; ``before_reset`` runs at the start of each
-    ``reset()`` (the emulator's operator); ``on_close`` after the port closes.
-    """
+    Its ``RobotInterface`` members mean what the protocol's docstrings say; ``open_robot`` makes one from a file.
+
+    Args:
+        robot: the robot file.
+        bus: the bus; None: a new one on the robot file's port.
+        live_progress: a live tracker's distance (m), which ``progress()`` reports; None: 0.
+        before_reset: runs at the start of each ``reset()`` (the emulator's operator).
+        on_close: runs after the port closes."""
 
     def __init__(
         self,
@@ -90,7 +93,6 @@ class DynamixelRobot:
         self._live_progress, self._origin = live_progress, 0.0
         self._before_reset, self._on_close = before_reset, on_close
 
-    # ---- life ---------------------------------------------------------------------------------------------------
     def connect(self) -> None:
         """Open the port, find every servo and the sensor board, write compliance and torque limit, read the pose."""
         if not self.bus.is_open:
@@ -145,7 +147,6 @@ class DynamixelRobot:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    # ---- torque -------------------------------------------------------------------------------------------------
     def torque_off(self) -> None:
         """Every servo limp: one broadcast WRITE of torque enable 0, sent twice (no status packet confirms it)."""
         for _ in range(2):
@@ -189,10 +190,9 @@ class DynamixelRobot:
         self._fall.reset()
         self._origin = self._live_progress() if self._live_progress is not None else 0.0
 
-    # ---- commanding ---------------------------------------------------------------------------------------------
     def command(self, targets: Mapping[str, float], speeds: Mapping[str, float] | None = None) -> None:
         """Goals clamped to the limits, speeds to the servo range; a NaN, infinity or non-positive speed anywhere
-        refuses the whole command (nothing is kept) and ends the trial with torque off."""
+        refuses the whole command (``UnsafeCommand``: nothing is kept) and ends the trial with torque off."""
         speeds = speeds or {}
         unknown = set(speeds) - set(targets)
         if unknown:
@@ -212,6 +212,7 @@ class DynamixelRobot:
         return joint_goals(QUANTITY_JOINTS, values)
 
     def tick(self) -> None:
+        """One control period: the goals go out, then positions, foot forces and one servo's health are read."""
         if not self.torque_on:  # limp (after a fall, or never held): time passes, readings go on, no goals go out
             with self.guard:
                 self._read_positions()
@@ -243,7 +244,6 @@ class DynamixelRobot:
             self.overruns += 1
             self._deadline = now
 
-    # ---- reading --------------------------------------------------------------------------------------------------
     def _read_positions(self, all_joints: bool = False) -> None:
         n = len(self._joints)
         k = n if all_joints else self.config.control.position_reads_per_tick
@@ -278,21 +278,26 @@ class DynamixelRobot:
 
     @property
     def time(self) -> float:
+        """Seconds since the trial's ``reset``: control periods times the period."""
         return self._ticks * self._period
 
     def joint_angles(self) -> dict[str, float]:
+        """The joints' positions (rad) as read, by name."""
         return dict(zip(JOINTS, self._present.tolist(), strict=True))
 
     def joint_angle(self, name: str) -> float:
+        """One joint's position (rad) as read: ``joint_angles()[name]``."""
         return float(self._present[self._joint_index(name)])
 
     def targets(self) -> dict[str, float]:
         return dict(zip(JOINTS, self._target.tolist(), strict=True))
 
     def setpoints(self) -> dict[str, float]:
+        """Where each servo's moving-speed ramp is now (rad), by name."""
         return dict(zip(JOINTS, self._setpoint.tolist(), strict=True))
 
     def ramp_ticks(self, joints: tuple[str, ...]) -> int:
+        """A lower bound on the ticks before the named ramps can have reached their goals."""
         idx = [self._joint_index(j) for j in joints]
         return ramp_ticks(self._setpoint[idx], self._target[idx], self._step[idx])
 
@@ -301,12 +306,13 @@ class DynamixelRobot:
         return bool(np.all(self._setpoint[idx] == self._target[idx]))
 
     def at_targets(self, tol: float = 0.05, joints: tuple[str, ...] | None = None) -> bool:
+        """Whether the ramps have reached their goals and the positions read are within ``tol`` rad of them."""
         idx = slice(None) if joints is None else [self._joint_index(j) for j in joints]
         err = np.abs(self._present[idx] - self._target[idx])
         return self.setpoints_reached(joints) and bool(np.all(err <= tol))
 
     def binds(self, quantity: str) -> bool:
-        """Does the binding realise this joint quantity?"""
+        """Whether the biped's binding realises a joint quantity (``theta(Hip.x, Left)``)."""
         return quantity in QUANTITY_JOINTS
 
     def sensor_values(self) -> dict[str, float]:
@@ -323,19 +329,24 @@ class DynamixelRobot:
         return float(self._forces[self._pad[side]].sum())
 
     def foot_forces(self) -> tuple[float, float]:
+        """The left and right feet's forces (N)."""
         return self.foot_force("Left"), self.foot_force("Right")
 
     def corner_forces(self, side: str) -> dict[str, float]:
+        """A foot's four sensors (N), by corner (``fl``, ``fr``, ``bl``, ``br``)."""
         return dict(zip(CORNERS, self._forces[self._pad[side]].tolist(), strict=True))
 
     def progress(self) -> float:
+        """Distance walked since ``reset`` (m), from the live tracker; 0 without one."""
         return self._live_progress() - self._origin if self._live_progress is not None else 0.0
 
     def fallen(self) -> bool:
+        """Whether a fall (both pads unloaded for the fall time) has switched torque off."""
         return self._fell
 
     def failure(self) -> str | None:
-        return None  # a robot fault raises (torque off first) instead
+        """Always None: a robot fault raises (torque off first) instead."""
+        return None
 
 
 def open_robot(
@@ -346,10 +357,18 @@ def open_robot(
     biped: Biped | None = None,
     live_progress: Callable[[], float] | None = None,
 ) -> DynamixelRobot:
-    """The robot of a robot file, its port open (and connected, unless ``connect=False``). ``port = "emulated"``
-    starts an :class:`~planlearn.hardware.emulator.EmulatedBus` first (its servos following ``biped``, e.g. an
-    attempt's perturbed one, with the biped model; the emulator's distance is then the live tracker); closing the
-    robot stops it. ``live_progress`` is a camera tracker's distance (m) on a real port."""
+    """The robot of a robot file, its port open; ``port = "emulated"`` starts an ``EmulatedBus`` first (closing the
+    robot stops it).
+
+    Args:
+        robot: the robot file.
+        connect: also find every servo and the board and write their settings (``connect()``).
+        emulator_model: the emulated bus's model (``first-order``, ``biped``); None: the robot file's.
+        biped: the simulated biped the emulated servos follow (the biped model), its distance the live tracker.
+        live_progress: a camera tracker's distance (m) on a real port.
+
+    Returns:
+        The robot."""
     emulator = None
     if robot.emulated:
         from planlearn.hardware.emulator import EmulatedBus

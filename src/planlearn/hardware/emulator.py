@@ -43,12 +43,20 @@ _POLL_S = 0.01  # how often the serving thread looks at its stop flag while idle
 
 
 class EmulatedBus:
-    """``with EmulatedBus(robot) as bus:`` serves ``bus.port_name`` until the block ends.
+    """A Dynamixel bus on a pseudo-terminal: ``with EmulatedBus(robot) as bus:`` serves ``bus.port_name`` until the
+    block ends, each servo and the foot-sensor board answering as the real ones do.
 
-    ``model`` is ``"first-order"`` or ``"biped"`` (default: the robot file's ``[emulator] model``); the biped model
-    builds a :class:`~planlearn.gait.robots.robot.Biped` (or takes ``biped``). ``wire_timing=False`` answers at once
-    (the
-    fuzz tests); the default keeps the baud rate's timing.
+    Args:
+        robot: the robot file: its servos, board, baud rate and return delay.
+        model: how the servos move: ``"first-order"`` (each lags its moving-speed ramp) or ``"biped"`` (the
+            simulated biped's joints and foot pads); None: the robot file's ``[emulator] model``.
+        biped: the simulated biped the ``biped`` model drives; None: a new one.
+        wire_timing: keep the baud rate's timing; False answers at once (the fuzz tests).
+
+    Attributes:
+        port_name: the pseudo-terminal to open, as a serial port.
+        instructions: instruction packets served so far.
+        error: what ended the serving thread, if anything did.
     """
 
     def __init__(
@@ -93,10 +101,16 @@ class EmulatedBus:
 
     # ---- life -------------------------------------------------------------------------------------------------------
     def start(self) -> EmulatedBus:
+        """Start serving ``port_name`` (a ``with`` block does).
+
+        Returns:
+            The bus.
+        """
         self._thread.start()
         return self
 
     def stop(self) -> None:
+        """Stop serving and close the pseudo-terminal (the end of a ``with`` block does)."""
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=2.0)
@@ -115,20 +129,42 @@ class EmulatedBus:
 
     # ---- faults and the operator ---------------------------------------------------------------------------------
     def silence(self, device_id: int, silent: bool = True) -> None:
+        """Make a device stop answering, or answer again: a communication fault.
+
+        Args:
+            device_id: the servo's or the board's bus id.
+            silent: True: no answers; False: answers again.
+        """
         with self.lock:
             self.devices[device_id].silent = silent
 
     def corrupt(self, device_id: int, replies: int = -1) -> None:
-        """The next ``replies`` status packets of the device get a wrong checksum (-1: every one, 0: none)."""
+        """Give a device's status packets a wrong checksum.
+
+        Args:
+            device_id: the servo's or the board's bus id.
+            replies: how many of its next packets (-1: every one, 0: none).
+        """
         with self.lock:
             self.devices[device_id].corrupt_replies = replies
 
     def set_error(self, device_id: int, bits: int) -> None:
-        """OR ``bits`` (:class:`~planlearn.hardware.protocol.ErrorBit`) into every status packet of the device."""
+        """Set error bits in every status packet of a device: a servo fault.
+
+        Args:
+            device_id: the servo's or the board's bus id.
+            bits: the error bits (``planlearn.hardware.protocol.ErrorBit``), ORed in; 0: none.
+        """
         with self.lock:
             self.devices[device_id].error_bits = int(bits)
 
     def set_foot_forces(self, corners: dict[str, float]) -> None:
+        """Set what the foot-sensor board reads (the first-order model has no feet of its own; the biped model's pads
+        overwrite it at each tick).
+
+        Args:
+            corners: forces (N) by corner sensor (``l_fl`` … ``r_br``).
+        """
         with self.lock:
             self.board.set_forces(corners)
 
@@ -141,14 +177,24 @@ class EmulatedBus:
 
     @property
     def follows_biped(self) -> bool:
+        """Whether the servos drive the simulated biped (the ``biped`` model)."""
         return isinstance(self.model, BipedModel)
 
     def progress(self) -> float:
-        """The simulated biped's distance walked, m (a stand-in for a camera tracker); 0 for the first-order model."""
+        """The simulated biped's distance walked: a stand-in for a camera tracker.
+
+        Returns:
+            The distance (m); 0 for the first-order model.
+        """
         with self.lock:
             return self.model.biped.progress() if isinstance(self.model, BipedModel) else 0.0
 
     def torque_enabled(self) -> dict[int, bool]:
+        """Which servos have torque on.
+
+        Returns:
+            Each servo's torque enable, by bus id.
+        """
         with self.lock:
             return {i: s.torque_enabled for i, s in self.servos.items()}
 

@@ -13,7 +13,14 @@ TORQUE_OFF = "torque is off on every servo"
 
 
 class RobotFault(PlanlearnError):
-    """The robot cannot go on; ``reason`` is a short tag for a trial record ("timeout", "servo error", …)."""
+    """The robot cannot go on; ``reason`` is a short tag for a trial record ("timeout", "servo error", …).
+
+    Args:
+        message: what happened, for the operator (it says that torque is off).
+
+    Attributes:
+        message: the message.
+    """
 
     reason = "fault"
 
@@ -30,7 +37,17 @@ class CommunicationFault(RobotFault):
 
 class ServoFault(RobotFault):
     """A status packet carried an error bit (overload, overheating, input voltage …), or a reading crossed a limit
-    of the robot file (temperature, voltage)."""
+    of the robot file (temperature, voltage).
+
+    Args:
+        message: what happened, for the operator.
+        servo_id: the servo's bus id (-1: not one servo's).
+        error: the status packet's error byte (0: a limit of the robot file, not an error bit).
+
+    Attributes:
+        servo_id: the servo's bus id.
+        error: the error byte.
+    """
 
     reason = "servo error"
 

@@ -106,14 +106,24 @@ class EmulatorConfig:
 
 @dataclass(frozen=True)
 class RobotFile:
+    """A robot file, read and checked (``load_robot_file``): docs/reference/formats/hardware-robot-file.md."""
+
     path: str
+    """The file it was read from."""
     name: str
+    """The robot's name."""
     bus: BusConfig
+    """The serial port, baud rate, retries and return delay."""
     control: ControlConfig
+    """The control period, pacing, the standing move and the position reads per tick."""
     safety: SafetyConfig
-    joints: tuple[JointConfig, ...]  # in JOINTS order
+    """The torque and speed limits, the temperature and voltage limits, and what counts as a fall."""
+    joints: tuple[JointConfig, ...]
+    """Each joint's servo id, calibration, limits, standing angle and compliance, in the simulated biped's order."""
     foot_sensors: FootSensorConfig
+    """The foot-sensor board's id and which corner sensor each channel is."""
     emulator: EmulatorConfig
+    """The emulated bus's servo model (for ``port = "emulated"``)."""
 
     @property
     def max_speed(self) -> float:
@@ -122,9 +132,21 @@ class RobotFile:
 
     @property
     def emulated(self) -> bool:
+        """Whether the port is ``"emulated"``: an emulated bus instead of a device."""
         return self.bus.port == EMULATED
 
     def joint(self, name: str) -> JointConfig:
+        """One joint's settings.
+
+        Args:
+            name: the joint's name (``l_knee``).
+
+        Returns:
+            Its servo id, calibration, limits, standing angle and compliance.
+
+        Raises:
+            KeyError: no joint has that name.
+        """
         for j in self.joints:
             if j.name == name:
                 return j
@@ -133,6 +155,18 @@ class RobotFile:
 
 # ---- reading ----------------------------------------------------------------------------------------------------
 def load_robot_file(path: str | Path) -> RobotFile:
+    """Read and check a robot file (TOML).
+
+    Args:
+        path: the file.
+
+    Returns:
+        The robot file.
+
+    Raises:
+        InputError: a file that cannot be read or has a mistake, one line naming the file, the key and what was
+            expected.
+    """
     where = SourceLocation(str(path))
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -144,6 +178,18 @@ def load_robot_file(path: str | Path) -> RobotFile:
 
 
 def parse_robot_file(text: str, name: str = "<robot file>") -> RobotFile:
+    """Check a robot file's text.
+
+    Args:
+        text: the TOML.
+        name: what the messages call the file.
+
+    Returns:
+        The robot file.
+
+    Raises:
+        InputError: a mistake, one line naming the file (and the line for bad TOML), the key and what was expected.
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:  # "… (at line 3, column 7)": the location goes first, as elsewhere

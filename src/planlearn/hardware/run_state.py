@@ -122,18 +122,33 @@ class RobotRunRecord(SavedJson):
     KIND: ClassVar[str] = "a robot run's learning state"
 
     attempt: Attempt
+    """The attempt so far: trials, best distance and parameters."""
     config: GaitConfig
+    """What the attempt depends on besides its seed."""
     domain_sha256: str
+    """The digest of the domain file the run used: a resume refuses another."""
     settings: RunSettings
+    """The seed, robot file and tracker a resume must match."""
     finished: bool
+    """Whether the learner has stopped (a success or the budget spent)."""
     history: tuple[RecordedTrial, ...]
+    """Every trial: its parameters and outcome, in order."""
 
     def table(self) -> str:
-        """The attempt as ``gait learn`` prints it."""
+        """The attempt as ``gait learn`` prints it.
+
+        Returns:
+            The outcome on one line, then each learned parameter and its value.
+        """
         return self.attempt.table()
 
     def to_json(self) -> JsonObject:
-        """The state file: the format, the attempt's record, the settings, ``finished`` and the history."""
+        """The run as its state file holds it (what ``save`` writes).
+
+        Returns:
+            The format, the attempt's record, the configuration, the domain digest, the settings, ``finished`` and the
+            history.
+        """
         return {
             "format": self.FORMAT,
             **self.attempt.to_record(),
@@ -149,7 +164,7 @@ class RobotRunRecord(SavedJson):
         """The run a state file holds.
 
         Args:
-            obj: the file's JSON (its ``format`` must be this one: the format has always been named).
+            obj: the file's JSON (its ``format`` must be this one).
 
         Returns:
             The run; an attempt that names no learner gets the configuration's.

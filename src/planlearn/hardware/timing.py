@@ -21,35 +21,62 @@ BITS_PER_BYTE = 10  # start bit, 8 data bits, stop bit
 
 @dataclass(frozen=True)
 class BusBudget:
+    """The bytes and time of one control tick on paper (``paper_budget``)."""
+
     servos: int
+    """Servos on the bus."""
     baud_rate: int
+    """The bus's baud rate."""
     return_delay_us: float
+    """Each servo's wait before its status packet (microseconds)."""
     period_s: float
+    """The control period (seconds)."""
     sync_write_bytes: int
-    position_read_bytes: int  # all servos, instructions and status packets
+    """The goal-position and moving-speed SYNC_WRITE (no reply)."""
+    position_read_bytes: int
+    """The position READs: every servo read, instructions and status packets."""
     sensor_read_bytes: int
+    """The foot-sensor board's READ."""
     health_read_bytes: int
-    replies: int  # status packets, each after one return delay
+    """One servo's voltage and temperature READ."""
+    replies: int
+    """Status packets, each after one return delay."""
 
     @property
     def total_bytes(self) -> int:
+        """Every byte of the tick on the wire."""
         return self.sync_write_bytes + self.position_read_bytes + self.sensor_read_bytes + self.health_read_bytes
 
     @property
     def wire_s(self) -> float:
+        """The bytes' time on the wire (seconds; 10 bits a byte)."""
         return self.total_bytes * BITS_PER_BYTE / self.baud_rate
 
     @property
     def tick_s(self) -> float:
+        """The tick's time: the wire time and every return delay (seconds)."""
         return self.wire_s + self.replies * self.return_delay_us * 1e-6
 
     @property
     def period_fraction(self) -> float:
+        """The tick's share of the control period."""
         return self.tick_s / self.period_s
 
 
 def paper_budget(servos: int = 12, baud_rate: int = 1_000_000, return_delay_us: float = 0.0, period_s: float = 0.01,
                  reads_per_tick: int | None = None) -> BusBudget:  # fmt: skip
+    """The bytes of one control tick on paper (Protocol 1.0): what the bus carries per period, before measuring.
+
+    Args:
+        servos: servos on the bus.
+        baud_rate: the bus's baud rate.
+        return_delay_us: each servo's wait before its status packet (microseconds).
+        period_s: the control period (seconds).
+        reads_per_tick: servo positions read per tick (round-robin when fewer than ``servos``); None: every servo.
+
+    Returns:
+        The bytes of each part of the tick, and its time.
+    """
     reads = servos if reads_per_tick is None else reads_per_tick
     read = 8 + (p.MIN_PACKET + 2)  # READ of 2 bytes: instruction + status
     return BusBudget(
@@ -82,16 +109,36 @@ def format_budget(b: BusBudget) -> str:
 
 @dataclass(frozen=True)
 class TickTiming:
+    """Control ticks timed on a bus (``measure_ticks``)."""
+
     ticks: int
+    """Ticks timed."""
     median_s: float
+    """The median tick (seconds, wall clock)."""
     p90_s: float
+    """The 90th percentile tick (seconds)."""
     max_s: float
+    """The slowest tick (seconds)."""
     bytes_per_tick: float
+    """Bytes sent and received per tick."""
 
 
 def measure_ticks(robot_file: RobotFile, ticks: int = 200) -> TickTiming:
-    """Hold the robot where it stands and time ``ticks`` unpaced control ticks (wall clock, per tick). Pacing is
-    off and the fall time at its longest, so that a robot hanging in its harness is timed too."""
+    """Hold the robot where it stands and time unpaced control ticks (wall clock, per tick).
+
+    Pacing is off and the fall time at its longest, so that a robot hanging in its harness is timed too; torque is
+    off and the port closed at the end.
+
+    Args:
+        robot_file: the robot (``port = "emulated"`` times the emulated bus).
+        ticks: how many ticks to time (after one to warm up).
+
+    Returns:
+        The median, 90th percentile and slowest tick, and the bytes per tick.
+
+    Raises:
+        RobotFault: the robot stopped (torque is then off).
+    """
     robot_file = replace(robot_file, control=replace(robot_file.control, pace=False),
                          safety=replace(robot_file.safety, fall_time_s=10.0))  # fmt: skip
     robot = open_robot(robot_file)

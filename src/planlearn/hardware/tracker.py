@@ -37,20 +37,41 @@ class Tracker(Protocol):
         """What measured the distances, as the run's settings record it ("operator", "camera")."""
         ...
 
-    def measure(self, index: int, run: TrialOutcome, target_m: float) -> TrialOutcome: ...
+    def measure(self, index: int, run: TrialOutcome, target_m: float) -> TrialOutcome:
+        """The outcome of one trial on the robot.
+
+        Args:
+            index: the trial's number (from 1).
+            run: how the plan controller ended it: a fall the foot pads saw, the time limit, or the target.
+            target_m: the distance that makes the trial a success (metres).
+
+        Returns:
+            The trial's outcome: the distance walked and whether it reached the target.
+        """
+        ...
 
 
 class CameraTracker(Protocol):
     """A live distance source (a camera tracking a marker on the robot): metres walked along the walking
     direction, from any fixed origin (the robot takes each trial's start as its zero)."""
 
-    def progress(self) -> float: ...
+    def progress(self) -> float:
+        """The marker's distance along the walking direction now.
+
+        Returns:
+            The distance (metres, from the source's own origin).
+        """
+        ...
 
 
 class LiveTracker:
     """The distance as a :class:`CameraTracker` measured it while the trial ran: the controller's outcome as it is
     (the camera is the robot's ``progress()``: ``open_robot(..., live_progress=camera.progress)``, or the emulated
-    bus's own)."""
+    bus's own).
+
+    Args:
+        camera: the distance source, kept for the record (the robot reads it); None: the emulated bus's.
+    """
 
     name = "camera"
 
@@ -58,6 +79,16 @@ class LiveTracker:
         self.camera = camera
 
     def measure(self, index: int, run: TrialOutcome, target_m: float) -> TrialOutcome:
+        """The controller's outcome as it is: the live distance already ended the trial.
+
+        Args:
+            index: the trial's number (from 1).
+            run: the plan controller's outcome.
+            target_m: the target distance (metres; the controller applied it).
+
+        Returns:
+            ``run``.
+        """
         return run
 
 
@@ -90,7 +121,12 @@ def operator_outcome(metres: float, fell: bool, run: TrialOutcome, target_m: flo
 
 class OperatorTracker:
     """The operator measures each trial: one question on ``output``, answers read from ``input`` (a terminal, or
-    a StringIO in a test); a bad answer gets one line saying why and the question again."""
+    a StringIO in a test); a bad answer gets one line saying why and the question again.
+
+    Args:
+        input: where the answers are read (the terminal).
+        output: where the questions are written.
+    """
 
     name = "operator"
 
@@ -98,6 +134,19 @@ class OperatorTracker:
         self.input, self.output = input, output
 
     def measure(self, index: int, run: TrialOutcome, target_m: float) -> TrialOutcome:
+        """Ask the operator the distance walked (``23.5`` cm, ``f`` for a fall, ``f 12`` for a fall after 12 cm).
+
+        Args:
+            index: the trial's number (from 1).
+            run: how the controller ended it (shown in the question).
+            target_m: the distance that makes the trial a success (metres).
+
+        Returns:
+            A success at the target unless it fell; else a fall, or how the controller ended it.
+
+        Raises:
+            OperatorGone: the input ended before an answer.
+        """
         seen = "the foot pads saw a fall" if run.reason == "fall" else run.reason
         question = f"trial {index} ended after {run.sim_time_s:.1f} s ({seen}): {PROMPT}: "
         while True:
