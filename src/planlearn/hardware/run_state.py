@@ -1,6 +1,6 @@
 """The learning state of a run on the robot (``gait learn --robot robot.toml --json run.json``), saved after every
 trial so that a battery change or a crash resumes exactly: :class:`RobotRunRecord`, format
-``planlearn.gait.robots.robot-run/1``.
+``planlearn.hardware.robot-run/1``.
 
 The file is an attempt's record (:class:`~planlearn.gait.learning.attempt.Attempt`: seed, success, trials, best
 distance and parameters so far, …; ``--init-from`` reads it) plus what a resume needs:
@@ -34,7 +34,7 @@ from planlearn.gait.learning.results import domain_sha256, setting_differences
 from planlearn.io import read_json
 from planlearn.records import differences, listed
 
-FORMAT = "planlearn.gait.robots.robot-run/1"
+FORMAT = "planlearn.hardware.robot-run/1"
 
 
 @dataclass(frozen=True)
