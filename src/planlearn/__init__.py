@@ -2,20 +2,21 @@
 
 The two systems of Sammut, Sheh & Yik, in MuJoCo, behind one front door:
 
-* **Terrain** (paper §2): a skid-steer rover on NIST-style step fields. :func:`fields` makes fields,
-  :func:`load_tree` loads the shipped tree (or yours), and controllers drive on them: :class:`TreeController`,
-  :class:`InstructorController`, :class:`EnvisageController`, :class:`AlwaysForward`, :class:`RandomController`, or
-  any object obeying the :class:`Controller` protocol (it reads the :class:`Rover`'s sensors). :func:`evaluate`
-  returns an :class:`Evaluation` (``table()``, ``save()``, ``summary()``); :func:`plot_evaluation` draws it and
-  :func:`record_terrain_run` films a run.
-* **Gait** (paper §3–6): :func:`load_robot` (``"cycloid"``, ``"quadruped"`` or your description file),
-  :func:`learn` one attempt (an :class:`Attempt`), :func:`experiment` of many (an :class:`Experiment`),
-  :func:`compare` learners and search spaces (a :class:`Comparison`).
+* **Terrain** (paper §2): a skid-steer rover on NIST-style step fields. [`fields`][] makes fields,
+  [`load_tree`][] loads the shipped tree (or yours), and controllers drive on them: [`TreeController`][],
+  [`InstructorController`][], [`EnvisageController`][], [`AlwaysForward`][], [`RandomController`][], or
+  any object obeying the [`Controller`][] protocol (it reads the [`Rover`][]'s sensors). [`evaluate`][]
+  returns an [`Evaluation`][] (``table()``, ``save()``, ``summary()``); [`plot_evaluation`][] draws it and
+  [`record_terrain_run`][] films a run.
+* **Gait** (paper §3–6): [`load_robot`][] (``"cycloid"``, ``"quadruped"`` or your description file),
+  [`learn`][] one attempt (an [`Attempt`][]), [`experiment`][] of many (an [`Experiment`][]),
+  [`compare`][] learners and search spaces (a [`Comparison`][]).
 
 Every result is a frozen dataclass with ``table()``, ``to_json()``/``from_json()`` and ``save()``/``load()``.
 Everything loads on first use, so ``import planlearn`` is quick. The Gymnasium environments are
-:mod:`planlearn.envs` (importing it registers ``planlearn/StepField-v0`` and ``planlearn/BipedWalk-v0``; in a worker
-that imports nothing, ``gym.make("planlearn.envs:planlearn/StepField-v0")`` imports it itself).
+[`planlearn.envs`][planlearn.envs] (importing it registers ``planlearn/StepField-v0`` and
+``planlearn/BipedWalk-v0``; in a worker that imports nothing, ``gym.make("planlearn.envs:planlearn/StepField-v0")``
+imports it itself).
 
 Examples:
     >>> import planlearn as pl

@@ -61,7 +61,7 @@ class SavedJson(ABC):
 
     @classmethod
     def load(cls: type[S], path: str | Path) -> S:
-        """Read a result that :meth:`save` (or the command line's ``--json``) wrote.
+        """Read a result that ``save`` (or the command line's ``--json``) wrote.
 
         Args:
             path: the JSON file.

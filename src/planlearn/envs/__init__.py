@@ -8,7 +8,7 @@ Importing this package registers the ids below with Gymnasium (idempotently)::
     env = gym.make("planlearn/BipedWalk-v0")
 
 ``gym.make("planlearn.envs:planlearn/StepField-v0")`` does the import itself. The environment classes live in
-:mod:`planlearn.envs.biped` and :mod:`planlearn.envs.stepfield`; they are imported lazily so that registering
+``planlearn.envs.biped`` and ``planlearn.envs.stepfield``; they are imported lazily so that registering
 the ids costs nothing and a broken optional piece cannot stop the other robot's environment from loading.
 ``docs/envs.md`` documents the spaces, rewards and limits.
 """

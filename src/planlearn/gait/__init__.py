@@ -1,14 +1,14 @@
 """System 2 of the paper (§3–6): a looping plan over STRIPS-style actions with numeric constraints, bounds on its
 parameters from a constraint solver, and trial and error within them on a simulated robot.
 
-The pipeline, one room each: :mod:`~planlearn.gait.language` (the action-domain language) →
-:mod:`~planlearn.gait.planning` (:func:`load_domain`, :func:`find_loop_plan`, :func:`solve_plan`: the looping plan and
-its bounds) → :mod:`~planlearn.gait.robots` (the robots, from their descriptions) → :mod:`~planlearn.gait.learning`
-(:func:`run_attempt`, each trial a :class:`PlanController` run; :func:`run_experiment`, the paper's experiment of many
-attempts; :func:`run_comparison`, the learners compared). The front door is :mod:`planlearn.gait.learning.api`
-(:func:`load_robot`, :func:`learn`, :func:`experiment`, :func:`compare`); the results are typed and saved as JSON
-(:class:`Attempt`, :class:`Experiment`, :class:`Comparison`). The registries: ``ROBOTS`` (by name,
-:func:`robot_spec`), ``OPTIMIZERS`` (:func:`run_optimizer`), ``SPACES`` (:func:`search_space`). The names load on
+The pipeline, one room each: ``language`` (the action-domain language) →
+``planning`` ([`load_domain`][], [`find_loop_plan`][], [`solve_plan`][]: the looping plan and
+its bounds) → ``robots`` (the robots, from their descriptions) → ``learning``
+([`run_attempt`][], each trial a [`PlanController`][] run; [`run_experiment`][], the paper's experiment of many
+attempts; [`run_comparison`][], the learners compared). The front door is ``planlearn.gait.learning.api``
+([`load_robot`][], [`learn`][], [`experiment`][], [`compare`][]); the results are typed and saved as JSON
+([`Attempt`][], [`Experiment`][], [`Comparison`][]). The registries: ``ROBOTS`` (by name,
+[`robot_spec`][]), ``OPTIMIZERS`` ([`run_optimizer`][]), ``SPACES`` ([`search_space`][]). The names load on
 first use.
 """
 

@@ -1,10 +1,10 @@
 """The real robot: Dynamixel AX-12 servos and a foot-sensor board over Protocol 1.0 (docs/hardware.md).
 
-:func:`load_robot_file` reads and checks a robot file; :func:`open_robot` opens its bus (or an
-:class:`EmulatedBus` for ``port = "emulated"``) and gives a :class:`DynamixelRobot`, which has the simulated biped's
-control surface (:class:`RobotInterface`) with the limits of :mod:`planlearn.hardware.safety` enforced;
-:func:`check_robot` is ``planlearn robot check``; :func:`learn_on_robot` is ``gait learn --robot robot.toml`` (a
-:class:`Tracker` for each trial's distance, the learning state saved after every trial). The names load on first use
+[`load_robot_file`][] reads and checks a robot file; [`open_robot`][] opens its bus (or an
+[`EmulatedBus`][] for ``port = "emulated"``) and gives a [`DynamixelRobot`][], which has the simulated biped's
+control surface ([`RobotInterface`][]) with the limits of ``planlearn.hardware.safety`` enforced;
+[`check_robot`][] is ``planlearn robot check``; [`learn_on_robot`][] is ``gait learn --robot robot.toml`` (a
+[`Tracker`][] for each trial's distance, the learning state saved after every trial). The names load on first use
 (the emulator needs a POSIX pty).
 """
 

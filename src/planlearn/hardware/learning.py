@@ -229,9 +229,9 @@ def learn_on_robot(
 
     Args:
         run: the robot file, the configuration, the seed and the state file.
-        tracker: what measures a trial's distance; None: :func:`default_tracker`.
+        tracker: what measures a trial's distance; None: ``default_tracker``.
         pause: called before every trial of the session but its first (the operator resets the robot).
-        opener: opens the robot at the first trial the file does not have; None: :func:`open_for_learning`.
+        opener: opens the robot at the first trial the file does not have; None: ``open_for_learning``.
         on_trial: called after each trial.
         on_resume: told how many trials the file had.
         gait_problem: the configuration's solved problem; None: solved here.

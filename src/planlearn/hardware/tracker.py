@@ -65,7 +65,7 @@ class CameraTracker(Protocol):
 
 
 class LiveTracker:
-    """The distance as a :class:`CameraTracker` measured it while the trial ran: the controller's outcome as it is
+    """The distance as a [`CameraTracker`][] measured it while the trial ran: the controller's outcome as it is
     (the camera is the robot's ``progress()``: ``open_robot(..., live_progress=camera.progress)``, or the emulated
     bus's own).
 

@@ -1,13 +1,13 @@
 """System 1 of the paper (§2): a rover crossing NIST-style step fields, an A* instructor, cloned situation-action
 rules. Four rooms, each importing only the ones before it:
 
-* :mod:`~planlearn.terrain.world` — step fields and their topographies, the MuJoCo scene, the rover and its
+* [`world`][] — step fields and their topographies, the MuJoCo scene, the rover and its
   eight actions, its sensors, and where a field comes from;
-* :mod:`~planlearn.terrain.learning` — Figure 2's features, sensing along a drive, examples CSVs, trees (JSON,
+* [`learning`][] — Figure 2's features, sensing along a drive, examples CSVs, trees (JSON,
   rules), the learners and cross-validation;
-* :mod:`~planlearn.terrain.control` — the A* instructor, the controller registry and the run loop, closed-loop
+* [`control`][] — the A* instructor, the controller registry and the run loop, closed-loop
   evaluation, difficulty calibration;
-* :mod:`~planlearn.terrain.cloning` — the instructor's paths into examples (resumable), DAgger, the whole
+* [`cloning`][] — the instructor's paths into examples (resumable), DAgger, the whole
   experiment.
 
 This package's face is the world: what every user of the rest starts from.

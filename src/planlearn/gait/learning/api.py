@@ -45,7 +45,7 @@ def load_robot(name_or_path: str | Path) -> RobotSpec:
     """A robot's description: one of the robots planlearn ships, or a description file (docs/own-robot.md).
 
     Args:
-        name_or_path: a name of :data:`~planlearn.gait.robots.registry.ROBOTS` (``"cycloid"``, ``"quadruped"``) or
+        name_or_path: a name of [`ROBOTS`][] (``"cycloid"``, ``"quadruped"``) or
             the path of a description file (TOML).
 
     Returns:
@@ -120,8 +120,8 @@ def learn(
         seed: the attempt's seed (the same seed gives the same attempt).
         max_trials: the trial budget.
         target_m: the distance that makes a trial a success; None: the robot's.
-        on_trial: called after each trial with its :class:`~planlearn.gait.learning.hillclimb.Trial`.
-        **settings: other fields of :class:`GaitConfig`.
+        on_trial: called after each trial with its ``Trial``.
+        **settings: other fields of [`GaitConfig`][].
 
     Returns:
         The attempt: ``success``, ``trials``, ``best_params``, ``distances_m``, ``table()``, ``save(path)``.
@@ -161,7 +161,7 @@ def experiment(
         path: the experiment file: every finished attempt is kept there, and a rerun with the same settings resumes
             it (other settings are refused, naming each).
         progress: show a progress bar.
-        **settings: other fields of :class:`GaitConfig`.
+        **settings: other fields of [`GaitConfig`][].
 
     Returns:
         The experiment: ``attempts``, ``summary()``, ``table()`` (beside the paper's row), ``save(path)``.
@@ -193,16 +193,16 @@ def compare(
     Args:
         robot: a robot name, a description file or a description.
         optimizers: the learners.
-        spaces: the search spaces (:data:`~planlearn.gait.planning.search_spaces.SPACES`).
+        spaces: the search spaces ([`SPACES`][]).
         attempts: attempts per cell; attempt i of every cell on seed ``seed + i``.
         seed: the first seed.
         max_trials: the trial budget of each attempt.
         target_m: the distance that makes a trial a success; None: the robot's.
         workers: parallel processes.
-        path: the comparison file, resumed as :func:`experiment`'s.
+        path: the comparison file, resumed as [`experiment`][]'s.
         progress: show a progress bar.
         plan_time_limit_s: give up the loop search after this many seconds (planned first, before any attempt).
-        **settings: other fields of :class:`GaitConfig`.
+        **settings: other fields of [`GaitConfig`][].
 
     Returns:
         The comparison: ``cells``, ``summary()``, ``table()`` (Markdown), ``save(path)``.

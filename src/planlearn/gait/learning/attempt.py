@@ -129,7 +129,7 @@ def run_attempt(
         seed: the attempt's seed (its robot's perturbation, its realism's draws, its learner's choices).
         config: the configuration.
         on_trial: called after each trial.
-        gait_problem: the configuration's solved problem (:func:`problem`); None: solved here.
+        gait_problem: the configuration's solved problem ([`problem`][]); None: solved here.
 
     Returns:
         The attempt.

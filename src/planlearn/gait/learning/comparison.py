@@ -249,7 +249,7 @@ COMPARISON_SCHEMA: JsonObject = {
 class Comparison(SavedJson):
     """A comparison's attempts by cell, and what they were made with.
 
-    ``gait`` is the configuration every attempt shares (:meth:`CompareConfig.shared`: the budget as its hill
+    ``gait`` is the configuration every attempt shares ([`CompareConfig.shared`][]: the budget as its hill
     climber's, the learner each cell's own). A run's result holds the cells and attempts it was asked for, its
     first seed, the attempts per cell, its wall time and how many attempts it ran (the rest came from the file); a
     file holds every attempt it kept, and records none of those four.
@@ -318,7 +318,7 @@ class Comparison(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> Comparison:
-        """The comparison of a file :meth:`to_json` wrote.
+        """The comparison of a file [`to_json`][] wrote.
 
         Args:
             obj: the file's JSON (with its format key, or an older version-1 file without one).

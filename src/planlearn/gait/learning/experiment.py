@@ -158,7 +158,7 @@ class Experiment(SavedJson):
         return Summary.of(self.attempts)
 
     def name(self) -> str:
-        """The experiment's row name in :meth:`table`.
+        """The experiment's row name in [`table`][].
 
         Returns:
             ``"planlearn (tpe-centred, plan-constrained)"``: the learner, constrained or the ablation, and the
@@ -199,7 +199,7 @@ class Experiment(SavedJson):
 
     @classmethod
     def from_json(cls, obj: Any) -> Experiment:
-        """The experiment of a file :meth:`to_json` wrote.
+        """The experiment of a file [`to_json`][] wrote.
 
         Args:
             obj: the file's JSON (with its format key, or an older version-1 file without one).

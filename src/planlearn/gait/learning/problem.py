@@ -35,7 +35,7 @@ def planning_key(config: GaitConfig) -> tuple[str, int, float, bool, bool, str]:
 @dataclass(frozen=True, eq=False)
 class GaitProblem:
     """What learning needs before the first trial: the domain, its looping plan and the plan's constraints
-    (bounds and the learner's parameter space); ``key`` is the :func:`planning_key` it was solved for. It pickles,
+    (bounds and the learner's parameter space); ``key`` is the ``planning_key`` it was solved for. It pickles,
     so a parallel experiment sends it to each worker."""
 
     domain: Domain

@@ -17,7 +17,9 @@ ROBOTS: dict[str, Path] = {
     "cycloid": MODELS / "cycloid.toml",  # the Cycloid-II-like biped (docs/biped.md)
     "quadruped": MODELS / "quadruped.toml",  # a small AX-12 quadruped with a crawl gait (docs/own-robot.md)
 }
+"""The robots planlearn ships, by name: each one's description file (TOML)."""
 DEFAULT_ROBOT = "cycloid"
+"""The robot a gait command learns on unless told: the Cycloid-II-like biped."""
 
 
 def robot_path(robot: str) -> Path:
@@ -37,7 +39,7 @@ def robot_spec(robot: str = DEFAULT_ROBOT) -> RobotSpec:
     """The description of a registered robot or of a description file, read and checked now (under a millisecond).
 
     Args:
-        robot: a name of :data:`ROBOTS` or the path of a description file.
+        robot: a name of [`ROBOTS`][] or the path of a description file.
 
     Returns:
         The description.

@@ -3,7 +3,7 @@ with its action — ``terrain instruct`` — and the same paths re-recorded with
 
 ``instruct(sources, out, ...)`` searches each field (in parallel processes), replays the path, and writes one CSV
 row per step: ``field, step, <feature names...>, action``, through the resumable writer of
-:mod:`planlearn.terrain.cloning.collect`.
+``planlearn.terrain.cloning.collect``.
 """
 
 from __future__ import annotations

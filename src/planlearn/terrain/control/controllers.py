@@ -111,7 +111,7 @@ class TreeController(ControllerBase):
     """The learned situation-action rules: range image + attitude → Figure 2's features → tree → action.
 
     Args:
-        model: the tree (:func:`~planlearn.terrain.learning.trees.load_model`, or the pretrained one).
+        model: the tree ([`load_model`][planlearn.terrain.learning.load_model], or the pretrained one).
         features: the features it was trained on (the default extractor's unless it was trained on others).
         name: what tables call it.
     """
@@ -150,7 +150,7 @@ class InstructorController(ControllerBase):
     """The A* instructor: at the start of a run it searches the field in the simulator (it knows the whole field
     and never senses), then drives the path it found. It searches the nominal model: in a world with other physics
     it drives its path open loop. A search that finds no path raises
-    :class:`~planlearn.terrain.control.policies.NoPathError` from :meth:`reset`.
+    [`NoPathError`][] from [`reset`][].
 
     Args:
         config: the search's settings (budget, heuristic weight, …).
@@ -336,19 +336,19 @@ _REGISTRY: dict[str, ControllerFactory] = {
     "random": lambda s: RandomController(s.seed),
 }
 CONTROLLERS: Mapping[str, ControllerFactory] = MappingProxyType(_REGISTRY)
-"""The one registry of controllers by name (a read-only view; :func:`register_controller` adds to it)."""
+"""The one registry of controllers by name (a read-only view; [`register_controller`][] adds to it)."""
 
-# What an evaluation drives when it is not told: every built-in but ``envisage``, which plans before each action
-# (about a second of search per one-second action) and is asked for by name.
 DEFAULT_CONTROLLERS: tuple[str, ...] = ("tree", "instructor", "always-forward", "random")
+"""What an evaluation drives when it is not told: every built-in but ``envisage``, which plans before each action
+(about a second of search per one-second action) and is asked for by name."""
 
 
 def register_controller(name: str, factory: ControllerFactory) -> None:
-    """Add a controller to :data:`CONTROLLERS`, so that the command line and :func:`make_controller` know it.
+    """Add a controller to [`CONTROLLERS`][], so that the command line and [`make_controller`][] know it.
 
     Args:
         name: its name (``terrain evaluate --controllers NAME``); a built-in's name is refused.
-        factory: makes the controller from the command line's :class:`ControllerSettings`.
+        factory: makes the controller from the command line's [`ControllerSettings`][].
 
     Raises:
         ValueError: the name is a built-in's or not a plain name.
@@ -364,11 +364,11 @@ def make_controller(name: str, settings: ControllerSettings | None = None) -> Co
     """The controller registered as ``name``, made with ``settings``.
 
     Args:
-        name: a name of :data:`CONTROLLERS`.
+        name: a name of [`CONTROLLERS`][].
         settings: what its factory may need (defaults: no tree, the default searches).
 
     Returns:
-        The controller, ready for its first :meth:`~Controller.reset`.
+        The controller, ready for its first [`reset`][planlearn.Controller.reset].
 
     Raises:
         ValueError: an unknown name, or a tree controller without a model.

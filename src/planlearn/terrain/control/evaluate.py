@@ -1,8 +1,8 @@
 """Closed-loop evaluation: controllers drive on fields from their own simulated sensors; one drive loop for all.
 
-:func:`evaluate` runs every controller on every field (fields in parallel processes) and returns an
-:class:`~planlearn.terrain.control.evaluation.Evaluation`. :func:`run_controller` is the one drive loop: a
-controller's run on one rover, as a :class:`~planlearn.terrain.control.evaluation.Run` — evaluation, filming and the
+[`evaluate`][] runs every controller on every field (fields in parallel processes) and returns an
+[`Evaluation`][]. [`run_controller`][] is the one drive loop: a
+controller's run on one rover, as a [`Run`][] — evaluation, filming and the
 benchmarks all drive through it, so a filmed run is the evaluated run.
 
 ``world`` (a ``WorldPhysics``) puts a reality gap between the world the rover drives in and the nominal model the
@@ -74,7 +74,7 @@ def run_controller(
     """One run of ``controller`` on ``rover``'s field, from its start until the run ends (or ``max_actions``).
 
     Args:
-        controller: any :class:`~planlearn.terrain.control.controllers.Controller`.
+        controller: any [`Controller`][].
         rover: the rover on the field (its world's physics are what it drives in).
         field_id: the field's name (the controller's per-field random streams are seeded from it).
         on_action: called with the snapshot before each action, the action and its outcome (how a film sees
@@ -155,7 +155,7 @@ def evaluate(
     Args:
         fields: field sources (``sources_from_seeds``, ``hand_made_sources``, …) or CSV paths.
         controllers: the controllers, each run on every field in turn (objects obeying the
-            :class:`~planlearn.terrain.control.controllers.Controller` protocol; with more than one worker each
+            [`Controller`][] protocol; with more than one worker each
             field's job gets a copy, so they must pickle).
         world: the physics the rover drives in (a reality gap; nominal by default).
         rover: the rover's configuration.
@@ -164,7 +164,7 @@ def evaluate(
         progress: draw a progress bar.
 
     Returns:
-        The :class:`~planlearn.terrain.control.evaluation.Evaluation` (fields in the order given).
+        The [`Evaluation`][] (fields in the order given).
     """
     from tqdm import tqdm
 

@@ -247,7 +247,7 @@ def format_table(summary: Mapping[str, ControllerSummary], world: WorldPhysics =
 
 @dataclass(frozen=True)
 class Evaluation(SavedJson):
-    """Every controller on every field: what :func:`~planlearn.terrain.control.evaluate.evaluate` returns.
+    """Every controller on every field: what [`evaluate`][planlearn.evaluate] returns.
 
     Attributes:
         controllers: the controllers' names, in order.

@@ -170,3 +170,5 @@ PATTERNS: dict[str, Pattern] = {
     "random": random,
     "rubble": rubble,
 }
+"""The topographies a step field is generated from, by name: each draws a pallet's post heights (in height units)
+from a random generator."""

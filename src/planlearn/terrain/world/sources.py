@@ -217,12 +217,12 @@ def sources_from_seeds(
 def fields(
     count: int, seed: int = 0, pattern: PatternSpec = "random", *, pallets: int = 1, config: FieldConfig | None = None
 ) -> list[FieldSource]:
-    """Generated step fields, named by pattern and seed (``rubble-s3``): what :func:`planlearn.evaluate` drives on.
+    """Generated step fields, named by pattern and seed (``rubble-s3``), for [`evaluate`][planlearn.evaluate] to drive.
 
     Args:
         count: how many fields, seeds ``seed`` … ``seed + count - 1``.
         seed: the first seed.
-        pattern: a topography of :data:`~planlearn.terrain.world.patterns.PATTERNS` (``"random"``, ``"rubble"``,
+        pattern: a topography of [`PATTERNS`][] (``"random"``, ``"rubble"``,
             ``"diagonal-hill"`` …), one per pallet in turn (a list), or a mix such as ``"random=4,rubble=3"``.
         pallets: pallets in a row along the course (with a mix: a mixed course).
         config: the generator's options (post size, height unit, tallest post); ``pallets`` overrides its own.
