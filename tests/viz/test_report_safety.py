@@ -15,7 +15,7 @@ import tempfile
 from html.parser import HTMLParser
 from pathlib import Path
 from typing import Any
-from urllib.parse import unquote, urlsplit
+from urllib.parse import unquote, unquote_to_bytes, urlsplit
 
 import pytest
 from hypothesis import given
@@ -29,13 +29,16 @@ from planlearn.viz.report import write_report
 
 # The tags the report writes, each with the attributes it gives them; anything else in a page came from a file.
 ALLOWED: dict[str, set[str]] = {
-    "html": {"lang"}, "head": set(), "meta": {"charset"}, "title": set(), "style": set(), "body": set(),
-    "h1": set(), "h2": set(), "h3": set(), "p": {"class"}, "code": set(), "pre": set(), "ul": set(), "li": set(),
+    "html": {"lang"}, "head": set(), "meta": {"charset", "name", "content"}, "title": set(), "style": set(),
+    "body": set(), "nav": set(), "h1": set(), "h2": {"id"}, "h3": {"id"}, "p": {"class"}, "code": set(), "pre": set(),
+    "ul": set(), "li": set(),
     "details": set(), "summary": set(), "table": set(), "thead": set(), "tbody": set(), "tr": set(),
     "th": {"class"}, "td": {"class"}, "span": {"class"}, "figure": set(), "figcaption": set(),
     "img": {"alt", "src"}, "video": {"controls", "loop", "muted", "src"}, "a": {"href"},
 }  # fmt: skip
 CLASSES = {"l", "ok", "bad", "muted"}
+META = {"charset": {"utf-8"}, "name": {"viewport"}, "content": {"width=device-width, initial-scale=1"}}
+ANCHOR = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")  # an id: a slug of the report's own headings, nothing from a file
 DATA_URI = re.compile(r"data:(image/png|image/gif|video/mp4);base64,[A-Za-z0-9+/]*={0,2}")
 XSS = "<script>alert(1)</script>"
 
@@ -48,6 +51,8 @@ class _PageChecker(HTMLParser):
         self.run = run.resolve()
         self.problems: list[str] = []
         self.styles = 0
+        self.ids: list[str] = []
+        self.fragments: list[str] = []
 
     def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
         if tag not in ALLOWED:
@@ -59,6 +64,12 @@ class _PageChecker(HTMLParser):
                 self.problems.append(f"attribute {name}= on <{tag}>")
             elif name == "class" and value not in CLASSES:
                 self.problems.append(f"class {value!r}")
+            elif tag == "meta" and value not in META[name]:
+                self.problems.append(f"meta {name}={str(value)[:80]!r}")
+            elif name == "id":
+                self.ids.append(value or "")
+                if not ANCHOR.fullmatch(value or ""):
+                    self.problems.append(f"id {str(value)[:80]!r}")
             elif name == "src" and not DATA_URI.fullmatch(value or ""):
                 self.problems.append(f"src {str(value)[:80]!r}")
             elif name == "href":
@@ -85,10 +96,16 @@ class _PageChecker(HTMLParser):
         self.problems.append(f"declaration {data[:40]!r}")
 
     def _check_href(self, href: str) -> None:
+        """A link is to an anchor of the page (checked once it is read) or to a file of the run, relative to it."""
+        if href.startswith("#"):
+            self.fragments.append(href[1:])
+            return
         parts = urlsplit(href)
-        target = (self.run / unquote(href)).resolve()
+        target = (self.run / os.fsdecode(unquote_to_bytes(href))).resolve()  # a file name's own bytes
         if parts.scheme or parts.netloc or ".." in href.split("/") or not target.is_relative_to(self.run):
             self.problems.append(f"href {href!r}")
+        elif not target.is_file():
+            self.problems.append(f"href {href!r} names no file of the run")
 
 
 def check_page(page: str, run: Path) -> None:
@@ -98,6 +115,8 @@ def check_page(page: str, run: Path) -> None:
     checker.close()
     assert not checker.problems, checker.problems[:10]
     assert checker.styles == 1
+    assert len(set(checker.ids)) == len(checker.ids), "every anchor once"
+    assert set(checker.fragments) <= set(checker.ids), "every link to an anchor of the page reaches one"
     assert "<script" not in page.lower()  # as text it is "&lt;script"; a javascript: href is refused above
 
 
@@ -368,6 +387,7 @@ def test_links_from_a_page_written_elsewhere_reach_the_runs_file(tmp_path: Path)
     (run / "sub").mkdir(parents=True)
     (run / "sub" / "javascript:x y.mp4").write_bytes(b"\0" * 5000)
     page = write_report(run, tmp_path / "pages" / "r.html", embed_video_mb=0.001).read_text(encoding="utf-8")
-    hrefs = re.findall(r'href="([^"]*)"', page)
-    assert hrefs == ["../run/sub/javascript%3Ax%20y.mp4"]  # climbs out of pages/ only to reach the run
-    assert ((tmp_path / "pages" / unquote(hrefs[0])).resolve()) == (run / "sub" / "javascript:x y.mp4").resolve()
+    hrefs = {h for h in re.findall(r'href="([^"]*)"', page) if not h.startswith("#")}
+    assert hrefs == {"../run/sub/javascript%3Ax%20y.mp4"}  # climbs out of pages/ only to reach the run
+    (href,) = hrefs
+    assert ((tmp_path / "pages" / unquote(href)).resolve()) == (run / "sub" / "javascript:x y.mp4").resolve()

@@ -1,5 +1,6 @@
 """Seeing what happened: videos (``video``, ``filming``; the renderer is :mod:`planlearn.sim.render`), figures
-(``gait_plots``, ``terrain_plots``, ``region_plot``, ``tree_plots``; headless PNGs) and the run report (``report``).
+(``gait_plots``, ``terrain_plots``, ``region_plot``, ``tree_plots``; headless PNGs, one look from ``style``) and the run
+report (``report``).
 ``docs/seeing.md`` is the user's guide. The names load on first use (matplotlib only when a figure is drawn).
 """
 

@@ -5,16 +5,13 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")  # headless: figures are files, never windows
-import matplotlib.pyplot as plt
 import numpy as np
 
 from planlearn.errors import InputError
 from planlearn.formats import FormatError, JsonObject
 from planlearn.gait.learning.attempt import Attempt
 from planlearn.gait.learning.comparison import Comparison
+from planlearn.viz.style import learner_colours, legend_beside, new_figure, save_figure, whole_numbers
 
 _STYLES = ("-", "--", ":", "-.")
 
@@ -39,7 +36,7 @@ def success_curve(attempts: Sequence[Attempt], max_trials: int) -> np.ndarray:
 def plot_comparison(cells: Mapping[str, Sequence[Attempt]], max_trials: int, out: str | Path, title: str = "") -> Path:
     """Left: each cell's trials to success (a dot per successful attempt, the median marked, failures counted
     beside the label). Right: the share of attempts that succeeded within t trials, per cell (colour by optimiser,
-    line style by space).
+    the learner's colour of :mod:`planlearn.viz.style`; line style by space), the legend beside it.
 
     Args:
         cells: each cell's attempts, by the cell's name (``"tpe/constrained"``).
@@ -53,8 +50,8 @@ def plot_comparison(cells: Mapping[str, Sequence[Attempt]], max_trials: int, out
     names = list(cells)
     optimizers = list(dict.fromkeys(c.split("/", 1)[0] for c in names))
     spaces = list(dict.fromkeys(c.split("/", 1)[-1] for c in names))
-    colours = {o: f"C{i % 10}" for i, o in enumerate(optimizers)}
-    fig, (left, right) = plt.subplots(1, 2, figsize=(13, max(4.5, 0.35 * len(names) + 2)), dpi=110)
+    colours = learner_colours(optimizers)
+    fig, (left, right) = new_figure(14, max(4.5, 0.35 * len(names) + 2), ncols=2)
     rng = np.random.default_rng(0)  # the dots' vertical jitter only, so a figure is the same every time
     for row, cell in enumerate(names):
         recs = cells[cell]
@@ -78,15 +75,12 @@ def plot_comparison(cells: Mapping[str, Sequence[Attempt]], max_trials: int, out
     right.set_xlabel("trials")
     right.set_ylabel("attempts succeeded (share)")
     right.set_title("Success within t trials")
+    whole_numbers(left.xaxis, right.xaxis)
     if names:
-        right.legend(fontsize=7, loc="lower right")
+        legend_beside(fig, fontsize=7, title="optimiser/space", title_fontsize=7)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    out = Path(out)
-    fig.savefig(out)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)
 
 
 def write_comparison_plot(json_path: str | Path, result: Comparison | JsonObject) -> Path:

@@ -1,5 +1,6 @@
 """The report's HTML pieces: escaped text, number cells, tables, embedded (base64) figures and videos, links, and
-:class:`ReportRun`, the report being written (its run's files embedded or linked, its sections and notes).
+:class:`ReportRun`, the report being written (its run's files embedded or linked, its sections and notes), and its
+:class:`Section` s with the table of :func:`contents` that links to them.
 
 The page is hand-written HTML: it is a dozen fixed tags, and a template engine would be a new dependency for
 little. What keeps it safe against whatever files a run directory holds is one rule: every value that is not a
@@ -11,7 +12,8 @@ backslash escapes and control characters as U+FFFD; and it never raises, whateve
 
 :class:`Raw` marks a string that is already HTML; only the helpers here make one, from escaped pieces. Attribute
 values are always double-quoted and escaped (:func:`attr`). ``src`` is only ever a ``data:`` URI of a type in
-:data:`MIME`, and ``href`` only a percent-quoted relative path to a file inside the run (:func:`relative_href`).
+:data:`MIME`; ``href`` only a percent-quoted relative path to a file inside the run (:func:`relative_href`), or
+``#`` and an anchor this package made (``id`` values are slugs of its own headings, never of a file's content).
 """
 
 from __future__ import annotations
@@ -163,6 +165,42 @@ def drawn_png(draw: Callable[[Path], object]) -> bytes | None:
 
 
 NOTE_CHARS = 500  # one note's length at most: a hostile key in an error message must not fill the page
+# A sub-heading as this package writes it: escaped text between literal tags (escaped text holds no "<").
+_H3 = re.compile(r"<h3>([^<]*)</h3>")
+
+
+@dataclass(frozen=True)
+class Section:
+    """One ``<h2>`` section of the page: its anchor and heading (literals of this package), its HTML, and the
+    anchor and (already escaped) text of each ``<h3>`` in it, for the table of contents."""
+
+    anchor: str
+    heading: str
+    body: str
+    parts: tuple[tuple[str, str], ...] = ()
+
+    def html(self) -> str:
+        return f"<h2{attr('id', self.anchor)}>{esc(self.heading)}</h2>\n{self.body}"
+
+
+def contents(sections: Sequence[Section]) -> str:
+    """The table of contents: a link to each section's anchor, and to each of its sub-headings."""
+    items = []
+    for s in sections:
+        # a sub-heading's text is HTML this package wrote (escaped text), copied as it is
+        subs = "".join(f"<li><a{attr('href', '#' + a)}>{text}</a></li>" for a, text in s.parts)
+        items.append(f"<li>{link('#' + s.anchor, s.heading)}" + (f"<ul>{subs}</ul>" if subs else "") + "</li>")
+    return f"<nav><h2>Contents</h2><ul>{''.join(items)}</ul></nav>"
+
+
+def _fresh(anchor: str, taken: set[str]) -> str:
+    """``anchor``, or ``anchor-2``, ``anchor-3`` … when it is taken; the one returned is then taken too."""
+    fresh, k = anchor, 1
+    while fresh in taken:
+        k += 1
+        fresh = f"{anchor}-{k}"
+    taken.add(fresh)
+    return fresh
 
 
 @dataclass
@@ -174,8 +212,22 @@ class ReportRun:
     embed_video_bytes: int
     max_fields: int
     used: set[Path] = field(default_factory=set)  # files already shown, so the leftovers section skips them
-    sections: list[str] = field(default_factory=list)
+    sections: list[Section] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+
+    def add_section(self, heading: str, body: str) -> Section:
+        """A section of the page under ``heading`` (a literal of this package), its sub-headings given anchors."""
+        taken = {a for s in self.sections for a in (s.anchor, *(a for a, _ in s.parts))}
+        anchor = _fresh(re.sub(r"[^a-z0-9]+", "-", heading.lower()).strip("-") or "section", taken)
+        parts: list[tuple[str, str]] = []
+
+        def named(m: re.Match[str]) -> str:
+            parts.append((_fresh(f"{anchor}-{len(parts) + 1}", taken), m.group(1)))
+            return f"<h3{attr('id', parts[-1][0])}>{m.group(1)}</h3>"
+
+        section = Section(anchor, heading, _H3.sub(named, body), tuple(parts))
+        self.sections.append(section)
+        return section
 
     def rel(self, p: Path) -> str:
         try:

@@ -12,14 +12,12 @@ from pathlib import Path
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.stepfield import generate
+from planlearn.viz.style import legend_below, save_figure
 
 DEFAULT_OUT = Path("docs") / "figures" / "regions.png"
 
 
 def plot_region_layout(out: str | Path = DEFAULT_OUT, seed: int = 3, config: FeatureConfig | None = None) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")  # files only, no display
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
@@ -28,24 +26,20 @@ def plot_region_layout(out: str | Path = DEFAULT_OUT, seed: int = 3, config: Fea
     rover.apply("forward")  # one action in: the view then holds some of the field
     extractor = FeatureExtractor(config)
     pts = extractor.points(rover.range_image(), rover.attitude())
-    fig, ax = plt.subplots(figsize=(7.5, 8))
+    fig, ax = plt.subplots(figsize=(7.5, 8.3), dpi=110, layout="constrained")
     # Robot frame x forward → up the page, y left → left on the page: plot (-y, x).
     sc = ax.scatter(-pts[:, 1], pts[:, 0], c=pts[:, 2], s=6, cmap="viridis", vmin=-0.05, vmax=0.25)
     fig.colorbar(sc, ax=ax, shrink=0.7, label="height above the wheel plane (m)")
     colours = plt.get_cmap("tab10")
-    large = 0
     for i, r in enumerate(config.regions):
-        whole = r.area_m2 > 0.5  # the wide regions: dashed, labelled at their top-left corner one under another
+        whole = r.area_m2 > 0.5  # the wide regions: dashed, named in the legend (their outlines overlap others')
         ec = colours(i % 10)
         ax.add_patch(Rectangle((-r.y_m[1], r.x_m[0]), r.y_m[1] - r.y_m[0], r.x_m[1] - r.x_m[0], fill=False,
-                               lw=1.2 if whole else 2.0, ls="--" if whole else "-", ec=ec))  # fmt: skip
-        if whole:
-            at, ha, va = (-r.y_m[1] + 0.01, r.x_m[1] - 0.01 - 0.045 * large), "left", "top"
-            large += 1
-        else:
-            at, ha, va = (-(r.y_m[0] + r.y_m[1]) / 2, (r.x_m[0] + r.x_m[1]) / 2), "center", "center"
-        ax.text(*at, r.name, ha=ha, va=va, fontsize=8, color=ec, bbox={"fc": "white", "ec": "none", "alpha": 0.8,
-                                                                    "pad": 1})  # fmt: skip
+                               lw=1.2 if whole else 2.0, ls="--" if whole else "-", ec=ec,
+                               label=f"{r.name} (dashed)" if whole else None))  # fmt: skip
+        if not whole:
+            ax.text(-(r.y_m[0] + r.y_m[1]) / 2, (r.x_m[0] + r.x_m[1]) / 2, r.name, ha="center", va="center",
+                    fontsize=8, color=ec, bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1})  # fmt: skip
     # The rover from models/rover.xml: chassis 0.38 × 0.30 m, wheels 0.2 m × 0.08 m at x ±0.16, y ±0.20.
     ax.add_patch(Rectangle((-0.15, -0.19), 0.30, 0.38, fc="0.7", ec="k"))
     for wx in (-0.16, 0.16):
@@ -58,12 +52,8 @@ def plot_region_layout(out: str | Path = DEFAULT_OUT, seed: int = 3, config: Fea
     ax.xaxis.set_major_formatter(lambda v, _: f"{-v:+.1f}" if v else "0")  # the ticks read y, left positive
     ax.set_xlabel("y (m, heading frame): left +, right −")
     ax.set_ylabel("x forward (m)")
-    ax.set_title(f"Feature regions over one range image\n(random field seed {seed}, after one forward action)",
+    ax.set_title(f"Feature regions over one range image\n(rubble field seed {seed}, after one forward action)",
                  fontsize=10)  # fmt: skip
     ax.grid(alpha=0.3)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    legend_below(fig, ncols=4, title="wide regions (the others are named in place)", title_fontsize=8)
+    return save_figure(fig, out)

@@ -11,13 +11,15 @@ Everything in RUN_DIR (recursively, hidden files skipped) that planlearn writes 
 * examples CSVs and their ``.fields.jsonl`` logs (``terrain instruct``): counts per action and per field;
 * any other PNG, GIF or MP4 (figures, ``--video`` files) is embedded; any other JSON is shown folded.
 
-Images are base64 ``data:`` URIs, so the page is one file that opens anywhere. Videos larger than
-``embed_video_mb`` are linked (relative path) instead of embedded.
+Images are base64 ``data:`` URIs, so the page is one file that opens anywhere (a phone's screen too: it sets the
+viewport). Videos larger than ``embed_video_mb`` are linked (relative path) instead of embedded. A table of contents
+at the top links to each section and to each result in it; the run's files are listed, and linked, at the end.
 
 The page is safe to open whatever the directory holds. Every value from a file (names, numbers, keys, captions)
 is escaped by :func:`planlearn.viz.html.esc`, the single choke point (see :mod:`planlearn.viz.html`); only files
 of the run are read (a link to outside it is listed, not followed); links are percent-quoted relative paths to
-files inside the run; and a file of the wrong shape, or a torn log line, becomes a note instead of a traceback.
+files inside the run, or to the page's own anchors (slugs of its own headings); and a file of the wrong shape, or
+a torn log line, becomes a note instead of a traceback.
 """
 
 from __future__ import annotations
@@ -30,7 +32,18 @@ from typing import Any
 
 from planlearn.errors import InputError
 from planlearn.io import atomic_write_text
-from planlearn.viz.html import CONTENT_ERRORS, MIME, REPORT_NAME, ReportRun, esc, within
+from planlearn.viz.html import (
+    CONTENT_ERRORS,
+    MIME,
+    REPORT_NAME,
+    ReportRun,
+    attr,
+    contents,
+    esc,
+    link,
+    relative_href,
+    within,
+)
 from planlearn.viz.report_sections import gait_attempt, gait_experiment, kind_of
 from planlearn.viz.report_terrain import evaluation, examples, tree
 
@@ -39,12 +52,16 @@ body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; 
 h1 { font-size: 1.6em; } h2 { border-bottom: 2px solid #ddd; padding-bottom: .2em; margin-top: 2em; }
 h3 { margin-top: 1.4em; } code, pre { font-family: ui-monospace, monospace; font-size: .85em; }
 pre { background: #f6f6f6; padding: .8em; overflow-x: auto; max-height: 40em; }
-table { border-collapse: collapse; margin: .6em 0 1.2em; font-size: .9em; }
+table { border-collapse: collapse; margin: .6em 0 1.2em; font-size: .9em; display: block; overflow-x: auto;
+        max-width: 100%; }
 th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: right; }
 th { background: #f0f0f0; } td.l, th.l { text-align: left; }
 figure { margin: 1em 0; } figure img, figure video { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-size: .85em; color: #555; } .ok { color: #17702f; } .bad { color: #a11; }
 .muted { color: #777; font-size: .85em; }
+nav { background: #f8f8f8; border: 1px solid #e4e4e4; padding: .2em 1em .6em; margin: 1em 0; }
+nav h2 { border: none; margin: .4em 0; font-size: 1.1em; } nav ul { margin: .2em 0; padding-left: 1.2em; }
+h2, h3 { scroll-margin-top: .5em; } :target { background: #fff8d8; }
 """
 
 
@@ -91,16 +108,14 @@ def write_report(
     csvs = [p for p in readable if p.suffix.lower() == ".csv"]
     tables = [s for p in csvs if (s := _guarded(run, p, examples))]
     if tables:
-        run.sections.append("<h2>Terrain: training examples</h2>\n" + "\n".join(tables))
+        run.add_section("Terrain: training examples", "\n".join(tables))
     media = [p for p in readable if p.suffix.lower() in MIME and p not in run.used]
     shown = [s for p in media if (s := _guarded(run, p, ReportRun.file_figure))]
     if shown:
-        run.sections.append("<h2>Figures and videos</h2>\n" + "\n".join(shown))
+        run.add_section("Figures and videos", "\n".join(shown))
     others = by_kind.get("other", [])
     if others:
-        run.sections.append("<h2>Other results</h2>\n" + "\n".join(_folded(run, p, obj) for p, obj in others))
-    if not run.sections:
-        run.sections.append('<p class="muted">Nothing planlearn wrote was found in this directory.</p>')
+        run.add_section("Other results", "\n".join(_folded(run, p, obj) for p, obj in others))
     heading = title or f"planlearn run: {root.name or root.resolve().name}"
     atomic_write_text(out_path, _page(run, files, heading))
     return out_path
@@ -154,18 +169,39 @@ def _add_section(
             body.append(build(run, p, obj))
         except CONTENT_ERRORS as exc:  # a file of the right kind but unexpected shape
             run.note(f"{run.rel(p)}: skipped ({type(exc).__name__}: {exc})")
-    run.sections.append(f"<h2>{heading}</h2>\n" + "\n".join(body))
+    run.add_section(heading, "\n".join(body))
 
 
 def _page(run: ReportRun, files: list[Path], heading: str) -> str:
-    listing = "".join(f"<li><code>{esc(run.rel(p))}</code></li>" for p in files)
-    notes = "".join(f"<li>{esc(n)}</li>" for n in run.notes)
+    """The page: its heading, the table of contents, the sections, the notes and the run's files (linked)."""
+    found = bool(run.sections)
+    if run.notes:
+        run.add_section("Notes", "<ul>" + "".join(f"<li>{esc(n)}</li>" for n in run.notes) + "</ul>")
+    run.add_section("Files in the run", _file_list(run, files))
     now = dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
+    nothing = "" if found else '<p class="muted">Nothing planlearn wrote was found in this directory.</p>\n'
     return (
-        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{esc(heading)}</title>'
+        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">\n<meta name="viewport" '
+        f'content="width=device-width, initial-scale=1">\n<title>{esc(heading)}</title>'
         f"<style>{_CSS}</style></head><body>\n<h1>{esc(heading)}</h1>\n"
         f'<p class="muted">{esc(run.root)} — report written {now} by <code>planlearn report</code>.</p>\n'
-        + "\n".join(run.sections)
-        + (f"\n<h2>Notes</h2><ul>{notes}</ul>" if notes else "")
-        + f"\n<h2>Files in the run</h2><ul>{listing}</ul>\n</body></html>\n"
+        + contents(run.sections)
+        + "\n"
+        + nothing
+        + "\n".join(s.html() for s in run.sections)
+        + "\n</body></html>\n"
     )
+
+
+def _file_list(run: ReportRun, files: list[Path]) -> str:
+    """Every file of the run, each a link relative to the page; one that is not a file of the run once links are
+    resolved (a link out of it) is named, not linked."""
+    items = []
+    for p in files:
+        href = relative_href(p, run.out.parent, run.root)
+        name = run.rel(p)
+        if href is None:
+            items.append(f"<li><code>{esc(name)}</code> <span{attr('class', 'muted')}>(not linked)</span></li>")
+        else:
+            items.append(f"<li><code>{link(href, name)}</code></li>")
+    return f"<ul>{''.join(items)}</ul>"

@@ -53,29 +53,36 @@ def _gait_kind(obj: dict[str, Any]) -> str | None:
     return None
 
 
+_ATTEMPT_HEADER = ["seed", "learner", "outcome", "trials", "best distance (m)", "mass scale", "friction scale",
+                   "restarts", "wall (s)"]  # fmt: skip
+
+
 def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
-    """An experiment file: its row beside the paper's, its settings, each attempt, the figures."""
+    """An experiment file: its row beside the paper's (named by its learner), its settings, each attempt and its
+    learner, the figures."""
     experiment = Experiment.from_json(obj)
     cfg, attempts = experiment.config, experiment.attempts
     kind = "plan-constrained" if cfg.constrained else "unconstrained ablation"
     keys = ("attempts", "successes", "min", "max", "mean", "median")
     parts = [
-        f"<h3>{esc(run.rel(path))}: gait experiment ({kind})</h3>",
+        f"<h3>{esc(run.rel(path))}: gait experiment ({esc(clip(cfg.optimizer, 200))}, {kind})</h3>",
         table(
             ["", *keys],
             [
-                [f"planlearn ({kind})", *(getattr(experiment.summary(), k) for k in keys)],
+                [experiment.name(), *(getattr(experiment.summary(), k) for k in keys)],
                 [PAPER_NAME, *(getattr(PAPER, k) for k in keys)],
             ],
             digits=1,
         ),
         '<p class="muted">Trials statistics are over the successful attempts, as the paper reports them. '
-        f"Target {esc(f'{cfg.target_m:g}')} m; trial budget {num(cfg.hill.max_trials)}; "
+        f"Learner {esc(clip(cfg.optimizer))}; target {esc(f'{cfg.target_m:g}')} m; trial budget "
+        f"{num(cfg.hill.max_trials)}; "
         f"time limit {num(cfg.time_limit_s, 0)} s per trial.</p>",
     ]
     rows = [
         [
             a.seed,
+            a.learner or cfg.optimizer,
             outcome_cell(a.success, "success" if a.success else "failure"),
             a.trials,
             a.best_distance_m,
@@ -86,12 +93,7 @@ def gait_experiment(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
         ]
         for a in attempts
     ]
-    parts.append(
-        table(
-            ["seed", "outcome", "trials", "best distance (m)", "mass scale", "friction scale", "restarts", "wall (s)"],
-            rows,
-        )
-    )
+    parts.append(table(_ATTEMPT_HEADER, rows, left=2))
     for suffix, draw, caption in (
         (".curves.png", lambda out: plot_learning_curves(attempts, out, cfg.target_m), "distance per trial"),
         (".trials.png", lambda out: plot_trials_histogram(attempts, out), "trials needed"),
@@ -107,7 +109,8 @@ def gait_attempt(run: ReportRun, path: Path, obj: Mapping[str, Any]) -> str:
     verdict = "reached the target" if attempt.success else "did not reach the target"
     parts = [
         f"<h3>{esc(run.rel(path))}: gait learning attempt, seed {esc(clip(attempt.seed))}</h3>",
-        f"<p>{verdict} after {num(attempt.trials)} trials; best distance {num(attempt.best_distance_m)} m.</p>",
+        f"<p>{verdict} after {num(attempt.trials)} trials; best distance {num(attempt.best_distance_m)} m; learner "
+        f"{esc(clip(attempt.learner)) if attempt.learner else '(not recorded)'}.</p>",
         run.drawn_figure(lambda out: plot_learning_curves([attempt], out), "distance per trial"),
         "<details><summary>learned parameters</summary>",
         table(["parameter", "value"], [[k, v] for k, v in attempt.best_params.items()], digits=4),

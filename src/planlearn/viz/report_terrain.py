@@ -57,10 +57,7 @@ def evaluation(run: ReportRun, path: Path, obj: Any) -> str:
     ]
     if not ev.world.nominal:  # a reality gap
         parts.insert(2, f"<p>Driven in a world the planners do not know: {esc(ev.world.describe())}.</p>")
-    groups = ev.by_group()
-    if len(groups) > 1:
-        rows = [[name, *(part.summary()[c].rate() for c in ev.controllers)] for name, part in groups.items()]
-        parts += ["<p>Per pattern:</p>", table(["fields", *ev.controllers], rows)]
+    parts += _per_pattern(ev)
     png = run.beside(path, ".summary.png")
     if png:
         parts.append(run.file_figure(png, "outcome per controller"))
@@ -69,6 +66,25 @@ def evaluation(run: ReportRun, path: Path, obj: Any) -> str:
     parts += _per_field(ev)
     parts += _height_maps(run, path, ev)
     return "\n".join(parts)
+
+
+def _per_pattern(ev: Evaluation) -> list[str]:
+    """Each controller's success per pattern (a CSV is a group of its own), when the fields are of several, and the
+    fields the instructor (who knows the whole field) found no path across: what no controller can be asked to
+    cross."""
+    groups = ev.by_group()
+    if len(groups) < 2:
+        return []
+    blocked = "instructor" in ev.controllers
+    rows: list[list[object]] = []
+    for name, part in groups.items():
+        summary = part.summary()
+        row: list[object] = [name, len(part.fields), *(summary[c].rate() for c in ev.controllers)]
+        if blocked:
+            row.append(sum(f.runs["instructor"].reason == "no-path" for f in part.fields))
+        rows.append(row)
+    header = ["pattern", "fields", *ev.controllers, *(["instructor: no path"] if blocked else [])]
+    return ["<p>Per pattern (successes / fields = success rate):</p>", table(header, rows)]
 
 
 def _per_field(ev: Evaluation) -> list[str]:

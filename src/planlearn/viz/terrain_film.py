@@ -25,7 +25,7 @@ from planlearn.terrain.control.evaluation import Run
 from planlearn.terrain.control.policies import DrivenRun
 from planlearn.terrain.world.rover import Outcome, Pose, Rover, RoverConfig, RoverSnapshot
 from planlearn.terrain.world.stepfield import StepField
-from planlearn.viz.map_inset import map_image, paste_top_right
+from planlearn.viz.map_inset import map_panel, paste_top_right
 from planlearn.viz.video import ROVER_CAMERA, VideoConfig, VideoInfo, VideoRecorder
 
 DEFAULT_VIDEO = VideoConfig()  # frozen: one shared default
@@ -133,10 +133,12 @@ class _RunFilm:
         self.recorder = VideoRecorder(out, model, camera, video, self._caption, overlay)
 
     def _map_inset(self, frame: np.ndarray, data: mujoco.MjData) -> np.ndarray:
-        """The rover's own map so far (it is updated at each decision), about a third of the frame tall."""
+        """The rover's own map so far (it is updated at each decision), about a third of the frame tall, its legend
+        under it (unless the legend would be wider than two fifths of the frame)."""
         assert isinstance(self.controller, EnvisageController) and self.controller.policy is not None
         xy = (float(data.xpos[self._chassis, 0]), float(data.xpos[self._chassis, 1]))
-        return paste_top_right(frame, map_image(self.controller.policy.map, xy, frame.shape[0] // 3))
+        panel = map_panel(self.controller.policy.map, xy, frame.shape[0] // 3, max_width_px=frame.shape[1] * 2 // 5)
+        return paste_top_right(frame, panel)
 
     def _caption(self, data: mujoco.MjData) -> str:
         x = float(data.xpos[self._chassis, 0]) - self.rover.start_x_m

@@ -20,10 +20,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")  # headless: figures are files, never windows
-import matplotlib.pyplot as plt
 import numpy as np
 
 from planlearn.errors import InputError
@@ -32,21 +28,17 @@ from planlearn.terrain.control.evaluation import Evaluation, FieldResult
 from planlearn.terrain.control.policies import NoPathError
 from planlearn.terrain.world.rover import RoverConfig
 from planlearn.terrain.world.stepfield import StepField, read_csv
+from planlearn.viz.style import (
+    controller_colours,
+    controller_line,
+    legend_below,
+    new_figure,
+    outcome_colours,
+    save_figure,
+)
 from planlearn.viz.terrain_film import record_terrain_run
 
 PathLike = np.ndarray | Sequence[Sequence[float]]
-# Fixed colours per controller so every figure of a run agrees; others cycle through tab10.
-CONTROLLER_STYLE: dict[str, dict[str, Any]] = {
-    "instructor": {"color": "tab:blue", "ls": "-", "lw": 2.2},
-    "tree": {"color": "tab:red", "ls": "--", "lw": 2.0},
-    "always-forward": {"color": "0.25", "ls": ":", "lw": 1.6},
-    "random": {"color": "tab:purple", "ls": "-.", "lw": 1.2},
-    "envisage": {"color": "tab:orange", "ls": "-", "lw": 2.2},
-}
-
-
-def _style(name: str, index: int) -> dict[str, Any]:
-    return CONTROLLER_STYLE.get(name, {"color": plt.get_cmap("tab10")(index % 10), "ls": "-", "lw": 1.5})
 
 
 # ---- height map with paths ---------------------------------------------------------------------------------
@@ -63,16 +55,17 @@ def plot_height_map(
 
     ``paths`` maps a label to poses (n, 2 or 3): x, y and optionally yaw, m and rad; ``outcomes`` maps a label to
     ``"success"`` or a failure reason for the end marker and the legend. ``goal_x_m`` defaults to the default
-    rover's goal line (``RoverConfig.goal_margin_m`` past the last row).
+    rover's goal line (``RoverConfig.goal_margin_m`` past the last row). Each controller has its colour of
+    :mod:`planlearn.viz.style`; paths drawn first are drawn wider, so paths that coincide stay visible.
     """
     tracks = {k: np.asarray(v, dtype=float).reshape(len(v), -1) for k, v in (paths or {}).items() if len(v)}
-    outcomes = dict(outcomes or {})
     goal = field.length_m + RoverConfig().goal_margin_m if goal_x_m is None else goal_x_m
     half = field.width_m / 2
-    xs = [0.0, goal + 0.1] + [float(v) for p in tracks.values() for v in p[:, 0]]
+    xs = [0.0, goal + 0.1] + [float(v) for p in tracks.values() for v in p[:, 0] if np.isfinite(v)]
     x_lo, x_hi = min(xs) - 0.15, max(xs) + 0.15
     aspect = (half * 2 + 0.3) / (x_hi - x_lo)
-    fig, ax = plt.subplots(figsize=(9, max(3.5, 9 * aspect + 1.2)), dpi=110)
+    legend_rows = (len(tracks) + 1) // 2 + 1  # two columns under a title line
+    fig, ax = new_figure(9, max(3.5, 7.2 * aspect + 1.1 + (0.22 * legend_rows + 0.3 if tracks else 0.0)))
     ax.set_facecolor("0.93")  # the floor around the field
     # heights_m.T with the origin at the lower left: x to the right, y up (column 0 is the robot's right, −y)
     im = ax.imshow(
@@ -87,32 +80,9 @@ def plot_height_map(
     fig.colorbar(im, ax=ax, shrink=0.8, pad=0.02, label="post height (m)")
     ax.axvline(goal, color="k", ls="--", lw=1, alpha=0.7)
     ax.text(goal, half + 0.04, "goal", ha="center", va="bottom", fontsize=8)
+    colours = controller_colours(tracks)
     for i, (label, pts) in enumerate(tracks.items()):
-        st = _style(label, i)
-        result = outcomes.get(label)
-        shown = label if result is None else f"{label} ({result}, {len(pts) - 1} actions)"
-        ax.plot(pts[:, 0], pts[:, 1], color=st["color"], ls=st["ls"], lw=st["lw"], marker=".", ms=5, label=shown)
-        if pts.shape[1] >= 3:  # heading ticks at each pose: which way the rover faced
-            ax.quiver(
-                pts[:, 0],
-                pts[:, 1],
-                np.cos(pts[:, 2]),
-                np.sin(pts[:, 2]),
-                color=st["color"],
-                width=0.003,
-                scale=40,
-                alpha=0.6,
-            )
-        ax.plot(*pts[0, :2], marker="s", color=st["color"], ms=6)
-        ok = result is None or result == "success"
-        ax.plot(
-            *pts[-1, :2],
-            marker="o" if ok else "X",
-            color=st["color"],
-            ms=10 if not ok else 8,
-            mfc="none" if ok else st["color"],
-            mew=2,
-        )
+        _draw_path(ax, label, pts, (outcomes or {}).get(label), colours[label], 1.2 + 0.8 * (len(tracks) - 1 - i))
     ax.set_xlim(x_lo, x_hi)
     ax.set_ylim(-half - 0.15, half + 0.15)
     ax.set_aspect("equal")
@@ -120,9 +90,21 @@ def plot_height_map(
     ax.set_ylabel("y, left + (m)")
     ax.set_title(title or f"Step field {field.rows} × {field.cols} posts, paths from above", fontsize=10)
     if tracks:
-        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=min(2, len(tracks)))
-    fig.tight_layout()
-    return _save(fig, out)
+        legend_below(fig, ncols=min(2, len(tracks)), title="■ start   ○ reached the goal   × failed", title_fontsize=8)
+    return save_figure(fig, out)
+
+
+def _draw_path(ax: Any, label: str, pts: np.ndarray, result: str | None, colour: str, lw: float) -> None:
+    """One path: its poses, heading ticks where yaw is known, a square at the start and ○ or × at the end."""
+    shown = label if result is None else f"{label} ({result}, {len(pts) - 1} actions)"
+    ax.plot(pts[:, 0], pts[:, 1], color=colour, ls=controller_line(label), lw=lw, marker=".", ms=5, label=shown)
+    if pts.shape[1] >= 3:  # heading ticks at each pose: which way the rover faced
+        ax.quiver(pts[:, 0], pts[:, 1], np.cos(pts[:, 2]), np.sin(pts[:, 2]), color=colour, width=0.003, scale=40,
+                  alpha=0.6)  # fmt: skip
+    ax.plot(*pts[0, :2], marker="s", color=colour, ms=6)
+    ok = result is None or result == "success"
+    ax.plot(*pts[-1, :2], marker="o" if ok else "X", color=colour, ms=8 if ok else 10, mfc="none" if ok else colour,
+            mew=2)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -177,6 +159,9 @@ def field_of(result: FieldResult, base: str | Path | None = None, where: str = "
 def plot_evaluation_summary(evaluation: Evaluation, out: str | Path) -> Path:
     """Per controller: successes and failures by reason, stacked, as fractions of the fields.
 
+    Each controller's name is written in its colour (:mod:`planlearn.viz.style`, as its path on the height maps);
+    each outcome has its own colour, the same in every summary.
+
     Args:
         evaluation: the evaluation.
         out: the PNG to write.
@@ -187,27 +172,27 @@ def plot_evaluation_summary(evaluation: Evaluation, out: str | Path) -> Path:
     summary = evaluation.summary()
     names = list(summary)
     reasons = sorted({r for s in summary.values() for r in s.failures})
-    fig, ax = plt.subplots(figsize=(7, 0.6 * len(names) + 1.8), dpi=110)
+    colours = outcome_colours(["success", *reasons])
+    fig, ax = new_figure(7, 0.6 * len(names) + 2.0)
     left = np.zeros(len(names))
     fields = np.array([max(1, s.fields) for s in summary.values()], dtype=float)
-    parts: list[tuple[str, list[Any], str | tuple[float, float, float, float]]] = [
-        ("success", [s.successes for s in summary.values()], "tab:green")
-    ]
-    cmap = plt.get_cmap("Set2")
-    parts += [(r, [s.failures.get(r, 0) for s in summary.values()], cmap(i % 8)) for i, r in enumerate(reasons)]
-    for label, counts, colour in parts:
+    parts = [("success", [s.successes for s in summary.values()])]
+    parts += [(r, [s.failures.get(r, 0) for s in summary.values()]) for r in reasons]
+    for label, counts in parts:
         frac = np.array(counts, dtype=float) / fields
-        ax.barh(names, frac, left=left, color=colour, label=label, edgecolor="white")
+        ax.barh(names, frac, left=left, color=colours[label], label=label, edgecolor="white")
         left += frac
     for i, s in enumerate(summary.values()):
         ax.text(1.01, i, f"{s.successes}/{s.fields}", va="center", fontsize=8)
+    for tick, colour in zip(ax.get_yticklabels(), controller_colours(names).values(), strict=True):
+        tick.set_color(colour)
+        tick.set_fontweight("bold")
     ax.set_xlim(0, 1.12)
     ax.invert_yaxis()
-    ax.set_xlabel("fraction of fields")
+    ax.set_xlabel("fraction of fields (successes / fields at the right)")
     ax.set_title("Closed-loop evaluation: outcome per controller", fontsize=10)
-    ax.legend(fontsize=7, ncol=min(4, len(parts)), loc="upper center", bbox_to_anchor=(0.5, -0.2))
-    fig.tight_layout()
-    return _save(fig, out)
+    legend_below(fig, ncols=min(4, len(parts)), fontsize=7)
+    return save_figure(fig, out)
 
 
 def plot_evaluation(evaluation: Evaluation, path: str | Path, max_fields: int = 4) -> list[Path]:
@@ -244,11 +229,3 @@ def map_png_path(json_path: str | Path, field_id: str) -> Path:
     base = Path(json_path)
     safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(field_id).stem if field_id.endswith(".csv") else field_id)
     return base.with_name(f"{base.stem}.{safe}.map.png")
-
-
-def _save(fig: Any, out: str | Path) -> Path:
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    plt.close(fig)
-    return out

@@ -17,6 +17,9 @@ import matplotlib
 
 matplotlib.use("Agg")  # headless: figures are files, never windows
 import matplotlib.pyplot as plt
+from matplotlib.patches import Rectangle
+
+from planlearn.viz.style import legend_below, save_figure
 
 if TYPE_CHECKING:
     from planlearn.terrain.learning.trees import TreeModel
@@ -105,7 +108,8 @@ def plot_tree(
     leaves = sum(b.leaf for b in boxes)
     depth = max(b.depth for b in boxes)
     # about 1.45 in per leaf and 1.1 in per level keep two-line boxes apart; the cap keeps the PNG openable
-    fig, ax = plt.subplots(figsize=(min(60.0, max(6.0, 1.45 * leaves)), max(3.0, 1.1 * (depth + 1) + 1)), dpi=100)
+    size = (min(60.0, max(6.0, 1.45 * leaves)), max(3.0, 1.1 * (depth + 1) + 1))
+    fig, ax = plt.subplots(figsize=size, dpi=100, layout="constrained")
     for b in boxes:
         if b.parent >= 0:
             p = boxes[b.parent]
@@ -143,22 +147,9 @@ def plot_tree(
         + (f", cut at depth {max_depth}" if max_depth is not None and depth >= max_depth else ""),
         fontsize=9,
     )
-    handles = [plt.Rectangle((0, 0), 1, 1, fc=(*colours[c][:3], 0.35), ec=colours[c]) for c in classes]
-    ax.legend(
-        handles,
-        classes,
-        fontsize=7,
-        ncol=min(8, len(classes)),
-        loc="lower center",
-        bbox_to_anchor=(0.5, -0.08),
-        frameon=False,
-    )
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    plt.close(fig)
-    return out
+    handles = [Rectangle((0, 0), 1, 1, fc=(*colours[c][:3], 0.35), ec=colours[c]) for c in classes]
+    legend_below(fig, handles, classes, ncols=min(8, len(classes)), fontsize=7, frameon=False)
+    return save_figure(fig, out)
 
 
 def write_tree_plot(model_path: str | Path, model: TreeModel | Mapping[str, Any] | None = None) -> Path:
