@@ -63,9 +63,13 @@ class RobotRun:
     domain and space) and seed, and the state file (None: nothing saved, no resume)."""
 
     robot_file: RobotFile
+    """The robot: its bus, servos, limits and foot sensors."""
     config: GaitConfig
+    """The attempt's configuration."""
     seed: int
+    """The attempt's seed."""
     json_path: Path | None = None
+    """The state file, saved after every trial and resumed from; None: nothing saved."""
 
 
 @dataclass(frozen=True)
@@ -74,7 +78,9 @@ class RobotRunResult:
     session answered from the file."""
 
     record: RobotRunRecord
+    """What the state file holds at the end: the attempt, its settings, every trial."""
     resumed_trials: int
+    """Trials this session took from the state file instead of running them."""
 
     @property
     def attempt(self) -> Attempt:

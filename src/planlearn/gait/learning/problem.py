@@ -39,9 +39,13 @@ class GaitProblem:
     so a parallel experiment sends it to each worker."""
 
     domain: Domain
+    """The action domain, parsed and checked."""
     plan: LoopPlan
+    """Its looping plan."""
     constraints: PlanConstraints
+    """The plan's constraints, bounds and parameter space."""
     key: tuple[str, int, float, bool, bool, str]
+    """The planning settings it was solved for: domain, depth, margin, the two ties, robot."""
 
     def space(self, config: GaitConfig) -> ParameterSpace:
         """The space an attempt of ``config`` searches.
