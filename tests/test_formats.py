@@ -17,6 +17,7 @@ FORMAT_TEXT = re.compile(r"^planlearn\.[a-z][a-z.\-]*/\d+$")
 OWNERS = {
     "planlearn.terrain.evaluation/2": "planlearn.terrain.control.evaluation",
     "planlearn.terrain.tree/1": "planlearn.terrain.learning.model_schema",
+    "planlearn.terrain.recipe-report/1": "planlearn.terrain.cloning.report",
     "planlearn.gait.attempt/1": "planlearn.gait.learning.attempt",
     "planlearn.gait.experiment/1": "planlearn.gait.learning.experiment",
     "planlearn.gait.comparison/1": "planlearn.gait.learning.comparison",

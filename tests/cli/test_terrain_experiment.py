@@ -3,6 +3,7 @@
 import argparse
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import pytest
@@ -28,9 +29,9 @@ def recipes(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
     """run_recipe replaced: each call's arguments recorded, a one-line report returned."""
     calls: list[dict[str, Any]] = []
 
-    def fake(workdir: Path, recipe: Recipe, **kwargs: Any) -> str:
+    def fake(workdir: Path, recipe: Recipe, **kwargs: Any) -> SimpleNamespace:
         calls.append({"workdir": workdir, "recipe": recipe, **kwargs})
-        return "## the report"
+        return SimpleNamespace(table=lambda: "## the report")
 
     monkeypatch.setattr(experiment, "run_recipe", fake)
     return calls

@@ -171,7 +171,7 @@ def bench_speedup(n_fields: int = 24, seed: int = 300, budget: int = 150) -> str
 
 def bench_learning(workdir: str | Path = Path("runs") / "terrain-bench", test_fields: int = 50, workers: int = 2
                    ) -> str:  # fmt: skip
-    return run_recipe(Path(workdir), test_fields=test_fields, workers=workers)
+    return run_recipe(Path(workdir), test_fields=test_fields, workers=workers).table()
 
 
 def bench_heldout(workdir: str | Path = Path("runs") / "terrain-bench", n_fields: int = 100, seed: int = 1000,

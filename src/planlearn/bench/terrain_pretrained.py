@@ -84,7 +84,7 @@ def bench_pretrained(work: Path, workers: int = 2, mix: PatternMix | None = None
         check_recipe(work, recipe)
         report = (work / "report.md").read_text(encoding="utf-8")
     else:
-        report = run_recipe(work, recipe, workers=workers, command=f"{PY} --only terrain-pretrained")
+        report = run_recipe(work, recipe, workers=workers, command=f"{PY} --only terrain-pretrained").table()
     main = Evaluation.load(work / f"evaluation-{n_test}.json")
     tree = load_model(work / "model-dagger.json")
     shipped = replace(tree, provenance=provenance(work, mix, main, n_test))

@@ -60,7 +60,7 @@ def terrain_demo(quick: bool = True, workdir: Path = TERRAIN_DIR, workers: int =
     more = f"\n  … {len(rules) - rule_lines} more lines" if len(rules) > rule_lines else ""
     return (
         "== Terrain (paper §2): A* instructor → decision tree, on NIST-style random step fields ==\n\n"
-        f"{report}\n"
+        f"{report.table()}\n"
         f"The tree's rules (like the paper's Table 1), from {workdir / 'model-dagger.json'}:\n\n"
         + "\n".join("  " + line for line in rules[:rule_lines])
         + more

@@ -43,7 +43,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print(f"\ninterrupted: finished stages are in {workdir}; run the same command again to resume")
         return 130
-    print(report)
+    print(report.table())
     print(f"models, evaluations and this report (report.md) are in {workdir}")
     return 0
 

@@ -9,7 +9,8 @@ import pytest
 from planlearn.errors import InputError
 from planlearn.terrain.cloning import experiment
 from planlearn.terrain.cloning.dagger import DaggerConfig
-from planlearn.terrain.cloning.experiment import QUICK, Recipe, per_pattern_table, run_recipe
+from planlearn.terrain.cloning.experiment import QUICK, Recipe, run_recipe
+from planlearn.terrain.cloning.report import RecipeReport, per_pattern
 from planlearn.terrain.control.evaluation import Evaluation, FieldResult, Run
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.trees import load_model
@@ -46,21 +47,23 @@ def test_the_table_reports_fields_the_instructor_cannot_cross() -> None:
     tests = {"valley": sources_from_seeds(2, 0, "valley")}
     one, two = tests["valley"]
     main = Evaluation(("tree", "instructor"), (result(one, "success", "success"), result(two, "failure", "stuck")))
-    table = per_pattern_table(main, tests)
-    row = table.splitlines()[2]
-    assert row == "| valley | 1/2 = 50% | 1/2 = 50% | 1/2 (valley-s1) | 1/1 = 100% |", table
+    (row,) = per_pattern(main, tests)
+    assert row.row(main.controllers) == "| valley | 1/2 = 50% | 1/2 = 50% | 1/2 (valley-s1) | 1/1 = 100% |"
 
 
 @pytest.fixture(scope="module")
 def ran(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     workdir = tmp_path_factory.mktemp("recipe")
-    return workdir, run_recipe(workdir, TINY, workers=1, command="planlearn terrain experiment --work W")
+    return workdir, run_recipe(workdir, TINY, workers=1, command="planlearn terrain experiment --work W").table()
 
 
 def test_a_mixed_recipe_trains_on_the_mix_and_reports_per_pattern(ran: tuple[Path, str]) -> None:
     workdir, report = ran
     assert "trained on the mix flat=1,random=1" in report and "Per pattern" in report
     assert (workdir / "report.md").read_text() == report
+    saved = RecipeReport.load(workdir / "report.json")
+    assert saved.table() == report, "the typed report reads back to the same Markdown"
+    assert saved.tree().name == "sklearn, + DAgger" and saved.tree().summary.fields == 2
     log = [json.loads(line) for line in (workdir / "examples.fields.jsonl").read_text().splitlines()]
     assert sorted(e["field"] for e in log) == ["flat-s10000", "random-s10001"]  # drawn from the mix by seed
     for name in ("model-bc.json", "model-dagger.json"):

@@ -22,6 +22,7 @@ from planlearn.records import differences, listed, plain
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, DaggerRound, dagger
 from planlearn.terrain.cloning.instruct import instruct
+from planlearn.terrain.cloning.report import RecipeReport, TreeRow, per_pattern
 from planlearn.terrain.control.controllers import (
     DEFAULT_CONTROLLERS,
     ControllerSettings,
@@ -29,7 +30,7 @@ from planlearn.terrain.control.controllers import (
     make_controller,
 )
 from planlearn.terrain.control.evaluate import evaluate
-from planlearn.terrain.control.evaluation import ControllerSummary, Evaluation, FieldResult, format_table
+from planlearn.terrain.control.evaluation import ControllerSummary, Evaluation
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning.examples import Examples, read_example_sets, read_examples
 from planlearn.terrain.learning.j48 import j48_refuses, weka_available
@@ -148,11 +149,12 @@ def _fit(data: Examples, learner: str, params: dict[str, Any]) -> TreeModel:
     return fit_tree(data.X, data.y, data.feature_names, learner, params)
 
 
-def _describe(name: str, model: TreeModel, data: Examples, folds: int, learner: str, params: dict[str, Any]) -> str:
+def _tree_row(name: str, model: TreeModel, data: Examples, folds: int, learner: str, params: dict[str, Any],
+              summary: ControllerSummary) -> TreeRow:  # fmt: skip
     cv = cross_validate(data, lambda: LEARNERS[learner](**params), folds=folds) if folds > 1 else None
     acc = float((model.predict(data.X) == data.y).mean())
-    cv_text = f"{cv.accuracy:.1%}" if cv else "—"
-    return f"| {name} | {len(data)} | {model.n_leaves} | {model.n_rules()} | {model.depth} | {acc:.1%} | {cv_text} |"
+    return TreeRow(name, len(data), model.n_leaves, model.n_rules(), model.depth, round(acc, 6),
+                   None if cv is None else round(float(cv.accuracy), 6), summary)  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -249,30 +251,6 @@ def _evaluate(workdir: Path, recipe: Recipe, trained: _Trained, n_test: int, wor
     return tree_rows, summary, main
 
 
-def _no_path(result: FieldResult) -> bool:
-    """The instructor (it knows the whole field) found no path across it."""
-    run = result.runs.get("instructor")
-    return run is not None and run.reason == "no-path"
-
-
-def per_pattern_table(main: Evaluation, groups: dict[str, list[FieldSource]]) -> str:
-    """Success per pattern and controller, with the fields the instructor found no path across named, and the
-    tree's success on the fields the instructor did cross (what cloning can be asked to reach)."""
-    controllers = list(main.controllers)
-    lines = ["| pattern | " + " | ".join(controllers) + " | instructor: no path | tree on crossable fields |",
-             "|---|" + "---|" * (len(controllers) + 2)]  # fmt: skip
-    for pattern, sources in groups.items():
-        group = main.subset([s.field_id for s in sources])
-        summary = group.summary()
-        blocked = [f.field_id for f in group.fields if _no_path(f)]
-        crossable = group.subset([f.field_id for f in group.fields if not _no_path(f)])
-        on_crossable = crossable.summary()["tree"].rate() if "tree" in controllers and crossable.fields else "—"
-        blocked_text = f"{len(blocked)}/{len(group.fields)} ({', '.join(blocked)})" if blocked else "0"
-        cells = " | ".join(summary[c].rate() for c in controllers)
-        lines.append(f"| {pattern} | {cells} | {blocked_text} | {on_crossable} |")
-    return "\n".join(lines)
-
-
 def _round_text(recipe: Recipe, h: DaggerRound) -> str:
     drove = f"{recipe.dagger_fields} fields" if h.round <= recipe.dagger_rounds else (
         f"{recipe.failure_fields} fields, labelled where it failed")  # fmt: skip
@@ -338,9 +316,11 @@ def check_recipe(workdir: Path, recipe: Recipe) -> None:
     atomic_write_json(record, settings)
 
 
+BENCH_COMMAND = ".venv/bin/python -m planlearn.bench --only terrain-learning"
+
+
 def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progress: bool = False,
-               test_fields: int | None = None,
-               command: str = ".venv/bin/python -m planlearn.bench --only terrain-learning") -> str:  # fmt: skip
+               test_fields: int | None = None, command: str = BENCH_COMMAND) -> RecipeReport:  # fmt: skip
     """Run (or resume) every stage in ``workdir``: instruct, train, DAgger, evaluate on held-out fields.
 
     Args:
@@ -353,45 +333,29 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
         command: the command the report says reproduces the run.
 
     Returns:
-        The Markdown report of what was measured (also written to ``workdir/report.md``)."""
+        The report of what was measured (also written to ``workdir/report.json``, and as Markdown to
+        ``workdir/report.md``)."""
     t0 = time.perf_counter()
     workdir.mkdir(parents=True, exist_ok=True)
     check_recipe(workdir, recipe)
     n_test = test_fields or recipe.test_fields
     trained = _train(workdir, recipe, workers, progress)
     tree_rows, summary, main = _evaluate(workdir, recipe, trained, n_test, workers, progress)
-    table = format_table({**tree_rows, **summary})
-    inst_rate = summary["instructor"].success_rate
-    fwd_rate = summary["always-forward"].success_rate
-    best = tree_rows["tree (sklearn, + DAgger)"].success_rate
-    sizes = "\n".join(_describe(n, m, d, recipe.cv_folds, lr, p) for n, (m, d, lr, p) in trained.models.items())
-    rounds_text = "; ".join(_round_text(recipe, h) for h in trained.history) or "none"
-    why_not_j48 = trained.why_not_j48
+    trees = tuple(_tree_row(n, m, d, recipe.cv_folds, lr, p, tree_rows[f"tree ({n})"])
+                  for n, (m, d, lr, p) in trained.models.items())  # fmt: skip
     title = (f"on {n_test} held-out {recipe.pattern} fields" if recipe.mix is None else
              f"trained on the mix {recipe.mix}, on {n_test} held-out fields of each of its patterns")  # fmt: skip
-    per_pattern = "" if recipe.mix is None else (
-        "Per pattern (the tree is the DAgger tree):\n\n" + per_pattern_table(main, recipe.test_groups(n_test)) + "\n\n"
-        f"No path: the instructor's search (it knows the whole field) found none within {recipe.instructor.budget} "
-        "expansions; such fields stay in every rate above, and the last column leaves them out.\n\n"
+    report = RecipeReport(
+        title=title, command=command, workdir=str(workdir), by_hand=tuple(_by_hand(recipe, n_test)),
+        train_fields=recipe.train_fields, paths_found=_found(workdir / "examples.csv"),
+        base_examples=len(trained.base), rounds=tuple(_round_text(recipe, h) for h in trained.history),
+        trees=trees, controllers=summary,
+        patterns=() if recipe.mix is None else per_pattern(main, recipe.test_groups(n_test)),
+        controller_order=main.controllers, instructor_budget=recipe.instructor.budget,
+        why_not_j48=trained.why_not_j48, wall_time_s=round(time.perf_counter() - t0, 1), workers=workers,
     )  # fmt: skip
-    report = (
-        f"## Terrain: the learned tree {title}\n\n"
-        f"Command: `{command}` (work directory `{workdir}`, resumable). The same by hand: "
-        + ", ".join(f"`{c}`" for c in _by_hand(recipe, n_test))
-        + ".\n\n"
-        f"Training: {recipe.train_fields} fields, the instructor found paths on {_found(workdir / 'examples.csv')} "
-        f"({len(trained.base)} examples); DAgger {rounds_text}.\n\n"
-        f"{table}\n\n"
-        f"{per_pattern}"
-        f"Tree (DAgger) success {best:.0%} = {best / inst_rate if inst_rate else float('nan'):.0%} of the "
-        f"instructor's {inst_rate:.0%} (target ≥ 90 %), {100 * (best - fwd_rate):+.0f} points against always-forward "
-        f"{fwd_rate:.0%} (target ≥ +20).\n\n"
-        "| tree | examples | leaves | rules (as printed) | depth | training accuracy | field-grouped CV accuracy |\n"
-        f"|---|---|---|---|---|---|---|\n{sizes}\n\n"
-        + ("" if why_not_j48 is None else f"J48 not run: {why_not_j48}.\n\n")
-        + f"Wall time {time.perf_counter() - t0:.0f} s on {workers} processes.\n"
-    )
-    atomic_write_text(workdir / "report.md", report)
+    report.save(workdir / "report.json")
+    atomic_write_text(workdir / "report.md", report.table())
     return report
 
 
