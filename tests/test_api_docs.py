@@ -25,29 +25,14 @@ import pytest
 
 PAGES = Path(__file__).resolve().parents[1] / "docs" / "reference" / "api"
 
-# Public names whose docstrings live in modules that are being rewritten elsewhere (gait/learning/config.py,
-# gait/learning/hillclimb.py, terrain/cloning/dagger.py, terrain/learning/learners.py). Each is checked as soon as it
-# leaves this set, and the test fails while a name here already passes, so the set cannot go stale.
-PENDING: frozenset[str] = frozenset({
-    "planlearn.gait.learning.config.GaitConfig.defaults_json",
-    "planlearn.gait.learning.config.GaitConfig.to_json",
-    "planlearn.gait.learning.hillclimb.hill_climb",
-    "planlearn.terrain.cloning.dagger.dagger",
-    "planlearn.terrain.learning.learners.SklearnTreeLearner.fit",
-    "planlearn.terrain.learning.learners.fit_tree",
-})  # fmt: skip
+# Public names whose docstrings are still to be written. Each is checked as soon as it leaves this set, and the test
+# fails while a name here already passes, so the set cannot go stale.
+PENDING: frozenset[str] = frozenset()
 
 # Names in modules already at the 400-line limit, where docstrings alone cannot hold every section: each has a
 # one-line summary, or none, until its module is split (the same rule as PENDING: out of the set once it passes).
-# The evaluation's nested records are written and read only through Evaluation.save/load, whose file format
-# docs/reference/formats/evaluation-json.md lays out; the Dynamixel robot's readings beyond the robot interface
-# mirror the simulated robot's.
+# The Dynamixel robot's readings beyond the robot interface mirror the simulated robot's.
 AT_LINE_LIMIT: frozenset[str] = frozenset({
-    "planlearn.terrain.control.evaluation.ControllerSummary.to_json",
-    "planlearn.terrain.control.evaluation.FieldResult.from_json",
-    "planlearn.terrain.control.evaluation.FieldResult.to_json",
-    "planlearn.terrain.control.evaluation.Run.from_json",
-    "planlearn.terrain.control.evaluation.Run.to_json",
     "planlearn.hardware.dynamixel.DynamixelRobot.foot_force",
     "planlearn.hardware.dynamixel.DynamixelRobot.joint_angle",
     "planlearn.hardware.dynamixel.DynamixelRobot.quantity",

@@ -146,13 +146,21 @@ class GaitConfig:
 
     @classmethod
     def defaults_json(cls) -> JsonObject:
-        """What a file that does not record a setting had: the default, but for the learner — a file without one
-        is the hill climber's (``to_json`` leaves it out)."""
+        """What a file that does not record a setting had.
+
+        Returns:
+            Every setting at its default, but the learner: a file without one is the hill climber's (``to_json``
+            leaves it out).
+        """
         return dataclasses.asdict(cls(optimizer="hill-climb"))
 
     def to_json(self) -> JsonObject:
-        """The configuration as a result file records it: every field, but the robot, the realism, the learner
-        and the start only when they are not the cycloid, off, the hill climber and none."""
+        """The configuration as a result file records it.
+
+        Returns:
+            Every field, but the robot, the realism, the learner and the start only when they are not the cycloid,
+            off, the hill climber and none.
+        """
         d = dataclasses.asdict(self)
         if self.robot == DEFAULT_ROBOT:
             del d["robot"]

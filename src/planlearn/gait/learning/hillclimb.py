@@ -124,8 +124,20 @@ def hill_climb(
     on_trial: Callable[[Trial], None] | None = None,
     start: np.ndarray | None = None,
 ) -> ClimbResult:
-    """Run trials until one succeeds or the budget is spent; the best point found is returned. The first trial is
-    at ``start`` when given (e.g. the best point learned on another robot), else at a uniform feasible point."""
+    """The paper's Algorithm 2: trials until one succeeds or the budget is spent, each new candidate the best point
+    so far plus Gaussian noise, candidates outside the constraints re-drawn (they are not trials).
+
+    Args:
+        space: the parameter space (its bounds, its membership test, its sampler).
+        evaluate: one trial at a point: its outcome (distance walked, success).
+        rng: the attempt's random stream.
+        config: the budget, the noise and the restarts.
+        on_trial: called after every trial.
+        start: the first trial's point (e.g. the best learned on another robot); None: a uniform feasible point.
+
+    Returns:
+        The best point found, its distance, whether it succeeded, and every trial.
+    """
     sigma = config.noise_frac * (np.asarray(space.upper) - np.asarray(space.lower))
     candidate, redraws = (space.sample_feasible(rng) if start is None else np.asarray(start, dtype=float)), 0
     # The climb perturbs the best of the current climb; a restart begins a new climb, while the

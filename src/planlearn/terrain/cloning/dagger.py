@@ -157,10 +157,24 @@ def dagger(
     workers: int = 2,
     progress: bool = True,
 ) -> tuple[TreeModel, list[DaggerRound]]:
-    """Rounds of train → drive → label on ``rounds_sources[r]``; ``out`` collects the new rows. Returns the tree
-    trained on the base examples plus every round's, and what each round added. ``base``: one examples CSV, or
-    several taken as one set in order (e.g. ``terrain instruct``'s and an earlier ``dagger``'s ``out``: rounds
-    of another configuration on top of those)."""
+    """DAgger: rounds of train → drive → label, the instructor labelling the states the tree reached.
+
+    Args:
+        base: the examples to start from: one CSV, or several taken as one set in order (``terrain instruct``'s and
+            an earlier run's ``out``: rounds of another configuration on top of those).
+        out: the CSV that collects the labelled rows (appended to; a rerun resumes it).
+        rounds_sources: each round's fresh fields.
+        learner: a name of the learner registry.
+        params: the learner's hyperparameters.
+        config: the states labelled per run and the labelling search.
+        rover: the rover's configuration.
+        features: the features the tree senses.
+        workers: parallel processes.
+        progress: show a progress bar.
+
+    Returns:
+        The tree trained on the base rows plus every round's, and what each round added.
+    """
     config, rover, features = config or DaggerConfig(), rover or RoverConfig(), features or FeatureConfig()
     params = params or {}
     bases = [base] if isinstance(base, str | Path) else list(base)

@@ -32,12 +32,27 @@ class SklearnTreeLearner:
     """Entropy-criterion CART with C4.5-like pruning; ``fit`` returns self with ``model_`` set."""
 
     min_samples_leaf: int = 3
+    """Examples a leaf holds at least (J48's ``-M``)."""
     ccp_alpha: float = 0.0
+    """Cost-complexity pruning strength (0: none)."""
     max_depth: int | None = None
+    """The tree's depth at most (None: unbounded)."""
     class_weight: str | None = None
+    """``"balanced"`` weighs each action by the inverse of its frequency (None: every row the same)."""
     random_state: int = 0
+    """Seeds scikit-learn's order of the features tried (ties between equal splits)."""
 
     def fit(self, X: np.ndarray, y: np.ndarray, feature_names: Sequence[str]) -> SklearnTreeLearner:
+        """Fit the tree to labelled rows.
+
+        Args:
+            X: the rows' features.
+            y: each row's action.
+            feature_names: the features' names, in column order.
+
+        Returns:
+            The learner, its ``model_`` (a :class:`~planlearn.terrain.learning.trees.TreeModel`) set.
+        """
         from sklearn.tree import DecisionTreeClassifier
 
         clf = DecisionTreeClassifier(
@@ -64,7 +79,21 @@ LEARNERS: Mapping[str, Callable[..., TreeLearner]] = MappingProxyType(
 
 def fit_tree(X: np.ndarray, y: np.ndarray, feature_names: Sequence[str], learner: str = "sklearn",
              params: Mapping[str, Any] | None = None) -> TreeModel:  # fmt: skip
-    """The tree ``learner`` (a name of :data:`LEARNERS`) fits to the rows."""
+    """A tree fitted to labelled rows.
+
+    Args:
+        X: the rows' features, one row per state.
+        y: each row's action.
+        feature_names: the features' names, in column order.
+        learner: a name of ``LEARNERS`` (``sklearn``, ``j48``).
+        params: the learner's hyperparameters.
+
+    Returns:
+        The tree.
+
+    Raises:
+        ValueError: an unknown learner.
+    """
     if learner not in LEARNERS:
         raise ValueError(f"unknown learner {learner!r}; known: {', '.join(LEARNERS)}")
     return LEARNERS[learner](**dict(params or {})).fit(X, y, feature_names).model_
