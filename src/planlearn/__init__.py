@@ -8,9 +8,9 @@ The two systems of Sammut, Sheh & Yik, in MuJoCo, behind one front door:
   any object obeying the [`Controller`][] protocol (it reads the [`Rover`][]'s sensors). [`evaluate`][]
   returns an [`Evaluation`][] (``table()``, ``save()``, ``summary()``); [`plot_evaluation`][] draws it and
   [`record_terrain_run`][] films a run.
-* **Gait** (paper §3–6): [`load_robot`][] (``"cycloid"``, ``"quadruped"`` or your description file),
-  [`learn`][] one attempt (an [`Attempt`][]), [`experiment`][] of many (an [`Experiment`][]),
-  [`compare`][] learners and search spaces (a [`Comparison`][]).
+* **Gait** (paper §3–6): [`load_robot`][] (``"cycloid"``, ``"quadruped"``, your description file, or a real
+  robot's hardware robot file), [`learn`][] one attempt (an [`Attempt`][]) in the simulator or on the robot,
+  [`experiment`][] of many (an [`Experiment`][]), [`compare`][] learners and search spaces (a [`Comparison`][]).
 
 Every result is a frozen dataclass with ``table()``, ``to_json()``/``from_json()`` and ``save()``/``load()``.
 Everything loads on first use, so ``import planlearn`` is quick. The Gymnasium environments are
@@ -32,7 +32,8 @@ from planlearn._lazy import lazy_face
 from planlearn._version import __version__
 
 if TYPE_CHECKING:
-    from planlearn.gait.learning.api import Attempt, Comparison, Experiment, compare, experiment, learn, load_robot
+    from planlearn.gait.learning.api import Attempt, Comparison, Experiment, compare, experiment
+    from planlearn.hardware.api import learn, load_robot
     from planlearn.terrain.control.controllers import (
         AlwaysForward,
         Controller,
@@ -75,8 +76,8 @@ _EXPORTS = {
     "plot_evaluation": "planlearn.viz.terrain_plots",
     "record_terrain_run": "planlearn.viz.terrain_film",
     # gait: robots, one attempt, the experiment, the learners compared
-    "load_robot": "planlearn.gait.learning.api",
-    "learn": "planlearn.gait.learning.api",
+    "load_robot": "planlearn.hardware.api",  # a simulated robot's description, or a real robot's file
+    "learn": "planlearn.hardware.api",
     "experiment": "planlearn.gait.learning.api",
     "compare": "planlearn.gait.learning.api",
     "Attempt": "planlearn.gait.learning.api",

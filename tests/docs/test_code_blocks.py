@@ -160,10 +160,14 @@ def _missing(block: Block) -> list[str]:
 
 @pytest.mark.parametrize("block", PYTHON_BLOCKS, ids=[b.id for b in PYTHON_BLOCKS])
 def test_python_block_runs(block: Block, tmp_path: Path) -> None:
-    """Each ``python`` block runs, alone, in a fresh interpreter in an empty directory."""
+    """Each ``python`` block runs, alone, in a fresh interpreter in a directory holding only the example files the
+    docs ship (``docs/*.toml``), as a checkout of the project has them."""
     missing = _missing(block)
     if missing:
         pytest.skip(f"{block.id} requires {', '.join(missing)}, not installed")
+    (tmp_path / "docs").mkdir()
+    for example in (ROOT / "docs").glob("*.toml"):
+        (tmp_path / "docs" / example.name).write_bytes(example.read_bytes())
     script = tmp_path / "block.py"
     script.write_text(block.text, encoding="utf-8")
     env = {**os.environ, "MUJOCO_GL": "egl", "PYTHONUNBUFFERED": "1"}

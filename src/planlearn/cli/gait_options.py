@@ -103,12 +103,14 @@ def robot_kind(robot: str) -> str:
     (not TOML, or neither's keys) is one line saying so."""
     if robot in ROBOTS:
         return "simulated"
+    from planlearn.hardware.robot_file import is_robot_file
+
+    if is_robot_file(robot):
+        return "hardware"
     try:
         data = tomllib.loads(Path(robot).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         data = None
-    if data is not None and isinstance(data.get("bus"), dict):
-        return "hardware"
     from planlearn.gait.robots.registry import robot_spec
 
     try:

@@ -154,6 +154,23 @@ class RobotFile:
 
 
 # ---- reading ----------------------------------------------------------------------------------------------------
+def is_robot_file(path: str | Path) -> bool:
+    """Is ``path`` a hardware robot file: a TOML file with a ``[bus]`` table? (A robot description has none.)
+
+    Args:
+        path: the file.
+
+    Returns:
+        True for a readable TOML file with a ``[bus]`` table; False for anything else (a missing or unreadable file,
+        another TOML file), which :func:`load_robot_file` would explain.
+    """
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False
+    return isinstance(data.get("bus"), dict)
+
+
 def load_robot_file(path: str | Path) -> RobotFile:
     """Read and check a robot file (TOML).
 
