@@ -7,24 +7,23 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+from types import SimpleNamespace
 
 from planlearn.cli.argtypes import (
     finite_float,
     non_negative_float,
     non_negative_int,
     output_file,
-    percentile,
     positive_float,
-    positive_fraction,
     positive_int,
     post_width_m,
 )
+from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.errors import InputError, OptionError, SourceLocation
 from planlearn.interop.arff import write_arff
 from planlearn.interop.heightmap import HeightMapConfig, read_heightmap, write_heightmap
 from planlearn.interop.ply import read_ply, write_ply
 from planlearn.interop.pointcloud import (
-    FILL_RULES,
     PostGrid,
     ReconstructConfig,
     ReconstructionError,
@@ -34,10 +33,31 @@ from planlearn.interop.pointcloud import (
 from planlearn.interop.scan import FULL_RESOLUTION, ring_poses, scan_field
 from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, StepField, read_csv, write_csv
 
+# Every field of HeightMapConfig and ReconstructConfig is an option (planlearn.cli.config_options); a command adds
+# them in parts (``_only``) where argparse groups some: one of a height scale or a maximum height, one of --unit-m or
+# --cubic (the NIST height unit, a multiple of the post width: not a field).
+HEIGHTMAP_OPTIONS = ConfigOptions(HeightMapConfig, types={"post_width_m": post_width_m})
+RECONSTRUCT_OPTIONS = ConfigOptions(ReconstructConfig)
+_SCALE = ("height_scale_m", "max_height_m")
+# HeightMapConfig() refuses (it needs a height scale or a maximum height): its declared defaults, shown in --help
+_HEIGHTMAP_DEFAULTS = SimpleNamespace(**{f.name: f.default for f in dataclasses.fields(HeightMapConfig)})
+# export-png writes a PNG at a height scale: its default, 1 mm per grey level
+EXPORT_DEFAULTS = HeightMapConfig(height_scale_m=0.001)
+EXPORT_FIELDS = ("post_width_m", "height_scale_m", "pixels_per_post", "orientation")
 
-def _add_unit_options(p: argparse.ArgumentParser) -> None:
+
+def _only(options: ConfigOptions, *names: str) -> ConfigOptions:
+    """The options of ``names`` alone (``_without``: all but them)."""
+    return dataclasses.replace(options, omit=frozenset(f.name for f in dataclasses.fields(options.config)) - {*names})
+
+
+def _without(options: ConfigOptions, *names: str) -> ConfigOptions:
+    return dataclasses.replace(options, omit=frozenset(names))
+
+
+def _add_unit_options(p: argparse.ArgumentParser, options: ConfigOptions, defaults: object = None) -> None:
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--unit-m", type=positive_float, default=None, help="snap heights to the nearest multiple of this")
+    add_config_options(g, _only(options, "unit_m"), defaults)
     g.add_argument(
         "--cubic", choices=sorted(CUBIC_UNITS), default=None,
         help="snap heights to the NIST height unit: the post width × 1 (full) or × ½ (half)",
@@ -61,31 +81,21 @@ def _describe(field: StepField) -> str:
 def add_import_png_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("image", help="greyscale height map (PNG, 8 or 16 bits per pixel)")
     p.add_argument("--out", required=True, type=output_file, help="step-field CSV to write")
-    scale = p.add_mutually_exclusive_group(required=True)
-    scale.add_argument("--height-scale-m", type=positive_float, help="metres per grey level")
-    scale.add_argument("--max-height-m", type=positive_float, help="height of the brightest level (255 or 65535)")
-    p.add_argument(
-        "--min-height-m", type=non_negative_float, default=0.0, help="height of grey level 0 (default 0: the floor)"
-    )
-    p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
-    p.add_argument("--pixels-per-post", type=positive_int, default=1, help="each post is a square of N × N pixels")
-    p.add_argument("--reduce", choices=("median", "max", "mean"), default="median", help="pixels → one post height")
-    p.add_argument(
-        "--orientation", choices=("map", "rows"), default="map",
-        help="map: travel to the right, the robot's left up (as planlearn draws fields); rows: image row = CSV row",
-    )  # fmt: skip
-    _add_unit_options(p)
+    add_config_options(p.add_mutually_exclusive_group(required=True), _only(HEIGHTMAP_OPTIONS, *_SCALE),
+                       _HEIGHTMAP_DEFAULTS)  # fmt: skip
+    add_config_options(p, _without(HEIGHTMAP_OPTIONS, *_SCALE, "unit_m"), _HEIGHTMAP_DEFAULTS)
+    _add_unit_options(p, HEIGHTMAP_OPTIONS, _HEIGHTMAP_DEFAULTS)
+
+
+def import_png_config(args: argparse.Namespace) -> HeightMapConfig:
+    """The height map's configuration (every field from its option; ``--cubic`` sets the height unit)."""
+    # every field is replaced: the height scale of the base is only there for it to be a HeightMapConfig
+    config: HeightMapConfig = config_from_args(args, HEIGHTMAP_OPTIONS, EXPORT_DEFAULTS)
+    return config if args.cubic is None else dataclasses.replace(config, unit_m=_unit(args))
 
 
 def cmd_import_png(args: argparse.Namespace) -> int:
-    try:
-        config = HeightMapConfig(
-            post_width_m=args.post_width_m, pixels_per_post=args.pixels_per_post, height_scale_m=args.height_scale_m,
-            min_height_m=args.min_height_m, max_height_m=args.max_height_m, unit_m=_unit(args), reduce=args.reduce,
-            orientation=args.orientation,
-        )  # fmt: skip
-    except ValueError as exc:
-        raise OptionError(str(exc)) from None
+    config = import_png_config(args)
     field = read_heightmap(args.image, config)
     write_csv(field, args.out)
     print(f"{args.out}: {_describe(field)}")
@@ -96,30 +106,25 @@ def cmd_import_png(args: argparse.Namespace) -> int:
 def add_export_png_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV")
     p.add_argument("--out", required=True, type=output_file, help="PNG to write (16-bit greyscale)")
-    p.add_argument(
-        "--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="the CSV's post size, metres"
-    )
-    p.add_argument("--height-scale-m", type=positive_float, default=0.001, help="metres per grey level (default 1 mm)")
-    p.add_argument("--pixels-per-post", type=positive_int, default=1, help="each post is a square of N × N pixels")
-    p.add_argument("--orientation", choices=("map", "rows"), default="map",
-                   help="map: travel to the right, the robot's left up (as planlearn draws fields); rows: image row = "
-                        "CSV row")  # fmt: skip
+    add_config_options(p, _only(HEIGHTMAP_OPTIONS, *EXPORT_FIELDS), EXPORT_DEFAULTS)
 
 
 def cmd_export_png(args: argparse.Namespace) -> int:
-    field = read_csv(args.field, args.post_width_m)
+    config: HeightMapConfig = config_from_args(args, _only(HEIGHTMAP_OPTIONS, *EXPORT_FIELDS), EXPORT_DEFAULTS)
+    field = read_csv(args.field, config.post_width_m)
+    scale = config.height_scale_m
+    assert scale is not None  # EXPORT_DEFAULTS has one, and its option refuses none
     try:
-        write_heightmap(field, args.out, args.height_scale_m, args.orientation, 16, args.pixels_per_post)
+        write_heightmap(field, args.out, scale, config.orientation, 16, config.pixels_per_post)
     except ValueError as exc:
         raise OptionError(str(exc)) from None
-    back = f"planlearn terrain import-png {args.out} --height-scale-m {args.height_scale_m:g} --out FIELD.csv"
-    print(f"{args.out}: 16-bit height map, {args.height_scale_m:g} m per grey level; read it back with `{back}`")
+    back = f"planlearn terrain import-png {args.out} --height-scale-m {scale:g} --out FIELD.csv"
+    print(f"{args.out}: 16-bit height map, {scale:g} m per grey level; read it back with `{back}`")
     return 0
 
 
 # ---- terrain import-ply -------------------------------------------------------------------------------------
 def add_import_ply_options(p: argparse.ArgumentParser) -> None:
-    d = ReconstructConfig()
     p.add_argument("cloud", help="point cloud (PLY, ASCII or binary), e.g. a range scan of the field")
     p.add_argument("--out", required=True, type=output_file, help="step-field CSV to write")
     p.add_argument("--rows", type=positive_int, required=True, help="rows of posts (along the direction of travel)")
@@ -132,23 +137,23 @@ def add_import_ply_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--yaw-deg", type=finite_float, default=0.0, help="heading of the field's rows (+x) in the cloud's frame"
     )
-    p.add_argument("--percentile", type=percentile, default=d.percentile, help="of the points' heights in a post")
-    p.add_argument("--inner-fraction", type=positive_fraction, default=d.inner_fraction,
-                   help="only points in this central part of a post's square count")  # fmt: skip
-    p.add_argument(
-        "--min-points", type=positive_int, default=d.min_points, help="fewer points than this: the post is unseen"
-    )
-    p.add_argument("--fill", choices=FILL_RULES, default=d.fill, help="height of unseen posts (docs/interop.md)")
+    add_config_options(p, _without(RECONSTRUCT_OPTIONS, "unit_m"))
     p.add_argument("--truth", default=None, metavar="CSV", help="a field to compare the reconstruction with")
-    _add_unit_options(p)
+    _add_unit_options(p, RECONSTRUCT_OPTIONS)
+
+
+def reconstruct_config(args: argparse.Namespace) -> ReconstructConfig:
+    """The reconstruction's configuration (every field from its option; ``--cubic`` sets the height unit)."""
+    config: ReconstructConfig = config_from_args(args, RECONSTRUCT_OPTIONS)
+    return config if args.cubic is None else dataclasses.replace(config, unit_m=_unit(args))
 
 
 def cmd_import_ply(args: argparse.Namespace) -> int:
     try:
         grid = PostGrid(args.rows, args.cols, args.post_width_m, tuple(args.origin), math.radians(args.yaw_deg))
-        config = ReconstructConfig(args.percentile, args.inner_fraction, args.min_points, args.fill, _unit(args))
     except ValueError as exc:
         raise OptionError(str(exc)) from None
+    config = reconstruct_config(args)
     cloud = read_ply(args.cloud)
     try:
         result = reconstruct(cloud, grid, config)

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planlearn.config import knob
 from planlearn.errors import InputError, SourceLocation
 from planlearn.interop._grid import HeightsOutOfLimits, check_unit, is_finite_number, is_whole_number, to_field
 from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, DEFAULT_POST_WIDTH_M, FieldLimits, StepField
@@ -36,14 +37,23 @@ BITS = (8, 16)
 class HeightMapConfig:
     """How pixels become posts; give ``height_scale_m`` or ``max_height_m`` (not both). Every number is finite."""
 
-    post_width_m: float = DEFAULT_POST_WIDTH_M
-    pixels_per_post: int = 1
-    height_scale_m: float | None = None  # metres per grey level
-    min_height_m: float = 0.0  # the height of grey level 0
-    max_height_m: float | None = None  # the height of the brightest level the image type has
-    unit_m: float | None = None  # snap heights to the nearest multiple (the field's height unit)
-    reduce: str = "median"
-    orientation: str = "map"
+    post_width_m: float = knob(DEFAULT_POST_WIDTH_M, above=0.0)
+    """The posts' size (square, metres)."""
+    pixels_per_post: int = knob(1, low=1)
+    """Each post is a square of this many pixels per side, reduced to one height."""
+    height_scale_m: float | None = knob(None, above=0.0)
+    """Metres per grey level."""
+    min_height_m: float = knob(0.0, low=0.0)
+    """The height of grey level 0 (metres above the floor)."""
+    max_height_m: float | None = knob(None, above=0.0)
+    """The height of the brightest level the image type has, 255 or 65535 (metres, above ``min_height_m``); the
+    levels between are spread linearly."""
+    unit_m: float | None = knob(None, above=0.0)
+    """Snap heights to the nearest multiple of this (the field's height unit, metres; None: heights as read)."""
+    reduce: str = knob("median", choices=REDUCTIONS)
+    """How a post's pixels become its height: their median, max or mean."""
+    orientation: str = knob("map", choices=ORIENTATIONS)
+    """map: travel to the right, the robot's left up (as planlearn draws fields); rows: image row = CSV row."""
 
     def __post_init__(self) -> None:
         if not (is_finite_number(self.post_width_m) and self.post_width_m > 0):

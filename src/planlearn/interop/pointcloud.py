@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planlearn.config import knob
 from planlearn.interop._grid import HeightsOutOfLimits, check_unit, is_finite_number, is_whole_number, to_field
 from planlearn.interop.ply import PointCloud
 from planlearn.terrain.world.posts import post_cells
@@ -81,11 +82,18 @@ class PostGrid:
 
 @dataclass(frozen=True)
 class ReconstructConfig:
-    percentile: float = 50.0
-    inner_fraction: float = 0.6
-    min_points: int = 3
-    fill: str = "nearest"
-    unit_m: float | None = None
+    """How a post's points become its height, and what an unseen post gets."""
+
+    percentile: float = knob(50.0, low=0.0, high=100.0)
+    """A post's height: this percentile of its points' heights (50: the median)."""
+    inner_fraction: float = knob(0.6, above=0.0, high=1.0)
+    """Only points in this central part of a post's square count (the fraction of its width, centred)."""
+    min_points: int = knob(3, low=1)
+    """A post with fewer points than this is unseen."""
+    fill: str = knob("nearest", choices=FILL_RULES)
+    """The height of an unseen post: the nearest seen post's (nearest), the floor's (floor), or refused (error)."""
+    unit_m: float | None = knob(None, above=0.0)
+    """Snap heights to the nearest multiple of this (the field's height unit, metres; None: heights as recovered)."""
 
     def __post_init__(self) -> None:
         if not (is_finite_number(self.percentile) and 0 <= self.percentile <= 100):

@@ -1,0 +1,135 @@
+"""The commands whose options are generated from a config: every field is an option of its command (or omitted on
+purpose), every option's help shows its default, and a value given on the command line reaches the config."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from collections.abc import Iterable
+from pathlib import Path
+
+import pytest
+
+from planlearn.cli import interop
+from planlearn.cli.config_options import ConfigOptions
+from planlearn.cli.main import build_parser, shown_default
+from planlearn.config import bounds_of
+from planlearn.interop.heightmap import HeightMapConfig
+from planlearn.interop.pointcloud import ReconstructConfig
+
+
+def command(*names: str) -> argparse.ArgumentParser:
+    parser = build_parser()
+    for name in names:
+        (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        parser = sub.choices[name]
+    return parser
+
+
+def flags(options: ConfigOptions) -> set[str]:
+    """The options a view of a config generates (its nested configs' too)."""
+    out = set()
+    for f in dataclasses.fields(options.config):
+        if f.name in options.omit:
+            continue
+        out |= flags(options.nested[f.name]) if f.name in options.nested else {options.flag(f.name)}
+    return out
+
+
+def assert_generated(parser: argparse.ArgumentParser, views: Iterable[ConfigOptions], omitted: set[str]) -> None:
+    """Every field of the views' config is an option of ``parser`` but those ``omitted`` (each view omits only those,
+    or what another view has), and each option's help shows its default."""
+    views = list(views)
+    config = views[0].config
+    generated = set().union(*(flags(v) for v in views))
+    every = {v.flag(f.name) for v in views for f in dataclasses.fields(config) if f.name not in v.nested}
+    expected = every - {views[0].flag(n) for n in omitted}
+    assert expected <= generated, sorted(expected - generated)
+    actions = {s: a for a in parser._actions for s in a.option_strings}
+    assert generated <= set(actions), sorted(generated - set(actions))
+    formatter = parser._get_formatter()
+    for flag in sorted(generated):
+        action = actions[flag]
+        text = formatter._get_help_string(action) or ""
+        assert action.help and f"(default: {shown_default(action)})" in text, (flag, text)
+
+
+# ---- terrain import-png, export-png, import-ply ----------------------------------------------------------------
+def test_every_height_map_and_reconstruction_setting_is_an_option() -> None:
+    assert_generated(command("terrain", "import-png"), [interop.HEIGHTMAP_OPTIONS], set())
+    assert_generated(command("terrain", "import-ply"), [interop.RECONSTRUCT_OPTIONS], set())
+    # export-png writes an image: what reading one needs (the height range, the reduction, the unit) is not asked
+    export = interop._only(interop.HEIGHTMAP_OPTIONS, *interop.EXPORT_FIELDS)
+    assert_generated(command("terrain", "export-png"), [export], set(export.omit))
+    assert export.omit == {"min_height_m", "max_height_m", "unit_m", "reduce"}
+    text = " ".join(command("terrain", "export-png").format_help().split())
+    assert "--height-scale-m X Metres per grey level." in text and "(default: 0.001)" in text
+
+
+def test_the_height_map_options_reach_the_config() -> None:
+    parser = command("terrain", "import-png")
+    given = ["m.png", "--out", "f.csv", "--max-height-m", "0.3", "--min-height-m", "0.05", "--pixels-per-post", "2",
+             "--reduce", "max", "--orientation", "rows", "--unit-m", "0.05", "--post-width-m", "0.2"]  # fmt: skip
+    assert interop.import_png_config(parser.parse_args(given)) == HeightMapConfig(
+        post_width_m=0.2, pixels_per_post=2, min_height_m=0.05, max_height_m=0.3, unit_m=0.05, reduce="max",
+        orientation="rows",
+    )  # fmt: skip
+    cubic = parser.parse_args(["m.png", "--out", "f.csv", "--height-scale-m", "0.002", "--cubic", "full"])
+    assert interop.import_png_config(cubic) == HeightMapConfig(height_scale_m=0.002, unit_m=0.1)
+    assert interop.import_png_config(parser.parse_args(["m.png", "--out", "f.csv", "--height-scale-m", "1"])) == (
+        HeightMapConfig(height_scale_m=1.0)
+    ), "unset options are the config's defaults"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["--out", "f.csv"], ["--out", "f.csv", "--height-scale-m", "1", "--max-height-m", "2"],
+     ["--out", "f.csv", "--height-scale-m", "1", "--unit-m", "0.1", "--cubic", "half"]],
+)  # fmt: skip
+def test_one_height_scale_and_one_unit(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        command("terrain", "import-png").parse_args(["m.png", *argv])
+    assert "error: " in capsys.readouterr().err
+
+
+def test_the_reconstruction_options_reach_the_config() -> None:
+    parser = command("terrain", "import-ply")
+    base = ["c.ply", "--out", "f.csv", "--rows", "2", "--cols", "3"]
+    given = ["--percentile", "90", "--inner-fraction", "0.8", "--min-points", "5", "--fill", "floor",
+             "--unit-m", "0.05"]  # fmt: skip
+    expected = ReconstructConfig(percentile=90.0, inner_fraction=0.8, min_points=5, fill="floor", unit_m=0.05)
+    assert interop.reconstruct_config(parser.parse_args([*base, *given])) == expected
+    cubic = interop.reconstruct_config(parser.parse_args([*base, "--cubic", "half", "--post-width-m", "0.2"]))
+    assert cubic == ReconstructConfig(unit_m=0.1)
+    assert interop.reconstruct_config(parser.parse_args(base)) == ReconstructConfig()
+
+
+def test_the_export_options_reach_the_image(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from PIL import Image
+
+    from planlearn.cli.main import main
+    from planlearn.terrain.world.stepfield import generate, write_csv
+
+    write_csv(generate("random", 0), tmp_path / "f.csv")
+    argv = ["terrain", "export-png", str(tmp_path / "f.csv"), "--out", str(tmp_path / "f.png"), "--height-scale-m",
+            "0.002", "--pixels-per-post", "2", "--orientation", "rows"]  # fmt: skip
+    assert main(argv) == 0
+    assert "0.002 m per grey level" in capsys.readouterr().out
+    with Image.open(tmp_path / "f.png") as image:
+        assert image.size == (24, 24)  # 12 × 12 posts of 2 × 2 pixels
+
+
+@pytest.mark.parametrize(("config", "base"), [(HeightMapConfig, {"height_scale_m": 0.001}), (ReconstructConfig, {})])
+def test_the_knob_bounds_are_what_the_config_refuses(config: type, base: dict[str, float]) -> None:
+    """The bounds the options show and check are the config's own checks (which keep their own messages)."""
+    for f in dataclasses.fields(config):
+        bounds = bounds_of(f)
+        if bounds is None or bounds.choices is not None:
+            continue
+        kwargs = {"max_height_m": 1.0} if f.name == "height_scale_m" else dict(base)
+        outside = [v for v in (bounds.above, None if bounds.low is None else bounds.low - 1,
+                               None if bounds.high is None else bounds.high + 1) if v is not None]  # fmt: skip
+        assert outside, f.name
+        for value in outside:
+            with pytest.raises(ValueError):
+                config(**{**kwargs, f.name: value})
