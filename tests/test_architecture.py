@@ -132,7 +132,7 @@ ALLOWED: dict[str, set[str]] = {
     "formats": {"errors", "io"},
     "config": set(),
     "locks": {"errors"},
-    "records": set(),
+    "records": {"io"},
     "search": set(),
     "parallel": {"errors"},
     "sim": {"errors"},

@@ -11,15 +11,12 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, ClassVar, TypeAlias, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 from planlearn.errors import InputError, PlanlearnError, SourceLocation
-from planlearn.io import atomic_write_json, read_json
+from planlearn.io import JsonObject, JsonValue, atomic_write_json, read_json
 
-JsonValue: TypeAlias = "str | int | float | bool | Sequence[JsonValue] | Mapping[str, JsonValue] | None"
-"""A value JSON can hold (a float may be infinite where the format says so)."""
-JsonObject: TypeAlias = "dict[str, JsonValue]"
-"""A JSON object as planlearn writes it."""
+__all__ = ["FormatError", "JsonObject", "JsonValue", "SavedJson", "expect_format"]
 
 S = TypeVar("S", bound="SavedJson")
 

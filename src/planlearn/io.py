@@ -12,13 +12,20 @@ import stat
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 from planlearn.errors import InputError, SourceLocation
 
 if TYPE_CHECKING:
     from jsonschema.exceptions import ValidationError
     from jsonschema.protocols import Validator
+
+# The JSON types live on the ground floor, beside the reading and writing, so that every floor can name them;
+# planlearn.formats re-exports them.
+JsonValue: TypeAlias = "str | int | float | bool | Sequence[JsonValue] | Mapping[str, JsonValue] | None"
+"""A value JSON can hold (a float may be infinite where the format says so)."""
+JsonObject: TypeAlias = "dict[str, JsonValue]"
+"""A JSON object as planlearn writes it."""
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
@@ -147,7 +154,7 @@ def read_json(path: str | Path, *, allow_nan: bool = False, max_depth: int = MAX
         raise InputError(SourceLocation(str(path)), f"not readable JSON: {exc}") from None
 
 
-def read_json_objects(path: str | Path) -> tuple[list[dict[str, Any]], list[int]]:
+def read_json_objects(path: str | Path) -> tuple[list[JsonObject], list[int]]:
     """Each line's JSON object in a JSON-lines log, and the numbers of the lines that are not one.
 
     A log is appended to as work finishes, so its last line may be torn by an interrupt — even inside a multi-byte
@@ -158,7 +165,7 @@ def read_json_objects(path: str | Path) -> tuple[list[dict[str, Any]], list[int]
         data = path.read_bytes()
     except OSError as exc:
         raise InputError(SourceLocation(str(path)), f"cannot read it: {exc.strerror or exc}") from None
-    objects: list[dict[str, Any]] = []
+    objects: list[JsonObject] = []
     skipped: list[int] = []
     for number, line in enumerate(data.decode("utf-8", "replace").splitlines(), start=1):
         if not line.strip():

@@ -12,27 +12,28 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from dataclasses import asdict, is_dataclass
-from typing import Any
+
+from planlearn.io import JsonObject, JsonValue
 
 _MISSING = object()
 
 
-def _encode(value: object) -> Any:
+def _encode(value: object) -> dict[str, object]:
     if is_dataclass(value) and not isinstance(value, type):
         return asdict(value)
     raise TypeError(f"not a setting: {type(value).__name__}")
 
 
-def plain(settings: Mapping[str, Any]) -> dict[str, Any]:
+def plain(settings: Mapping[str, object]) -> JsonObject:
     """``settings`` as JSON would give them back (tuples become lists, dataclasses their fields), so a record
     compares equal to its source."""
     return dict(json.loads(json.dumps(settings, default=_encode)))
 
 
-def default_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
+def default_settings(settings: Mapping[str, object]) -> dict[str, object]:
     """The dataclass instances among ``settings`` (at any depth of mappings) at their classes' defaults, as their
     fields; other values are left out (their defaults are unknown here)."""
-    out: dict[str, Any] = {}
+    out: dict[str, object] = {}
     for key, value in settings.items():
         if isinstance(value, Mapping):
             out[key] = default_settings(value)
@@ -45,9 +46,9 @@ def default_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def flatten(obj: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+def flatten(obj: Mapping[str, JsonValue], prefix: str = "") -> dict[str, JsonValue]:
     """Nested settings as dotted keys: ``{"hill": {"max_trials": 150}}`` → ``{"hill.max_trials": 150}``."""
-    out: dict[str, Any] = {}
+    out: dict[str, JsonValue] = {}
     for key, value in obj.items():
         if isinstance(value, Mapping):
             out |= flatten(value, f"{prefix}{key}.")
@@ -57,7 +58,7 @@ def flatten(obj: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def differences(
-    recorded: Mapping[str, Any], current: Mapping[str, Any], defaults: Mapping[str, Any] | None = None
+    recorded: Mapping[str, object], current: Mapping[str, object], defaults: Mapping[str, object] | None = None
 ) -> list[str]:
     """Every setting that differs, as ``key: old in the file, new now`` (sorted by key). A key the file does not
     record is no difference where this run has it at its default: ``defaults`` (the same shape as ``current``), or

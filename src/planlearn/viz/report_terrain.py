@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from planlearn.io import read_json_objects
+from planlearn.io import JsonObject, read_json_objects
 from planlearn.terrain.control.evaluation import ControllerSummary, Evaluation, FieldResult
 from planlearn.terrain.learning.examples import ID_COLUMNS, LABEL_COLUMN
 from planlearn.terrain.learning.trees import format_rules, model_from_json
@@ -217,7 +217,7 @@ def examples(run: ReportRun, path: Path) -> str | None:
     return "\n".join(parts)
 
 
-def _read_log(run: ReportRun, log: Path) -> list[dict[str, Any]]:
+def _read_log(run: ReportRun, log: Path) -> list[JsonObject]:
     """A search log's entries. A line that is not a JSON object — a torn last line from an interrupted append,
     which ``planlearn terrain instruct`` tolerates too (``cloning.collect.read_log``) — is skipped with a note."""
     entries, skipped = read_json_objects(log)

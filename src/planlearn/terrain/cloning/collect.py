@@ -22,7 +22,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
-from planlearn.io import atomic_write_json, atomic_write_text, read_json, read_json_objects
+from planlearn.io import JsonObject, atomic_write_json, atomic_write_text, read_json, read_json_objects
 from planlearn.locks import exclusive
 from planlearn.parallel import make_executor
 from planlearn.records import differences, listed, plain
@@ -117,7 +117,7 @@ def _append(path: Path, text: str) -> None:
         os.fsync(f.fileno())
 
 
-def read_log(path: Path) -> dict[str, dict[str, object]]:
+def read_log(path: Path) -> dict[str, JsonObject]:
     """Finished fields by id; a torn line (an interrupted append) or any other line not a field's entry is ignored."""
     if not path.exists():
         return {}
@@ -125,7 +125,7 @@ def read_log(path: Path) -> dict[str, dict[str, object]]:
     return {str(entry["field"]): entry for entry in entries if "field" in entry}
 
 
-def _check_fingerprints(log: Path, done: dict[str, dict[str, object]], jobs: Sequence[_Job]) -> None:
+def _check_fingerprints(log: Path, done: dict[str, JsonObject], jobs: Sequence[_Job]) -> None:
     """Refuse to resume onto fields that changed since they were logged (ids name a seed or a file, not terrain)."""
     for job in jobs:
         logged = done.get(job.field_id, {}).get("field_sha256")
@@ -137,7 +137,7 @@ def _check_fingerprints(log: Path, done: dict[str, dict[str, object]], jobs: Seq
             )
 
 
-def _reconcile(out: Path, log: Path, expected_header: list[str]) -> dict[str, dict[str, object]]:
+def _reconcile(out: Path, log: Path, expected_header: list[str]) -> dict[str, JsonObject]:
     """Make the CSV and the log agree; return the fields that are done. Rewrites only when they disagree."""
     done = read_log(log)
     if not out.exists():
