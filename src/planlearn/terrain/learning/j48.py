@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from planlearn.errors import MissingDependencyError, PlanlearnError
+from planlearn.terrain.learning.model_schema import TreeNode
 from planlearn.terrain.learning.trees import TreeModel, tree_from_nodes
 
 _J48_LINE = re.compile(r"^(?P<bars>(?:\|\s+)*)(?P<attr>.+?) (?P<op><=|>) (?P<value>\S+)(?:: (?P<leaf>.+))?$")
@@ -45,7 +46,7 @@ def parse_j48(text: str, feature_names: Sequence[str], classes: Sequence[str]) -
     class gets ``n − errors``; the errors are spread evenly over the other classes, since J48 prints no more)."""
     body = _j48_body(text)
     names, cls = list(feature_names), list(classes)
-    nodes: list[dict[str, Any]] = []
+    nodes: list[TreeNode] = []
 
     def leaf(spec: str) -> int:
         m = _J48_LEAF.match(spec.strip())

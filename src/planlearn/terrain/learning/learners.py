@@ -13,10 +13,11 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 
+from planlearn.formats import JsonObject, JsonValue
 from planlearn.terrain.learning.j48 import J48Learner
 from planlearn.terrain.learning.trees import TreeModel, from_sklearn
 
@@ -65,8 +66,8 @@ class SklearnTreeLearner:
         )
         clf.fit(X, y)
         self.estimator_ = clf
-        params = {"min_samples_leaf": self.min_samples_leaf, "ccp_alpha": self.ccp_alpha,
-                  "max_depth": self.max_depth, "class_weight": self.class_weight}  # fmt: skip
+        params: JsonObject = {"min_samples_leaf": self.min_samples_leaf, "ccp_alpha": self.ccp_alpha,
+                              "max_depth": self.max_depth, "class_weight": self.class_weight}  # fmt: skip
         self.model_ = from_sklearn(clf, feature_names, params)
         return self
 
@@ -78,7 +79,7 @@ LEARNERS: Mapping[str, Callable[..., TreeLearner]] = MappingProxyType(
 
 
 def fit_tree(X: np.ndarray, y: np.ndarray, feature_names: Sequence[str], learner: str = "sklearn",
-             params: Mapping[str, Any] | None = None) -> TreeModel:  # fmt: skip
+             params: Mapping[str, JsonValue] | None = None) -> TreeModel:  # fmt: skip
     """A tree fitted to labelled rows.
 
     Args:

@@ -14,14 +14,14 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from copy import deepcopy
-from typing import Any
+from typing import Any, Literal, Required, TypedDict
 
 import numpy as np
 
 from planlearn.errors import InputError
-from planlearn.io import describe, json_path, json_validator, schema_error
+from planlearn.io import JsonObject, JsonValue, describe, json_path, json_validator, schema_error
 from planlearn.terrain.world.rover import ACTION_NAMES
 
 FORMAT = "planlearn.terrain.tree/1"  # the model files' format since the first release (the module has moved since)
@@ -31,10 +31,15 @@ MAX_NODES = 1_000_000  # ~200 MB of JSON: far past any tree trained on planlearn
 # A training weight: sample counts (fractional with class weights). The cap keeps a node's sum of its leaves' weights
 # finite (1e6 nodes × 1e15) and is far past any data set.
 MAX_WEIGHT = 1e15
-_COUNT = {"type": "number", "minimum": 0, "maximum": MAX_WEIGHT, "description": "a training weight (0 to 1e15)"}
+_COUNT: JsonObject = {
+    "type": "number",
+    "minimum": 0,
+    "maximum": MAX_WEIGHT,
+    "description": "a training weight (0 to 1e15)",
+}
 _SPLIT_KEYS = ("feature", "threshold", "missing", "left", "right")
 
-MODEL_SCHEMA: dict[str, Any] = {
+MODEL_SCHEMA: JsonObject = {
     "type": "object",
     "description": "a tree model (an object)",
     "required": ["format", "learner", "input_dtype", "feature_names", "classes", "tree"],
@@ -68,7 +73,7 @@ MODEL_SCHEMA: dict[str, Any] = {
     },
 }
 
-NODE_SCHEMA: dict[str, Any] = {
+NODE_SCHEMA: JsonObject = {
     "type": "object",
     "description": "a tree node (an object)",
     "required": ["class", "distribution"],
@@ -99,13 +104,30 @@ NODE_SCHEMA: dict[str, Any] = {
 }
 
 
+class TreeNode(TypedDict, total=False):
+    """One node as ``trees.tree_from_nodes`` takes it, children by their index in pre-order: a split's ``feature``
+    index, ``threshold``, ``left``, ``right`` and optionally ``missing_left`` and ``label``; a leaf's ``feature`` −1,
+    ``label`` (the class index it decides) and ``dist`` (its training weight per class)."""
+
+    feature: Required[int]
+    threshold: float
+    left: int
+    right: int
+    missing_left: bool
+    label: int
+    dist: np.ndarray
+
+
+_Side = Literal["tree", "left", "right"]  # where a node hangs: the root, or its parent's side
+
+
 def _listed(names: Sequence[str], limit: int = 8) -> str:
     shown = ", ".join(names[:limit])
     return shown + (f", … ({len(names)} in all)" if len(names) > limit else "")
 
 
-def _node_schema(names: Sequence[str], classes: Sequence[str]) -> dict[str, Any]:
-    schema = deepcopy(NODE_SCHEMA)
+def _node_schema(names: Sequence[str], classes: Sequence[str]) -> JsonObject:
+    schema: dict[str, Any] = deepcopy(NODE_SCHEMA)  # the keys below are NODE_SCHEMA's own
     props = schema["properties"]
     props["class"] |= {"enum": list(classes), "description": f"one of the model's classes ({_listed(classes)})"}
     props["distribution"]["propertyNames"]["enum"] = list(classes)
@@ -164,29 +186,31 @@ def check_document(obj: Any, where: str) -> tuple[list[str], list[str]]:
     return list(obj["feature_names"]), list(obj["classes"])
 
 
-def read_nodes(tree: dict[str, Any], names: Sequence[str], classes: Sequence[str], where: str) -> list[dict[str, Any]]:
+def read_nodes(
+    tree: Mapping[str, JsonValue], names: Sequence[str], classes: Sequence[str], where: str
+) -> list[TreeNode]:
     """The tree's nodes in pre-order, as ``trees.tree_from_nodes`` takes them; each is checked against the node
     schema, and any problem is an ``InputError`` naming ``where`` and the node's JSON path (``tree.left.right``)."""
     validator = json_validator(_node_schema(names, classes))
     feature_index = {n: i for i, n in enumerate(names)}
     class_index = {c: i for i, c in enumerate(classes)}
-    nodes: list[dict[str, Any]] = []
+    nodes: list[TreeNode] = []
     parent: list[int] = []  # per node read: its parent's index (−1 at the root) and the side it hangs on
-    side: list[str] = []
+    side: list[_Side] = []
 
-    def path(up: int, at: str, *below: str) -> list[str | int]:
+    def path(up: int, at: _Side, *below: str) -> list[str | int]:
         """The JSON path of the node on side ``at`` of node ``up``; built only for a message (it is O(depth))."""
-        steps = [at]
+        steps: list[str] = [at]
         while up >= 0:
             steps.append(side[up])
             up = parent[up]
         return [*reversed(steps), *below]
 
-    def refuse(up: int, at: str, below: Sequence[str], problem: str) -> InputError:
+    def refuse(up: int, at: _Side, below: Sequence[str], problem: str) -> InputError:
         return InputError(where, f"{json_path(path(up, at, *below))}: {problem}")
 
     # (node, its depth, its parent's index, its side): right pushed before left, so nodes come off in pre-order
-    stack: list[tuple[Any, int, int, str]] = [(tree, 0, -1, "tree")]
+    stack: list[tuple[Any, int, int, _Side]] = [(tree, 0, -1, "tree")]
     while stack:
         node, depth, up, at = stack.pop()
         if depth > MAX_DEPTH:
@@ -212,16 +236,16 @@ def read_nodes(tree: dict[str, Any], names: Sequence[str], classes: Sequence[str
             if threshold is None:
                 got = describe(node["threshold"])
                 raise refuse(up, at, ("threshold",), f'expected a finite number or "inf", got {got}')
-            split = {"feature": feature_index[node["feature"]], "threshold": threshold}
+            split: TreeNode = {"feature": feature_index[node["feature"]], "threshold": threshold}
             nodes.append(split | {"label": label, "missing_left": node["missing"] == "left"})
             stack.append((node["right"], depth + 1, me, "right"))
             stack.append((node["left"], depth + 1, me, "left"))
-        if up >= 0:
+        if at != "tree":  # a child (the root alone is at "tree", with no parent: up −1)
             nodes[up][at] = me
     return nodes
 
 
-def check_stated_size(obj: dict[str, Any], leaves: int, depth: int, where: str) -> None:
+def check_stated_size(obj: Mapping[str, JsonValue], leaves: int, depth: int, where: str) -> None:
     """The ``leaves`` and ``depth`` a file states (informational, but a mismatch means an edited or cut tree)."""
     for key, actual in (("leaves", leaves), ("depth", depth)):
         if key in obj and obj[key] != actual:

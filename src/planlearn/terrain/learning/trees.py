@@ -30,9 +30,10 @@ from typing import Any
 import numpy as np
 
 from planlearn.errors import InputError
-from planlearn.io import atomic_write_json, read_json
+from planlearn.io import JsonObject, atomic_write_json, read_json
 from planlearn.terrain.learning.model_schema import (
     FORMAT,
+    TreeNode,
     check_document,
     check_stated_size,
     feature_mismatch,
@@ -68,11 +69,11 @@ class TreeModel:
     """Per node and class, shape (nodes, classes): the training weight of each class at the node."""
     learner: str = "sklearn"
     """Which learner made the tree (``sklearn``, ``j48``)."""
-    params: dict[str, Any] | None = None
+    params: JsonObject | None = None
     """The learner's settings."""
     input_dtype: str = "float32"
     """What features are cast to before the tests: scikit-learn compares ``float32(x) <= threshold``, J48 doubles."""
-    provenance: dict[str, Any] | None = None
+    provenance: JsonObject | None = None
     """How the tree was made (a shipped tree records the command, data and figures)."""
 
     def __post_init__(self) -> None:
@@ -172,7 +173,7 @@ class TreeModel:
 
 
 # ---- from the learners -----------------------------------------------------------------------------------
-def from_sklearn(clf: Any, feature_names: Sequence[str], params: dict[str, Any] | None = None) -> TreeModel:
+def from_sklearn(clf: Any, feature_names: Sequence[str], params: JsonObject | None = None) -> TreeModel:
     """Copy a fitted ``DecisionTreeClassifier``'s structure (not its pickle) into a ``TreeModel``."""
     t = clf.tree_
     leaf = t.children_left < 0
@@ -194,7 +195,7 @@ def from_sklearn(clf: Any, feature_names: Sequence[str], params: dict[str, Any] 
 
 
 def tree_from_nodes(
-    nodes: list[dict[str, Any]], names: Sequence[str], classes: Sequence[str], learner: str, input_dtype: str
+    nodes: Sequence[TreeNode], names: Sequence[str], classes: Sequence[str], learner: str, input_dtype: str
 ) -> TreeModel:
     """Build a model from nodes in pre-order (parents before children): internal nodes ``{"feature": index,
     "threshold", "left", "right"}``, leaves ``{"feature": -1, "label": class index, "dist": weights}``. Optional
@@ -229,9 +230,9 @@ def tree_from_nodes(
 
 
 # ---- JSON ------------------------------------------------------------------------------------------------
-def _node_json(model: TreeModel, i: int) -> dict[str, Any]:
+def _node_json(model: TreeModel, i: int) -> JsonObject:
     dist = {c: round(float(w), 6) for c, w in zip(model.classes, model.distribution[i], strict=True) if w > 0}
-    node: dict[str, Any] = {"class": model.classes[model.label[i]], "samples": round(float(sum(dist.values())), 6)}
+    node: JsonObject = {"class": model.classes[model.label[i]], "samples": round(float(sum(dist.values())), 6)}
     if model.feature[i] >= 0:
         node |= {
             "feature": model.feature_names[model.feature[i]],
@@ -246,7 +247,7 @@ def _node_json(model: TreeModel, i: int) -> dict[str, Any]:
     return node
 
 
-def model_to_json(model: TreeModel) -> dict[str, Any]:
+def model_to_json(model: TreeModel) -> JsonObject:
     return {
         "format": FORMAT,
         "learner": model.learner,
