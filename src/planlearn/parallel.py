@@ -104,7 +104,9 @@ class RayExecutor:
     which keeps one session (and its warm worker processes) across calls.
     """
 
-    def __init__(self, address: str | None = None, workers: int = 2, runtime_env: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self, address: str | None = None, workers: int = 2, runtime_env: dict[str, object] | None = None
+    ) -> None:
         if address is None and workers < 1:
             raise ValueError(f"a local Ray instance needs at least 1 worker, got {workers}")
         self.address = address

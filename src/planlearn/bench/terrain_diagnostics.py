@@ -27,11 +27,11 @@ from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import mujoco
 import numpy as np
 
+from planlearn.formats import JsonObject
 from planlearn.parallel import make_executor
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.experiment import Recipe
@@ -145,7 +145,7 @@ def _record_privileged(job: _PathJob) -> np.ndarray:
 @dataclass(frozen=True)
 class _DriveJob:
     source: FieldSource
-    model: dict[str, Any]  # JSON form
+    model: JsonObject  # JSON form
     kind: str
 
 

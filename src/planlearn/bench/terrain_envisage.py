@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from planlearn.bench.terrain_pretrained import MIX
+from planlearn.formats import JsonObject
 from planlearn.parallel import make_executor
 from planlearn.terrain.cloning.experiment import Recipe, check_recipe, run_recipe
 from planlearn.terrain.control.controllers import ControllerSettings, EnvisageController, make_controllers
@@ -56,7 +57,7 @@ REAL_TIME_S = 0.8
 class EnvisageJob:
     source: FieldSource
     config: EnvisageConfig
-    tree: dict[str, Any] | None  # the prior's model as JSON (crosses to a worker as plain data)
+    tree: JsonObject | None  # the prior's model as JSON (crosses to a worker as plain data)
 
 
 @dataclass(frozen=True)

@@ -16,10 +16,10 @@ import subprocess
 from dataclasses import replace
 from importlib.metadata import version
 from pathlib import Path
-from typing import Any
 
 import mujoco
 
+from planlearn.formats import JsonObject
 from planlearn.terrain.cloning.experiment import Recipe, check_recipe, recipe_settings, run_recipe
 from planlearn.terrain.control.evaluation import Evaluation
 from planlearn.terrain.learning.pretrained import PRETRAINED
@@ -51,7 +51,7 @@ def _rows(csv: Path) -> int:
         return max(0, sum(1 for line in f if line.strip()) - 1)
 
 
-def provenance(work: Path, mix: PatternMix, main: Evaluation, n_test: int) -> dict[str, Any]:
+def provenance(work: Path, mix: PatternMix, main: Evaluation, n_test: int) -> JsonObject:
     """What the shipped tree records of how it was made and what it reaches on the recipe's held-out fields."""
     held_out = {
         group: {name: s.rate() for name, s in part.summary().items() if name in ("tree", "instructor")}

@@ -170,7 +170,7 @@ def config_from_args(args: argparse.Namespace, options: ConfigOptions, defaults:
     """The config the parsed options describe, on top of ``defaults`` (else the class's defaults); a value the
     config refuses is an :class:`~planlearn.errors.OptionError` naming the options."""
     base = defaults if defaults is not None else options.config()
-    values: dict[str, Any] = {}
+    values: dict[str, object] = {}
     for f in dataclasses.fields(options.config):
         if f.name in options.omit:
             continue

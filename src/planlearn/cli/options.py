@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
-from typing import Any
 
 from planlearn.cli.argtypes import (
     non_negative_float,
@@ -25,6 +24,7 @@ from planlearn.cli.argtypes import (
 )
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.errors import MissingDependencyError, OptionError
+from planlearn.formats import JsonObject
 from planlearn.parallel import (
     EXECUTOR_KINDS,
     RAY_MISSING,
@@ -230,7 +230,7 @@ def add_learner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--confidence", type=open_fraction, default=0.25, help="J48: pruning confidence (-C)")
 
 
-def learner_params(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
+def learner_params(args: argparse.Namespace) -> tuple[str, JsonObject]:
     """The learner's name and hyperparameters (``LEARNERS[name](**params)`` builds it)."""
     if args.learner == "j48":
         return "j48", {"confidence": args.confidence, "min_instances": args.min_samples_leaf}

@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from planlearn.formats import FormatError
+from planlearn.formats import FormatError, JsonValue
 from planlearn.gait.learning.attempt import Attempt
 from planlearn.gait.learning.experiment import PAPER, PAPER_NAME, Experiment
 from planlearn.terrain.control.evaluation import FORMAT as EVAL_FORMAT
@@ -32,7 +32,7 @@ def kind_of(obj: Any) -> str:
     return _gait_kind(obj) or "other"
 
 
-def _gait_kind(obj: dict[str, Any]) -> str | None:
+def _gait_kind(obj: Mapping[str, JsonValue]) -> str | None:
     """A gait experiment or attempt by its format; a file without one (written before formats were named) by what
     the experiment's or the attempt's loader reads; another gait format that holds an attempt's record (a robot
     run's state file) as an attempt."""

@@ -18,14 +18,14 @@ from __future__ import annotations
 
 import hashlib
 import zlib
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from planlearn.config import check_knobs, knob
+from planlearn.formats import JsonObject, JsonValue
 from planlearn.terrain.cloning.collect import FieldExamples, collect
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig
 from planlearn.terrain.control.policies import TreePolicy, drive_run
@@ -68,7 +68,7 @@ class DaggerConfig:
 class DaggerJob:
     setup: FieldSetup
     round: int
-    model: dict[str, Any]  # JSON form
+    model: JsonObject  # JSON form
     config: DaggerConfig = field(default_factory=DaggerConfig)
 
     @property
@@ -141,7 +141,7 @@ class DaggerRound:
     model_leaves: int  # the tree that drove this round
 
 
-def train(data: Examples, learner: str, params: dict[str, Any]) -> TreeModel:
+def train(data: Examples, learner: str, params: Mapping[str, JsonValue]) -> TreeModel:
     return fit_tree(data.X, data.y, data.feature_names, learner, params)
 
 
@@ -150,7 +150,7 @@ def dagger(
     out: str | Path,
     rounds_sources: Sequence[Sequence[FieldSource]],
     learner: str = "sklearn",
-    params: dict[str, Any] | None = None,
+    params: Mapping[str, JsonValue] | None = None,
     config: DaggerConfig | None = None,
     rover: RoverConfig | None = None,
     features: FeatureConfig | None = None,

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import itertools
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 from planlearn.errors import InputError
-from planlearn.io import atomic_write_json, atomic_write_text, read_json
+from planlearn.io import JsonObject, JsonValue, atomic_write_json, atomic_write_text, read_json
 from planlearn.records import differences, listed, plain
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, DaggerRound, dagger
@@ -65,9 +65,9 @@ class Recipe:
     """Held-out fields the controllers are evaluated on (of each pattern, with a mix)."""
     test_seed: int = 0
     """The first test field's seed."""
-    sklearn: dict[str, Any] = field(default_factory=lambda: {"min_samples_leaf": 5, "ccp_alpha": 0.0})
+    sklearn: JsonObject = field(default_factory=lambda: {"min_samples_leaf": 5, "ccp_alpha": 0.0})
     """The scikit-learn tree's settings."""
-    j48: dict[str, Any] = field(default_factory=lambda: {"confidence": 0.25, "min_instances": 5})
+    j48: JsonObject = field(default_factory=lambda: {"confidence": 0.25, "min_instances": 5})
     """Weka J48's settings (trained when Weka is available)."""
     instructor: InstructorConfig = field(default_factory=InstructorConfig)
     """The instructor's search on the training fields."""
@@ -145,11 +145,11 @@ QUICK_MIX = replace(QUICK, train_fields=11, dagger_fields=4, test_fields=2, inst
                                                 after_onset=4))  # fmt: skip
 
 
-def _fit(data: Examples, learner: str, params: dict[str, Any]) -> TreeModel:
+def _fit(data: Examples, learner: str, params: Mapping[str, JsonValue]) -> TreeModel:
     return fit_tree(data.X, data.y, data.feature_names, learner, params)
 
 
-def _tree_row(name: str, model: TreeModel, data: Examples, folds: int, learner: str, params: dict[str, Any],
+def _tree_row(name: str, model: TreeModel, data: Examples, folds: int, learner: str, params: Mapping[str, JsonValue],
               summary: ControllerSummary) -> TreeRow:  # fmt: skip
     cv = cross_validate(data, lambda: LEARNERS[learner](**params), folds=folds) if folds > 1 else None
     acc = float((model.predict(data.X) == data.y).mean())
@@ -165,7 +165,7 @@ class _Trained:
     data: Examples  # and every DAgger round's rows
     tree: TreeModel  # the DAgger tree (the one evaluated beside the other controllers)
     history: list[DaggerRound]
-    models: dict[str, tuple[TreeModel, Examples, str, dict[str, Any]]]  # name → (model, its data, learner, params)
+    models: dict[str, tuple[TreeModel, Examples, str, JsonObject]]  # name → (model, its data, learner, params)
     why_not_j48: str | None
 
 
@@ -215,7 +215,7 @@ def _train(workdir: Path, recipe: Recipe, workers: int, progress: bool) -> _Trai
         history += later
     save_model(tree, workdir / "model-dagger.json")
     data = read_example_sets(labelled_files(workdir))
-    models: dict[str, tuple[TreeModel, Examples, str, dict[str, Any]]] = {
+    models: dict[str, tuple[TreeModel, Examples, str, JsonObject]] = {
         "sklearn, instructor's paths only": (bc, base, "sklearn", recipe.sklearn),
         "sklearn, + DAgger": (tree, data, "sklearn", recipe.sklearn),
     }
@@ -292,7 +292,7 @@ def _failures_by_hand(recipe: Recipe, pat: str) -> list[str]:
 _NOT_RECORDED = ("test_fields", "test_seed", "cv_folds", "j48")  # re-run on every run: free to change on a resume
 
 
-def recipe_settings(recipe: Recipe) -> dict[str, Any]:
+def recipe_settings(recipe: Recipe) -> JsonObject:
     """What a work directory records of the recipe: every setting that changes the training data."""
     return plain({k: v for k, v in asdict(recipe).items() if k not in _NOT_RECORDED})
 

@@ -27,11 +27,11 @@ import math
 import time
 import zlib
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any
 
 import numpy as np
 
 from planlearn.config import check_knobs, knob
+from planlearn.formats import JsonObject
 from planlearn.terrain.control.identification import IdentifyConfig, PhysicsIdentifier
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig, survives
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
@@ -132,7 +132,7 @@ class EnvisageConfig:
         )  # fmt: skip
 
 
-def envisage_json(config: EnvisageConfig) -> dict[str, Any]:
+def envisage_json(config: EnvisageConfig) -> JsonObject:
     """The settings as an evaluation record keeps them (plain JSON: nested settings as objects)."""
     return asdict(config)
 
@@ -280,7 +280,7 @@ class EnvisagePolicy:
         return self._tree.predict_one(sense(rover, self._extractor, previous))
 
     # ---- the figures a run reports ----
-    def figures(self) -> dict[str, Any]:
+    def figures(self) -> JsonObject:
         """JSON-able figures of the run: decision times (each, for percentiles over many runs), how each plan was
         found, A* expansions and simulated actions per planning decision, and the map's."""
         if not self.decisions:

@@ -13,11 +13,11 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from planlearn.errors import PlanlearnError
+from planlearn.formats import JsonObject, JsonValue
 from planlearn.terrain.control.instructor import InstructorResult
 from planlearn.terrain.learning.features import FeatureConfig, FeatureExtractor
 from planlearn.terrain.learning.sensing import sense
@@ -166,7 +166,7 @@ class TreePolicy:
         self.previous = rover.pose()
         return action
 
-    def figures(self) -> dict[str, Any]:
+    def figures(self) -> JsonObject:
         """The mean decision time.
 
         Returns:
@@ -178,7 +178,7 @@ class TreePolicy:
 class ActionSequence:
     """Drives a fixed sequence of actions (the instructor's path, or a recorded run)."""
 
-    def __init__(self, actions: Sequence[str], figures: Mapping[str, Any] | None = None) -> None:
+    def __init__(self, actions: Sequence[str], figures: Mapping[str, JsonValue] | None = None) -> None:
         unknown = sorted(set(actions) - set(ACTION_NAMES))
         if unknown:
             raise ValueError(f"unknown actions {unknown}; known: {', '.join(ACTION_NAMES)}")
@@ -192,5 +192,5 @@ class ActionSequence:
         except StopIteration:
             raise OutOfActions(f"all {len(self.actions)} actions driven") from None
 
-    def figures(self) -> dict[str, Any]:
+    def figures(self) -> JsonObject:
         return dict(self._figures)

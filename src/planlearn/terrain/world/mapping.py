@@ -35,11 +35,11 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from planlearn.config import check_knobs, knob
+from planlearn.formats import JsonObject
 from planlearn.terrain.world.carving import ray_ceilings
 from planlearn.terrain.world.posts import post_cells
 from planlearn.terrain.world.rover import Rover
@@ -260,7 +260,7 @@ class TerrainMap:
         heights = np.minimum(heights, fp.limits.max_height_m)
         return StepField(heights, fp.post_width_m, fp.limits)
 
-    def figures(self) -> dict[str, Any]:
+    def figures(self) -> JsonObject:
         """JSON-able figures of the map (no heights): frames, known share, returns."""
         return {"frames": self.frames, "known_share": round(self.known_share, 4), "returns": int(self._count.sum())}
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from planlearn.errors import InputError
+from planlearn.formats import JsonObject
 from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.stepfield import (
     DEFAULT_LIMITS,
@@ -240,7 +241,7 @@ def fields(
     return sources_from_seeds(count, seed, spec, base)
 
 
-def source_json(source: FieldSource) -> dict[str, Any]:
+def source_json(source: FieldSource) -> JsonObject:
     """Where a field came from, enough to rebuild it: the CSV (path as given), or the pattern (a list of one per
     pallet for a mixed course), seed and options."""
     if source.path is not None:
