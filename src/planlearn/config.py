@@ -58,9 +58,10 @@ class Bounds:
 
     def problem(self, value: Any, kind: str) -> bool:
         """True when ``value`` is not what the bounds allow for a field of type ``kind`` (``int``, ``float``,
-        ``str``)."""
+        ``str``, or ``""`` for a tuple of names: each one of ``choices``)."""
         if self.choices is not None:
-            return value not in self.choices
+            names = value if kind == "" and isinstance(value, tuple) else (value,)
+            return any(name not in self.choices for name in names)
         if isinstance(value, bool) or not isinstance(value, int | float):
             return True
         if kind == "int" and not isinstance(value, int):

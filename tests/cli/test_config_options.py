@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
+from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args, declared
 from planlearn.cli.main import DefaultsFormatter, build_parser
 from planlearn.cli.options import ENVISAGE_OPTIONS, FIELD_OPTIONS, INSTRUCTOR_OPTIONS, WORLD_OPTIONS
 from planlearn.config import check_knobs, knob, knob_docs
@@ -159,3 +159,78 @@ def test_the_configs_say_what_every_setting_means() -> None:
         docs = knob_docs(options.config)
         assert {f.name for f in dataclasses.fields(options.config)} <= set(docs), options.config.__name__
     assert "envisaged" in knob_docs(EnvisageConfig)["model_timestep_s"]
+
+
+@dataclass(frozen=True)
+class Span:
+    low: int
+    high: int
+
+
+def _span(text: str) -> Span:
+    low, _, high = text.partition(":")
+    return Span(int(low), int(high))
+
+
+@dataclass(frozen=True)
+class Picks:
+    """Names, a value a parser of its own reads, a default from elsewhere."""
+
+    names: tuple[str, ...] = knob(("a",), choices=("a", "b", "c"))
+    """The names picked."""
+    span: Span | None = None
+    """The rows to look at (none: all)."""
+    depth: int = knob(3, low=1)
+    """How deep."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
+
+
+PICKS = ConfigOptions(Picks, types={"span": _span}, metavars={"names": "NAME", "span": "LO:HI"},
+                      inherit=frozenset({"depth"}), inherit_help={"depth": "3; --quick 1"})  # fmt: skip
+
+
+def test_names_a_value_of_its_own_type_and_an_inherited_default_are_options() -> None:
+    parser = _parser(PICKS)
+    text = " ".join(parser.format_help().split())
+    assert "--names NAME [NAME ...] The names picked. (any of a, b, c) (default: a)" in text
+    assert "--span LO:HI The rows to look at (none: all). (default: none)" in text
+    assert "--depth INT How deep. [a whole number ≥ 1] (default: 3; --quick 1)" in text
+    args = parser.parse_args(["--names", "b", "c", "--span", "1:2"])
+    assert config_from_args(args, PICKS) == Picks(names=("b", "c"), span=Span(1, 2))
+    assert config_from_args(parser.parse_args(["--depth", "5"]), PICKS, Picks(depth=1)) == Picks(depth=5)
+    assert config_from_args(parser.parse_args([]), PICKS, Picks(depth=1)) == Picks(depth=1), "inherited when unset"
+    with pytest.raises(ValueError, match=r"Picks\.names must be one of a, b, c, got \('d',\)"):
+        Picks(names=("d",))
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [(["--names", "d"], "invalid choice: 'd'"), (["--depth", "1_0"], "expected a whole number, got '1_0'")],
+)
+def test_a_name_or_a_number_is_refused_naming_the_option(argv: list[str], expected: str, capsys) -> None:
+    with pytest.raises(SystemExit):
+        _parser(PICKS).parse_args(argv)
+    assert expected in capsys.readouterr().err
+
+
+def test_a_config_whose_defaults_refuse_shows_its_declared_defaults() -> None:
+    @dataclass(frozen=True)
+    class Either:
+        scale: float | None = knob(None, above=0.0)
+        """Metres per level."""
+        top: float | None = knob(None, above=0.0)
+        """The top level's height."""
+
+        def __post_init__(self) -> None:
+            if (self.scale is None) == (self.top is None):
+                raise ValueError("give a scale or a top")
+
+    with pytest.raises(ValueError, match="give a scale or a top"):
+        _parser(ConfigOptions(Either))
+    parser = argparse.ArgumentParser(formatter_class=DefaultsFormatter)
+    add_config_options(parser, ConfigOptions(Either), declared(Either))
+    assert config_from_args(parser.parse_args(["--top", "2"]), ConfigOptions(Either), Either(scale=1.0)) == Either(
+        top=2.0
+    )

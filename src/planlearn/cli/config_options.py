@@ -2,10 +2,12 @@
 
 :class:`ConfigOptions` names a config class and how its fields appear (a prefix such as ``envisage-``, fields left
 out, nested configs whose fields join in, optional nested configs as ``--x/--no-x`` switches, fields whose default
-comes from elsewhere — the robot's own target, a preset —, a unit the command line takes instead of the field's).
+comes from elsewhere — the robot's own target, a preset —, a unit the command line takes instead of the field's,
+metavars).
 :func:`add_config_options` adds an option per field — its type from the annotation, its range or choices from the
-field's :func:`~planlearn.config.knob`, its help from the field's docstring, its default from the config — and
-:func:`config_from_args` builds the config back from the parsed arguments. Adding a field to a config adds its
+field's :func:`~planlearn.config.knob`, its help from the field's docstring, its default from the config; a tuple of
+names (``tuple[str, ...]``) is ``--x A B …`` — and :func:`config_from_args` builds the config back from the parsed
+arguments. Adding a field to a config adds its
 option; nothing else needs editing.
 """
 
@@ -17,6 +19,7 @@ import math
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Any
 
 from planlearn.config import Bounds, bounds_of, field_kind, knob_docs
@@ -45,12 +48,13 @@ class ConfigOptions:
         switches: fields holding an optional config, as ``--x/--no-x``: on is the field's default config (or the
             class's defaults), off is None.
         types: fields whose values a parser of their own reads (an argparse type: ``post_width_m`` checked against
-            the field limits).
+            the field limits; a field of another type than a number or text, read whole: a pattern mix).
         inherit: fields whose default comes from the config the options are applied to (the robot's own target, a
             preset): unset, they keep it; ``inherit_help`` says where it comes from.
-        inherit_help: what an inherited default is, for ``--help``.
+        inherit_help: what an inherited default is, for ``--help`` (one text for all, or each field's).
         scaled: fields the command line takes in another unit.
         title: the options' group in ``--help`` (None: the parser's own list).
+        metavars: the value's name in ``--help``, by field (``WxH``; the default is ``INT``/``X`` for numbers).
     """
 
     config: type
@@ -61,9 +65,10 @@ class ConfigOptions:
     switches: frozenset[str] = frozenset()
     types: Mapping[str, Callable[[str], Any]] = field(default_factory=dict)
     inherit: frozenset[str] = frozenset()
-    inherit_help: str = "the preset's"
+    inherit_help: str | Mapping[str, str] = "the preset's"
     scaled: Mapping[str, Scaled] = field(default_factory=dict)
     title: str | None = None
+    metavars: Mapping[str, str] = field(default_factory=dict)
 
     def flag(self, name: str) -> str:
         if name in self.scaled:
@@ -82,6 +87,8 @@ def _number(kind: str, bounds: Bounds | None, optional: bool, factor: float = 1.
         if optional and text.strip().lower() == "none":
             return None
         try:
+            if "_" in text:  # int("1_000") is 1000: a typo should not become a number
+                raise ValueError(text)
             value: float = int(text) if kind == "int" else float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected {'a whole number' if kind == 'int' else 'a number'}, "
@@ -120,7 +127,8 @@ def _help(doc: str, kind: str, optional: bool, options: ConfigOptions, name: str
     elif optional and kind in ("int", "float"):
         first += " [none: unset]"
     if name in options.inherit:
-        first += f" (default: {options.inherit_help})"
+        where = options.inherit_help if isinstance(options.inherit_help, str) else options.inherit_help[name]
+        first += f" (default: {where})"
     return first.replace("%", "%%")
 
 
@@ -151,7 +159,7 @@ def add_config_options(parser: Any, options: ConfigOptions, defaults: Any | None
             target.add_argument(flag, dest=dest, action=argparse.BooleanOptionalAction, default=value is not None,
                                 help=shown)  # fmt: skip
             continue
-        bounds = bounds_of(f)
+        bounds, metavar = bounds_of(f), options.metavars.get(f.name)
         if kind == "bool":
             target.add_argument(flag, dest=dest, action=argparse.BooleanOptionalAction, default=default, help=shown)
         elif kind == "str" and bounds is not None and bounds.choices is not None:
@@ -159,9 +167,18 @@ def add_config_options(parser: Any, options: ConfigOptions, defaults: Any | None
         elif kind in ("int", "float"):
             parse = options.types.get(f.name) or _number(kind, bounds, optional, scaled.factor if scaled else 1.0)
             target.add_argument(flag, dest=dest, type=parse, default=default, help=shown,
-                                metavar=kind.upper() if kind == "int" else "X")  # fmt: skip
+                                metavar=metavar or (kind.upper() if kind == "int" else "X"))  # fmt: skip
         elif kind == "str":
-            target.add_argument(flag, dest=dest, type=options.types.get(f.name, str), default=default, help=shown)
+            target.add_argument(flag, dest=dest, type=options.types.get(f.name, str), default=default, help=shown,
+                                metavar=metavar)  # fmt: skip
+        elif _is_names(f):
+            choices = bounds.choices if bounds is not None else None
+            listed = f" (any of {', '.join(choices)})" if choices and metavar else ""
+            target.add_argument(flag, dest=dest, nargs="+", choices=choices, default=default, help=shown + listed,
+                                metavar=metavar)  # fmt: skip
+        elif f.name in options.types:
+            target.add_argument(flag, dest=dest, type=options.types[f.name], default=default, help=shown,
+                                metavar=metavar)  # fmt: skip
         else:
             raise TypeError(f"{options.config.__name__}.{f.name}: a {f.type} is not an option; omit it or nest it")
 
@@ -185,12 +202,21 @@ def config_from_args(args: argparse.Namespace, options: ConfigOptions, defaults:
             continue  # unset: the base's own value
         else:
             scaled = options.scaled.get(f.name)
-            values[f.name] = given * scaled.factor if scaled is not None and given is not None else given
+            value = given * scaled.factor if scaled is not None and given is not None else given
+            values[f.name] = tuple(value) if _is_names(f) and value is not None else value
     try:
         return dataclasses.replace(base, **values)
     except ValueError as exc:
         flags = ", ".join(options.flag(n) for n in values if n not in options.nested)
         raise OptionError(f"{exc} (options {flags})") from None
+
+
+def declared(config: type) -> SimpleNamespace:
+    """A config's declared defaults, unchecked: the ``defaults`` of :func:`add_config_options` where the class's own
+    do not make a config (``HeightMapConfig()`` needs a height scale, ``CompareConfig()``'s learners their
+    packages)."""
+    return SimpleNamespace(**{f.name: f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+                              for f in dataclasses.fields(config)})  # fmt: skip
 
 
 def given_flags(args: argparse.Namespace, options: ConfigOptions, names: Sequence[str]) -> list[str]:
@@ -230,6 +256,11 @@ def add_renamed(parser: argparse.ArgumentParser, renamed: Mapping[str, str]) -> 
     its new name."""
     for old, new in renamed.items():
         parser.add_argument(old, action=Renamed, new=new)
+
+
+def _is_names(f: dataclasses.Field[Any]) -> bool:
+    """A field of names, ``tuple[str, ...]``: an option of one or more values."""
+    return str(f.type).replace(" ", "") in ("tuple[str,...]", "tuple[str,...]|None")
 
 
 def _field_default(f: dataclasses.Field[Any]) -> Any:
