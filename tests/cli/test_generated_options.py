@@ -133,3 +133,35 @@ def test_the_knob_bounds_are_what_the_config_refuses(config: type, base: dict[st
         for value in outside:
             with pytest.raises(ValueError):
                 config(**{**kwargs, f.name: value})
+
+
+# ---- the video options of every filming command -------------------------------------------------------------
+FILMING = [("gait", "video"), ("gait", "learn"), ("gait", "experiment"), ("terrain", "video"), ("terrain", "evaluate")]
+
+
+@pytest.mark.parametrize("names", FILMING)
+def test_every_video_setting_is_an_option_of_every_filming_command(names: tuple[str, str]) -> None:
+    from planlearn.cli.options import VIDEO_OPTIONS
+
+    parser = command(*names)
+    assert_generated(parser, [VIDEO_OPTIONS], set())
+    assert {"--video-size", "--video-fps", "--no-shadows", "--no-caption"} <= {
+        s for a in parser._actions for s in a.option_strings
+    }, "the spellings users' scripts have used"
+
+
+def test_the_video_options_reach_the_config() -> None:
+    from planlearn.cli.options import video_config
+    from planlearn.viz.video import VideoConfig
+
+    parser = command("gait", "video")
+    given = ["--out", "x.mp4", "--video-width", "320", "--video-height", "240", "--video-fps", "12", "--no-shadows",
+             "--video-shadow-size", "512", "--no-video-reflections", "--no-caption", "--video-hold-end-s", "0.5",
+             "--video-crf", "18"]  # fmt: skip
+    assert video_config(parser.parse_args(given)) == VideoConfig(
+        width=320, height=240, fps=12.0, shadows=False, shadow_size=512, reflections=False, caption=False,
+        hold_end_s=0.5, crf=18,
+    )  # fmt: skip
+    assert video_config(parser.parse_args(["--out", "x.mp4"])) == VideoConfig()
+    sized = video_config(parser.parse_args(["--out", "x.mp4", "--video-size", "800x600", "--video-fps", "5"]))
+    assert sized == VideoConfig(width=800, height=600, fps=5.0), "--video-size: the width and the height at once"

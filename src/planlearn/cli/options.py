@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+from dataclasses import replace
 
 from planlearn.cli.argtypes import (
     non_negative_float,
@@ -18,7 +19,6 @@ from planlearn.cli.argtypes import (
     open_fraction,
     output_file,
     pattern_mix,
-    positive_float,
     positive_int,
     post_width_m,
 )
@@ -267,14 +267,18 @@ MODEL_HELP = (
 _VIDEO_HELP = "write a video of the run here (.mp4 or .gif; headless machines render with EGL or OSMesa)"
 
 
+# Every setting of VideoConfig is an option (--video-width, --video-fps, --shadows/--no-shadows, --caption/--no-caption,
+# …); --video-size WxH gives the width and the height at once.
+VIDEO_OPTIONS = ConfigOptions(VideoConfig, prefix="video-", names={"shadows": "shadows", "caption": "caption"})
+
+
 def add_video_config_options(p: argparse.ArgumentParser) -> None:
-    """``--video-size WxH``, ``--video-fps``, ``--no-shadows``, ``--no-caption``."""
-    p.add_argument("--video-size", default="640x480", metavar="WxH", help="frame size (default 640x480)")
-    p.add_argument(
-        "--video-fps", type=positive_float, default=None, help="frames per simulated second (30 mp4, 20 gif)"
-    )
-    p.add_argument("--no-shadows", action="store_true", help="faster frames without shadows")
-    p.add_argument("--no-caption", action="store_true", help="no time/action caption on the frames")
+    """``--video-size WxH`` and an option per field of :class:`VideoConfig` (``--video-*``, ``--no-shadows``,
+    ``--no-caption``)."""
+    size = f"{VideoConfig().width}x{VideoConfig().height}"
+    p.add_argument("--video-size", default=None, metavar="WxH",
+                   help=f"frame size in pixels: --video-width and --video-height at once (default {size})")  # fmt: skip
+    add_config_options(p, VIDEO_OPTIONS)
 
 
 def add_video_option(p: argparse.ArgumentParser) -> None:
@@ -284,12 +288,15 @@ def add_video_option(p: argparse.ArgumentParser) -> None:
 
 
 def video_config(args: argparse.Namespace) -> VideoConfig:
+    """The video's settings; ``--video-size`` sets the width and the height."""
+    config: VideoConfig = config_from_args(args, VIDEO_OPTIONS)
+    if args.video_size is None:
+        return config
     try:
         w, h = (int(v) for v in str(args.video_size).lower().split("x"))
     except ValueError:
         raise OptionError(f"--video-size must look like 640x480, got {args.video_size!r}") from None
     try:
-        return VideoConfig(width=w, height=h, fps=args.video_fps, shadows=not args.no_shadows,
-                           caption=not args.no_caption)  # fmt: skip
+        return replace(config, width=w, height=h)
     except ValueError as exc:
-        raise OptionError(str(exc)) from None
+        raise OptionError(f"--video-size {args.video_size}: {exc}") from None

@@ -25,6 +25,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.sim.render import FollowCamera, FrameConfig, Renderer
 from planlearn.viz.writer import VIDEO_SUFFIXES, VideoWriter
 
@@ -40,22 +41,28 @@ ROVER_CAMERA = FollowCamera(
 class VideoConfig:
     """Frame size, frame rate in simulated time, and rendering quality."""
 
-    width: int = 640
-    height: int = 480
-    fps: float | None = None  # frames per simulated second; None: 30 for .mp4, 20 for .gif (see frame_rate)
+    width: int = knob(640, low=16)
+    """The frame's width (pixels, even)."""
+    height: int = knob(480, low=16)
+    """The frame's height (pixels, even)."""
+    fps: float | None = knob(None, above=0.0, high=240.0)
+    """Frames per simulated second (None: 30 for .mp4, 20 for .gif)."""
     shadows: bool = True
-    shadow_size: int = 1024  # shadow-map texels per side; MuJoCo's default 4096 quarters the frame rate under llvmpipe
+    """Render shadows (off: faster frames)."""
+    shadow_size: int = knob(1024, low=1)
+    """The shadow map's texels per side (more: sharper shadows, slower frames)."""
     reflections: bool = True
-    caption: bool = True  # time, distance and the current action, top left
-    hold_end_s: float = 1.0  # the last frame is held this long, so the end state can be seen
-    crf: int = 23  # H.264 quality (lower is better and larger; 18 is visually lossless)
+    """Render the floor's reflections."""
+    caption: bool = True
+    """Caption the frames, top left: the time, the distance and the current action."""
+    hold_end_s: float = knob(1.0, low=0.0)
+    """The last frame is held this long, so the end state can be seen (seconds of video)."""
+    crf: int = knob(23, low=0, high=51)
+    """The H.264 quality of an .mp4 (its constant rate factor: lower is better and larger; 18 looks lossless)."""
 
     def __post_init__(self) -> None:
+        check_knobs(self)
         FrameConfig(self.width, self.height)  # validates the size
-        if self.fps is not None and not (0 < self.fps <= 240):
-            raise ValueError(f"fps must be in (0, 240], got {self.fps}")
-        if self.hold_end_s < 0:
-            raise ValueError(f"hold_end_s must be ≥ 0, got {self.hold_end_s}")
 
     @property
     def frame(self) -> FrameConfig:
