@@ -143,6 +143,16 @@ def mix_tree(model: Path | None = None) -> tuple[TreeModel, Path]:
     return load_tree(path), path
 
 
+def tree_label(path: Path) -> str:
+    """How a section names its tree: the shipped one as such (a path that holds on every machine), else its file."""
+    return "the shipped tree (`pl.load_tree()`)" if path == PRETRAINED else f"`{path}`"
+
+
+def model_option(path: Path) -> str:
+    """The ``--model`` a section's command line needs for ``path`` (none for the shipped tree: the default)."""
+    return "" if path == PRETRAINED else f" --model {path}"
+
+
 def recipe_data(work: Path, workers: int) -> Path:
     """``work`` with the pattern-mix recipe's data in it (run or resumed there first): for sections that retrain."""
     check_recipe(work, MIX_RECIPE)  # a directory made with another recipe is refused, not used
@@ -230,8 +240,8 @@ def bench_envisage(
     rows, map_rows, all_runs = compared_rows(groups, tree, workers)
     return (
         f"## Terrain: the envisaging rover on held-out fields (seeds {HELD_OUT_SEED}–)\n\n"
-        f"Command: `{PY} --only terrain-envisage` (the tree: `{path}`, {tree.n_leaves} leaves, trained on the mix "
-        f"{MIX}; envisage's prior too)\n\n"
+        f"Command: `{PY} --only terrain-envisage` (the tree: {tree_label(path)}, {tree.n_leaves} leaves, trained on"
+        f" the mix {MIX}; envisage's prior too)\n\n"
         f"Envisage's default search is bounded by its budget alone (the same run on every machine); *real time* adds "
         f"a deadline of {REAL_TIME_S:g} s a decision (`--envisage-deadline-s {REAL_TIME_S:g}`: a busier machine "
         "searches less).\n\n"

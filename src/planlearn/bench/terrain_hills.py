@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, compared_rows, mix_tree
+from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, compared_rows, mix_tree, tree_label
 from planlearn.terrain.world.sources import sources_from_seeds
 from planlearn.terrain.world.stepfield import generate
 
@@ -34,8 +34,8 @@ def bench_varied_hills(work: Path, workers: int = 2, n_fields: int = 50, model: 
     last = HELD_OUT_SEED + n_fields - 1
     return (
         f"## Terrain: varied diagonal and perpendicular hills (seeds {HELD_OUT_SEED}–{last})\n\n"
-        f"Command: `{PY} --only terrain-varied-hills` (the tree: `{path}`, {tree.n_leaves} leaves, trained on the mix"
-        f" {MIX}, which has the NIST hills' five fields and no varied one)\n\n"
+        f"Command: `{PY} --only terrain-varied-hills` (the tree: {tree_label(path)}, {tree.n_leaves} leaves, trained"
+        f" on the mix {MIX}, which has the NIST hills' five fields and no varied one)\n\n"
         f"Distinct fields among the {n_fields} held-out seeds of each pattern:\n\n"
         "| pattern | distinct fields |\n|---|---:|\n" + counts + "\n\n"
         "| fields | envisage | envisage, real time | tree | instructor (knows the field) | always-forward | "

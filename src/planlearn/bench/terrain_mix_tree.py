@@ -17,7 +17,16 @@ from pathlib import Path
 
 from scipy.stats import binomtest
 
-from planlearn.bench.terrain_envisage import HELD_OUT_SEED, MIX, PY, mix_tree, rate, recipe_data
+from planlearn.bench.terrain_envisage import (
+    HELD_OUT_SEED,
+    MIX,
+    PY,
+    mix_tree,
+    model_option,
+    rate,
+    recipe_data,
+    tree_label,
+)
 from planlearn.terrain.cloning.experiment import labelled_files
 from planlearn.terrain.control.controllers import InstructorController, TreeController
 from planlearn.terrain.control.evaluate import evaluate
@@ -66,7 +75,7 @@ def bench_mix_tree(work: Path, workers: int = 2, n_fields: int = 50) -> str:
         f"| fields | tree, leaves ≥ {RECIPE_LEAF} (the recipe's, {recipe.n_leaves} leaves) | tree, leaves ≥ {LEAF}"
         f" ({leafy.n_leaves} leaves) | instructor (knows the field) | ÷ instructor, ≥ {RECIPE_LEAF} | ÷ instructor,"
         f" ≥ {LEAF} |\n|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
-        f"The recipe's tree is `{recipe_path}`. Target: the mix-trained tree ≥ 0.9 × the instructor on"
+        f"The recipe's tree is {tree_label(recipe_path)}. Target: the mix-trained tree ≥ 0.9 × the instructor on"
         " random and diagonal-hill held-out fields.\n"
     )
 
@@ -93,9 +102,9 @@ def bench_tree_precision(work: Path, workers: int = 2, n_fields: int = PRECISE_F
     last = seed + n_fields - 1
     return (
         f"## Terrain: the mix-trained tree on {n_fields} more held-out random fields (seeds {seed}–{last})\n\n"
-        f"Command: `{PY} --only terrain-mix-tree-precision`; by hand: `.venv/bin/planlearn terrain evaluate --model"
-        f" {recipe_path} --controllers tree instructor --pattern random --count {n_fields} --seed {seed}` (and"
-        f" `--model {leafy_path} --controllers tree`).\n\n"
+        f"Command: `{PY} --only terrain-mix-tree-precision`; by hand: `.venv/bin/planlearn terrain evaluate"
+        f"{model_option(recipe_path)} --controllers tree instructor --pattern random --count {n_fields}"
+        f" --seed {seed}` (and `--model {leafy_path} --controllers tree`).\n\n"
         "| controller | crossed (95 % interval) | ÷ instructor | failures |\n|---|---|---|---|\n"
         + "\n".join(rows)
         + "\n\nTarget: the mix-trained tree ≥ 0.9 × the instructor on random"

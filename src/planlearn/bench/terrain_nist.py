@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from planlearn.bench.terrain_envisage import PY, mix_tree
+from planlearn.bench.terrain_envisage import PY, mix_tree, tree_label
 from planlearn.terrain.control.controllers import ControllerSettings, make_controllers
 from planlearn.terrain.control.evaluate import evaluate
 from planlearn.terrain.world.sources import hand_made_sources
@@ -31,8 +31,9 @@ def bench_nist_fields(work: Path, workers: int = 2, model: Path | None = None) -
     totals = " | ".join(f"**{summary[c].successes}/{len(sources)}**" for c in DRIVEN)
     return (
         f"## Terrain: {len(sources)} hand-made NIST-style fields\n\n"
-        f"Command: `{PY} --only terrain-nist-fields` (the tree: `{path}`, {tree.n_leaves} leaves, envisage's prior "
-        "too; the fields: `src/planlearn/terrain/world/fields/nist/*.csv`, each file says what it is)\n\n"
+        f"Command: `{PY} --only terrain-nist-fields` (the tree: {tree_label(path)}, {tree.n_leaves} leaves,"
+        " envisage's prior too; the fields: `src/planlearn/terrain/world/fields/nist/*.csv`, each file says what it"
+        " is)\n\n"
         f"| field | {' | '.join(DRIVEN)} |\n|---|{'---|' * len(DRIVEN)}\n"
         + "\n".join(rows)
         + f"\n| all | {totals} |\n\n"

@@ -53,7 +53,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "# Benchmarks\n",
         f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()},"
         f" MuJoCo {mujoco.__version__}. Produced by `make bench` (= `.venv/bin/python -m planlearn.bench"
-        " --out docs/BENCHMARKS.md`); each section names the command that reproduces it.\n",
+        " --out docs/notes/benchmarks.md`); each section names the command that reproduces it.\n",
     ]
     for name in names:
         t0 = time.perf_counter()

@@ -1,7 +1,8 @@
 """A thin, fast layer over ``mujoco.MjModel``/``MjData``: stepping, named state access, snapshots, failures.
 
 Everything in the hot path is resolved to arrays once (by name) so that a step costs a few
-attribute look-ups more than ``mujoco.mj_step``; ``docs/BENCHMARKS.md`` measures the ratio.
+attribute look-ups more than ``mujoco.mj_step``; the ``sim`` benchmark section
+(``python -m planlearn.bench --only sim``) measures the ratio.
 """
 
 from __future__ import annotations

@@ -225,7 +225,7 @@ def build_model(field: StepField, config: SceneConfig = SceneConfig()) -> mujoco
         raise SceneTooLargeError(
             f"the field's MuJoCo scene would have {len(boxes):,} boxes ({field.rows} × {field.cols} posts), over "
             f"the limit of {config.max_boxes:,} (SceneConfig.max_boxes): compiling takes about the square of the "
-            "boxes (minutes past it; docs/BENCHMARKS.md, terrain-scene-size); use a smaller field"
+            "boxes (minutes past it: the terrain-scene-size benchmark); use a smaller field"
         )
     return compose_scene(rover_xml(), scene_xml(field, config, boxes=boxes), robot_file=ROVER_FILE)
 
