@@ -165,3 +165,29 @@ def test_the_video_options_reach_the_config() -> None:
     assert video_config(parser.parse_args(["--out", "x.mp4"])) == VideoConfig()
     sized = video_config(parser.parse_args(["--out", "x.mp4", "--video-size", "800x600", "--video-fps", "5"]))
     assert sized == VideoConfig(width=800, height=600, fps=5.0), "--video-size: the width and the height at once"
+
+
+# ---- gait compare ---------------------------------------------------------------------------------------------
+def test_every_comparison_setting_is_an_option_of_gait_compare() -> None:
+    from planlearn.cli.gait_compare import COMPARE_OPTIONS
+
+    # the gait configuration's options are the gait commands' own (--robot, the plan's, the trial's)
+    assert_generated(command("gait", "compare"), [COMPARE_OPTIONS], {"gait"})
+    assert COMPARE_OPTIONS.omit == {"gait"}
+    text = " ".join(command("gait", "compare").format_help().split())
+    assert "(any of hill-climb, random, cma-es, tpe, gp, tpe-centred) (default: hill-climb random cma-es tpe" in text
+
+
+def test_the_comparison_options_reach_the_config() -> None:
+    from planlearn.cli.gait_compare import compare_config
+    from planlearn.gait.learning.config import CompareConfig
+
+    parser = command("gait", "compare")
+    given = ["--optimizers", "random", "tpe", "random", "--spaces", "box", "--max-trials", "40", "--target-m", "0.2"]
+    config = compare_config(parser.parse_args(given))
+    assert (config.optimizers, config.spaces, config.max_trials) == (("random", "tpe"), ("box",), 40), "each once"
+    assert config.gait.hill.max_trials == 40 and config.gait.target_m == 0.2
+    default = compare_config(parser.parse_args([]))
+    declared = CompareConfig.__dataclass_fields__
+    assert default.optimizers == declared["optimizers"].default and default.spaces == declared["spaces"].default
+    assert default.max_trials == 150

@@ -4,29 +4,31 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import non_negative_int, output_file, positive_float, positive_int
+from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args, declared
 from planlearn.cli.gait_options import add_plan_options, add_trial_options, gait_settings, robot_kind
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.errors import OptionError
-from planlearn.gait.learning.optimizers import OPTIMIZERS
-from planlearn.gait.planning.search_spaces import SPACES
+from planlearn.gait.learning.config import CompareConfig
 
-if TYPE_CHECKING:
-    from planlearn.gait.learning.comparison import CompareConfig
+# Every setting of CompareConfig is an option but its gait configuration, whose options are the gait commands' own
+# (--robot, the plan's, the trial's: gait_settings).
+COMPARE_OPTIONS = ConfigOptions(CompareConfig, omit=frozenset({"gait"}),
+                                metavars={"optimizers": "NAME", "spaces": "NAME"})  # fmt: skip
 
 
 def compare_config(args: argparse.Namespace) -> CompareConfig:
     """The comparison's configuration; an unknown optimiser, or one whose package is missing, is one line."""
-    from planlearn.gait.learning.comparison import CompareConfig
-
     if robot_kind(args.robot) == "hardware":
         raise OptionError(f"--robot {args.robot}: a hardware robot file; `gait compare` runs on simulated robots")
     gait = gait_settings(args, learner=False, budget=False)
-    gait = replace(gait, hill=replace(gait.hill, max_trials=args.max_trials))
-    optimizers, spaces = tuple(dict.fromkeys(args.optimizers)), tuple(dict.fromkeys(args.spaces))
-    return CompareConfig(optimizers=optimizers, spaces=spaces, max_trials=args.max_trials, gait=gait)
+    # every field but gait comes from its option: the base's learner and space only make it a CompareConfig (the
+    # default learners need cma and optuna, which a comparison of others does without)
+    config: CompareConfig = config_from_args(args, COMPARE_OPTIONS, CompareConfig(("random",), ("box",), gait=gait))
+    gait = replace(gait, hill=replace(gait.hill, max_trials=config.max_trials))
+    optimizers, spaces = tuple(dict.fromkeys(config.optimizers)), tuple(dict.fromkeys(config.spaces))
+    return replace(config, optimizers=optimizers, spaces=spaces, gait=gait)
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -54,18 +56,9 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
     p = gait.add_parser(
         "compare", help="each optimiser on each search space: the same trials and seeds, a table and a figure"
     )
-    p.add_argument(
-        "--optimizers", nargs="+", choices=list(OPTIMIZERS), metavar="NAME",
-        default=["hill-climb", "random", "cma-es", "tpe", "tpe-centred"],
-        help=f"learners to compare: {', '.join(OPTIMIZERS)} (gp needs torch)",
-    )  # fmt: skip
-    p.add_argument(
-        "--spaces", nargs="+", choices=list(SPACES), default=list(SPACES), metavar="NAME",
-        help="search spaces: constrained (the plan's), symmetric (only the mirror and run-up ties), box (43 joints)",
-    )  # fmt: skip
+    add_config_options(p, COMPARE_OPTIONS, declared(CompareConfig))
     p.add_argument("--attempts", type=positive_int, default=15, help="attempts per cell")
     p.add_argument("--seed", type=non_negative_int, default=0, help="attempt i uses seed SEED+i in every cell")
-    p.add_argument("--max-trials", type=positive_int, default=150, help="trial budget per attempt")
     p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
     p.add_argument(
         "--json", default=None, type=output_file,

@@ -1,5 +1,6 @@
-"""``gait compare``'s configuration and its result: every learner on every search space, the same seeds
-(:class:`Comparison`, the ``gait compare --json`` file, format ``planlearn.gait.comparison/1``).
+"""``gait compare``'s result: every learner on every search space, the same seeds (:class:`Comparison`, the
+``gait compare --json`` file, format ``planlearn.gait.comparison/1``); its configuration is
+:class:`~planlearn.gait.learning.config.CompareConfig`.
 
 A cell is (optimiser, space). The file keeps every finished attempt of every cell; a rerun resumes them and may add
 cells or attempts. Its settings (the gait configuration with the budget, the domain's contents and the versions of
@@ -19,27 +20,12 @@ from typing import Any, ClassVar
 from planlearn.errors import InputError, SourceLocation
 from planlearn.formats import FormatError, JsonObject, SavedJson
 from planlearn.gait.learning.attempt import Attempt, record_schema
-from planlearn.gait.learning.config import CONFIG_SCHEMA, GaitConfig
-from planlearn.gait.learning.optimizers import check_optimizers
+from planlearn.gait.learning.config import CONFIG_SCHEMA, CompareConfig, GaitConfig, cell_name
 from planlearn.gait.learning.results import COUNT, TEXT, checked, setting_differences, versioned
-from planlearn.gait.planning.search_spaces import check_space_names
 from planlearn.io import read_json
 from planlearn.records import differences, listed
 
 LIBRARIES = ("cma", "optuna")
-
-
-def cell_name(optimizer: str, space: str) -> str:
-    """A cell's name.
-
-    Args:
-        optimizer: the cell's learner.
-        space: the cell's search space.
-
-    Returns:
-        ``"tpe/constrained"``.
-    """
-    return f"{optimizer}/{space}"
 
 
 def library_versions() -> dict[str, str]:
@@ -55,52 +41,6 @@ def library_versions() -> dict[str, str]:
         except importlib.metadata.PackageNotFoundError:
             out[name] = "not installed"
     return out
-
-
-@dataclass(frozen=True)
-class CompareConfig:
-    """A comparison: the learners, the spaces, the trial budget of every attempt, and the gait configuration (the
-    robot, the trial and the hill climber's settings; its own learner is not used).
-
-    Raises:
-        OptionError: an unknown learner or space, or a learner whose package is missing.
-    """
-
-    optimizers: tuple[str, ...] = ("hill-climb", "random", "cma-es", "tpe", "tpe-centred")
-    """The learners compared (``OPTIMIZERS``)."""
-    spaces: tuple[str, ...] = ("constrained", "symmetric", "box")
-    """The search spaces each learner searches (``SPACES``)."""
-    max_trials: int = 150
-    """The trial budget of every attempt."""
-    gait: GaitConfig = field(default_factory=GaitConfig)
-    """The robot, the trial and the hill climber's settings every attempt shares."""
-
-    def __post_init__(self) -> None:
-        check_optimizers(self.optimizers)
-        check_space_names(self.spaces)
-
-    @property
-    def cells(self) -> list[str]:
-        """Every cell's name, learner by learner."""
-        return [cell_name(o, s) for o in self.optimizers for s in self.spaces]
-
-    def shared(self) -> GaitConfig:
-        """What every attempt shares, as the file records it.
-
-        Returns:
-            The gait configuration with the budget as the hill climber's and the hill climber as its learner (each
-            cell names its own).
-        """
-        hill = dataclasses.replace(self.gait.hill, max_trials=self.max_trials)
-        return dataclasses.replace(self.gait, hill=hill, optimizer="hill-climb")
-
-    def settings(self) -> JsonObject:
-        """The settings the file records and a resume compares.
-
-        Returns:
-            ``shared()`` as JSON.
-        """
-        return self.shared().to_json()
 
 
 # ---- the records --------------------------------------------------------------------------------------------

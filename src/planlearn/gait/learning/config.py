@@ -1,4 +1,5 @@
-"""What one learning attempt depends on, besides its seed: :class:`GaitConfig`, and its JSON form.
+"""What one learning attempt depends on, besides its seed: :class:`GaitConfig`, and its JSON form; what a comparison
+of learners (``gait compare``) runs: :class:`CompareConfig`.
 
 Every gait result file records the configuration its attempts were made with (``"config"``), and a resumed run
 compares it with its own (:func:`planlearn.gait.learning.results.setting_differences`). ``to_json`` leaves out the
@@ -17,8 +18,9 @@ from planlearn.config import check_knobs, knob
 from planlearn.formats import JsonObject
 from planlearn.gait.language.domain import DEFAULT_DOMAIN
 from planlearn.gait.learning.hillclimb import HillClimbConfig
-from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER
+from planlearn.gait.learning.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS, check_optimizers
 from planlearn.gait.learning.results import BOOLEAN, COUNT, NUMBER, TEXT, checked
+from planlearn.gait.planning.search_spaces import SPACES, check_space_names
 from planlearn.gait.robots.realism import RealismConfig
 from planlearn.gait.robots.registry import DEFAULT_ROBOT, robot_spec
 
@@ -173,3 +175,65 @@ class GaitConfig:
         else:
             d["start"] = dict(self.start)
         return d
+
+
+def cell_name(optimizer: str, space: str) -> str:
+    """A cell's name.
+
+    Args:
+        optimizer: the cell's learner.
+        space: the cell's search space.
+
+    Returns:
+        ``"tpe/constrained"``.
+    """
+    return f"{optimizer}/{space}"
+
+
+@dataclass(frozen=True)
+class CompareConfig:
+    """A comparison: the learners, the spaces, the trial budget of every attempt, and the gait configuration (the
+    robot, the trial and the hill climber's settings; its own learner is not used).
+
+    Raises:
+        OptionError: an unknown learner or space, or a learner whose package is missing.
+    """
+
+    optimizers: tuple[str, ...] = knob(("hill-climb", "random", "cma-es", "tpe", "tpe-centred"),
+                                       choices=tuple(OPTIMIZERS))  # fmt: skip
+    """The learners compared, each on every space (gp needs torch)."""
+    spaces: tuple[str, ...] = knob(("constrained", "symmetric", "box"), choices=tuple(SPACES))
+    """The search spaces each learner searches: constrained (the plan's), symmetric (only the plan's mirror-image and
+    run-up ties), box (every plan parameter independent within its joint range)."""
+    max_trials: int = knob(150, low=1, high=1_000_000)
+    """The trial budget of every attempt (trials)."""
+    gait: GaitConfig = field(default_factory=GaitConfig)
+    """The robot, the trial and the hill climber's settings every attempt shares."""
+
+    def __post_init__(self) -> None:
+        check_optimizers(self.optimizers)
+        check_space_names(self.spaces)
+        check_knobs(self)
+
+    @property
+    def cells(self) -> list[str]:
+        """Every cell's name, learner by learner."""
+        return [cell_name(o, s) for o in self.optimizers for s in self.spaces]
+
+    def shared(self) -> GaitConfig:
+        """What every attempt shares, as the file records it.
+
+        Returns:
+            The gait configuration with the budget as the hill climber's and the hill climber as its learner (each
+            cell names its own).
+        """
+        hill = dataclasses.replace(self.gait.hill, max_trials=self.max_trials)
+        return dataclasses.replace(self.gait, hill=hill, optimizer="hill-climb")
+
+    def settings(self) -> JsonObject:
+        """The settings the file records and a resume compares.
+
+        Returns:
+            ``shared()`` as JSON.
+        """
+        return self.shared().to_json()
