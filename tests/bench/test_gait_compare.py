@@ -42,7 +42,7 @@ def test_the_gp_runs_every_space_in_the_one_comparison(monkeypatch, tmp_path) ->
         return Comparison(config.shared(), 5, cells, wall_time_s=1.0, attempts_run=2)
 
     monkeypatch.setattr(gait_compare, "compared_optimizers", lambda: ("random", "gp"))
-    monkeypatch.setattr("planlearn.gait.learning.comparison.check_optimizers", lambda names: None)  # gp, no torch
+    monkeypatch.setattr("planlearn.gait.learning.config.check_optimizers", lambda names: None)  # gp, no torch
     monkeypatch.setattr(gait_compare, "run_comparison", fake_comparison)
     monkeypatch.setattr(gait_compare, "write_comparison_plot", lambda path, result: tmp_path / "figure.png")
     text = gait_compare.bench_gait_compare(tmp_path / "work", workers=1, attempts=2, max_trials=5)
