@@ -26,32 +26,34 @@ def command(*names: str) -> argparse.ArgumentParser:
     return parser
 
 
-def flags(options: ConfigOptions) -> set[str]:
-    """The options a view of a config generates (its nested configs' too)."""
-    out = set()
+def flags(options: ConfigOptions) -> dict[str, tuple[ConfigOptions, str]]:
+    """The options a view of a config generates (its nested configs' too), each with its view and field."""
+    out: dict[str, tuple[ConfigOptions, str]] = {}
     for f in dataclasses.fields(options.config):
         if f.name in options.omit:
             continue
-        out |= flags(options.nested[f.name]) if f.name in options.nested else {options.flag(f.name)}
+        out |= flags(options.nested[f.name]) if f.name in options.nested else {options.flag(f.name): (options, f.name)}
     return out
 
 
 def assert_generated(parser: argparse.ArgumentParser, views: Iterable[ConfigOptions], omitted: set[str]) -> None:
     """Every field of the views' config is an option of ``parser`` but those ``omitted`` (each view omits only those,
-    or what another view has), and each option's help shows its default."""
+    or what another view has), and each option's help shows its default (an inherited one, where it comes from)."""
     views = list(views)
     config = views[0].config
-    generated = set().union(*(flags(v) for v in views))
+    generated = {flag: where for v in views for flag, where in flags(v).items()}
     every = {v.flag(f.name) for v in views for f in dataclasses.fields(config) if f.name not in v.nested}
     expected = every - {views[0].flag(n) for n in omitted}
-    assert expected <= generated, sorted(expected - generated)
+    assert expected <= set(generated), sorted(expected - set(generated))
     actions = {s: a for a in parser._actions for s in a.option_strings}
-    assert generated <= set(actions), sorted(generated - set(actions))
+    assert set(generated) <= set(actions), sorted(set(generated) - set(actions))
     formatter = parser._get_formatter()
-    for flag in sorted(generated):
+    for flag, (view, name) in sorted(generated.items()):
         action = actions[flag]
         text = formatter._get_help_string(action) or ""
-        assert action.help and f"(default: {shown_default(action)})" in text, (flag, text)
+        inherited = view.inherit_help if isinstance(view.inherit_help, str) else view.inherit_help.get(name)
+        shown = inherited if name in view.inherit else shown_default(action)
+        assert action.help and f"(default: {shown})" in text, (flag, text)
 
 
 # ---- terrain import-png, export-png, import-ply ----------------------------------------------------------------
@@ -191,3 +193,59 @@ def test_the_comparison_options_reach_the_config() -> None:
     declared = CompareConfig.__dataclass_fields__
     assert default.optimizers == declared["optimizers"].default and default.spaces == declared["spaces"].default
     assert default.max_trials == 150
+
+
+# ---- terrain experiment -------------------------------------------------------------------------------------
+def test_every_recipe_setting_is_an_option_of_terrain_experiment() -> None:
+    from planlearn.cli.terrain_experiment import RECIPE_OPTIONS
+
+    # the learners' hyperparameters (JSON objects) and the searches (configs of their own) are set in Python
+    omitted = {"sklearn", "j48", "instructor", "dagger", "failure_dagger"}
+    assert RECIPE_OPTIONS.omit == omitted
+    parser = command("terrain", "experiment")
+    assert_generated(parser, [RECIPE_OPTIONS], omitted)
+    text = " ".join(parser.format_help().split())
+    assert "(default: 400; --quick 12, 11 with --pattern-mix)" in text and "--cv-folds INT" in text
+    assert "Rows of posts in one pallet, along the course. [a whole number ≥ 1] (default: 12)" in text
+
+
+def test_the_recipe_options_reach_the_recipe_on_its_base() -> None:
+    from planlearn.cli.terrain_experiment import experiment_command, experiment_recipe
+    from planlearn.terrain.cloning.experiment import QUICK, QUICK_MIX, Recipe, _by_hand
+    from planlearn.terrain.world.sources import PatternMix
+    from planlearn.terrain.world.stepfield import FieldConfig
+
+    parser = command("terrain", "experiment")
+    args = parser.parse_args(["--work", "w", "--quick", "--train-fields", "20", "--cols", "10", "--cubic", "full",
+                              "--cv-folds", "2", "--dagger-seed", "7", "--test-fields", "4"])  # fmt: skip
+    recipe = experiment_recipe(args)
+    assert recipe == dataclasses.replace(QUICK, train_fields=20, fields=FieldConfig(cols=10, cubic="full"), cv_folds=2,
+                                         dagger_seed=7)  # fmt: skip
+    command_line = "planlearn terrain experiment --work w --quick --cols 10 --cubic full --train-fields 20"
+    assert experiment_command(args) == f"{command_line} --dagger-seed 7 --cv-folds 2", "what differs from --quick"
+    assert all(" --cols 10 --cubic full" in line for line in _by_hand(recipe, 4)), "the stages by hand, the same fields"
+    mixed = experiment_recipe(parser.parse_args(["--work", "w", "--quick", "--pattern-mix", "random=1,valley=1"]))
+    assert mixed == dataclasses.replace(QUICK_MIX, mix=PatternMix.parse("random=1,valley=1"))
+    assert experiment_recipe(parser.parse_args(["--work", "w"])) == Recipe()
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [(["--train-fields", "0"], "--train-fields: expected a whole number ≥ 1"),
+     (["--dagger-rounds", "1001"], "--dagger-rounds: expected a whole number from 0 to 1000"),
+     (["--cubic", "third"], "--cubic: invalid choice")],
+)  # fmt: skip
+def test_a_bad_recipe_value_is_refused_naming_the_option(
+    argv: list[str], expected: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit):
+        command("terrain", "experiment").parse_args(["--work", "w", *argv])
+    assert expected in capsys.readouterr().err
+
+
+def test_recipe_fields_beyond_the_limits_are_one_line() -> None:
+    from planlearn.cli.terrain_experiment import experiment_recipe
+    from planlearn.errors import OptionError
+
+    with pytest.raises(OptionError, match="--pallets, --rows-per-pallet"):
+        experiment_recipe(command("terrain", "experiment").parse_args(["--work", "w", "--pallets", "100000"]))

@@ -60,7 +60,7 @@ def test_the_options_choose_the_recipe(
     assert default["recipe"] == Recipe() and default["workdir"] == Path(work) and default["workers"] == 2
     assert quick["recipe"] == replace(QUICK_MIX, mix=PatternMix.parse(MIX)) and quick["progress"] is False
     assert quick["command"] == f"planlearn terrain experiment --work {work} --quick --pattern-mix {MIX}"
-    assert rubble["recipe"] == replace(Recipe(), pattern="rubble") and rubble["test_fields"] == 7
+    assert rubble["recipe"] == replace(Recipe(), pattern="rubble", test_fields=7)
     assert courses["recipe"].fields.pallets == 3 and courses["command"].endswith("--pallets 3")
     assert "## the report" in capsys.readouterr().out
 

@@ -6,40 +6,82 @@ writes ``DIR/model-*.json``, the evaluation JSONs (``evaluation-N.json``; with a
 tables (``DIR/report.md``, printed too). Without ``--pattern``/``--pattern-mix`` it is the learning benchmark's
 recipe; ``--quick`` is the demo's (12 training fields, one DAgger round on 6, 4 test fields; with a mix smaller
 still, ``QUICK_MIX``); ``--pallets K`` makes every course K pallets long; ``--failure-rounds N`` adds DAgger rounds
-that label only the tree's failures (``Recipe.failure_rounds``; none by default).
+that label only the tree's failures (``Recipe.failure_rounds``; none by default). Every setting of the recipe that is
+one number or name is an option generated from its field (``planlearn.cli.config_options``); unset, it is the
+recipe's (``--quick``: the quick one's).
 """
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
+import dataclasses
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
-from planlearn.cli.argtypes import non_negative_int, output_dir, pattern_mix, positive_int
+from planlearn.cli.argtypes import output_dir, pattern_mix, positive_int, post_width_m
+from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.errors import OptionError
-from planlearn.terrain.world.patterns import PATTERNS
+from planlearn.terrain.cloning.experiment import QUICK, QUICK_MIX, Recipe
+from planlearn.terrain.world.stepfield import FieldConfig
+
+_RECIPES = (Recipe(), QUICK, QUICK_MIX)  # the recipe, --quick, --quick with a mix
+
+
+def _defaults(part: Callable[[Recipe], Any]) -> dict[str, str]:
+    """Each field's default as --help says it: the recipe's, and --quick's where it differs."""
+    out = {}
+    for f in dataclasses.fields(type(part(Recipe()))):
+        full, quick, mixed = (getattr(part(r), f.name) for r in _RECIPES)
+        out[f.name] = str(full) if full == quick == mixed else (
+            f"{full}; --quick {quick}" + (f", {mixed} with --pattern-mix" if mixed != quick else ""))  # fmt: skip
+    return out
+
+
+def _inherited(config: type, *not_inherited: str) -> frozenset[str]:
+    return frozenset(f.name for f in dataclasses.fields(config)) - set(not_inherited)
+
+
+# Unset, a setting is the base recipe's (Recipe(), or with --quick QUICK / QUICK_MIX): every option is inherited.
+# Not options: the learners' settings (JSON objects of hyperparameters) and the searches (whole configs of their own,
+# the DAgger rounds' numbers being the recipe's dagger_rounds and failure_rounds): set in Python, Recipe(...).
+RECIPE_OPTIONS = ConfigOptions(
+    Recipe, names={"mix": "pattern-mix"}, omit=frozenset({"sklearn", "j48", "instructor", "dagger", "failure_dagger"}),
+    nested={"fields": ConfigOptions(FieldConfig, types={"post_width_m": post_width_m}, inherit=_inherited(FieldConfig),
+                                    inherit_help=_defaults(lambda r: r.fields))},
+    types={"mix": pattern_mix}, metavars={"mix": "P=W,…"}, inherit=_inherited(Recipe, "mix"),
+    inherit_help=_defaults(lambda r: r), title="the recipe (unset: the recipe's own, or with --quick the quick one's)",
+)  # fmt: skip
+
+
+def experiment_recipe(args: argparse.Namespace) -> Recipe:
+    """The recipe the options describe, on the documented one (``--quick``: the quick one)."""
+    if args.pattern is not None and args.pattern_mix is not None:
+        raise OptionError("give either --pattern or --pattern-mix, not both")
+    recipe: Recipe = config_from_args(args, RECIPE_OPTIONS, _base(args))
+    try:
+        recipe.fields.check()
+    except ValueError as exc:
+        raise OptionError(
+            f"--pallets, --rows-per-pallet, --cols, --cubic, --max-units and --post-width-m: {exc}"
+        ) from None
+    return recipe
+
+
+def _base(args: argparse.Namespace) -> Recipe:
+    return (QUICK_MIX if args.pattern_mix is not None else QUICK) if args.quick else Recipe()
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     """Run (or resume) the recipe in ``--work``; print the report."""
-    from planlearn.terrain.cloning.experiment import QUICK, QUICK_MIX, Recipe, run_recipe
+    from planlearn.terrain.cloning.experiment import run_recipe
 
-    if args.pattern is not None and args.pattern_mix is not None:
-        raise OptionError("give either --pattern or --pattern-mix, not both")
-    recipe = (QUICK_MIX if args.pattern_mix is not None else QUICK) if args.quick else Recipe()
-    if args.pattern is not None:
-        recipe = replace(recipe, pattern=args.pattern)
-    if args.pattern_mix is not None:
-        recipe = replace(recipe, mix=args.pattern_mix)
-    if args.pallets != 1:
-        recipe = replace(recipe, fields=replace(recipe.fields, pallets=args.pallets))
-    if args.failure_rounds:
-        recipe = replace(recipe, failure_rounds=args.failure_rounds)
+    recipe = experiment_recipe(args)
     workdir = Path(args.work)
     try:
         report = run_recipe(workdir, recipe, workers=args.workers, progress=not args.quiet,
-                            test_fields=args.test_fields, command=experiment_command(args))  # fmt: skip
+                            command=experiment_command(args))  # fmt: skip
     except KeyboardInterrupt:
         print(f"\ninterrupted: finished stages are in {workdir}; run the same command again to resume")
         return 130
@@ -49,15 +91,22 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def experiment_command(args: argparse.Namespace) -> str:
-    """The command line that reproduces this run (the report names it)."""
-    parts = ["planlearn terrain experiment", f"--work {args.work}"]
-    parts += ["--quick"] if args.quick else []
-    parts += [f"--pattern {args.pattern}"] if args.pattern is not None else []
-    parts += [f"--pattern-mix {args.pattern_mix}"] if args.pattern_mix is not None else []
-    parts += [f"--pallets {args.pallets}"] if args.pallets != 1 else []
-    parts += [f"--failure-rounds {args.failure_rounds}"] if args.failure_rounds else []
-    parts += [f"--test-fields {args.test_fields}"] if args.test_fields is not None else []
-    return " ".join(parts)
+    """The command line that reproduces this run (the report names it): each option set to another value than the
+    base recipe's."""
+    parts = ["planlearn terrain experiment", f"--work {args.work}", *(["--quick"] if args.quick else [])]
+    return " ".join([*parts, *_given(args, RECIPE_OPTIONS, _base(args))])
+
+
+def _given(args: argparse.Namespace, options: ConfigOptions, base: object) -> Iterator[str]:
+    for f in dataclasses.fields(options.config):
+        if f.name in options.omit:
+            continue
+        if f.name in options.nested:
+            yield from _given(args, options.nested[f.name], getattr(base, f.name))
+            continue
+        value = getattr(args, options.dest(f.name))
+        if value is not None and value != getattr(base, f.name):
+            yield f"{options.flag(f.name)} {value}"
 
 
 def add_experiment_parser(terrain: argparse._SubParsersAction) -> None:
@@ -67,27 +116,7 @@ def add_experiment_parser(terrain: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--work", required=True, type=output_dir, help="work directory (rerun the command to resume)")
     p.add_argument("--quick", action="store_true", help="a small recipe (12 + 6 fields, one DAgger round): a demo")
-    p.add_argument(
-        "--pattern", choices=sorted(PATTERNS), default=None, help="the one pattern of every field (default random)"
-    )
-    p.add_argument(
-        "--pattern-mix", type=pattern_mix, default=None, metavar="P=W,…",
-        help="train on fields drawn from this mix (e.g. random=4,rubble=3,diagonal-hill=1) and test on fields of "
-        "each of its patterns, reported per pattern",
-    )  # fmt: skip
-    p.add_argument(
-        "--pallets", type=positive_int, default=1,
-        help="pallets per course: with a mix each takes its own pattern (mixed courses, tested as well)",
-    )  # fmt: skip
-    p.add_argument(
-        "--failure-rounds", type=non_negative_int, default=0, metavar="N",
-        help="DAgger rounds after the others that label only the tree's failures (80 fields each, --quick fewer; "
-        "default 0)",
-    )  # fmt: skip
-    p.add_argument(
-        "--test-fields", type=positive_int, default=None, metavar="N",
-        help="held-out fields (of each pattern) to evaluate on (default: the recipe's, 50; --quick 4)",
-    )  # fmt: skip
+    add_config_options(p, RECIPE_OPTIONS)
     p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     add_executor_options(p, workers=False)

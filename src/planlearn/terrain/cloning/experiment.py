@@ -10,12 +10,14 @@ Markdown with the commands that reproduce each stage and writes it to ``report.m
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import time
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
+from planlearn.config import check_knobs, knob
 from planlearn.errors import InputError
 from planlearn.io import JsonObject, JsonValue, atomic_write_json, atomic_write_text, read_json
 from planlearn.records import differences, listed, plain
@@ -37,6 +39,7 @@ from planlearn.terrain.learning.j48 import j48_refuses, weka_available
 from planlearn.terrain.learning.learners import LEARNERS, fit_tree
 from planlearn.terrain.learning.trees import TreeModel, save_model
 from planlearn.terrain.learning.validation import cross_validate
+from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.sources import FieldSource, PatternMix, PatternSpec, sources_from_seeds
 from planlearn.terrain.world.stepfield import FieldConfig
 
@@ -45,25 +48,26 @@ from planlearn.terrain.world.stepfield import FieldConfig
 class Recipe:
     """Every setting of the terrain experiment (``run_recipe``): each stage's fields, the learners, the searches."""
 
-    pattern: str = "random"
+    pattern: str = knob("random", choices=tuple(sorted(PATTERNS)))
     """The topography of every field, training, DAgger and test, unless there is a mix."""
     mix: PatternMix | None = None
-    """Draw the training and DAgger fields from this mix, and test on ``test_fields`` of each of its patterns."""
+    """Draw the training and DAgger fields from this mix of patterns and weights (``random=4,rubble=3``), and test on
+    ``test_fields`` of each of its patterns, reported per pattern."""
     fields: FieldConfig = field(default_factory=FieldConfig)
     """The fields' shape (more than one pallet with a mix: mixed courses, as in Figure 1)."""
-    train_fields: int = 400
+    train_fields: int = knob(400, low=1)
     """Fields the instructor's paths are recorded on."""
-    train_seed: int = 10000
+    train_seed: int = knob(10000, low=0)
     """The first training field's seed."""
-    dagger_rounds: int = 3
+    dagger_rounds: int = knob(3, low=0, high=1000)
     """DAgger rounds after the instructor's examples."""
-    dagger_fields: int = 60
+    dagger_fields: int = knob(60, low=1)
     """Fields per DAgger round."""
-    dagger_seed: int = 20000
+    dagger_seed: int = knob(20000, low=0)
     """The first DAgger field's seed."""
-    test_fields: int = 50
+    test_fields: int = knob(50, low=1)
     """Held-out fields the controllers are evaluated on (of each pattern, with a mix)."""
-    test_seed: int = 0
+    test_seed: int = knob(0, low=0)
     """The first test field's seed."""
     sklearn: JsonObject = field(default_factory=lambda: {"min_samples_leaf": 5, "ccp_alpha": 0.0})
     """The scikit-learn tree's settings."""
@@ -73,19 +77,22 @@ class Recipe:
     """The instructor's search on the training fields."""
     dagger: DaggerConfig = field(default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100)))
     """The DAgger rounds' settings (their number is ``dagger_rounds``)."""
-    failure_rounds: int = 0
+    failure_rounds: int = knob(0, low=0, high=1000)
     """Rounds after DAgger's that label only where the tree failed (no state of a run it crossed; the window up to 4
     states past a failure's onset), from the DAgger tree, into ``dagger-failures.csv``; 0: none."""
-    failure_fields: int = 80
+    failure_fields: int = knob(80, low=1)
     """Fields per failure round."""
-    failure_seed: int = 44000
+    failure_seed: int = knob(44000, low=0)
     """The first failure round's field seed."""
     failure_dagger: DaggerConfig = field(
         default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100), success_states=0, after_onset=4)
     )
     """The failure rounds' settings (their number is ``failure_rounds``)."""
-    cv_folds: int = 5
-    """Folds of the field-grouped cross-validation reported for each tree (1: none)."""
+    cv_folds: int = knob(5, low=0)
+    """Folds of the field-grouped cross-validation reported for each tree (0 or 1: none)."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
 
     @property
     def dagger_config(self) -> DaggerConfig:
@@ -257,15 +264,19 @@ def _round_text(recipe: Recipe, h: DaggerRound) -> str:
     return f"round {h.round}: a tree of {h.model_leaves} leaves drove {drove}, +{h.added} rows"
 
 
+_SHAPE = FieldConfig()  # the by-hand commands give a field option where the recipe's fields differ from these
+_SHAPE_FIELDS = tuple(f.name for f in dataclasses.fields(FieldConfig))
+
+
 def _by_hand(recipe: Recipe, n_test: int) -> list[str]:
     """The CLI commands that run the same stages one by one."""
-    pat = f" --pattern-mix {recipe.mix}" if recipe.mix is not None else (
-        "" if recipe.pattern == "random" else f" --pattern {recipe.pattern}")  # fmt: skip
-    if recipe.fields.pallets > 1:
-        pat += f" --pallets {recipe.fields.pallets}"
-    evaluations = [f" --pattern {p}" for p in recipe.test_patterns] if recipe.mix is not None else [pat]
+    shape = "".join(f" --{name.replace('_', '-')} {getattr(recipe.fields, name)}" for name in _SHAPE_FIELDS
+                    if getattr(recipe.fields, name) != getattr(_SHAPE, name))  # fmt: skip
+    pat = (f" --pattern-mix {recipe.mix}" if recipe.mix is not None else (
+        "" if recipe.pattern == "random" else f" --pattern {recipe.pattern}")) + shape  # fmt: skip
+    evaluations = [f" --pattern {p}{shape}" for p in recipe.test_patterns] if recipe.mix is not None else [pat]
     if recipe.mix is not None and recipe.fields.pallets > 1:
-        evaluations = [f"{e} --pallets {recipe.fields.pallets}" for e in evaluations] + [pat]
+        evaluations.append(pat)
     return [
         f"planlearn terrain instruct --count {recipe.train_fields} --seed {recipe.train_seed}{pat} --out examples.csv",
         f"planlearn terrain dagger --data examples.csv --dagger-out dagger.csv --out model.json --rounds "
