@@ -7,7 +7,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-from types import SimpleNamespace
 
 from planlearn.cli.argtypes import (
     finite_float,
@@ -18,7 +17,7 @@ from planlearn.cli.argtypes import (
     positive_int,
     post_width_m,
 )
-from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
+from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args, declared
 from planlearn.errors import InputError, OptionError, SourceLocation
 from planlearn.interop.arff import write_arff
 from planlearn.interop.heightmap import HeightMapConfig, read_heightmap, write_heightmap
@@ -40,7 +39,7 @@ HEIGHTMAP_OPTIONS = ConfigOptions(HeightMapConfig, types={"post_width_m": post_w
 RECONSTRUCT_OPTIONS = ConfigOptions(ReconstructConfig)
 _SCALE = ("height_scale_m", "max_height_m")
 # HeightMapConfig() refuses (it needs a height scale or a maximum height): its declared defaults, shown in --help
-_HEIGHTMAP_DEFAULTS = SimpleNamespace(**{f.name: f.default for f in dataclasses.fields(HeightMapConfig)})
+_HEIGHTMAP_DEFAULTS = declared(HeightMapConfig)
 # export-png writes a PNG at a height scale: its default, 1 mm per grey level
 EXPORT_DEFAULTS = HeightMapConfig(height_scale_m=0.001)
 EXPORT_FIELDS = ("post_width_m", "height_scale_m", "pixels_per_post", "orientation")
