@@ -249,3 +249,53 @@ def test_recipe_fields_beyond_the_limits_are_one_line() -> None:
 
     with pytest.raises(OptionError, match="--pallets, --rows-per-pallet"):
         experiment_recipe(command("terrain", "experiment").parse_args(["--work", "w", "--pallets", "100000"]))
+
+
+# ---- the tree learners' hyperparameters (terrain train, terrain dagger) -------------------------------------------
+@pytest.mark.parametrize("name", ["train", "dagger"])
+def test_every_learner_setting_is_an_option_of_the_training_commands(name: str) -> None:
+    from planlearn.cli.options import J48_OPTIONS, SKLEARN_OPTIONS
+
+    parser = command("terrain", name)
+    assert_generated(parser, [SKLEARN_OPTIONS], set(SKLEARN_OPTIONS.omit))
+    assert_generated(parser, [J48_OPTIONS], set(J48_OPTIONS.omit))
+
+
+def test_the_learner_options_reach_the_learner() -> None:
+    from planlearn.cli.options import learner_params
+    from planlearn.terrain.learning.learners import LEARNERS
+
+    base = ["terrain", "train", "--data", "x.csv", "--out", "m.json"]
+    parser = build_parser()
+    name, params = learner_params(parser.parse_args([*base, "--min-samples-leaf", "7", "--ccp-alpha", "0.01"]))
+    assert (name, params) == ("sklearn", {"min_samples_leaf": 7, "ccp_alpha": 0.01})
+    assert LEARNERS[name](**params).min_samples_leaf == 7
+    # J48's -M is the shared --min-samples-leaf; its confidence its own option
+    j48 = parser.parse_args([*base, "--learner", "j48", "--min-samples-leaf", "9", "--confidence", "0.1"])
+    assert learner_params(j48) == ("j48", {"confidence": 0.1, "min_instances": 9})
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [(["--min-samples-leaf", "0"], "from 1 to"), (["--ccp-alpha", "-0.5"], "from 0 to 10"),
+     (["--ccp-alpha", "1e300"], "from 0 to 10"), (["--confidence", "1"], "< 1")],
+)  # fmt: skip
+def test_a_learner_setting_out_of_range_is_one_line(
+    argv: list[str], expected: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["terrain", "train", "--data", "x.csv", "--out", "m.json", *argv])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert argv[0] in err and expected in err, err
+
+
+def test_a_learner_made_in_python_is_checked_too() -> None:
+    from planlearn.terrain.learning.j48 import J48Learner
+    from planlearn.terrain.learning.learners import SklearnTreeLearner
+
+    with pytest.raises(ValueError, match="min_samples_leaf must be"):
+        SklearnTreeLearner(min_samples_leaf=0)
+    with pytest.raises(ValueError, match="class_weight must be"):
+        SklearnTreeLearner(class_weight="heavy")
+    with pytest.raises(ValueError, match="confidence must be"):
+        J48Learner(confidence=1.5)

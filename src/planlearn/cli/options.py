@@ -14,9 +14,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from planlearn.cli.argtypes import (
-    non_negative_float,
     non_negative_int,
-    open_fraction,
     output_file,
     pattern_mix,
     positive_int,
@@ -37,6 +35,7 @@ from planlearn.terrain.control.controllers import Controller, ControllerSettings
 from planlearn.terrain.control.envisage import EnvisageConfig
 from planlearn.terrain.control.instructor import InstructorConfig
 from planlearn.terrain.learning import pretrained
+from planlearn.terrain.learning.j48 import J48Learner
 from planlearn.terrain.learning.learners import LEARNERS, SklearnTreeLearner
 from planlearn.terrain.learning.trees import TreeModel
 from planlearn.terrain.world.mapping import MapConfig
@@ -221,20 +220,30 @@ def envisage_config(args: argparse.Namespace) -> EnvisageConfig:
 
 
 # ---- tree learners ---------------------------------------------------------------------------------------------
+SKLEARN_OPTIONS = ConfigOptions(
+    SklearnTreeLearner, omit=frozenset({"max_depth", "class_weight", "random_state"}),
+    title="the tree learner: scikit-learn's (--learner sklearn)",
+)  # fmt: skip
+# J48's -M is --min-samples-leaf, the option both learners share
+J48_OPTIONS = ConfigOptions(
+    J48Learner, omit=frozenset({"min_instances"}), title="the tree learner: Weka's J48 (--learner j48)"
+)
+
+
 def add_learner_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--learner", choices=list(LEARNERS), default="sklearn", help="scikit-learn tree or Weka's J48")
-    p.add_argument("--min-samples-leaf", type=positive_int, default=SklearnTreeLearner.min_samples_leaf,
-                   help="sklearn: examples per leaf at least (J48: -M)")  # fmt: skip
-    p.add_argument("--ccp-alpha", type=non_negative_float, default=SklearnTreeLearner.ccp_alpha,
-                   help="sklearn: cost-complexity pruning strength")  # fmt: skip
-    p.add_argument("--confidence", type=open_fraction, default=0.25, help="J48: pruning confidence (-C)")
+    """The tree learner (``--learner``) and an option per hyperparameter of each learner's class."""
+    p.add_argument("--learner", choices=list(LEARNERS), default="sklearn", help="scikit-learn's tree or Weka's J48")
+    add_config_options(p, SKLEARN_OPTIONS)
+    add_config_options(p, J48_OPTIONS)
 
 
 def learner_params(args: argparse.Namespace) -> tuple[str, JsonObject]:
     """The learner's name and hyperparameters (``LEARNERS[name](**params)`` builds it)."""
+    sklearn: SklearnTreeLearner = config_from_args(args, SKLEARN_OPTIONS)
     if args.learner == "j48":
-        return "j48", {"confidence": args.confidence, "min_instances": args.min_samples_leaf}
-    return "sklearn", {"min_samples_leaf": args.min_samples_leaf, "ccp_alpha": args.ccp_alpha}
+        j48: J48Learner = config_from_args(args, J48_OPTIONS, J48Learner(min_instances=sklearn.min_samples_leaf))
+        return "j48", {"confidence": j48.confidence, "min_instances": j48.min_instances}
+    return "sklearn", {"min_samples_leaf": sklearn.min_samples_leaf, "ccp_alpha": sklearn.ccp_alpha}
 
 
 def controller_settings(args: argparse.Namespace) -> ControllerSettings:

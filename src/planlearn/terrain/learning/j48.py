@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.errors import MissingDependencyError, PlanlearnError
 from planlearn.terrain.learning.model_schema import TreeNode
 from planlearn.terrain.learning.trees import TreeModel, tree_from_nodes
@@ -153,8 +154,13 @@ def _in_fresh_process(*args: Any) -> tuple[str, list[int]]:
 class J48Learner:
     """Weka's J48: ``confidence`` is ``-C`` (pruning confidence), ``min_instances`` is ``-M``."""
 
-    confidence: float = 0.25
-    min_instances: int = 3
+    confidence: float = knob(0.25, above=0.0, below=1.0)
+    """J48's pruning confidence (``-C``): the smaller, the more it prunes."""
+    min_instances: int = knob(3, low=1, high=1_000_000)
+    """Examples a leaf holds at least (``-M``)."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
 
     def _run(
         self, X: np.ndarray, y: np.ndarray, names: Sequence[str], test: np.ndarray | None

@@ -17,6 +17,7 @@ from typing import Protocol
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
 from planlearn.formats import JsonObject, JsonValue
 from planlearn.terrain.learning.j48 import J48Learner
 from planlearn.terrain.learning.trees import TreeModel, from_sklearn
@@ -32,16 +33,20 @@ class TreeLearner(Protocol):
 class SklearnTreeLearner:
     """Entropy-criterion CART with C4.5-like pruning; ``fit`` returns self with ``model_`` set."""
 
-    min_samples_leaf: int = 3
+    min_samples_leaf: int = knob(3, low=1, high=1_000_000)
     """Examples a leaf holds at least (J48's ``-M``)."""
-    ccp_alpha: float = 0.0
-    """Cost-complexity pruning strength (0: none)."""
-    max_depth: int | None = None
+    ccp_alpha: float = knob(0.0, low=0.0, high=10.0)
+    """Cost-complexity pruning strength: a subtree stays only where it lowers the tree's weighted entropy (bits)
+    by more than this for each leaf it adds (0: no pruning)."""
+    max_depth: int | None = knob(None, low=1, high=10_000)
     """The tree's depth at most (None: unbounded)."""
-    class_weight: str | None = None
+    class_weight: str | None = knob(None, choices=("balanced",))
     """``"balanced"`` weighs each action by the inverse of its frequency (None: every row the same)."""
-    random_state: int = 0
+    random_state: int = knob(0, low=0, high=2**32 - 1)
     """Seeds scikit-learn's order of the features tried (ties between equal splits)."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
 
     def fit(self, X: np.ndarray, y: np.ndarray, feature_names: Sequence[str]) -> SklearnTreeLearner:
         """Fit the tree to labelled rows.
