@@ -299,3 +299,30 @@ def test_a_learner_made_in_python_is_checked_too() -> None:
         SklearnTreeLearner(class_weight="heavy")
     with pytest.raises(ValueError, match="confidence must be"):
         J48Learner(confidence=1.5)
+
+
+# ---- terrain scan-ply ----------------------------------------------------------------------------------------
+def test_every_scan_setting_is_an_option_of_scan_ply() -> None:
+    from planlearn.cli.interop import SCAN_OPTIONS
+
+    assert_generated(command("terrain", "scan-ply"), [SCAN_OPTIONS], set())
+
+
+@pytest.mark.parametrize("argv", [["--per-side", "100000"], ["--standoff-m", "1e300"], ["--noise-sd-m", "-1"]])
+def test_a_scan_setting_out_of_range_is_one_line(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["terrain", "scan-ply", "f.csv", "--out", "c.ply", *argv])
+    assert argv[0] in capsys.readouterr().err.strip().splitlines()[-1]
+
+
+def test_a_scan_that_sees_none_of_the_field_is_refused_and_writes_nothing(tmp_path: Path) -> None:
+    from planlearn.errors import PlanlearnError
+    from planlearn.terrain.world.stepfield import FieldConfig, generate, write_csv
+
+    src, out = tmp_path / "f.csv", tmp_path / "c.ply"
+    write_csv(generate("random", 2, FieldConfig()), src)
+    args = build_parser().parse_args(["terrain", "scan-ply", str(src), "--out", str(out), "--per-side", "1",
+                                      "--standoff-m", "1.8", "--seed", "4"])  # fmt: skip
+    with pytest.raises(PlanlearnError, match="saw none of the field from 4 poses 1.8 m off"):
+        args.handler(args)
+    assert not out.exists()

@@ -10,10 +10,7 @@ import math
 
 from planlearn.cli.argtypes import (
     finite_float,
-    non_negative_float,
-    non_negative_int,
     output_file,
-    positive_float,
     positive_int,
     post_width_m,
 )
@@ -29,7 +26,7 @@ from planlearn.interop.pointcloud import (
     compare,
     reconstruct,
 )
-from planlearn.interop.scan import FULL_RESOLUTION, ring_poses, scan_field
+from planlearn.interop.scan import ScanConfig, scan
 from planlearn.terrain.world.stepfield import CUBIC_UNITS, DEFAULT_POST_WIDTH_M, StepField, read_csv, write_csv
 
 # Every field of HeightMapConfig and ReconstructConfig is an option (planlearn.cli.config_options); a command adds
@@ -174,29 +171,27 @@ def cmd_import_ply(args: argparse.Namespace) -> int:
 
 
 # ---- terrain scan-ply ---------------------------------------------------------------------------------------
+SCAN_OPTIONS = ConfigOptions(ScanConfig)
+
+
 def add_scan_ply_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("field", help="step-field CSV to scan")
     p.add_argument("--out", required=True, type=output_file, help="PLY to write (world frame: the field's own)")
     p.add_argument(
         "--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="the CSV's post size, metres"
     )
-    p.add_argument("--per-side", type=positive_int, default=3, help="rover poses along each of the field's four sides")
-    p.add_argument("--standoff-m", type=positive_float, default=0.45, help="how far outside the field the rover stands")
-    p.add_argument(
-        "--noise-sd-m", type=non_negative_float, default=0.01, help="range noise of the imager (SR-3000: ~1 cm)"
-    )
-    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the range noise")
+    add_config_options(p, SCAN_OPTIONS)
     p.add_argument("--ascii", action="store_true", help="ASCII PLY instead of binary little-endian")
 
 
 def cmd_scan_ply(args: argparse.Namespace) -> int:
     field = read_csv(args.field, args.post_width_m)
-    poses = ring_poses(field, args.per_side, args.standoff_m)
-    imager = dataclasses.replace(FULL_RESOLUTION, noise_sd_m=args.noise_sd_m)
-    points = scan_field(field, poses, imager, seed=args.seed)
-    comments = [f"planlearn simulated range scan of {args.field}: {len(poses)} rover poses, noise {args.noise_sd_m} m"]
+    config: ScanConfig = config_from_args(args, SCAN_OPTIONS)
+    points = scan(field, config)
+    poses = 4 * config.per_side
+    comments = [f"planlearn simulated range scan of {args.field}: {poses} rover poses, noise {config.noise_sd_m} m"]
     write_ply(args.out, points, binary=not args.ascii, comments=comments)
-    print(f"{args.out}: {len(points)} points from {len(poses)} poses; reconstruct with `planlearn terrain import-ply "
+    print(f"{args.out}: {len(points)} points from {poses} poses; reconstruct with `planlearn terrain import-ply "
           f"{args.out} --rows {field.rows} --cols {field.cols} --out FIELD.csv`")  # fmt: skip
     return 0
 

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from planlearn.interop.mjcf import export_biped_scene, export_terrain_scene
     from planlearn.interop.ply import PointCloud, read_ply, write_ply
     from planlearn.interop.pointcloud import PostGrid, ReconstructConfig, compare, reconstruct
-    from planlearn.interop.scan import ring_poses, scan_field
+    from planlearn.interop.scan import ScanConfig, ring_poses, scan, scan_field
 
 _EXPORTS = {
     "write_arff": "planlearn.interop.arff",
@@ -38,7 +38,9 @@ _EXPORTS = {
     "ReconstructConfig": "planlearn.interop.pointcloud",
     "compare": "planlearn.interop.pointcloud",
     "reconstruct": "planlearn.interop.pointcloud",
+    "ScanConfig": "planlearn.interop.scan",
     "ring_poses": "planlearn.interop.scan",
+    "scan": "planlearn.interop.scan",
     "scan_field": "planlearn.interop.scan",
 }
 __getattr__, __dir__ = lazy_face(__name__, _EXPORTS)
@@ -47,6 +49,7 @@ __all__ = [
     "PointCloud",
     "PostGrid",
     "ReconstructConfig",
+    "ScanConfig",
     "compare",
     "export_biped_scene",
     "export_terrain_scene",
@@ -54,6 +57,7 @@ __all__ = [
     "read_ply",
     "reconstruct",
     "ring_poses",
+    "scan",
     "scan_field",
     "write_arff",
     "write_heightmap",

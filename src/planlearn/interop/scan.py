@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from planlearn.config import check_knobs, knob
+from planlearn.errors import PlanlearnError
 from planlearn.terrain.world.rover import Rover, RoverConfig
 from planlearn.terrain.world.sensors import RangeImagerConfig
 from planlearn.terrain.world.stepfield import StepField
@@ -30,6 +32,46 @@ class ScanPose:
     x_m: float
     y_m: float
     yaw_rad: float
+
+
+@dataclass(frozen=True)
+class ScanConfig:
+    """A range scan of a field: the rover standing at a ring of poses around it, its imager at full resolution.
+
+    Raises:
+        ValueError: a setting out of its range (the message names it).
+    """
+
+    per_side: int = knob(3, low=1, high=20)
+    """Rover poses along each of the field's four sides."""
+    standoff_m: float = knob(0.45, above=0.0, high=2.0)
+    """How far outside the field the rover stands (metres; the imager sees from 0.3 to 7.5 m, 45° down)."""
+    noise_sd_m: float = knob(0.01, low=0.0, high=0.5)
+    """The imager's range noise, its standard deviation (metres; the SR-3000's is about 1 cm)."""
+    seed: int = knob(0, low=0, high=2**32 - 1)
+    """Seeds the range noise."""
+
+    def __post_init__(self) -> None:
+        check_knobs(self)
+
+    def imager(self) -> RangeImagerConfig:
+        """The full-resolution imager with this scan's noise."""
+        return replace(FULL_RESOLUTION, noise_sd_m=self.noise_sd_m)
+
+
+def scan(field: StepField, config: ScanConfig = ScanConfig()) -> np.ndarray:
+    """World-frame points ``(n, 3)`` of a range scan of ``field`` from the ring of poses ``config`` describes.
+
+    Raises:
+        PlanlearnError: the imager saw none of the field from any pose (the rover stands too far off).
+    """
+    poses = ring_poses(field, config.per_side, config.standoff_m)
+    points = scan_field(field, poses, config.imager(), seed=config.seed)
+    on_field = (points[:, 0] >= 0) & (points[:, 0] <= field.length_m) & (np.abs(points[:, 1]) <= field.width_m / 2)
+    if not on_field.any():
+        raise PlanlearnError(f"the scan saw none of the field from {len(poses)} poses {config.standoff_m:g} m off "
+                             "it: stand nearer (standoff_m)")  # fmt: skip
+    return points
 
 
 def ring_poses(field: StepField, per_side: int = 3, standoff_m: float = 0.45) -> list[ScanPose]:
