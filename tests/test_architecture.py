@@ -120,7 +120,7 @@ def _room(name: str) -> str:
 
 # What each room may import besides itself. The floors: ground ← the two systems ← around them ← the edges.
 GROUND = {"errors", "io", "formats", "config", "locks", "records", "search", "parallel", "sim", "toml_table", "_lazy",
-          "_version"}  # fmt: skip
+          "_version", "interrupts"}  # fmt: skip
 TERRAIN_ROOMS = ["terrain.world", "terrain.learning", "terrain.control", "terrain.cloning"]
 GAIT_ROOMS = ["gait.language", "gait.planning", "gait.robots", "gait.learning"]
 GAIT = {"gait", *GAIT_ROOMS}
@@ -132,6 +132,7 @@ ALLOWED: dict[str, set[str]] = {
     "formats": {"errors", "io"},
     "config": set(),
     "locks": {"errors"},
+    "interrupts": {"errors"},
     "records": {"io"},
     "search": set(),
     "parallel": {"errors"},

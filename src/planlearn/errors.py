@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,3 +62,43 @@ class RenderUnavailableError(PlanlearnError, RuntimeError):
 
 class MissingDependencyError(PlanlearnError, RuntimeError):
     """An optional part needs a package (an extra) or a program that is not installed; the message says which."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal that ends a command as Ctrl-C does — SIGINT, SIGTERM (``kill``, ``systemctl stop``, a CI time-out),
+    SIGHUP (the terminal closed) or SIGQUIT — raised where the program is, like ``KeyboardInterrupt``.
+
+    Args:
+        signum: the signal's number.
+
+    Attributes:
+        signum: the signal's number.
+    """
+
+    def __init__(self, signum: int = signal.SIGINT) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+
+    @property
+    def exit_code(self) -> int:
+        """What a shell shows for a process this signal ended: 128 + the signal's number (130 for Ctrl-C)."""
+        return 128 + self.signum
+
+    def __reduce__(self) -> tuple[type[Interrupted], tuple[int]]:
+        return (type(self), (self.signum,))
+
+
+def signal_of(exc: BaseException) -> int:
+    """The signal an interrupt stands for: its own, or SIGINT for a plain ``KeyboardInterrupt``."""
+    return exc.signum if isinstance(exc, Interrupted) else int(signal.SIGINT)
+
+
+def interruption(exc: BaseException) -> str:
+    """What interrupted: ``Ctrl-C`` (a plain ``KeyboardInterrupt`` too) or the signal's name (``SIGTERM``)."""
+    signum = signal_of(exc)
+    return "Ctrl-C" if signum == signal.SIGINT else signal.Signals(signum).name
+
+
+def exit_code(exc: BaseException) -> int:
+    """The exit status of a command an interrupt ended: 128 + the signal (130 for Ctrl-C and a plain one)."""
+    return 128 + signal_of(exc)

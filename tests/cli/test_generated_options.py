@@ -323,6 +323,6 @@ def test_a_scan_that_sees_none_of_the_field_is_refused_and_writes_nothing(tmp_pa
     write_csv(generate("random", 2, FieldConfig()), src)
     args = build_parser().parse_args(["terrain", "scan-ply", str(src), "--out", str(out), "--per-side", "1",
                                       "--standoff-m", "1.8", "--seed", "4"])  # fmt: skip
-    with pytest.raises(PlanlearnError, match="saw none of the field from 4 poses 1.8 m off"):
+    with pytest.raises(PlanlearnError, match=r"saw none of the field from 4 poses 1\.8 m off"):
         args.handler(args)
     assert not out.exists()

@@ -13,6 +13,7 @@ from planlearn.gait.robots.robot import JOINTS
 from planlearn.hardware import protocol as p
 from planlearn.hardware.check import check_robot, format_report
 from planlearn.hardware.dynamixel import open_robot
+from planlearn.hardware.faults import CommunicationFault
 from planlearn.hardware.robot_file import RobotFile
 
 
@@ -37,13 +38,16 @@ def test_a_healthy_robot_is_ready(robot_file: RobotFile) -> None:
 
 
 def test_the_problems_are_listed_one_line_each(robot_file: RobotFile) -> None:
-    with open_robot(robot_file, connect=False) as robot:
-        assert robot.emulator is not None
-        robot.emulator.silence(6)
-        robot.emulator.set_error(2, p.ErrorBit.OVERHEATING)
-        robot.emulator.servos[3].table[p.RETURN_DELAY_TIME] = 250
-        robot.emulator.servos[4].table[p.PRESENT_VOLTAGE] = 85
-        report = check_robot(robot, move=True)
+    robot = open_robot(robot_file, connect=False)
+    assert robot.emulator is not None
+    robot.emulator.silence(6)
+    robot.emulator.set_error(2, p.ErrorBit.OVERHEATING)
+    robot.emulator.servos[3].table[p.RETURN_DELAY_TIME] = 250
+    robot.emulator.servos[4].table[p.PRESENT_VOLTAGE] = 85
+    report = check_robot(robot, move=True)
+    # the overheating servo answers (its torque reads back off); the silent one cannot be confirmed
+    with pytest.raises(CommunicationFault, match=r"on 1 servo \(servo 6 \(l_ankle_roll\) does not answer\)"):
+        robot.close()
     assert not report.ok and report.servos[5].error == "no answer" and report.servos[1].error == "error"
     text = "\n".join(report.problems)
     assert "servo 6 (l_ankle_roll): ping: there is no status packet (2 tries)" in text

@@ -53,8 +53,13 @@ def test_a_servo_that_stops_answering_ends_the_trial_with_torque_off(robot: Dyna
     with pytest.raises(CommunicationFault) as info:
         robot.tick()
     message = str(info.value)
-    assert "servo 9 (r_hip_pitch)" in message and "no status packet" in message and message.endswith(TORQUE_OFF)
+    assert "servo 9 (r_hip_pitch)" in message and "no status packet" in message
+    # it still obeys the broadcast (the emulator says torque is off), but nothing can confirm it: the message says so
+    assert message.endswith("torque off could not be confirmed on 1 servo (servo 9 (r_hip_pitch) does not answer); "
+                            "cut the servo power")  # fmt: skip
     assert _all_off(robot, bus)
+    bus.silence(9, False)
+    robot.torque_off()  # answering again: confirmed
 
 
 def test_an_overload_bit_ends_the_trial_with_torque_off(robot: DynamixelRobot, bus: EmulatedBus) -> None:
@@ -73,6 +78,7 @@ def test_one_corrupt_reply_is_retried_a_corrupt_bus_is_a_fault(robot: DynamixelR
     with pytest.raises(CommunicationFault, match=r"servo 3 \(l_hip_pitch\).*incorrect status packet \(2 tries\)"):
         robot.tick()
     assert _all_off(robot, bus)
+    bus.corrupt(3, replies=0)
 
 
 def test_a_hot_servo_ends_the_trial(robot: DynamixelRobot, bus: EmulatedBus) -> None:
@@ -164,7 +170,11 @@ def test_a_missing_servo_is_named_at_connect(robot_file: RobotFile) -> None:
         with pytest.raises(CommunicationFault, match=r"no answer from id 11 \(r_ankle_pitch\) on /dev/"):
             robot.connect()
     finally:
-        robot.close()
+        # the silent servo still obeys the broadcast, but nothing can confirm it: the closing says so, naming it
+        with pytest.raises(CommunicationFault, match=r"torque off could not be confirmed on 1 servo \(servo 11 "
+                           r"\(r_ankle_pitch\) does not answer\); cut the servo power"):  # fmt: skip
+            robot.close()
+    assert not robot.bus.is_open
 
 
 def test_connect_writes_compliance_and_the_torque_limit(robot_file: RobotFile) -> None:

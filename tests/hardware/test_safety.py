@@ -60,7 +60,7 @@ def test_the_guard_turns_torque_off_through_repeated_interrupts() -> None:
     def torque_off() -> None:
         calls.append(1)
         if len(calls) < 3:
-            raise KeyboardInterrupt  # cli.interrupts repeats Ctrl-C every 0.1 s
+            raise KeyboardInterrupt  # planlearn.interrupts repeats Ctrl-C every 0.1 s
 
     with pytest.raises(RobotInterrupted, match=f"interrupted \\(Ctrl-C\\); {TORQUE_OFF}"), TorqueGuard(torque_off):
         raise KeyboardInterrupt
@@ -74,7 +74,7 @@ def test_the_guard_says_when_torque_off_could_not_be_confirmed() -> None:
     confirmed = r"torque off could not be confirmed .* cut the servo power"
     with pytest.raises(CommunicationFault, match=confirmed), TorqueGuard(dead_bus):
         raise CommunicationFault("servo 3 (l_hip_pitch): read: no status packet")
-    assert force_torque_off(dead_bus) == "CommunicationFault: the port failed"
+    assert force_torque_off(dead_bus) == "(CommunicationFault: the port failed)"
 
 
 def test_nested_guards_turn_torque_off_once_and_a_bug_gets_a_note() -> None:

@@ -3,7 +3,8 @@
 Every handler returns an exit code. Expected failures — a :class:`~planlearn.errors.PlanlearnError` (bad input, an
 infeasible plan, no GL, an output another run holds) or a file-system ``OSError`` — are printed as one line naming
 the input and the cause, exit status 2; bad option values are refused by argparse before any work (exit 2); an
-interruption exits 130 (what was written so far is complete and a rerun resumes it). Only a bug prints a traceback,
+interruption — Ctrl-C, SIGTERM, SIGHUP or SIGQUIT — exits 128 + the signal (130 for Ctrl-C; what was written so far is
+complete and a rerun resumes it). Only a bug prints a traceback,
 and says it is one (exit 1).
 """
 
@@ -16,10 +17,10 @@ import traceback
 from collections.abc import Sequence
 
 from planlearn._version import __version__
-from planlearn.cli.interrupts import Interrupts
-from planlearn.errors import PlanlearnError
+from planlearn.errors import PlanlearnError, exit_code, interruption
+from planlearn.interrupts import ENDING_SIGNALS, Interrupts
 
-INTERRUPTED = "planlearn: interrupted; files written so far are complete and a rerun resumes them"
+INTERRUPTED = "planlearn: interrupted ({}); files written so far are complete and a rerun resumes them"
 
 
 class DefaultsFormatter(argparse.HelpFormatter):
@@ -80,11 +81,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def command() -> int:
-    """The ``planlearn`` executable and ``python -m planlearn``: :func:`main`, then SIGINT ignored while the
-    interpreter shuts down. The command has finished and its output is complete; a Ctrl-C in the shutdown would
-    otherwise end the process by signal, with no message. (Not in ``main``: tests call it in their own process.)"""
+    """The ``planlearn`` executable and ``python -m planlearn``: :func:`main`, then the ending signals ignored while
+    the interpreter shuts down. The command has finished and its output is complete; a Ctrl-C or SIGTERM in the
+    shutdown would otherwise end the process by signal, with no message. (Not in ``main``: tests call it in their own
+    process.)"""
     code = main()
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for sig in ENDING_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
     return code
 
 
@@ -93,10 +96,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             args = _parse(argv, interrupts)
             return _run(args, interrupts)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             interrupts.seen()
-            print(INTERRUPTED, file=sys.stderr)
-            return 130
+            cause = interrupts.error() if interrupts.pending else exc  # a library may raise a plain one for it
+            print(INTERRUPTED.format(interruption(cause)), file=sys.stderr)
+            return exit_code(cause)
 
 
 def _parse(argv: Sequence[str] | None, interrupts: Interrupts) -> argparse.Namespace:
@@ -106,7 +110,7 @@ def _parse(argv: Sequence[str] | None, interrupts: Interrupts) -> argparse.Names
         if (
             interrupts.pending
         ):  # a Ctrl-C inside a C extension's import surfaces as "ImportError: initialization failed"
-            raise KeyboardInterrupt from None
+            raise interrupts.error() from None
         raise
 
 
@@ -122,11 +126,11 @@ def _run(args: argparse.Namespace, interrupts: Interrupts) -> int:
         return 2
     except Exception:
         if interrupts.pending:  # a Ctrl-C that a library turned into another error (ctypes does)
-            raise KeyboardInterrupt from None
+            raise interrupts.error() from None
         traceback.print_exc()  # anything else is planlearn's fault: say so, with the traceback to report
         print("planlearn: this is a bug in planlearn (the traceback above says where); please report it",
               file=sys.stderr)  # fmt: skip
         return 1
     if interrupts.pending:  # the interrupt was lost (in a destructor) and the command finished anyway
-        raise KeyboardInterrupt
+        raise interrupts.error()
     return code

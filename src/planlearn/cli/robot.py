@@ -29,6 +29,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     from planlearn.hardware.dynamixel import open_robot
     from planlearn.hardware.faults import RobotInterrupted
     from planlearn.hardware.robot_file import load_robot_file
+    from planlearn.hardware.safety import close_after
 
     if args.move_deg > MAX_MOVE_DEG:
         raise OptionError(f"--move-deg {args.move_deg:g}: at most {MAX_MOVE_DEG:g} degrees")
@@ -43,12 +44,13 @@ def cmd_check(args: argparse.Namespace) -> int:
         joints = tuple(args.joint) if args.joint else None
         report = check_robot(robot, move=args.move or bool(joints), joints=joints, move_rad=math.radians(args.move_deg),
                              speed_rad_s=args.speed)  # fmt: skip
-    except RobotInterrupted as exc:
-        print(f"planlearn: {exc}", file=sys.stderr)
+    except BaseException as exc:
+        close_after(robot.close, exc)
+        if isinstance(exc, RobotInterrupted):
+            print(f"planlearn: {exc}", file=sys.stderr)
         raise
-    finally:
-        robot.close()
-    print(format_report(report))
+    print(format_report(report), flush=True)
+    robot.close()  # a torque-off it cannot confirm is an error naming the servos, after the report
     return 0 if report.ok else 1
 
 

@@ -43,7 +43,7 @@ from planlearn.cli.options import (
     world_config,
 )
 from planlearn.cli.terrain_experiment import add_experiment_parser
-from planlearn.errors import OptionError
+from planlearn.errors import OptionError, exit_code, interruption
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
 from planlearn.terrain.control.controllers import CONTROLLERS, DEFAULT_CONTROLLERS, Controller
@@ -91,9 +91,12 @@ def cmd_instruct(args: argparse.Namespace) -> int:
     try:
         s = instruct(todo, args.out, instructor_config(args), workers=args.workers, progress=not args.quiet,
                      max_fields=args.max_fields)  # fmt: skip
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: finished fields are in {args.out}; run the same command again to resume")
-        return 130
+    except KeyboardInterrupt as exc:
+        print(
+            f"\ninterrupted ({interruption(exc)}): finished fields are in {args.out}"
+            "; run the same command again to resume"
+        )
+        return exit_code(exc)
     print(f"{args.out}: {s.ran} fields searched ({s.skipped} of {s.fields} already done), paths found on {s.found}, "
           f"{s.examples} examples written; per-field log {log_path(args.out)}")  # fmt: skip
     if s.not_exact:
@@ -130,9 +133,12 @@ def cmd_dagger(args: argparse.Namespace) -> int:
     try:
         model, history = dagger(args.data, args.dagger_out, rounds, learner, params, config, workers=args.workers,
                                 progress=not args.quiet)  # fmt: skip
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: labelled fields are in {args.dagger_out}; run the same command again to resume")
-        return 130
+    except KeyboardInterrupt as exc:
+        print(
+            f"\ninterrupted ({interruption(exc)}): labelled fields are in {args.dagger_out}"
+            "; run the same command again to resume"
+        )
+        return exit_code(exc)
     save_model(model, args.out)
     if not args.quiet:
         print(format_rules(model))

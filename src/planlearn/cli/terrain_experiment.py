@@ -22,7 +22,7 @@ from typing import Any
 from planlearn.cli.argtypes import output_dir, pattern_mix, positive_int, post_width_m
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.cli.options import add_executor_options, with_executor
-from planlearn.errors import OptionError
+from planlearn.errors import OptionError, exit_code, interruption
 from planlearn.terrain.cloning.experiment import QUICK, QUICK_MIX, Recipe
 from planlearn.terrain.world.stepfield import FieldConfig
 
@@ -82,9 +82,12 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     try:
         report = run_recipe(workdir, recipe, workers=args.workers, progress=not args.quiet,
                             command=experiment_command(args))  # fmt: skip
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: finished stages are in {workdir}; run the same command again to resume")
-        return 130
+    except KeyboardInterrupt as exc:
+        print(
+            f"\ninterrupted ({interruption(exc)}): finished stages are in {workdir}"
+            "; run the same command again to resume"
+        )
+        return exit_code(exc)
     print(report.table())
     print(f"models, evaluations and this report (report.md) are in {workdir}")
     return 0

@@ -22,6 +22,7 @@ from planlearn.hardware import protocol as p
 from planlearn.hardware.faults import CommunicationFault
 from planlearn.hardware.safety import check_error
 
+SERVO_MODELS = {12: "AX-12", 18: "AX-18"}  # model number → name (the same control table)
 READ_WAIT_S = 0.002  # longest a single port read blocks; the SDK loops until its packet time-out
 # Added to the SDK's packet time-out (bytes × byte time + 34 ms) on the emulated bus only: a scheduler stall of the
 # emulator's thread (a loaded 2-core machine) is not a lost packet. A silent emulated servo still fails every try.
@@ -202,3 +203,29 @@ class DynamixelBus:
             return int(group.txPacket())
 
         self._send_only(f"sync write of address {address}", send, 8 + len(rows) * (1 + length))
+
+
+def find_devices(bus: DynamixelBus, servos: Mapping[int, str], board_id: int) -> None:
+    """Ping every servo (id → joint name) and the foot-sensor board.
+
+    Raises:
+        CommunicationFault: the ids that do not answer and those of another model, in one line.
+    """
+    missing, wrong = [], []
+    for servo_id, name in servos.items():
+        try:
+            model = bus.ping(servo_id)
+        except CommunicationFault:
+            missing.append(f"{servo_id} ({name})")
+            continue
+        if model not in SERVO_MODELS:
+            wrong.append(f"{servo_id} ({name}) is model {model}")
+    try:
+        if (model := bus.ping(board_id)) != p.FOOT_BOARD_MODEL_NUMBER:
+            wrong.append(f"{board_id} (foot sensors) is model {model}, not the sensor board")
+    except CommunicationFault:
+        missing.append(f"{board_id} (foot sensors)")
+    if missing or wrong:
+        found = [f"no answer from id {', '.join(missing)}"] if missing else []
+        where = f" on {bus.port_name}: check power, wiring and ids (`planlearn robot check`)"
+        raise CommunicationFault("; ".join([*found, *wrong]) + where)

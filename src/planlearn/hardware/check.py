@@ -9,7 +9,8 @@ import math
 from dataclasses import dataclass, field, replace
 
 from planlearn.hardware import protocol as p
-from planlearn.hardware.dynamixel import SERVO_MODELS, DynamixelRobot
+from planlearn.hardware.bus import SERVO_MODELS
+from planlearn.hardware.dynamixel import DynamixelRobot
 from planlearn.hardware.faults import CommunicationFault, RobotFault
 from planlearn.hardware.robot_file import CORNER_SENSORS, JointConfig
 

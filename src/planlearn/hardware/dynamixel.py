@@ -23,7 +23,7 @@ from planlearn.gait.robots.robot import CORNERS, JOINTS, PAD_SENSORS, QUANTITY_J
 from planlearn.gait.robots.servos import ramp_tick, ramp_ticks
 from planlearn.gait.robots.spec import joint_goals
 from planlearn.hardware import protocol as p
-from planlearn.hardware.bus import EMULATED_REPLY_SLACK_MS, DynamixelBus
+from planlearn.hardware.bus import EMULATED_REPLY_SLACK_MS, DynamixelBus, find_devices
 from planlearn.hardware.faults import CommunicationFault, RobotFault
 from planlearn.hardware.robot_file import CORNER_SENSORS, RobotFile
 from planlearn.hardware.safety import (
@@ -31,16 +31,16 @@ from planlearn.hardware.safety import (
     FallMonitor,
     TorqueGuard,
     check_health,
-    force_torque_off,
+    switch_torque_off,
     torque_limit_raw,
+    torque_off_noting_signals,
+    torque_state,
 )
 
 if TYPE_CHECKING:
     from planlearn.gait.robots.robot import Biped
     from planlearn.hardware.emulator import EmulatedBus
     from planlearn.hardware.interface import HardwareRobot, RobotInterface
-
-SERVO_MODELS = {12: "AX-12", 18: "AX-18"}  # the same control table
 
 
 class DynamixelRobot:
@@ -97,25 +97,7 @@ class DynamixelRobot:
         """Open the port, find every servo and the sensor board, write compliance and torque limit, read the pose."""
         if not self.bus.is_open:
             self.bus.open()
-        missing, wrong = [], []
-        for j in self._joints:
-            try:
-                model = self.bus.ping(j.servo_id)
-            except CommunicationFault:
-                missing.append(f"{j.servo_id} ({j.name})")
-                continue
-            if model not in SERVO_MODELS:
-                wrong.append(f"{j.servo_id} ({j.name}) is model {model}")
-        board = self.config.foot_sensors.servo_id
-        try:
-            if (model := self.bus.ping(board)) != p.FOOT_BOARD_MODEL_NUMBER:
-                wrong.append(f"{board} (foot sensors) is model {model}, not the sensor board")
-        except CommunicationFault:
-            missing.append(f"{board} (foot sensors)")
-        if missing or wrong:
-            found = [f"no answer from id {', '.join(missing)}"] if missing else []
-            where = f" on {self.bus.port_name}: check power, wiring and ids (`planlearn robot check`)"
-            raise CommunicationFault("; ".join([*found, *wrong]) + where)
+        find_devices(self.bus, {j.servo_id: j.name for j in self._joints}, self.config.foot_sensors.servo_id)
         with self.guard:
             limit = p.word(torque_limit_raw(self.config.safety))
             for j in self._joints:
@@ -129,17 +111,18 @@ class DynamixelRobot:
             self._target[:] = self._setpoint[:] = self._present
 
     def close(self) -> None:
-        """Torque off, then close the port. A torque-off that cannot be confirmed is an error (after closing) unless
-        torque was already off: the guard has then said so."""
-        problem = force_torque_off(self.torque_off) if self.bus.is_open else None
+        """Torque off (confirmed), then close the port: an unconfirmed torque-off is an error (after closing) naming
+        the servos; a signal held back meanwhile is raised after closing."""
+        problem, late = torque_off_noting_signals(self.torque_off) if self.bus.is_open else (None, None)
         try:
             self.bus.close()
         finally:
             if self._on_close is not None:
                 self._on_close()
-        if problem is not None and self.torque_on:
-            raise CommunicationFault(f"closing {self.bus.port_name}: torque off could not be confirmed ({problem}): "
-                                     "cut the servo power")  # fmt: skip
+        if problem is not None:
+            raise CommunicationFault(f"closing {self.bus.port_name}: {torque_state(problem)}")
+        if late is not None:
+            raise late
 
     def __enter__(self) -> DynamixelRobot:
         return self
@@ -148,9 +131,8 @@ class DynamixelRobot:
         self.close()
 
     def torque_off(self) -> None:
-        """Every servo limp: one broadcast WRITE of torque enable 0, sent twice (no status packet confirms it)."""
-        for _ in range(2):
-            self.bus.broadcast_write(p.TORQUE_ENABLE, b"\x00")
+        """Every servo limp, read back from each (:func:`~planlearn.hardware.safety.switch_torque_off`)."""
+        switch_torque_off(self.bus, [j.servo_id for j in self._joints])
         self.torque_on = False
 
     def hold(self) -> None:

@@ -46,7 +46,7 @@ from planlearn.hardware.faults import RobotFault, RobotInterrupted
 from planlearn.hardware.interface import HardwareRobot
 from planlearn.hardware.robot_file import RobotFile
 from planlearn.hardware.run_state import RobotRunRecord, RunSettings, RunState
-from planlearn.hardware.safety import TorqueGuard
+from planlearn.hardware.safety import TorqueGuard, close_after
 from planlearn.hardware.tracker import LiveTracker, OperatorPause, OperatorTracker, Tracker
 from planlearn.locks import exclusive
 
@@ -172,7 +172,7 @@ class _Session:
         except RobotFault as exc:
             raise TrialStopped(f"trial {index} stopped: {exc}; {self._kept(index)}") from None
         except RobotInterrupted as exc:
-            raise RobotInterrupted(f"trial {index} stopped: {exc}; {self._kept(index)}") from None
+            raise RobotInterrupted(f"trial {index} stopped: {exc}; {self._kept(index)}", exc.signum) from None
         outcome = self.tracker.measure(index, run, self.run.config.target_m)
         self.state.add(x, outcome)
         self.state.save(self.record(None), finished=False)
@@ -259,8 +259,11 @@ def learn_on_robot(
         session = _Session(run, state, tracker, pause, opener or (lambda: open_for_learning(run)), gait)
         try:
             result = _optimise(session, on_trial)
-        finally:
-            session.close()
+        except BaseException as exc:
+            if session.robot is not None:
+                close_after(session.robot.close, exc)
+            raise
+        session.close()
         attempt = session.record(result)
         state.save(attempt, finished=True)
         return RobotRunResult(state.record(attempt, True), session.recorded)

@@ -8,19 +8,35 @@ trial ends with torque off (:class:`~planlearn.hardware.faults.UnsafeCommand`). 
 is checked again against the raw bounds of the limits right where the packet's bytes are made, so no path around
 :class:`CommandFilter` can write outside them.
 
-:class:`TorqueGuard` wraps every bus exchange of a trial: whatever escapes it (Ctrl-C, a time-out, an error bit, a
-bug) first switches torque off, retrying through the repeated ``KeyboardInterrupt`` of ``cli.interrupts``.
+:class:`TorqueGuard` wraps every bus exchange of a trial: whatever escapes it (Ctrl-C or another ending signal, a
+time-out, an error bit, a bug) first switches torque off — :func:`switch_torque_off`: a broadcast, then torque enable
+read back from every servo — with the ending signals held until that is done; the message then says torque is off
+on every servo, or names each servo it could not confirm.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable
+import signal
+from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
+from typing import Protocol
 
+from planlearn.errors import interruption, signal_of
 from planlearn.hardware import protocol as p
-from planlearn.hardware.faults import TORQUE_OFF, RobotFault, RobotInterrupted, ServoFault, UnsafeCommand
+from planlearn.hardware.faults import (
+    NOT_CONFIRMED,
+    TORQUE_OFF,
+    CommunicationFault,
+    RobotFault,
+    RobotInterrupted,
+    ServoFault,
+    TorqueNotConfirmed,
+    UnsafeCommand,
+)
 from planlearn.hardware.robot_file import JointConfig, RobotFile, SafetyConfig
+from planlearn.interrupts import ENDING_SIGNALS
 
 
 class CommandFilter:
@@ -124,26 +140,124 @@ class FallMonitor:
         return self.unloaded_ticks >= self.ticks_needed
 
 
+class TorqueBus(Protocol):
+    """What :func:`switch_torque_off` needs of a bus (:class:`~planlearn.hardware.bus.DynamixelBus` has it)."""
+
+    names: dict[int, str]
+
+    def broadcast_write(self, address: int, data: bytes) -> None: ...
+
+    def read_status(self, servo_id: int, address: int, length: int) -> tuple[bytes, int]: ...
+
+
+TORQUE_OFF_ROUNDS = 3  # broadcasts, each followed by reading back the servos not yet confirmed
+
+
+def switch_torque_off(bus: TorqueBus, servo_ids: Sequence[int], rounds: int = TORQUE_OFF_ROUNDS) -> None:
+    """Every servo limp, confirmed: a broadcast WRITE of torque enable 0 (sent twice: no status packet answers it),
+    then torque enable read back from each servo; the broadcast again while any is not confirmed, ``rounds`` times.
+
+    A servo whose status carries error bits (an overload) still answers the read: its error is the trial's fault,
+    not the confirmation's.
+
+    Raises:
+        TorqueNotConfirmed: servos that did not answer, or still reported torque on, in the last round.
+    """
+    left = list(servo_ids)
+    why: dict[int, str] = {}
+    for _ in range(rounds):
+        for _ in range(2):
+            bus.broadcast_write(p.TORQUE_ENABLE, b"\x00")
+        why = {}
+        for servo_id in left:
+            try:
+                data, _error = bus.read_status(servo_id, p.TORQUE_ENABLE, 1)
+            except CommunicationFault:
+                why[servo_id] = "does not answer"
+                continue
+            if data[:1] != b"\x00":
+                why[servo_id] = "still reports torque on"
+        left = list(why)
+        if not left:
+            return
+    raise TorqueNotConfirmed(why, {i: f"servo {i} ({n})" for i, n in bus.names.items()})
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """The ending signals (and ``planlearn.interrupts``' repeat, SIGALRM) wait until the block is done, then arrive: a
+    second Ctrl-C or a SIGTERM cannot cut a torque-off short. (Nothing is held where the platform cannot.)"""
+    held = {*ENDING_SIGNALS, *([signal.SIGALRM] if hasattr(signal, "SIGALRM") else [])}
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+
+
 _TORQUE_OFF_TRIES = 5
 
 
 def force_torque_off(torque_off: Callable[[], None]) -> str | None:
-    """Switch torque off, retrying through repeated interrupts and bus errors; ``None`` once done, else why not."""
-    last = "not tried"
-    for _ in range(_TORQUE_OFF_TRIES):
-        try:
-            torque_off()
-            return None
-        except KeyboardInterrupt:  # cli.interrupts repeats Ctrl-C every 0.1 s until the command has seen it
-            last = "interrupted"
-        except Exception as exc:
-            last = f"{type(exc).__name__}: {exc}"
-    return last
+    """Switch torque off with the ending signals held; ``None`` once it is confirmed, else why not (naming the
+    servos). A ``KeyboardInterrupt`` inside (a signal that came just before they were held) is retried. A signal that
+    came meanwhile is raised after the torque-off, unless it failed (the failure is then what the caller reports;
+    ``planlearn.interrupts`` raises the signal again)."""
+    problem: str | None = "(not tried)"
+    try:
+        with signals_held():
+            for _ in range(_TORQUE_OFF_TRIES):
+                try:
+                    torque_off()
+                    problem = None
+                    break
+                except KeyboardInterrupt:
+                    problem = f"(interrupted {_TORQUE_OFF_TRIES} times)"
+                except TorqueNotConfirmed as exc:
+                    problem = exc.detail
+                    break
+                except Exception as exc:
+                    problem = f"({type(exc).__name__}: {exc})"
+                    break
+    except KeyboardInterrupt:
+        if problem is None:
+            raise
+    return problem
+
+
+def torque_off_noting_signals(torque_off: Callable[[], None]) -> tuple[str | None, KeyboardInterrupt | None]:
+    """:func:`force_torque_off`, and the signal that came meanwhile (the caller raises it when its work is done)."""
+    try:
+        return force_torque_off(torque_off), None
+    except KeyboardInterrupt as late:  # only after a confirmed torque-off
+        return None, late
+
+
+def torque_state(problem: str | None) -> str:
+    """The message's end: torque is off on every servo, or which servos could not be confirmed."""
+    return TORQUE_OFF if problem is None else f"{NOT_CONFIRMED} {problem}; cut the servo power"
+
+
+def close_after(close: Callable[[], None], exc: BaseException) -> None:
+    """Close the robot while ``exc`` escapes: a torque-off the closing could not confirm joins ``exc``'s message (the
+    operator must act on both) instead of replacing ``exc``."""
+    try:
+        close()
+    except RobotFault as problem:
+        if NOT_CONFIRMED not in str(exc):
+            text = f"{exc}; then {problem}"
+            if hasattr(exc, "message"):
+                exc.message = text
+            exc.args = (text,)
 
 
 class TorqueGuard:
     """``with guard:`` around a trial's bus exchanges: anything escaping turns torque off first, then goes on with
-    the message saying so. Ctrl-C becomes :class:`RobotInterrupted` (still a ``KeyboardInterrupt``)."""
+    the message saying so. Ctrl-C (or SIGTERM, SIGHUP, SIGQUIT) becomes :class:`RobotInterrupted` (still a
+    ``KeyboardInterrupt``)."""
 
     def __init__(self, torque_off: Callable[[], None]) -> None:
         self._torque_off = torque_off
@@ -156,12 +270,14 @@ class TorqueGuard:
     ) -> None:
         if exc is None or isinstance(exc, RobotInterrupted):  # nothing escaped, or an inner guard has done it
             return
-        if isinstance(exc, RobotFault) and exc.message.endswith(TORQUE_OFF):
+        if isinstance(exc, RobotFault) and (exc.message.endswith(TORQUE_OFF) or NOT_CONFIRMED in exc.message):
             return
-        failed = force_torque_off(self._torque_off)
-        state = TORQUE_OFF if failed is None else f"torque off could not be confirmed ({failed}): cut the servo power"
+        try:
+            state = torque_state(force_torque_off(self._torque_off))
+        except KeyboardInterrupt:  # a signal held back while torque went off (confirmed): what escaped goes on
+            state = TORQUE_OFF
         if isinstance(exc, KeyboardInterrupt):
-            raise RobotInterrupted(f"interrupted (Ctrl-C); {state}") from None
+            raise RobotInterrupted(f"interrupted ({interruption(exc)}); {state}", signal_of(exc)) from None
         if isinstance(exc, RobotFault):
             exc.message = f"{exc.message}; {state}"
             exc.args = (exc.message,)

@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from planlearn.cli.interrupts import Interrupts
+from planlearn.interrupts import Interrupts
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="POSIX signals and interval timers")
 
