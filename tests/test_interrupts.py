@@ -66,3 +66,38 @@ def test_ctrl_c_during_planning_exits_130() -> None:
         assert proc.returncode in (130, -signal.SIGINT, 0), err
         if proc.returncode != 0:
             assert "planlearn: interrupted" in err and "this is a bug" not in err, err
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT])
+def test_the_other_ending_signals_interrupt_naming_themselves(sig: int) -> None:
+    from planlearn.errors import Interrupted, exit_code, interruption
+
+    before = signal.getsignal(sig)
+    with Interrupts() as interrupts:
+        with pytest.raises(Interrupted) as info:
+            os.kill(os.getpid(), sig)
+            time.sleep(1)
+        interrupts.seen()
+    assert info.value.signum == sig == interrupts.signum and isinstance(info.value, KeyboardInterrupt)
+    assert exit_code(info.value) == 128 + sig and interruption(info.value) == signal.Signals(sig).name
+    assert signal.getsignal(sig) == before
+
+
+def test_a_plain_keyboard_interrupt_is_ctrl_c() -> None:
+    from planlearn.errors import exit_code, interruption
+
+    assert interruption(KeyboardInterrupt()) == "Ctrl-C" and exit_code(KeyboardInterrupt()) == 130
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+def test_sigterm_and_sighup_during_planning_exit_128_plus_the_signal(sig: int) -> None:
+    proc = subprocess.Popen([sys.executable, "-m", "planlearn", "gait", "plan"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    time.sleep(2.5)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    # 0: it had finished; -sig: it landed in code a C extension ran through PyRun_* (see the Ctrl-C test)
+    assert proc.returncode in (128 + sig, -sig, 0), err
+    if proc.returncode == 128 + sig:
+        assert f"planlearn: interrupted ({signal.Signals(sig).name})" in err and "this is a bug" not in err, err

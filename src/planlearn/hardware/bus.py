@@ -106,6 +106,10 @@ class DynamixelBus:
     def _need_port(self) -> tuple[Any, Any]:
         if self._port is None:
             raise CommunicationFault(f"the servo port {self.port_name!r} is not open")
+        # The SDK marks the port in use for the length of an exchange. One thread drives the bus, so a mark still
+        # set is an exchange a signal cut short: without clearing it every later packet, the torque-off's too, is
+        # refused ("port is in use"). The SDK flushes the input before each packet, so a late reply is dropped.
+        self._port.is_using = False
         return self._port, self._packets
 
     # ---- exchanges ------------------------------------------------------------------------------------------------

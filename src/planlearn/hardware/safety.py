@@ -172,8 +172,11 @@ def switch_torque_off(bus: TorqueBus, servo_ids: Sequence[int], rounds: int = TO
         for servo_id in left:
             try:
                 data, _error = bus.read_status(servo_id, p.TORQUE_ENABLE, 1)
-            except CommunicationFault:
-                why[servo_id] = "does not answer"
+            except CommunicationFault as exc:  # "… read of address 24: there is no status packet (2 tries)"
+                problem = str(exc).rsplit(": ", 1)[-1]
+                why[servo_id] = (
+                    "does not answer" if "no status packet" in problem else f"gives no clean reply: {problem}"
+                )
                 continue
             if data[:1] != b"\x00":
                 why[servo_id] = "still reports torque on"

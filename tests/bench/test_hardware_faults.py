@@ -1,0 +1,41 @@
+"""Faults mid-trial on the emulated bus: every servo limp, the message honest about it, the run file intact."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from planlearn.bench.hardware_faults import EXAMPLE, FaultRun, fault_run, fault_table, first_order
+from planlearn.hardware.robot_file import load_robot_file
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+# a signal, a servo nothing can confirm, and a whole bus that comes back (the others: tests/hardware)
+@pytest.mark.parametrize("fault", ["SIGTERM", "silent servo", "bus silent 1 s"])
+def test_a_fault_mid_trial_leaves_every_servo_limp_and_says_so_honestly(fault: str, tmp_path: Path) -> None:
+    run = fault_run(fault, 3, tmp_path, first_order(load_robot_file(ROOT / EXAMPLE)))
+    assert run.message.startswith("trial 2 stopped: ") and run.torque_off, run
+    assert run.honest and run.file_trials == 1 and run.ok, run
+    # what only a read-back can give: confirmed where the servo answers, named where it cannot
+    assert run.claims_off == (fault != "silent servo"), run.message
+    if fault == "silent servo":
+        assert f"servo {run.servo_id} (" in run.message and "does not answer" in run.message
+
+
+def _run(fault: str, torque_off: bool, claims: bool, named: bool, trials: int = 1) -> FaultRun:
+    return FaultRun(fault, 0, 4, 0.1, "trial 2 stopped: …", torque_off, claims, named, trials)
+
+
+def test_a_claim_of_torque_off_with_a_servo_still_on_is_not_honest() -> None:
+    assert not _run("x", torque_off=False, claims=True, named=False).honest
+    assert _run("x", torque_off=True, claims=False, named=True).honest  # unconfirmed, said so: honest
+    assert not _run("x", torque_off=True, claims=False, named=False).honest  # neither claimed nor named
+    assert not _run("x", True, True, False, trials=2).ok  # the file kept a trial that never finished
+
+
+def test_the_table_counts_each_check_per_fault() -> None:
+    runs = [_run("SIGTERM", True, True, False), _run("SIGTERM", False, True, False), _run("overload", True, True, False)]
+    table = fault_table(runs).splitlines()
+    assert table[2] == "| SIGTERM | 2 | 1/2 | 1/2 | 2/2 | 2/2 | 1/2 |" and table[3].startswith("| overload | 1 | 1/1")
