@@ -103,6 +103,7 @@ def _injector(fault: str, emulator: EmulatedBus, servo_id: int) -> Callable[[], 
 
 def _silent_for(emulator: EmulatedBus, seconds: float) -> None:
     """Every device stops answering, and answers again ``seconds`` later (a loose connector, a USB hiccup)."""
+
     def answer_again() -> None:
         for device_id in list(emulator.devices):
             emulator.silence(device_id, False)

@@ -86,6 +86,16 @@ def _with_workdir(fn: Callable[..., str], name: str) -> Section:
     return run
 
 
+def _serial_with_workdir(fn: Callable[[Path], str], name: str) -> Section:
+    """A section that runs one thing at a time in its work directory (the emulated bus runs in real time)."""
+
+    def run(settings: BenchSettings) -> str:
+        return fn(settings.runs_dir / name)
+
+    run.__doc__ = fn.__doc__
+    return run
+
+
 SECTIONS: Mapping[str, Section] = MappingProxyType(
     {
         "sim": _plain(sim.bench_sim),
@@ -94,7 +104,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "gait-compare": _with_workdir(gait_compare.bench_gait_compare, "gait-compare"),
         "gait-quadruped": _with_workdir(gait_quadruped.bench_gait_quadruped, "gait-quadruped"),
         "gait-robust": _with_workdir(gait_robust.bench_gait_robust, "gait-robust"),
-        "hardware-faults": _with_workdir(hardware_faults.bench_hardware_faults, "hardware-faults"),
+        "hardware-faults": _serial_with_workdir(hardware_faults.bench_hardware_faults, "hardware-faults"),
         "video": _plain(video.bench_video),
         "ray": _plain(scale_out.bench_scale_out),
         "interop-scan": _plain(interop.reconstruction_report),

@@ -171,7 +171,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     gait = planned(args)
     check_learning(args, config, gait)
     out = run_experiment(args.attempts, args.seed, config, workers=args.workers, json_path=args.json,
-                         gait_problem=gait)  # fmt: skip
+                         gait_problem=gait, progress=not args.quiet)  # fmt: skip
     if args.json:
         figures = write_experiment_plots(args.json, out)
         print("figures: " + ", ".join(str(f) for f in figures))
@@ -290,6 +290,7 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--json", default=None, type=output_file, help="results file; an existing one with the same config is resumed"
     )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_executor_options(p, workers=False)
     add_video_option(p)
     p.set_defaults(handler=with_executor(cmd_experiment))

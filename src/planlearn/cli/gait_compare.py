@@ -39,7 +39,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     config = compare_config(args)
     gait = problem(config.gait, args.plan_time_limit_s)  # plan first, within the limit: every attempt is given it
     out = run_comparison(args.attempts, args.seed, config, workers=args.workers, json_path=args.json,
-                         gait_problem=gait)  # fmt: skip
+                         gait_problem=gait, progress=not args.quiet)  # fmt: skip
     print(out.table())
     print(
         f"\n{args.attempts} attempts per cell, attempt i on seed {args.seed}+i in every cell; trials statistics"
@@ -67,5 +67,6 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
     add_plan_options(p)
     p.add_argument("--plan-time-limit-s", type=positive_float, default=120.0, help="give up the loop search after")
     add_trial_options(p, budget=False)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_compare))

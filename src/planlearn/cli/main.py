@@ -11,6 +11,8 @@ and says it is one (exit 1).
 from __future__ import annotations
 
 import argparse
+import os
+import platform
 import signal
 import sys
 import traceback
@@ -88,10 +90,42 @@ def command() -> int:
     code = main()
     for sig in ENDING_SIGNALS:
         signal.signal(sig, signal.SIG_IGN)
+    try:
+        sys.stdout.flush()  # what is still buffered: a reader gone now is no error either
+    except BrokenPipeError:
+        _quiet_stdout()
     return code
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null: the interpreter's last flush would otherwise fail on the closed pipe again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+
+
+# What MuJoCo's import accepts as MUJOCO_GL (its rendering/classic/gl_context.py): anything else makes every
+# ``import mujoco`` raise, so it is refused here in one line before any command imports it.
+_GL_OFF = ("disable", "disabled", "off", "false", "0")
+_GL_ON = ("enable", "enabled", "on", "true", "1", "glfw", "")
+_GL_PLATFORM = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",)}
+
+
+def gl_setting_problem(value: str | None, system: str | None = None) -> str | None:
+    """Why MuJoCo would refuse ``MUJOCO_GL=value`` at import (None: it accepts it)."""
+    chosen = (value or "").lower().strip()
+    known = _GL_ON + _GL_PLATFORM.get(system or platform.system(), ())
+    if chosen in _GL_OFF or chosen in known:
+        return None
+    usable = ", ".join(v for v in (*_GL_PLATFORM.get(system or platform.system(), ()), "glfw") if v)
+    return (f"MUJOCO_GL={value} is not a GL back-end MuJoCo knows: use one of {usable}, `off` to turn rendering "
+            "off, or unset it (then `planlearn check-gl` says which work here)")  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    problem = gl_setting_problem(os.environ.get("MUJOCO_GL"))
+    if problem is not None:
+        print(f"planlearn: error: {problem}", file=sys.stderr)
+        return 2
     with Interrupts() as interrupts:
         try:
             args = _parse(argv, interrupts)
@@ -120,6 +154,9 @@ def _run(args: argparse.Namespace, interrupts: Interrupts) -> int:
     except PlanlearnError as exc:  # bad input, an infeasible plan, no GL, a locked output: the user can act
         print(f"planlearn: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (`| head`): not an error, as for any Unix tool
+        _quiet_stdout()
+        return 128 + signal.SIGPIPE if hasattr(signal, "SIGPIPE") else 1
     except OSError as exc:  # the file system refused: a full disk, a permission, a path that went away
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"planlearn: error: {where}{exc.strerror or exc}", file=sys.stderr)

@@ -147,7 +147,9 @@ def run_comparison(
         sha, libraries, gait = domain_sha256(config.gait.domain_path), library_versions(), config.shared()
         solved = (gait_problem or problem(config.gait)) if todo else None
         jobs = [(o, s, k, config, solved) for o, s, k in todo if solved is not None]
-        with tqdm(total=total, initial=total - len(todo), desc="attempts", disable=not progress, unit="att") as bar:
+        with tqdm(
+            total=total, initial=total - len(todo), desc="attempts", disable=None if progress else True, unit="att"
+        ) as bar:
             for (o, s, k, _, _), record in make_executor(workers).map_unordered(_attempt_job, jobs):
                 done.setdefault(cell_name(o, s), {})[k] = record
                 if path:  # after each attempt: an interruption keeps it

@@ -294,7 +294,13 @@ def run_experiment(
         sha = domain_sha256(config.domain_path)
         solved = (gait_problem or problem(config)) if todo else None
         jobs = [(s, config, solved) for s in todo if solved is not None]
-        bar = tqdm(total=attempts, initial=attempts - len(todo), desc="attempts", disable=not progress, unit="att")
+        bar = tqdm(
+            total=attempts,
+            initial=attempts - len(todo),
+            desc="attempts",
+            disable=None if progress else True,
+            unit="att",
+        )
         with bar:
             for (s, _, _), attempt in make_executor(workers).map_unordered(_attempt_job, jobs):
                 done[s] = attempt

@@ -233,7 +233,7 @@ def _collect(
         todo = todo[:max_fields]
     ran = found = examples = 0
     not_exact: list[str] = []
-    bar = tqdm(total=len(todo), desc=desc, unit="field", disable=not progress, dynamic_ncols=True)
+    bar = tqdm(total=len(todo), desc=desc, unit="field", disable=None if progress else True, dynamic_ncols=True)
     try:
         for _, result in make_executor(workers).map_unordered(run, todo):
             _append(out, _rows_text(result))

@@ -175,7 +175,9 @@ def evaluate(
     t0 = time.perf_counter()
     by_id: dict[str, FieldResult] = {}
     pool = executor or make_executor(workers)
-    with tqdm(total=len(jobs), desc="evaluate", unit="field", disable=not progress, dynamic_ncols=True) as bar:
+    with tqdm(
+        total=len(jobs), desc="evaluate", unit="field", disable=None if progress else True, dynamic_ncols=True
+    ) as bar:
         for job, result in pool.map_unordered(_field_job, jobs):
             by_id[job.setup.field_id] = result
             bar.update(1)
