@@ -1,0 +1,47 @@
+"""The command's edges: a GL setting MuJoCo would refuse, a reader that goes away, the signals' exit codes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from planlearn.cli.main import gl_setting_problem, main
+
+
+@pytest.mark.parametrize("value", [None, "", "egl", "OSMesa", " glfw ", "off", "disable", "0"])
+def test_the_gl_settings_mujoco_accepts_pass(value: str | None) -> None:
+    assert gl_setting_problem(value, "Linux") is None
+
+
+def test_a_gl_setting_mujoco_would_refuse_is_one_line(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    assert gl_setting_problem("cgl", "Linux") is not None and gl_setting_problem("cgl", "Darwin") is None
+    monkeypatch.setenv("MUJOCO_GL", "bogus")
+    assert main(["check-gl"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("planlearn: error: MUJOCO_GL=bogus is not a GL back-end") and "\n" not in err, err
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly() -> None:
+    """``planlearn gait learn | head -1``: the second line meets a closed pipe; no error, the shell's 141."""
+    proc = subprocess.Popen([sys.executable, "-m", "planlearn", "gait", "learn", "--seed", "3"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    assert proc.stdout is not None and proc.stdout.readline().startswith("trial    1")
+    proc.stdout.close()
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 141 and "error" not in err.lower(), (proc.returncode, err)
+
+
+@pytest.mark.parametrize("names", [("gait", "experiment"), ("gait", "compare"), ("terrain", "instruct"),
+                                   ("terrain", "dagger"), ("terrain", "evaluate"), ("terrain", "experiment")])  # fmt: skip
+def test_every_command_that_draws_progress_bars_takes_quiet(names: tuple[str, str]) -> None:
+    import argparse
+
+    from planlearn.cli.main import build_parser
+
+    parser = build_parser()
+    for name in names:
+        (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        parser = sub.choices[name]
+    assert any("--quiet" in a.option_strings for a in parser._actions), names
