@@ -28,8 +28,27 @@ JsonObject: TypeAlias = "dict[str, JsonValue]"
 """A JSON object as planlearn writes it."""
 
 
+def file_identity(path: str | Path) -> str:
+    """A file's one name however its path is spelled (``f.csv``, ``./f.csv``, ``$PWD/f.csv``, a symlink to it):
+    symlinks followed, relative to the working directory where the file lies below it, else absolute.
+
+    Args:
+        path: the path as a user gave it.
+
+    Returns:
+        The canonical name.
+    """
+    real = Path(path).resolve()
+    try:
+        return str(real.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(real)
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    path = Path(path)
+    """Write ``data`` to ``path`` whole or not at all (a temporary file beside it, then renamed); a symlink's target
+    is what is written, the link kept."""
+    path = Path(path).resolve()
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:

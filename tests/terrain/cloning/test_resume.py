@@ -102,7 +102,7 @@ def test_two_instruct_processes_on_one_output_one_is_refused(tmp_path, toy_field
     assert second.returncode == 2 and "another planlearn process is writing it" in second.stderr, second.stderr
     rows = out.read_text().splitlines()[1:]
     assert len(rows) == len(set(rows)) > 0, "no row twice"
-    assert not _locked(out) and lock_path(out).exists(), "released when the writer ended"
+    assert not _locked(out) and not lock_path(out).exists(), "released when the writer ended, nothing left beside it"
 
 
 def _kill_at(argv: list[str], delay_s: float) -> None:
@@ -192,3 +192,12 @@ def test_gait_experiment_killed_at_random_moments_keeps_every_attempt(tmp_path) 
         out = tmp_path / f"killed{trial}.json"
         _kill_and_resume(argv(out), span, rng, kills=1)
         assert attempts(out) == attempts(tmp_path / "reference.json"), f"kill trial {trial}: attempts differ"
+
+
+def test_an_empty_existing_output_is_a_new_one(tmp_path, toy_fields) -> None:
+    fields = toy_fields(tmp_path, 1)
+    out = tmp_path / "examples.csv"
+    out.touch()  # made by hand, or by a script that `touch`es its outputs
+    result = subprocess.run(_instruct_argv(fields, out), capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert out.read_text().splitlines()[0].startswith("field,step,"), "the header, then the rows"

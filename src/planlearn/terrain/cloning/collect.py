@@ -140,7 +140,7 @@ def _check_fingerprints(log: Path, done: dict[str, JsonObject], jobs: Sequence[_
 def _reconcile(out: Path, log: Path, expected_header: list[str]) -> dict[str, JsonObject]:
     """Make the CSV and the log agree; return the fields that are done. Rewrites only when they disagree."""
     done = read_log(log)
-    if not out.exists():
+    if not out.exists() or out.stat().st_size == 0:  # none yet, or an empty file (made by hand, or by `touch`)
         done = {k: v for k, v in done.items() if v.get("examples") == 0}  # rows lost with the CSV: redo them
         atomic_write_text(out, ",".join(expected_header) + "\n")
     else:

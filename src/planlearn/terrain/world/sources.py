@@ -24,6 +24,7 @@ from typing import Any
 
 from planlearn.errors import InputError
 from planlearn.formats import JsonObject
+from planlearn.io import file_identity
 from planlearn.terrain.world.patterns import PATTERNS
 from planlearn.terrain.world.stepfield import (
     DEFAULT_LIMITS,
@@ -105,7 +106,8 @@ class FieldSource:
     """
 
     field_id: str
-    """The field's id, unique in a run: ``random-s17``, ``rubble+valley-s4``, or a CSV's path as given."""
+    """The field's id, unique in a run: ``random-s17``, ``rubble+valley-s4``, or a CSV's path (one name however
+    it is spelled)."""
     path: str | None = None
     """The CSV file of post heights; None for a generated field."""
     pattern: str | tuple[str, ...] = "random"
@@ -169,7 +171,8 @@ def hand_made_sources() -> list[FieldSource]:
 
 
 def sources_from_files(paths: Sequence[str | Path], post_width_m: float = DEFAULT_POST_WIDTH_M) -> list[FieldSource]:
-    """One source per CSV file; each id is the path as given (a path named twice is one source).
+    """One source per CSV file; each id is the file's one name however its path is spelled
+    (:func:`~planlearn.io.file_identity`: ``f.csv``, ``./f.csv`` and ``$PWD/f.csv`` are one source).
 
     Args:
         paths: the CSV files of post heights.
@@ -178,7 +181,8 @@ def sources_from_files(paths: Sequence[str | Path], post_width_m: float = DEFAUL
     Returns:
         The sources, in the order given.
     """
-    return [FieldSource(str(p), path=str(p), post_width_m=post_width_m) for p in dict.fromkeys(map(str, paths))]
+    names = dict.fromkeys(file_identity(p) for p in paths)
+    return [FieldSource(name, path=name, post_width_m=post_width_m) for name in names]
 
 
 def seeded_source(seed: int, pattern: PatternSpec = "random", config: FieldConfig | None = None) -> FieldSource:
