@@ -110,3 +110,11 @@ def test_a_recipe_recorded_before_a_setting_existed_resumes_at_its_default(tmp_p
     experiment.check_recipe(tmp_path, TINY)  # at their defaults: the same recipe
     with pytest.raises(InputError, match=r"another recipe \(instructor\.lazy: \(not recorded\) in the file, True now"):
         experiment.check_recipe(tmp_path, replace(TINY, instructor=InstructorConfig(budget=30, lazy=True)))
+
+
+def test_a_second_run_in_the_same_work_directory_is_refused(tmp_path: Path) -> None:
+    from planlearn.locks import OutputLockedError, exclusive
+
+    with exclusive(tmp_path), pytest.raises(OutputLockedError, match="another planlearn process is writing it"):
+        run_recipe(tmp_path, Recipe())
+    assert not list(tmp_path.iterdir()), "refused before writing anything"

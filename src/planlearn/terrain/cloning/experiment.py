@@ -20,6 +20,7 @@ from pathlib import Path
 from planlearn.config import check_knobs, knob
 from planlearn.errors import InputError
 from planlearn.io import JsonObject, JsonValue, atomic_write_json, atomic_write_text, read_json
+from planlearn.locks import exclusive
 from planlearn.records import differences, listed, plain
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, DaggerRound, dagger
@@ -346,10 +347,15 @@ def run_recipe(workdir: Path, recipe: Recipe = Recipe(), workers: int = 2, progr
     Returns:
         The report of what was measured (also written to ``workdir/report.json``, and as Markdown to
         ``workdir/report.md``)."""
-    t0 = time.perf_counter()
     workdir.mkdir(parents=True, exist_ok=True)
+    with exclusive(workdir):  # one run per work directory: a second is refused, not interleaved with the first
+        return _run_recipe(workdir, recipe, workers, progress, test_fields or recipe.test_fields, command)
+
+
+def _run_recipe(workdir: Path, recipe: Recipe, workers: int, progress: bool, n_test: int, command: str
+                ) -> RecipeReport:  # fmt: skip
+    t0 = time.perf_counter()
     check_recipe(workdir, recipe)
-    n_test = test_fields or recipe.test_fields
     trained = _train(workdir, recipe, workers, progress)
     tree_rows, summary, main = _evaluate(workdir, recipe, trained, n_test, workers, progress)
     trees = tuple(_tree_row(n, m, d, recipe.cv_folds, lr, p, tree_rows[f"tree ({n})"])
