@@ -33,8 +33,11 @@ def test_a_reader_that_goes_away_ends_the_command_quietly() -> None:
     assert proc.returncode == 141 and "error" not in err.lower(), (proc.returncode, err)
 
 
-@pytest.mark.parametrize("names", [("gait", "experiment"), ("gait", "compare"), ("terrain", "instruct"),
-                                   ("terrain", "dagger"), ("terrain", "evaluate"), ("terrain", "experiment")])  # fmt: skip
+BARS = [("gait", "experiment"), ("gait", "compare"), ("terrain", "instruct"), ("terrain", "dagger"),
+        ("terrain", "evaluate"), ("terrain", "experiment")]  # fmt: skip
+
+
+@pytest.mark.parametrize("names", BARS)
 def test_every_command_that_draws_progress_bars_takes_quiet(names: tuple[str, str]) -> None:
     import argparse
 

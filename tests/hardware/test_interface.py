@@ -15,7 +15,7 @@ from planlearn.hardware.interface import HardwareRobot, RobotInterface
 SRC = Path(__file__).resolve().parents[2] / "src" / "planlearn"
 ALLOWED = ("planlearn.errors", "planlearn.io", "planlearn.formats", "planlearn.locks", "planlearn.records",
            "planlearn.sim", "planlearn.gait", "planlearn.hardware", "planlearn._lazy",
-           "planlearn.toml_table")  # fmt: skip
+           "planlearn.toml_table", "planlearn.interrupts")  # fmt: skip
 
 
 def test_both_robots_have_the_interface(robot: DynamixelRobot) -> None:

@@ -132,10 +132,10 @@ def test_a_run_file_written_before_records_named_their_learner_loads_and_replays
 def test_other_settings_are_refused_in_one_line(learn: Learn, short_trials: GaitConfig, tmp_path: Path) -> None:
     path = tmp_path / "run.json"
     learn(short_trials, path)
-    more = dataclasses.replace(short_trials, hill=HillClimbConfig(max_trials=5))
-    with pytest.raises(InputError, match=r"run.json: was made with other settings \(hill.max_trials: 4 in the file, "
-                       r"5 now\)") as info:  # fmt: skip
-        learn(more, path)
+    other = dataclasses.replace(short_trials, target_m=0.4)  # (a larger trial budget goes on: another test)
+    with pytest.raises(InputError, match=r"run.json: was made with other settings \(target_m: 0.5 in the file, "
+                       r"0.4 now\)") as info:  # fmt: skip
+        learn(other, path)
     assert "\n" not in str(info.value)
     with pytest.raises(InputError, match="seed: 3 in the file, 4 now"):
         learn(short_trials, path, seed=4)
@@ -270,3 +270,32 @@ def test_gait_learn_learns_over_the_emulated_bus_within_the_simulators_spread(
     assert "distances from the camera" in capsys.readouterr().out
     assert main(argv) == 0 and "resuming" in capsys.readouterr().out  # replayed from the file, no robot
     assert dict(init_params(str(path))) == pytest.approx(record["best_params"])
+
+
+def test_a_run_goes_on_with_a_larger_trial_budget(learn: Learn, short_trials: GaitConfig, tmp_path: Path) -> None:
+    path = tmp_path / "run.json"
+    learn(short_trials, path)
+    more = dataclasses.replace(short_trials, hill=dataclasses.replace(short_trials.hill, max_trials=6))
+    heard: list[int] = []
+    result = learn(more, path, on_resume=heard.append)
+    assert heard == [4] and result.resumed_trials == 4 and len(result.record.history) == 6
+    assert json.loads(path.read_text())["config"]["hill"]["max_trials"] == 6
+    fewer = dataclasses.replace(short_trials, hill=dataclasses.replace(short_trials.hill, max_trials=3))
+    with pytest.raises(InputError, match=r"other settings \(hill\.max_trials: 6 in the file, 3 now\)"):
+        learn(fewer, path)
+
+
+@pytest.mark.parametrize(("key", "value", "expected"), [
+    ("distance_m", 1e308, r"history\[0\]: distance_m: expected -10 to 10 m"),
+    ("time_s", -1.0, r"history\[0\]: time_s: expected 0 to 3600 s"),
+])  # fmt: skip
+def test_a_hand_edited_trial_is_refused(
+    learn: Learn, short_trials: GaitConfig, tmp_path: Path, key: str, value: float, expected: str
+) -> None:
+    path = tmp_path / "run.json"
+    learn(short_trials, path)
+    saved = json.loads(path.read_text())
+    saved["history"][0][key] = value
+    path.write_text(json.dumps(saved))
+    with pytest.raises(InputError, match=expected):
+        learn(short_trials, path)

@@ -31,10 +31,16 @@ from planlearn.gait.learning.attempt import Attempt
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.hillclimb import TrialOutcome
 from planlearn.gait.learning.results import domain_sha256, setting_differences
+from planlearn.hardware.tracker import MAX_DISTANCE_CM
 from planlearn.io import read_json
 from planlearn.records import differences, listed
 
 FORMAT = "planlearn.hardware.robot-run/1"
+
+
+MAX_TRIAL_M = MAX_DISTANCE_CM / 100  # what an operator can answer for a trial
+MAX_TRIAL_S = 3600.0  # a trial's time limit is at most an hour
+MAX_PARAMETER = 1e6
 
 
 @dataclass(frozen=True)
@@ -71,11 +77,30 @@ class RecordedTrial:
         numbers = [obj.get(k) for k in ("distance_m", "time_s")]
         if not all(_is_number(v) for v in numbers) or not isinstance(obj.get("success"), bool):
             raise FormatError("expected numbers distance_m and time_s and a true/false success")
+        if not -MAX_TRIAL_M <= obj["distance_m"] <= MAX_TRIAL_M:
+            raise FormatError(f"distance_m: expected -{MAX_TRIAL_M:g} to {MAX_TRIAL_M:g} m, got {obj['distance_m']!r}")
+        if not 0 <= obj["time_s"] <= MAX_TRIAL_S:
+            raise FormatError(f"time_s: expected 0 to {MAX_TRIAL_S:g} s, got {obj['time_s']!r}")
+        if any(abs(v) > MAX_PARAMETER for v in params):
+            raise FormatError(f"params: expected values of -{MAX_PARAMETER:g} to {MAX_PARAMETER:g}")
         reason = obj.get("reason")
         if not isinstance(reason, str):
             raise FormatError("reason: expected a string")
         outcome = TrialOutcome(float(obj["distance_m"]), obj["success"], reason, float(obj["time_s"]))
         return cls(tuple(float(v) for v in params), outcome)
+
+
+def _extending(saved: Mapping[str, Any], config: JsonObject) -> JsonObject:
+    """``config`` as the file's settings to compare: a larger trial budget than the file's is no difference (the run
+    goes on with the same learner; a replay that proposes other trials is still refused)."""
+    recorded = saved.get("config")
+    hill, old_hill = config.get("hill"), recorded.get("hill") if isinstance(recorded, Mapping) else None
+    if not (isinstance(hill, Mapping) and isinstance(old_hill, Mapping)):
+        return config
+    old, new = old_hill.get("max_trials"), hill.get("max_trials")
+    if isinstance(old, int) and isinstance(new, int) and new > old:
+        return {**config, "hill": {**hill, "max_trials": old}}
+    return config
 
 
 def _is_number(value: Any) -> bool:
@@ -217,7 +242,8 @@ class RunState:
                              "--json")  # fmt: skip
         run = settings.to_json()
         recorded = {k: saved.get(k) for k in run}
-        diffs = setting_differences(saved, config.to_json(), GaitConfig.defaults_json()) + differences(recorded, run)
+        now = _extending(saved, config.to_json())
+        diffs = setting_differences(saved, now, GaitConfig.defaults_json()) + differences(recorded, run)
         if diffs:
             raise InputError(path, f"was made with other settings ({listed(diffs)}); run it with those, or use "
                              "another --json")  # fmt: skip

@@ -195,3 +195,32 @@ def test_a_file_written_before_a_setting_existed_resumes_at_its_default(tmp_path
         finished_attempts(path, restarting)
     diffs = setting_differences(saved, QUICK.to_json())  # without the defaults every missing setting is a difference
     assert diffs == ["hill.restart_after: (not recorded) in the file, None now"]
+
+
+@pytest.fixture
+def saved_experiment(tmp_path):
+    """An experiment file of two attempts (seeds 10 and 11), its path and its JSON to edit."""
+    out = tmp_path / "out.json"
+    run_experiment(2, seed=10, config=QUICK, workers=1, json_path=out, progress=False)
+    return out, json.loads(out.read_text())
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (lambda o: o["attempts"][0].update(trials=10**12), r"attempts\[0\]\.trials: expected a number of trials"),
+        (lambda o: o["attempts"][0]["distances_m"].__setitem__(0, 1e308), r"distances_m\[0\]: expected a distance"),
+        (lambda o: o["attempts"][1].update(seed=10), "seed 10 is there twice"),
+        (lambda o: o["attempts"][0].update(trials=2), "trials is 2, but distances_m has 3 trials"),
+        (lambda o: o["attempts"][0].update(best_distance_m=9.0), "best_distance_m is 9.0, but the longest"),
+        (lambda o: o["attempts"][0].update(mass_scale=1.5), "perturbation is not the one this seed"),
+        (lambda o: o["attempts"][0].update(trials=4, distances_m=[0.1] * 4, best_distance_m=0.1),
+         "ran 4 trials, more than the budget of 3"),
+    ],
+)  # fmt: skip
+def test_a_hand_edited_experiment_file_is_refused_on_resume(saved_experiment, edit, expected: str) -> None:
+    out, saved = saved_experiment
+    edit(saved)
+    out.write_text(json.dumps(saved))
+    with pytest.raises(InputError, match=expected):
+        run_experiment(2, seed=10, config=QUICK, workers=1, json_path=out, progress=False)

@@ -9,8 +9,9 @@ attempt; each attempt builds its own robot (milliseconds).
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -22,7 +23,19 @@ from planlearn.gait.learning.controller import ControllerConfig, PlanController
 from planlearn.gait.learning.hillclimb import Trial, TrialOutcome
 from planlearn.gait.learning.optimizers import SearchSettings, run_optimizer
 from planlearn.gait.learning.problem import GaitProblem, problem
-from planlearn.gait.learning.results import BOOLEAN, COUNT, INTEGER, NUMBER, NUMBERS, TEXT, checked, versioned
+from planlearn.gait.learning.results import (
+    BOOLEAN,
+    DISTANCES,
+    DURATION,
+    NUMBER,
+    PARAMETER,
+    SCALE,
+    SEED,
+    TEXT,
+    TRIALS,
+    checked,
+    versioned,
+)
 from planlearn.gait.planning.parameter_space import ParameterSpace
 from planlearn.gait.robots.registry import robot_spec
 from planlearn.gait.robots.robot import Robot, RobotConfig
@@ -159,11 +172,11 @@ def run_attempt(
 
 # ---- the record -----------------------------------------------------------------------------------------------
 ATTEMPT_FIELDS: dict[str, JsonObject] = {
-    "seed": INTEGER, "success": BOOLEAN, "trials": COUNT, "best_distance_m": NUMBER,
-    "best_params": {"type": "object", "additionalProperties": NUMBER,
+    "seed": SEED, "success": BOOLEAN, "trials": TRIALS, "best_distance_m": NUMBER,
+    "best_params": {"type": "object", "additionalProperties": PARAMETER,
                     "description": "an object of parameter names and numbers"},
-    "distances_m": NUMBERS, "mass_scale": NUMBER, "friction_scale": NUMBER, "wall_time_s": NUMBER,
-    "restarts": COUNT, "learner": TEXT,
+    "distances_m": DISTANCES, "mass_scale": SCALE, "friction_scale": SCALE, "wall_time_s": DURATION,
+    "restarts": TRIALS, "learner": TEXT,
 }  # fmt: skip
 _OPTIONAL = ("restarts", "learner")
 
@@ -308,7 +321,7 @@ class Attempt(SavedJson):
         """
         r = checked(obj, ATTEMPT_SCHEMA)
         try:
-            return cls(
+            attempt = cls(
                 seed=int(r["seed"]), success=r["success"], trials=int(r["trials"]),
                 best_distance_m=float(r["best_distance_m"]),
                 best_params={str(k): float(v) for k, v in r["best_params"].items()},
@@ -318,6 +331,8 @@ class Attempt(SavedJson):
             )  # fmt: skip
         except OverflowError:
             raise FormatError("a number too large for a float") from None
+        _check_consistent(attempt)
+        return attempt
 
 
 def best_attempt(attempts: Iterable[Attempt]) -> Attempt:
@@ -336,3 +351,41 @@ def best_attempt(attempts: Iterable[Attempt]) -> Attempt:
     if not rows:
         raise ValueError("no attempts")
     return min(rows, key=lambda a: (not a.success, a.trials if a.success else -a.best_distance_m))
+
+
+def _check_consistent(a: Attempt) -> None:
+    """An attempt's numbers agree with each other, as planlearn writes them (a hand-edited record may not)."""
+    if a.trials != len(a.distances_m):
+        raise FormatError(f"seed {a.seed}: trials is {a.trials}, but distances_m has {len(a.distances_m)} trials")
+    best = max(a.distances_m, default=-math.inf)
+    if a.best_distance_m != best:
+        raise FormatError(f"seed {a.seed}: best_distance_m is {a.best_distance_m!r}, but the longest of distances_m "
+                          f"is {best!r}")  # fmt: skip
+    if a.success and not a.trials:
+        raise FormatError(f"seed {a.seed}: a success with no trial")
+
+
+def resumed_attempt_problem(attempts: Sequence[Attempt], config: GaitConfig, max_trials: int | None = None
+                            ) -> str | None:  # fmt: skip
+    """Why attempts a file holds cannot be the resumed run's (None: they can): each seed once, no more trials than
+    the budget, the robot's perturbation the one the seed and settings give, the settings' learner.
+
+    Args:
+        attempts: the file's attempts (of one cell, for a comparison).
+        config: the resumed run's configuration.
+        max_trials: the trial budget (None: the configuration's).
+
+    Returns:
+        The first problem, naming the attempt's seed, or None.
+    """
+    budget = config.hill.max_trials if max_trials is None else max_trials
+    seen: set[int] = set()
+    for a in attempts:
+        if a.seed in seen:
+            return f"seed {a.seed} is there twice"
+        seen.add(a.seed)
+        if a.trials > budget:
+            return f"seed {a.seed} ran {a.trials} trials, more than the budget of {budget}"
+        if (a.mass_scale, a.friction_scale) != attempt_perturbation(a.seed, config):
+            return f"seed {a.seed}: its robot's perturbation is not the one this seed and these settings give"
+    return None

@@ -19,7 +19,7 @@ from typing import Any, ClassVar
 
 from planlearn.errors import InputError, SourceLocation
 from planlearn.formats import FormatError, JsonObject, SavedJson
-from planlearn.gait.learning.attempt import Attempt, record_schema
+from planlearn.gait.learning.attempt import Attempt, record_schema, resumed_attempt_problem
 from planlearn.gait.learning.config import CONFIG_SCHEMA, CompareConfig, GaitConfig, cell_name
 from planlearn.gait.learning.results import COUNT, TEXT, checked, setting_differences, versioned
 from planlearn.io import read_json
@@ -306,4 +306,9 @@ def finished_cells(path: Path, config: CompareConfig) -> dict[str, dict[int, Cel
         comparison = Comparison.from_json(saved)
     except (FormatError, TypeError, ValueError) as exc:
         raise InputError(where, f"is not a gait comparison file ({exc})") from None
+    for cell, records in comparison.cells.items():
+        problem = resumed_attempt_problem([r.attempt for r in records], config.gait, config.max_trials)
+        if problem is not None:
+            raise InputError(where, f"was not written by this run (cell {cell}: {problem}); use another --json or "
+                             "delete it")  # fmt: skip
     return {cell: {r.attempt.seed: r for r in records} for cell, records in comparison.cells.items()}

@@ -21,7 +21,7 @@ from typing import Any, ClassVar
 
 from planlearn.errors import InputError, SourceLocation
 from planlearn.formats import FormatError, JsonObject, SavedJson
-from planlearn.gait.learning.attempt import ATTEMPT_SCHEMA, Attempt, run_attempt
+from planlearn.gait.learning.attempt import ATTEMPT_SCHEMA, Attempt, resumed_attempt_problem, run_attempt
 from planlearn.gait.learning.config import CONFIG_SCHEMA, GaitConfig
 from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.learning.results import (
@@ -248,6 +248,9 @@ def finished_attempts(path: Path, config: GaitConfig) -> dict[int, Attempt]:
         experiment = Experiment.from_json(saved)
     except (FormatError, TypeError, ValueError) as exc:
         raise InputError(where, f"is not a gait experiment file ({exc})") from None
+    problem_ = resumed_attempt_problem(experiment.attempts, config)
+    if problem_ is not None:
+        raise InputError(where, f"was not written by this run ({problem_}); use another --json or delete it")
     return {a.seed: a for a in experiment.attempts}
 
 

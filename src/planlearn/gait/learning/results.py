@@ -30,6 +30,20 @@ COUNT: JsonObject = {"type": "integer", "minimum": 0, "description": "a non-nega
 BOOLEAN: JsonObject = {"type": "boolean", "description": "true or false"}
 TEXT: JsonObject = {"type": "string", "description": "a string"}
 NUMBERS: JsonObject = {"type": "array", "items": NUMBER, "description": "an array of numbers"}
+# The ranges a result's numbers can have: a walk of a trial, a seed, a count of trials, a perturbation scale, a
+# parameter (radians, seconds, fractions), a wall time. A value beyond them was not written by planlearn.
+MAX_WALK_M = 100.0  # no trial of a tethered robot walks 100 m
+SEED: JsonObject = {"type": "integer", "minimum": 0, "maximum": 2**63 - 1, "description": "a seed (an integer ≥ 0)"}
+TRIALS: JsonObject = {"type": "integer", "minimum": 0, "maximum": 1_000_000,
+                      "description": "a number of trials from 0 to 1000000"}  # fmt: skip
+DISTANCE: JsonObject = {"type": "number", "minimum": -MAX_WALK_M, "maximum": MAX_WALK_M,
+                        "description": f"a distance walked of -{MAX_WALK_M:g} to {MAX_WALK_M:g} m"}  # fmt: skip
+DISTANCES: JsonObject = {"type": "array", "items": DISTANCE, "description": "an array of distances walked"}
+SCALE: JsonObject = {"type": "number", "exclusiveMinimum": 0, "maximum": 100,
+                     "description": "a perturbation scale > 0 and at most 100"}  # fmt: skip
+PARAMETER: JsonObject = {"type": "number", "minimum": -1e6, "maximum": 1e6,
+                         "description": "a parameter value of -1e6 to 1e6"}  # fmt: skip
+DURATION: JsonObject = {"type": "number", "minimum": 0, "maximum": 1e8, "description": "a duration in seconds ≥ 0"}
 
 
 def versioned(obj: Any, fmt: str) -> Mapping[str, Any]:
