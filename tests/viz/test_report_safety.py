@@ -22,6 +22,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from fuzzing import fuzz
+from planlearn.errors import InputError
 from planlearn.terrain.control.evaluation import FORMAT as EVAL_FORMAT
 from planlearn.terrain.learning.trees import FORMAT as TREE_FORMAT
 from planlearn.terrain.learning.trees import TreeModel, model_to_json
@@ -391,3 +392,24 @@ def test_links_from_a_page_written_elsewhere_reach_the_runs_file(tmp_path: Path)
     assert hrefs == {"../run/sub/javascript%3Ax%20y.mp4"}  # climbs out of pages/ only to reach the run
     (href,) = hrefs
     assert ((tmp_path / "pages" / unquote(href)).resolve()) == (run / "sub" / "javascript:x y.mp4").resolve()
+
+
+def test_files_that_are_not_what_their_names_say_or_too_large_are_not_embedded(tmp_path: Path) -> None:
+    from planlearn.viz import html as html_mod
+
+    (tmp_path / "fake.png").write_bytes(b"<script>alert(1)</script>")
+    (tmp_path / "fake.mp4").write_bytes(b"not a video at all")
+    big = tmp_path / "big.png"
+    with big.open("wb") as f:  # a real PNG signature, then more than an image may have (sparse: no disk used)
+        f.write(b"\x89PNG\r\n\x1a\n")
+        f.truncate(html_mod.MAX_IMAGE_BYTES + 1)
+    page_path = write_report(tmp_path)
+    page = page_path.read_text()
+    assert "fake.png: not a PNG file" in page and "fake.mp4: not an MP4 file" in page
+    assert "big.png: 20 MB, over the 20 MB an image may have" in page
+    assert page_path.stat().st_size < 1_000_000, "nothing of them reached the page"
+
+
+def test_an_empty_run_directory_name_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="empty text"):
+        write_report("")

@@ -33,6 +33,10 @@ from planlearn.errors import PlanlearnError
 REPORT_NAME = "report.html"  # the page `planlearn report RUN_DIR` writes into RUN_DIR
 # The media the page embeds, by suffix: the MIME type of a data: URI comes from here, never from a file.
 MIME = {".png": "image/png", ".gif": "image/gif", ".mp4": "video/mp4"}
+# The first bytes each kind of file starts with: a file that does not is not what its name says, and is not embedded.
+_SIGNATURES = {"image/png": (b"\x89PNG\r\n\x1a\n",), "image/gif": (b"GIF87a", b"GIF89a")}
+MAX_IMAGE_BYTES = 20_000_000  # one figure planlearn draws is well under 1 MB; a 20 MB picture is not a figure
+MAX_EMBEDDED_BYTES = 200_000_000  # every embedded file together: a page a browser still opens
 MAX_TEXT = 2000  # characters of one value in a cell or note: far above any benign value, far below a hostile one
 # C0 and C1 controls other than tab, newline, form feed and carriage return: HTML parse errors, never content.
 _CONTROLS = re.compile("[\x00-\x08\x0b\x0e-\x1f\x7f-\x9f]")
@@ -212,6 +216,7 @@ class ReportRun:
     embed_video_bytes: int
     max_fields: int
     used: set[Path] = field(default_factory=set)  # files already shown, so the leftovers section skips them
+    embedded_bytes: int = 0  # the files embedded so far (each capped, and all of them together)
     sections: list[Section] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
@@ -253,13 +258,36 @@ class ReportRun:
             return f'<p class="muted">(not shown: {esc(name)} links outside the run)</p>'
         mime = MIME[p.suffix.lower()]
         size = p.stat().st_size
+        refused = self._refusal(p, mime, size)
+        if refused is not None:
+            self.note(f"{name}: {refused}; not embedded")
+            return f'<p class="muted">(not shown: {esc(name)}, {esc(refused)})</p>'
         if mime.startswith("video/") and size > self.embed_video_bytes:
             href = relative_href(p, self.out.parent, self.root)
             if href is None:
                 self.note(f"{name}: too large to embed and cannot be linked from {self.out.name}")
                 return f"<p>Video {esc(name)} ({size / 1e6:.1f} MB, not linked)</p>"
             return f"<p>Video {link(href, name)} ({size / 1e6:.1f} MB, linked)</p>"
+        self.embedded_bytes += size
         return figure(p.read_bytes(), mime, caption)
+
+    def _refusal(self, p: Path, mime: str, size: int) -> str | None:
+        """Why a file is not embedded (None: it is): not the kind its name says, or over a size cap."""
+        with p.open("rb") as f:
+            head = f.read(12)
+        if mime == "video/mp4":
+            if head[4:8] != b"ftyp":
+                return "not an MP4 file (no ftyp box)"
+        elif not head.startswith(_SIGNATURES[mime]):
+            return f"not a {mime.split('/')[1].upper()} file (its first bytes say otherwise)"
+        if mime.startswith("image/") and size > MAX_IMAGE_BYTES:
+            return f"{size / 1e6:.0f} MB, over the {MAX_IMAGE_BYTES / 1e6:.0f} MB an image may have"
+        fits_linked = mime.startswith("video/") and size > self.embed_video_bytes
+        if not fits_linked and self.embedded_bytes + size > MAX_EMBEDDED_BYTES:
+            return (
+                f"the page already embeds {self.embedded_bytes / 1e6:.0f} MB (at most {MAX_EMBEDDED_BYTES / 1e6:.0f})"
+            )
+        return None
 
     def drawn_figure(self, draw: Callable[[Path], object], caption: str) -> str:
         data = drawn_png(draw)

@@ -93,6 +93,8 @@ def write_report(
     embed_video_mb: float = 25.0,
 ) -> Path:
     """Write ``RUN_DIR/report.html`` (or ``out``): every result in the run, tables and embedded figures."""
+    if not str(run_dir).strip():
+        raise InputError("report", "the run directory is empty text (give the directory a run wrote its results to)")
     root = Path(run_dir)
     if not root.is_dir():
         raise InputError(str(root), "not a directory (give the directory a run wrote its results to)")
