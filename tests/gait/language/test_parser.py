@@ -202,3 +202,18 @@ def test_numbers_out_of_range_are_refused_where_they_stand(number):
 def test_numbers_in_range_are_exact():
     domain = parse_domain(_mutate("in [-1, 1]", "in [-1e12, 0.000000000001]"), "toy.domain")
     assert domain.quantities[0].upper == Fraction(1, 10**12) and domain.quantities[0].lower == -(10**12)
+
+
+@pytest.mark.parametrize("expression", [" + ".join(["0"] * 600) + " - theta(Hip.y, Left)",
+                                        "- " * 1001 + "theta(Hip.y, Left)",
+                                        "(" * 400 + "theta(Hip.y, Left)" + ")" * 400])  # fmt: skip
+def test_an_expression_nested_too_deep_is_one_line_not_a_recursion_error(expression: str, tmp_path: Path) -> None:
+    from planlearn.gait.language.parser import build_domain
+    from planlearn.gait.language.syntax import MAX_NESTING
+
+    text = WALKING.read_text().replace("define   theta(Hip.y, Right) = -theta(Hip.y, Left)",
+                                       f"define   theta(Hip.y, Right) = {expression}")  # fmt: skip
+    with pytest.raises(InputError, match=rf"d\.domain:16:\d+: an expression nested more than {MAX_NESTING} deep"):
+        build_domain(text, str(tmp_path / "d.domain"))
+    sum_of_150 = " + ".join(["0"] * 150) + " - theta(Hip.y, Left)"  # long, but within the limit
+    build_domain(text.replace(expression, sum_of_150), "d.domain")

@@ -90,8 +90,34 @@ def _parser() -> Lark:
     return Lark(GRAMMAR, parser="lalr", propagate_positions=True, maybe_placeholders=True)
 
 
+# How deep an expression may nest: a sum of this many terms, as many signs or parentheses in a row. The readers of
+# the tree recurse once per level; far deeper than any constraint a domain states, far below Python's own limit.
+MAX_NESTING = 200
+
+
 def parse_tree(text: str, path: str) -> Tree:
-    """The parse tree of ``text``; a syntax error is an ``InputError`` naming ``path``, the line and column."""
+    """The parse tree of ``text``; a syntax error, or an expression nested more than :data:`MAX_NESTING` deep, is an
+    ``InputError`` naming ``path``, the line and column."""
+    tree = _parse(text, path)
+    _check_nesting(tree, path)
+    return tree
+
+
+def _check_nesting(tree: Tree, path: str) -> None:
+    """Refuse a tree nested deeper than :data:`MAX_NESTING` (walked with an explicit stack: no recursion here)."""
+    stack: list[tuple[Tree, int]] = [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_NESTING + 10:  # the statement's own levels above its expression
+            meta = node.meta
+            where = SourceLocation(path, getattr(meta, "line", 0), getattr(meta, "column", 0))
+            raise InputError(where, f"an expression nested more than {MAX_NESTING} deep (a sum of more than "
+                             f"{MAX_NESTING} terms, or as many signs or parentheses in a row); split it with "
+                             "defines")  # fmt: skip
+        stack.extend((child, depth + 1) for child in node.children if isinstance(child, Tree))
+
+
+def _parse(text: str, path: str) -> Tree:
     try:
         return _parser().parse(text if text.endswith("\n") else text + "\n")
     except lark.UnexpectedCharacters as exc:
