@@ -205,8 +205,7 @@ def test_numbers_in_range_are_exact():
 
 
 @pytest.mark.parametrize("expression", [" + ".join(["0"] * 600) + " - theta(Hip.y, Left)",
-                                        "- " * 1001 + "theta(Hip.y, Left)",
-                                        "(" * 400 + "theta(Hip.y, Left)" + ")" * 400])  # fmt: skip
+                                        "- " * 1001 + "theta(Hip.y, Left)"])  # fmt: skip
 def test_an_expression_nested_too_deep_is_one_line_not_a_recursion_error(expression: str, tmp_path: Path) -> None:
     from planlearn.gait.language.parser import build_domain
     from planlearn.gait.language.syntax import MAX_NESTING
@@ -217,3 +216,10 @@ def test_an_expression_nested_too_deep_is_one_line_not_a_recursion_error(express
         build_domain(text, str(tmp_path / "d.domain"))
     sum_of_150 = " + ".join(["0"] * 150) + " - theta(Hip.y, Left)"  # long, but within the limit
     build_domain(text.replace(expression, sum_of_150), "d.domain")
+
+
+def test_parentheses_add_no_nesting() -> None:
+    from planlearn.gait.language.parser import build_domain
+
+    deep = "-" + "(" * 400 + "theta(Hip.y, Left)" + ")" * 400
+    build_domain(WALKING.read_text().replace("= -theta(Hip.y, Left)", f"= {deep}"), "d.domain")
