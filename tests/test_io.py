@@ -133,3 +133,18 @@ def test_read_json_of_json_like_text(scratch, text: str, depth: int) -> None:
             read_json(p, **kwargs)
         except InputError as exc:
             assert str(exc).startswith(str(p))
+
+
+def test_a_write_the_system_refuses_names_the_file(tmp_path, monkeypatch) -> None:
+    import errno
+    import os
+
+    from planlearn.io import atomic_write_bytes
+
+    def too_large(fd: int) -> None:
+        raise OSError(errno.EFBIG, "File too large")
+
+    monkeypatch.setattr(os, "fsync", too_large)
+    with pytest.raises(OSError, match="File too large") as info:
+        atomic_write_bytes(tmp_path / "out.json", b"{}")
+    assert info.value.filename == str(tmp_path / "out.json") and not list(tmp_path.iterdir())
