@@ -14,6 +14,7 @@ import pytest
 
 from planlearn.gait.learning.attempt import build_runner
 from planlearn.gait.learning.config import GaitConfig
+from planlearn.gait.learning.controller import PlanController
 from planlearn.gait.learning.problem import GaitProblem, problem
 from planlearn.gait.robots.registry import ROBOTS, robot_spec
 from planlearn.gait.robots.robot import Biped, Robot, RobotConfig
@@ -91,13 +92,15 @@ def test_progress_is_measured_as_the_description_says() -> None:
 
 
 def test_the_experiments_robot_is_the_biped_trial_for_trial(gait_problem) -> None:
-    # gait experiment builds a Robot from the cycloid's description: the same trial as Biped gives (and as
-    # tests/gait/learning/test_trial_pinned.py pins: seed 0 falls at 5.31 s after 7 actions, 0.047716259 m)
+    # gait experiment builds a Robot from the cycloid's description: the same trial, bit for bit, as Biped gives
+    # (tests/gait/learning/test_trial_pinned.py pins Biped's: seed 0 falls after 7 actions)
     space, runner = build_runner(GaitConfig(), 0, gait_problem)
     assert type(runner.biped) is Robot and runner.config.default_speed == 0.5
-    outcome = runner.run(space.to_assignment(space.sample_feasible(np.random.default_rng(0))))
-    assert (outcome.reason, len(runner.log), outcome.sim_time_s) == ("fall", 7, pytest.approx(5.31, abs=1e-9))
-    assert outcome.distance_m == pytest.approx(0.047716259, abs=1e-9)
+    point = space.to_assignment(space.sample_feasible(np.random.default_rng(0)))
+    outcome = runner.run(point)
+    biped = PlanController(Biped(), gait_problem.plan, gait_problem.constraints, runner.config)
+    assert outcome == biped.run(point) and runner.log == biped.log
+    assert (outcome.reason, len(runner.log)) == ("fall", 7)
 
 
 # ---- the crawl (a plan 22 actions deep) ----------------------------------------------------------------------------
