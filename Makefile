@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: setup demo test test-fast lint docs bench clean
+.PHONY: setup demo test test-fast test-versions lint docs bench browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -33,8 +33,30 @@ test: setup lint docs
 test-fast: setup lint  # the suite without the few physics-heavy @slow tests
 	$(BIN)/python -m pytest -q -n 2 -m "not slow"
 
+# The suite without @slow on the oldest supported MuJoCo, Gymnasium and optuna, and on the newest (two more venvs)
+OLDEST := mujoco==4.0.1 gymnasium==1.0.0 optuna==4.0.0
+.venv-oldest/.stamp: pyproject.toml
+	test -x .venv-oldest/bin/python || $(PYTHON) -m venv .venv-oldest
+	.venv-oldest/bin/python -m pip install --quiet --upgrade pip
+	.venv-oldest/bin/python -m pip install --quiet -e '.[dev]' $(OLDEST)
+	touch $@
+.venv-newest/.stamp: pyproject.toml
+	test -x .venv-newest/bin/python || $(PYTHON) -m venv .venv-newest
+	.venv-newest/bin/python -m pip install --quiet --upgrade pip
+	.venv-newest/bin/python -m pip install --quiet --upgrade -e '.[dev]' mujoco gymnasium optuna
+	touch $@
+test-versions: .venv-oldest/.stamp .venv-newest/.stamp
+	.venv-oldest/bin/python -c "import mujoco, gymnasium, optuna; print('oldest:', mujoco.__version__, gymnasium.__version__, optuna.__version__)"
+	.venv-oldest/bin/python -m pytest -q -n 2 -m "not slow" -p no:cacheprovider
+	.venv-newest/bin/python -c "import mujoco, gymnasium, optuna; print('newest:', mujoco.__version__, gymnasium.__version__, optuna.__version__)"
+	.venv-newest/bin/python -m pytest -q -n 2 -m "not slow" -p no:cacheprovider
+
+# Debian's Chromium for the report's browser test (Playwright's own browser download is not reachable everywhere)
+browser:
+	command -v chromium || apt-get install -y chromium
+
 bench: setup
 	$(BIN)/python -m planlearn.bench --out docs/notes/benchmarks.md
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .mypy_cache
+	rm -rf $(VENV) .venv-oldest .venv-newest .pytest_cache .ruff_cache .mypy_cache
