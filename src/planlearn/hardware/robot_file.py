@@ -231,7 +231,7 @@ def parse_robot_file(text: str, name: str = "<robot file>") -> RobotFile:
         safety=_safety(top.section("safety", _SAFETY_KEYS)),
         joints=joints,
         foot_sensors=foot,
-        emulator=EmulatorConfig(model, emulator.positive("time_constant_s", 0.03, hi=10.0)),
+        emulator=EmulatorConfig(model, emulator.number("time_constant_s", 0.03, lo=0.001, hi=10.0)),
     )
 
 
@@ -253,22 +253,22 @@ def _bus(t: TomlTable) -> BusConfig:
 
 def _control(t: TomlTable, n_joints: int) -> ControlConfig:
     return ControlConfig(
-        period_s=t.positive("period_s", 0.01, hi=1.0),
+        period_s=t.number("period_s", 0.01, lo=0.001, hi=1.0),  # a bus tick takes milliseconds
         pace=t.boolean("pace", True),
-        stand_speed_rad_s=t.positive("stand_speed_rad_s", 0.5, hi=2.0),  # a reset is slow on purpose
-        stand_timeout_s=t.positive("stand_timeout_s", 5.0, hi=60.0),
+        stand_speed_rad_s=t.number("stand_speed_rad_s", 0.5, lo=0.05, hi=2.0),  # a reset is slow on purpose
+        stand_timeout_s=t.number("stand_timeout_s", 5.0, lo=0.5, hi=60.0),
         position_reads_per_tick=t.integer("position_reads_per_tick", n_joints, 1, n_joints),
     )
 
 
 def _safety(t: TomlTable) -> SafetyConfig:
     return SafetyConfig(
-        torque_limit=t.positive("torque_limit", 1.0, hi=1.0),
-        max_speed_rad_s=t.positive("max_speed_rad_s", AX12_MAX_SPEED, hi=p.SPEED_MAX_RAW * p.SPEED_UNIT_RAD_S),
-        max_temperature_c=t.positive("max_temperature_c", 65.0, hi=70.0),
-        min_voltage_v=t.positive("min_voltage_v", 9.0, hi=12.0),
+        torque_limit=t.number("torque_limit", 1.0, lo=0.01, hi=1.0),
+        max_speed_rad_s=t.number("max_speed_rad_s", AX12_MAX_SPEED, lo=0.1, hi=p.SPEED_MAX_RAW * p.SPEED_UNIT_RAD_S),
+        max_temperature_c=t.number("max_temperature_c", 65.0, lo=20.0, hi=70.0),  # the AX-12 shuts down at 70 °C
+        min_voltage_v=t.number("min_voltage_v", 9.0, lo=6.0, hi=12.0),  # the AX-12 runs on 9-12 V
         fall_force_n=t.number("fall_force_n", 0.5, lo=0.0, hi=100.0),
-        fall_time_s=t.positive("fall_time_s", 0.3, hi=10.0),
+        fall_time_s=t.number("fall_time_s", 0.3, lo=0.02, hi=10.0),
     )
 
 
