@@ -28,6 +28,7 @@ def csv(tmp_path: Path, text: str) -> Path:
         ("f,0,-Infinity,1,forward", r"examples\.csv:3:3: a: '-Infinity' is not a finite number"),
         ("f,0,1e999,1,forward", r"examples\.csv:3:3: a: '1e999' is not a finite number"),
         ("f,0,-nan,1,forward", r"examples\.csv:3:3: a: '-nan' is not a finite number"),  # not a missing spelling
+        ("f,0,1e308,1,forward", r"examples\.csv:3:3: a: '1e308' is beyond ±1e\+06"),  # finite, but no feature's
     ],
 )
 def test_non_finite_values_are_refused_with_line_and_column(tmp_path: Path, row: str, match: str) -> None:

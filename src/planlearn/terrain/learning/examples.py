@@ -1,7 +1,8 @@
 """Examples CSVs: reading and validating them (every problem names its line), and combining example sets.
 
 Columns: ``field``, ``step``, the feature names, ``action`` (each name once). Missing feature values are empty cells
-(``nan``, ``NaN`` and ``?`` are read as missing too); any other non-finite value (``inf``, ``1e999``) is refused.
+(``nan``, ``NaN`` and ``?`` are read as missing too); any other non-finite value (``inf``, ``1e999``) is refused, and
+so is a magnitude past :data:`MAX_FEATURE` (the trees compare features in float32, where ``1e308`` is infinite).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from planlearn.terrain.world.rover import ACTION_NAMES
 ID_COLUMNS = ("field", "step")
 LABEL_COLUMN = "action"
 MISSING = ("", "nan", "NaN", "?")  # read as NaN; written as ""
+
+MAX_FEATURE = 1e6  # a feature is a height, a slope or a pose (metres, radians): a million is no rover's
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,6 +109,10 @@ def read_examples(path: str | Path) -> Examples:
                     SourceLocation(str(path), lineno, i + 1),
                     f"{head[i]}: {cell!r} is not a finite number (a missing value is an empty cell, nan or ?)",
                 )
+            if abs(value) > MAX_FEATURE:
+                where = SourceLocation(str(path), lineno, i + 1)
+                raise InputError(where, f"{head[i]}: {cell!r} is beyond ±{MAX_FEATURE:g} (features are metres, "
+                                 "radians)")  # fmt: skip
             values.append(value)
         action = row[index[LABEL_COLUMN]].strip()
         if action not in ACTION_NAMES:
