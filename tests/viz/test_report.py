@@ -106,3 +106,10 @@ def test_an_evaluation_in_a_reality_gap_says_so(run_dir: Path, evaluation_json) 
     page = write_report(run_dir).read_text(encoding="utf-8")
     assert "Driven in a world the planners do not know: world friction × 0.8" in page
     assert "actuation noise 5% per wheel per action" in page
+
+
+def test_the_empty_locks_of_outputs_are_not_listed(run_dir: Path) -> None:
+    (run_dir / "gait.json.lock").touch()  # as an earlier version left beside every output
+    (run_dir / "notes.lock").write_text("not empty: someone's file")
+    page = write_report(run_dir).read_text()
+    assert "gait.json.lock" not in page and "notes.lock" in page

@@ -66,12 +66,15 @@ h2, h3 { scroll-margin-top: .5em; } :target { background: #fff8d8; }
 
 
 def _files(root: Path, out: Path) -> tuple[list[Path], list[Path]]:
-    """The run's files (hidden ones and the page itself skipped), and those of them that are links to outside the
-    run directory: listed in the page, never read into it."""
+    """The run's files (hidden ones, the locks of outputs an earlier version left and the page itself skipped), and
+    those of them that are links to outside the run directory: listed in the page, never read into it."""
     files = sorted(
         p
         for p in root.rglob("*")  # `**` does not descend into linked directories
-        if p.is_file() and p != out and not any(part.startswith(".") for part in p.relative_to(root).parts)
+        if p.is_file()
+        and p != out
+        and not any(part.startswith(".") for part in p.relative_to(root).parts)
+        and not (p.suffix == ".lock" and p.stat().st_size == 0)
     )
     return files, [p for p in files if not within(p, root)]
 
