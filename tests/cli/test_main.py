@@ -48,3 +48,12 @@ def test_every_command_that_draws_progress_bars_takes_quiet(names: tuple[str, st
         (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         parser = sub.choices[name]
     assert any("--quiet" in a.option_strings for a in parser._actions), names
+
+
+@pytest.mark.parametrize("option", [["terrain", "generate", "--seed", "1", "--out"], ["gait", "learn", "--json"],
+                                    ["terrain", "evaluate", "--count", "1", "--json"], ["report"]])  # fmt: skip
+def test_a_file_name_the_system_refuses_is_one_line(option: list[str], tmp_path, capsys) -> None:
+    name = str(tmp_path / ("x" * 300 + ".json"))
+    assert main([*option, name]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("planlearn: error: ") and "too long" in err and "\n" not in err, err

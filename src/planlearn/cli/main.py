@@ -128,7 +128,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     with Interrupts() as interrupts:
         try:
-            args = _parse(argv, interrupts)
+            try:
+                args = _parse(argv, interrupts)
+            except OSError as exc:  # an option's path the system refuses to look at (a name too long, a link loop)
+                print(_os_error(exc), file=sys.stderr)
+                return 2
             return _run(args, interrupts)
         except KeyboardInterrupt as exc:
             interrupts.seen()
@@ -158,8 +162,7 @@ def _run(args: argparse.Namespace, interrupts: Interrupts) -> int:
         _quiet_stdout()
         return 128 + signal.SIGPIPE if hasattr(signal, "SIGPIPE") else 1
     except OSError as exc:  # the file system refused: a full disk, a permission, a path that went away
-        where = f"{exc.filename}: " if exc.filename else ""
-        print(f"planlearn: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(_os_error(exc), file=sys.stderr)
         return 2
     except Exception:
         if interrupts.pending:  # a Ctrl-C that a library turned into another error (ctypes does)
@@ -171,3 +174,10 @@ def _run(args: argparse.Namespace, interrupts: Interrupts) -> int:
     if interrupts.pending:  # the interrupt was lost (in a destructor) and the command finished anyway
         raise interrupts.error()
     return code
+
+
+def _os_error(exc: OSError) -> str:
+    """One line for what the file system refused, naming the file (a long name clipped, as it is not the point)."""
+    name = str(exc.filename) if exc.filename else ""
+    shown = name if len(name) <= 120 else f"{name[:60]}…{name[-40:]} ({len(name)} characters)"
+    return f"planlearn: error: {shown + ': ' if shown else ''}{exc.strerror or exc}"
