@@ -131,7 +131,7 @@ ALLOWED: dict[str, set[str]] = {
     "io": {"errors"},
     "formats": {"errors", "io"},
     "config": set(),
-    "locks": {"errors"},
+    "locks": {"errors", "io"},
     "interrupts": {"errors"},
     "records": {"io"},
     "search": set(),

@@ -148,3 +148,30 @@ def test_a_write_the_system_refuses_names_the_file(tmp_path, monkeypatch) -> Non
     with pytest.raises(OSError, match="File too large") as info:
         atomic_write_bytes(tmp_path / "out.json", b"{}")
     assert info.value.filename == str(tmp_path / "out.json") and not list(tmp_path.iterdir())
+
+
+def test_a_file_that_is_no_regular_file_is_refused_unread(tmp_path) -> None:
+    import os
+
+    from planlearn.errors import InputError
+    from planlearn.io import read_json
+
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)  # opening it would wait for a writer: refused before it is opened
+    for path in ("/dev/zero", fifo, tmp_path):
+        with pytest.raises(InputError, match="not a regular file"):
+            read_json(path)
+
+
+def test_a_loop_of_links_is_an_os_error_naming_it(tmp_path) -> None:
+    import errno
+
+    from planlearn.io import file_identity, real_path
+    from planlearn.locks import lock_path
+
+    (tmp_path / "a").symlink_to(tmp_path / "b")
+    (tmp_path / "b").symlink_to(tmp_path / "a")
+    for call in (real_path, file_identity, lock_path):
+        with pytest.raises(OSError) as info:
+            call(tmp_path / "a")
+        assert info.value.errno == errno.ELOOP and info.value.filename == str(tmp_path / "a")

@@ -4,6 +4,7 @@ the file and the JSON path of the bad value."""
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -38,7 +39,7 @@ def file_identity(path: str | Path) -> str:
     Returns:
         The canonical name.
     """
-    real = Path(path).resolve()
+    real = real_path(path)
     try:
         return str(real.relative_to(Path.cwd().resolve()))
     except ValueError:
@@ -48,7 +49,7 @@ def file_identity(path: str | Path) -> str:
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` whole or not at all (a temporary file beside it, then renamed); a symlink's target
     is what is written, the link kept."""
-    path = Path(path).resolve()
+    path = real_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -141,6 +142,39 @@ def _not_finite_at(text: str) -> int | None:
     return None
 
 
+MAX_JSON_BYTES = 2_000_000_000  # the largest JSON planlearn writes is tens of megabytes
+
+
+def read_capped(path: str | Path, limit: int) -> bytes:
+    """A regular file's bytes, at most ``limit`` of them: a device (``/dev/zero``), a pipe or a file past the limit
+    is refused in one line naming it, instead of being read until memory runs out.
+
+    Raises:
+        InputError: not a regular file, or larger than ``limit``.
+        OSError: the system refused to open or read it.
+    """
+    path = Path(path)
+    refused = InputError(SourceLocation(str(path)), "not a regular file (a directory, a device, a pipe or a socket)")
+    if not stat.S_ISREG(path.stat().st_mode):  # before opening: opening a pipe waits for a writer
+        raise refused
+    with path.open("rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):  # replaced between the two looks
+            raise refused
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise InputError(SourceLocation(str(path)), f"larger than {limit / 1e6:g} MB: not a file planlearn wrote")
+    return data
+
+
+def real_path(path: str | Path) -> Path:
+    """``path`` with its symbolic links followed (absolute); a loop of links is an ``OSError`` naming it (Python's
+    ``resolve`` raises a ``RuntimeError`` for one)."""
+    try:
+        return Path(path).resolve()
+    except RuntimeError:
+        raise OSError(errno.ELOOP, os.strerror(errno.ELOOP), str(path)) from None
+
+
 def read_json(path: str | Path, *, allow_nan: bool = False, max_depth: int = MAX_JSON_DEPTH) -> Any:
     """The JSON in ``path``; every problem is an ``InputError`` naming the file (and the line and column).
 
@@ -151,7 +185,7 @@ def read_json(path: str | Path, *, allow_nan: bool = False, max_depth: int = MAX
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_capped(path, MAX_JSON_BYTES).decode("utf-8")
     except FileNotFoundError:
         raise InputError(SourceLocation(str(path)), "no such file") from None
     except UnicodeDecodeError as exc:

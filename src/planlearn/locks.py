@@ -16,6 +16,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from planlearn.errors import PlanlearnError
+from planlearn.io import real_path
 
 try:
     import fcntl
@@ -29,7 +30,7 @@ class OutputLockedError(PlanlearnError):
 
 def lock_path(path: str | Path) -> Path:
     """The lock file of an output: beside the real file (symlinks followed), its name + ``.lock``."""
-    real = Path(path).resolve()
+    real = real_path(path)
     return real.with_name(real.name + ".lock")
 
 
