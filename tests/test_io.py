@@ -76,7 +76,7 @@ def test_read_json_refuses_what_it_cannot_read(tmp_path) -> None:
     with pytest.raises(InputError, match=r"bin\.json: not UTF-8 text: invalid start byte at byte 7"):
         read_json(tmp_path / "bin.json")
     (tmp_path / "dir.json").mkdir()
-    with pytest.raises(InputError, match=r"dir\.json: cannot read it"):
+    with pytest.raises(InputError, match=r"dir\.json: not a regular file \(a directory"):
         read_json(tmp_path / "dir.json")
     (tmp_path / "int.json").write_text("1" * 5000)
     with pytest.raises(InputError, match=r"int\.json: not readable JSON: Exceeds the limit"):
