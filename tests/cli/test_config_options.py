@@ -66,7 +66,7 @@ def test_a_field_added_to_a_config_is_an_option_with_help_and_default() -> None:
     ("argv", "expected"),
     [
         (["--s-budget", "0"], "argument --s-budget: expected a whole number from 1 to 1000, got '0'"),
-        (["--s-budget", "2.5"], "argument --s-budget: expected a whole number, got '2.5'"),
+        (["--s-budget", "2.5"], "argument --s-budget: expected a whole number from 1 to 1000, got '2.5'"),
         (["--s-horizon-m", "nan"], "argument --s-horizon-m: expected a number > 0 and ≤ 10, got 'nan'"),
         (["--s-horizon-m", "1e300"], "argument --s-horizon-m: expected a number > 0 and ≤ 10, got '1e300'"),
         (["--s-order", "x"], "argument --s-order: invalid choice: 'x'"),
@@ -207,7 +207,7 @@ def test_names_a_value_of_its_own_type_and_an_inherited_default_are_options() ->
 
 @pytest.mark.parametrize(
     ("argv", "expected"),
-    [(["--names", "d"], "invalid choice: 'd'"), (["--depth", "1_0"], "expected a whole number, got '1_0'")],
+    [(["--names", "d"], "invalid choice: 'd'"), (["--depth", "1_0"], "expected a whole number ≥ 1, got '1_0'")],
 )
 def test_a_name_or_a_number_is_refused_naming_the_option(argv: list[str], expected: str, capsys) -> None:
     with pytest.raises(SystemExit):

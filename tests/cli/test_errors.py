@@ -25,26 +25,32 @@ def _refused(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
 @pytest.mark.parametrize(
     ("argv", "expected"),
     [
-        (["terrain", "instruct", "--count", "-1", "--out", "x.csv"], "--count: expected a positive integer, got '-1'"),
+        (
+            ["terrain", "instruct", "--count", "-1", "--out", "x.csv"],
+            "--count: expected a whole number from 1 to 100000, got '-1'",
+        ),
         (
             ["terrain", "instruct", "--count", "2", "--weight", "nan", "--out", "x.csv"],
             "--weight: expected a number from 0 to 100, got 'nan'",
         ),
-        (["terrain", "generate", "--post-width-m", "0", "--out", "f.csv"], "--post-width-m: expected a post width"),
-        (["terrain", "generate", "--post-width-m", "100", "--out", "f.csv"], "of 0.01 to 1 m, got '100'"),
+        (["terrain", "generate", "--post-width-m", "0", "--out", "f.csv"], "--post-width-m: expected a number from"),
+        (["terrain", "generate", "--post-width-m", "100", "--out", "f.csv"], "from 0.01 to 1, got '100'"),
         (
             ["terrain", "import-png", "m.png", "--post-width-m", "1e-9", "--height-scale-m", "1", "--out", "f.csv"],
-            "--post-width-m: expected a post width of 0.01 to 1 m",
+            "--post-width-m: expected a number from 0.01 to 1, got '1e-9'",
         ),
         (
             ["terrain", "generate", "--pallets", "0", "--out", "f.csv"],
-            "--pallets: expected a whole number ≥ 1, got '0'",
+            "--pallets: expected a whole number from 1 to 1000, got '0'",
         ),
         (
             ["terrain", "generate", "--max-units", "0", "--out", "f.csv"],
-            "--max-units: expected a whole number ≥ 1, got '0'",
+            "--max-units: expected a whole number from 1 to 1000, got '0'",
         ),
-        (["terrain", "generate", "--seed", "1_000", "--out", "f.csv"], "--seed: expected an integer ≥ 0, got '1_000'"),
+        (
+            ["terrain", "generate", "--seed", "1_000", "--out", "f.csv"],
+            "--seed: expected a whole number from 0 to 4294967295, got '1_000'",
+        ),
         (["terrain", "import-png", "m.png", "--height-scale-m", "inf", "--out", "f.csv"], "--height-scale-m: expected"),
         (["terrain", "import-png", "m.png", "--height-scale-m", "1", "--unit-m", "0", "--out", "f.csv"], "--unit-m"),
         (["gait", "learn", "--max-trials", "0"], "--max-trials: expected a whole number from 1 to"),
@@ -66,8 +72,8 @@ def test_bad_option_values_are_refused_naming_the_option(argv, expected, capsys,
             "1000 units of 0.05 m = 50 m, is above the 5 m",
         ),
         (
-            ["terrain", "generate", "--pallets", "100000"],
-            "1200000 × 12 posts, more than the limit of 1000 × 1000",
+            ["terrain", "generate", "--pallets", "100"],
+            "1200 × 12 posts, more than the limit of 1000 × 1000",
         ),
         (["terrain", "instruct", "--count", "1", "--max-units", "1000"], "--max-units"),
         (["terrain", "instruct"], "give either --fields F1.csv ... or --count N [--seed S]"),
@@ -86,7 +92,7 @@ def test_a_saved_evaluation_past_the_limits_is_refused_naming_it(tmp_path: Path,
     from planlearn.io import atomic_write_json
 
     record = evaluation_json("random-s0")
-    record["fields"][0]["source"] = {"pattern": "random", "seed": 0, "config": {"max_units": 10**6}}
+    record["fields"][0]["source"] = {"pattern": "random", "seed": 0, "config": {"max_units": 1000}}
     atomic_write_json(tmp_path / "eval.json", record)
     assert main(["plot", "evaluation", str(tmp_path / "eval.json")]) == 2
     err = capsys.readouterr().err

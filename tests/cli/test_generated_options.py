@@ -206,7 +206,7 @@ def test_every_recipe_setting_is_an_option_of_terrain_experiment() -> None:
     assert_generated(parser, [RECIPE_OPTIONS], omitted)
     text = " ".join(parser.format_help().split())
     assert "(default: 400; --quick 12, 11 with --pattern-mix)" in text and "--cv-folds INT" in text
-    assert "Rows of posts in one pallet, along the course. [a whole number ≥ 1] (default: 12)" in text
+    assert "Rows of posts in one pallet, along the course. [a whole number from 1 to 1000] (default: 12)" in text
 
 
 def test_the_recipe_options_reach_the_recipe_on_its_base() -> None:
@@ -231,7 +231,7 @@ def test_the_recipe_options_reach_the_recipe_on_its_base() -> None:
 
 @pytest.mark.parametrize(
     ("argv", "expected"),
-    [(["--train-fields", "0"], "--train-fields: expected a whole number ≥ 1"),
+    [(["--train-fields", "0"], "--train-fields: expected a whole number from 1 to 100000"),
      (["--dagger-rounds", "1001"], "--dagger-rounds: expected a whole number from 0 to 1000"),
      (["--cubic", "third"], "--cubic: invalid choice")],
 )  # fmt: skip
@@ -248,7 +248,7 @@ def test_recipe_fields_beyond_the_limits_are_one_line() -> None:
     from planlearn.errors import OptionError
 
     with pytest.raises(OptionError, match="--pallets, --rows-per-pallet"):
-        experiment_recipe(command("terrain", "experiment").parse_args(["--work", "w", "--pallets", "100000"]))
+        experiment_recipe(command("terrain", "experiment").parse_args(["--work", "w", "--pallets", "100"]))
 
 
 # ---- the tree learners' hyperparameters (terrain train, terrain dagger) -------------------------------------------

@@ -72,7 +72,8 @@ def test_pattern_mix_draws_the_generated_fields() -> None:
 
 @pytest.mark.parametrize(
     ("mix", "why"),
-    [("rubble=0", "positive integer"), ("foo=1", "unknown pattern 'foo'"), ("random=x", "positive integer"),
+    [("rubble=0", "a whole number from 1 to 1000"), ("foo=1", "unknown pattern 'foo'"),
+     ("random=x", "a whole number from 1 to 1000"), ("random=4,rubble=99999999999", "the weight of 'rubble'"),
      ("", "empty")],
 )  # fmt: skip
 def test_a_bad_pattern_mix_is_refused_in_one_line(mix: str, why: str, capsys: pytest.CaptureFixture[str]) -> None:

@@ -76,8 +76,10 @@ def test_the_command_prints_the_table_and_exits_0(first_order_file: Path, capsys
 def test_the_command_refuses_bad_input_in_one_line(tmp_path: Path, capsys) -> None:
     assert main(["robot", "check", str(tmp_path / "none.toml")]) == 2
     assert capsys.readouterr().err.strip() == f"planlearn: error: {tmp_path / 'none.toml'}: no such robot file"
-    assert main(["robot", "check", "x.toml", "--move-deg", "40"]) == 2
-    assert "--move-deg 40: at most 15 degrees" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as refused:  # argparse's one line, before the robot file is read
+        main(["robot", "check", "x.toml", "--move-deg", "40"])
+    assert refused.value.code == 2
+    assert "argument --move-deg: expected a number > 0 and ≤ 15, got '40'" in capsys.readouterr().err
     assert main(["robot", "check", "x.toml", "--joint", "l_elbow"]) == 2
     assert "--joint l_elbow: not a joint of the biped" in capsys.readouterr().err
 

@@ -145,10 +145,17 @@ def test_png_declaring_any_size(workdir: Path, levels: np.ndarray, width: int, h
 def test_png_valid_images_at_absurd_scales(
     workdir: Path, levels: np.ndarray, scale: float, min_height: float, unit: float | None, reduce: str
 ) -> None:
-    """Heights that fit the field's limits are read as the grey levels say; any other is refused, naming a post."""
-    config = HeightMapConfig(
-        height_scale_m=scale, min_height_m=min_height, unit_m=unit, reduce=reduce, orientation="rows"
-    )
+    """Heights that fit the field's limits are read as the grey levels say; any other is refused, naming a post; a
+    setting past its range (a grey level of more than a metre, a floor a kilometre up) is refused, naming it."""
+    in_range = scale <= 1.0 and min_height <= 1000.0 and (unit is None or unit <= 10.0)
+    try:
+        config = HeightMapConfig(
+            height_scale_m=scale, min_height_m=min_height, unit_m=unit, reduce=reduce, orientation="rows"
+        )
+    except ValueError as exc:
+        assert not in_range and str(exc).startswith("HeightMapConfig."), exc
+        return
+    assert in_range, "a setting past its range is refused"
     field = _read_png_or_refuse(workdir / "scaled.png", _image_bytes(levels, "I;16"), config)
     with np.errstate(over="ignore"):
         expected = min_height + levels.astype(np.float64) * scale

@@ -71,8 +71,12 @@ def test_import_at_a_scale_that_makes_absurd_posts_names_file_and_post(tmp_path)
     write_heightmap(generate("random", 0), png)  # 1 mm per level: 0 … 200
     with pytest.raises(InputError, match=r"map\.png: the post at row \d+, column \d+ would be [\d.e+]+ m, above the 5"):
         read_heightmap(png, HeightMapConfig(height_scale_m=1.0))
-    with pytest.raises(InputError, match=r"check the height scale \(1e\+300 m per grey level\)"):
-        read_heightmap(png, HeightMapConfig(height_scale_m=1e300))  # inf after arithmetic, reported as given
+    with pytest.raises(InputError, match=r"check the height scale \(1\.0 m per grey level\)"):
+        read_heightmap(png, HeightMapConfig(height_scale_m=1.0))
+    with pytest.raises(
+        ValueError, match=r"HeightMapConfig\.height_scale_m must be a number > 0 and ≤ 1 or None, got 1e\+300"
+    ):
+        HeightMapConfig(height_scale_m=1e300)  # a scale past any field: refused before an image is read
     tall = read_heightmap(png, HeightMapConfig(height_scale_m=0.1), FieldLimits(max_height_m=50.0))
     assert tall.heights_m.max() == pytest.approx(20.0)
 

@@ -284,7 +284,7 @@ def test_wrongly_shaped_files_become_notes(tmp_path: Path, content: str) -> None
     [
         ({"field": "randomx999999999-s1"}, "KeyError: &#x27;source&#x27;"),
         ({"field": "f", "source": {"pattern": "random", "seed": 1, "config": {"cols": 10**300, "pallets": 1e300}}},
-         "FieldConfig.pallets must be a whole number ≥ 1"),
+         "FieldConfig.cols must be a whole number from 1 to 100000"),
         ({"field": "f", "source": {"pattern": "random", "seed": 1, "config": {"rows_per_pallet": 600, "cols": 600}}},
          "not drawn: its record names a field of over 250000 posts"),
     ],

@@ -17,8 +17,12 @@ import mujoco
 
 from planlearn.bench.registry import SECTIONS, BenchSettings
 from planlearn.bench.terrain_scene import drive_once
-from planlearn.cli.argtypes import output_dir, output_file, positive_int
+from planlearn.cli.argtypes import output_dir, output_file, whole, workers
 from planlearn.io import atomic_write_text
+from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, FieldConfig
+
+# --drive's rubble field is pallets of FieldConfig's rows: as many as the field limits' rows hold
+_PALLETS = whole(1, DEFAULT_LIMITS.max_rows // FieldConfig().rows_per_pallet)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,9 +33,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--runs-dir", default="runs", type=output_dir, help="where long sections keep their resumable work directories"
     )
-    p.add_argument("--workers", type=positive_int, default=2, help="processes of the sections that fan out")
+    p.add_argument("--workers", type=workers, default=2, help="processes of the sections that fan out")
     p.add_argument("--drive", choices=("merged", "per-post"), help="only run the scene benchmark's fixed drive")
-    p.add_argument("--pallets", type=positive_int, default=1, help="with --drive: pallets of the rubble field")
+    p.add_argument("--pallets", type=_PALLETS, default=1, help="with --drive: pallets of the rubble field")
     return p
 
 

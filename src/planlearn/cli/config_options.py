@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 from typing import Any
 
+from planlearn.cli.argtypes import Number
 from planlearn.config import Bounds, bounds_of, field_kind, knob_docs
 from planlearn.errors import OptionError
 
@@ -79,36 +79,18 @@ class ConfigOptions:
         return self.flag(name).removeprefix("--").replace("-", "_")
 
 
-def _number(kind: str, bounds: Bounds | None, optional: bool, factor: float = 1.0) -> Callable[[str], Any]:
+def _number(kind: str, bounds: Bounds | None, optional: bool, factor: float = 1.0) -> Number:
     """An argparse type: a finite number (whole for ``int``) whose value × ``factor`` is within the bounds;
     ``none`` where None is allowed."""
-
-    def parse(text: str) -> Any:
-        if optional and text.strip().lower() == "none":
-            return None
-        try:
-            if "_" in text:  # int("1_000") is 1000: a typo should not become a number
-                raise ValueError(text)
-            value: float = int(text) if kind == "int" else float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {'a whole number' if kind == 'int' else 'a number'}, "
-                                             f"got {text!r}") from None  # fmt: skip
-        in_field_unit = value if factor == 1.0 else value * factor
-        if not math.isfinite(value) or (bounds is not None and bounds.problem(in_field_unit, kind)):
-            expected = _described(bounds, kind, factor) if bounds is not None else "a finite number"
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
-        return value
-
-    parse.__name__ = kind  # what argparse calls the type in its messages
-    return parse
+    return Number(kind, bounds if bounds is not None else Bounds(), optional, factor)
 
 
-def _described(bounds: Bounds, kind: str, factor: float) -> str:
-    """The bounds in the option's unit (``factor``: from it to the field's)."""
-    if factor == 1.0:
-        return bounds.describe(kind)
-    scale = {k: None if v is None else v / factor for k, v in dataclasses.asdict(bounds).items() if k != "choices"}
-    return Bounds(**scale).describe(kind)
+def field_number(config: type, name: str) -> Number:
+    """The argparse type of one field's number where the option is a command's own (``gait export-scene
+    --mass-scale``): the field's range, in its unit."""
+    f = next(f for f in dataclasses.fields(config) if f.name == name)
+    kind, optional = field_kind(f)
+    return _number(kind, bounds_of(f), optional)
 
 
 def _help(doc: str, kind: str, optional: bool, options: ConfigOptions, name: str) -> str:
@@ -121,8 +103,11 @@ def _help(doc: str, kind: str, optional: bool, options: ConfigOptions, name: str
     scaled = options.scaled.get(name)
     if scaled is not None:
         first += f" (here in {scaled.unit})"
-    if bounds is not None and bounds.choices is None and kind in ("int", "float"):
-        shown = _described(bounds, kind, scaled.factor if scaled else 1.0)
+    own = options.types.get(name)
+    if isinstance(own, Number):  # a range of the option's own (the field limits'): it is what the option takes
+        first += f" [{own.expected}{'; none: unset' if optional else ''}]"
+    elif bounds is not None and bounds.choices is None and kind in ("int", "float"):
+        shown = _number(kind, bounds, optional, scaled.factor if scaled else 1.0).expected
         first += f" [{shown}{'; none: unset' if optional else ''}]"
     elif optional and kind in ("int", "float"):
         first += " [none: unset]"

@@ -10,13 +10,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from planlearn.cli.argtypes import (
-    non_negative_int,
+    attempts,
     output_dir,
     output_file,
-    positive_float,
-    positive_int,
+    plan_time_limit_s,
+    samples,
+    seed,
+    volume_samples,
+    workers,
 )
-from planlearn.cli.config_options import config_from_args
+from planlearn.cli.config_options import config_from_args, field_number
 from planlearn.cli.gait_compare import add_compare_parser
 from planlearn.cli.gait_options import (
     PLAN_OPTIONS,
@@ -51,7 +54,7 @@ def add_gait_options(p: argparse.ArgumentParser) -> None:
     """The robot, the plan's settings and the loop search's time limit."""
     add_plan_options(p)
     p.add_argument(
-        "--plan-time-limit-s", type=positive_float, default=120.0,
+        "--plan-time-limit-s", type=plan_time_limit_s, default=120.0,
         help="give up the loop search after this many seconds (an explosive domain can take minutes)",
     )  # fmt: skip
 
@@ -274,7 +277,7 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p = gait.add_parser("learn", help="one learning attempt; prints each trial's distance")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--seed", type=non_negative_int, default=0, help="the attempt's seed (its start, its noise)")
+    p.add_argument("--seed", type=seed, default=0, help="the attempt's seed (its start, its noise)")
     p.add_argument("--json", default=None, type=output_file, help="write the attempt's record here; on a robot "
                    "the learning state, saved after every trial: an existing one is resumed")  # fmt: skip
     p.add_argument("--no-pause", action="store_true", help="on a robot: no pause between trials for the operator")
@@ -284,9 +287,9 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p = gait.add_parser("experiment", help="the paper's experiment: attempts in parallel, the paper's table")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--attempts", type=positive_int, default=15, help="learning attempts (the paper made 15)")
-    p.add_argument("--seed", type=non_negative_int, default=0, help="attempt i uses seed SEED+i")
-    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
+    p.add_argument("--attempts", type=attempts, default=15, help="learning attempts (the paper made 15)")
+    p.add_argument("--seed", type=seed, default=0, help="attempt i uses seed SEED+i")
+    p.add_argument("--workers", type=workers, default=2, help="parallel processes (or Ray CPUs)")
     p.add_argument(
         "--json", default=None, type=output_file, help="results file; an existing one with the same config is resumed"
     )
@@ -298,10 +301,10 @@ def add_gait_parser(sub: argparse._SubParsersAction) -> None:
     p = gait.add_parser("space", help="how much the planner does: parameters, region volume, random success")
     add_gait_options(p)
     add_learning_options(p)
-    p.add_argument("--samples", type=positive_int, default=100, help="random feasible points to run on the robot")
-    p.add_argument("--volume-samples", type=positive_int, default=200_000, help="Monte Carlo samples for the volume")
-    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random points and the volume")
-    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
+    p.add_argument("--samples", type=samples, default=100, help="random feasible points to run on the robot")
+    p.add_argument("--volume-samples", type=volume_samples, default=200_000, help="Monte Carlo samples for the volume")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the random points and the volume")
+    p.add_argument("--workers", type=workers, default=2, help="parallel processes (or Ray CPUs)")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_space))
     _add_film_and_export_commands(gait)
@@ -317,17 +320,19 @@ def _add_film_and_export_commands(gait: argparse._SubParsersAction) -> None:
         help="an experiment JSON (films the best attempt, or --seed's) or a `gait learn --json` record; "
         "without it, the hand-tuned reference gait",
     )  # fmt: skip
-    p.add_argument("--seed", type=non_negative_int, default=None, help="the attempt (robot perturbation) to film")
-    p.add_argument("--time-limit-s", type=positive_float, default=None, help="stop the trial after this many seconds")
+    p.add_argument("--seed", type=seed, default=None, help="the attempt (robot perturbation) to film")
+    p.add_argument("--time-limit-s", type=field_number(GaitConfig, "time_limit_s"), default=None,
+                   help="stop the trial after this many seconds")  # fmt: skip
     add_video_config_options(p)
     p.set_defaults(handler=cmd_video)
 
     p = gait.add_parser("export-scene", help="write the biped's scene as MJCF for MuJoCo's viewer")
     p.add_argument("--out", required=True, type=output_dir, help="directory to write scene.xml (+ biped.xml) into")
-    p.add_argument("--mass-scale", type=positive_float, default=None, help="the robot as perturbed: masses × this")
-    p.add_argument(
-        "--friction-scale", type=positive_float, default=None, help="the robot as perturbed: friction × this"
-    )
+    # the range of the scales a learning run takes (GaitConfig's): the exported robot is one a run could simulate
+    p.add_argument("--mass-scale", type=field_number(GaitConfig, "mass_scale"), default=None,
+                   help="the robot as perturbed: masses × this")  # fmt: skip
+    p.add_argument("--friction-scale", type=field_number(GaitConfig, "friction_scale"), default=None,
+                   help="the robot as perturbed: friction × this")  # fmt: skip
     p.add_argument(
         "--as-simulated", action="store_true",
         help="write the model exactly as planlearn simulates it (servo settings applied): one flat file",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from planlearn.cli.argtypes import non_negative_int, output_file, positive_float, positive_int
+from planlearn.cli.argtypes import attempts, output_file, plan_time_limit_s, seed, workers
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args, declared
 from planlearn.cli.gait_options import add_plan_options, add_trial_options, gait_settings, robot_kind
 from planlearn.cli.options import add_executor_options, with_executor
@@ -57,15 +57,15 @@ def add_compare_parser(gait: argparse._SubParsersAction) -> None:
         "compare", help="each optimiser on each search space: the same trials and seeds, a table and a figure"
     )
     add_config_options(p, COMPARE_OPTIONS, declared(CompareConfig))
-    p.add_argument("--attempts", type=positive_int, default=15, help="attempts per cell")
-    p.add_argument("--seed", type=non_negative_int, default=0, help="attempt i uses seed SEED+i in every cell")
-    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (or Ray CPUs)")
+    p.add_argument("--attempts", type=attempts, default=15, help="attempts per cell")
+    p.add_argument("--seed", type=seed, default=0, help="attempt i uses seed SEED+i in every cell")
+    p.add_argument("--workers", type=workers, default=2, help="parallel processes (or Ray CPUs)")
     p.add_argument(
         "--json", default=None, type=output_file,
         help="results file (every finished attempt; a rerun with the same settings resumes and may add cells)",
     )  # fmt: skip
     add_plan_options(p)
-    p.add_argument("--plan-time-limit-s", type=positive_float, default=120.0, help="give up the loop search after")
+    p.add_argument("--plan-time-limit-s", type=plan_time_limit_s, default=120.0, help="give up the loop search after")
     add_trial_options(p, budget=False)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_executor_options(p, workers=False)

@@ -8,12 +8,7 @@ import argparse
 import dataclasses
 import math
 
-from planlearn.cli.argtypes import (
-    finite_float,
-    output_file,
-    positive_int,
-    post_width_m,
-)
+from planlearn.cli.argtypes import degrees, field_cols, field_rows, metres, output_file, post_width_m
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args, declared
 from planlearn.errors import InputError, OptionError, SourceLocation
 from planlearn.interop.arff import write_arff
@@ -123,16 +118,14 @@ def cmd_export_png(args: argparse.Namespace) -> int:
 def add_import_ply_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("cloud", help="point cloud (PLY, ASCII or binary), e.g. a range scan of the field")
     p.add_argument("--out", required=True, type=output_file, help="step-field CSV to write")
-    p.add_argument("--rows", type=positive_int, required=True, help="rows of posts (along the direction of travel)")
-    p.add_argument("--cols", type=positive_int, required=True, help="columns of posts (across)")
+    p.add_argument("--rows", type=field_rows, required=True, help="rows of posts (along the direction of travel)")
+    p.add_argument("--cols", type=field_cols, required=True, help="columns of posts (across)")
     p.add_argument("--post-width-m", type=post_width_m, default=DEFAULT_POST_WIDTH_M, help="post size (square), metres")
     p.add_argument(
-        "--origin", type=finite_float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
+        "--origin", type=metres, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
         help="the field's origin in the cloud's frame: row 0's leading edge, on the centre line, at floor level",
     )  # fmt: skip
-    p.add_argument(
-        "--yaw-deg", type=finite_float, default=0.0, help="heading of the field's rows (+x) in the cloud's frame"
-    )
+    p.add_argument("--yaw-deg", type=degrees, default=0.0, help="heading of the field's rows (+x) in the cloud's frame")
     add_config_options(p, _without(RECONSTRUCT_OPTIONS, "unit_m"))
     p.add_argument("--truth", default=None, metavar="CSV", help="a field to compare the reconstruction with")
     _add_unit_options(p, RECONSTRUCT_OPTIONS)

@@ -13,13 +13,8 @@ import argparse
 from collections.abc import Callable
 from dataclasses import replace
 
-from planlearn.cli.argtypes import (
-    non_negative_int,
-    output_file,
-    pattern_mix,
-    positive_int,
-    post_width_m,
-)
+from planlearn.cli.argtypes import FIELD_TYPES, field_count, output_file, pattern_mix, seed
+from planlearn.cli.argtypes import workers as worker_count  # add_executor_options has a `workers` of its own
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.errors import MissingDependencyError, OptionError
 from planlearn.formats import JsonObject
@@ -63,7 +58,7 @@ def add_executor_options(parser: argparse.ArgumentParser, workers: bool = True, 
     if workers:
         parser.add_argument(
             "--workers",
-            type=positive_int,
+            type=worker_count,
             default=default_workers,
             help="parallel workers (local processes or Ray CPUs)",
         )
@@ -114,7 +109,7 @@ def add_field_options(p: argparse.ArgumentParser) -> None:
     add_config_options(p, FIELD_OPTIONS)
 
 
-FIELD_OPTIONS = ConfigOptions(FieldConfig, types={"post_width_m": post_width_m})
+FIELD_OPTIONS = ConfigOptions(FieldConfig, types=FIELD_TYPES)
 
 
 def pattern_spec(args: argparse.Namespace) -> PatternSpec:
@@ -147,8 +142,8 @@ def seeded_sources(args: argparse.Namespace, count: int, seed: int) -> list[Fiel
 def add_source_options(p: argparse.ArgumentParser) -> None:
     """Fields from CSV files (``--fields``) or generated on the fly (``--count N --seed S`` + field options)."""
     p.add_argument("--fields", nargs="+", metavar="CSV", help="step-field CSVs")
-    p.add_argument("--count", type=positive_int, help="generate this many fields instead, seeds SEED … SEED+COUNT-1")
-    p.add_argument("--seed", type=non_negative_int, default=0, help="first seed of generated fields")
+    p.add_argument("--count", type=field_count, help="generate this many fields instead, seeds SEED … SEED+COUNT-1")
+    p.add_argument("--seed", type=seed, default=0, help="first seed of generated fields")
     add_field_options(p)
 
 
@@ -176,7 +171,7 @@ def add_instructor_options(p: argparse.ArgumentParser) -> None:
     """The instructor's search, an option per field of :class:`InstructorConfig` (``--budget``, ``--weight``,
     ``--instructor-*``), and ``--workers``."""
     add_config_options(p, INSTRUCTOR_OPTIONS)
-    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
+    p.add_argument("--workers", type=worker_count, default=2, help="parallel processes (fields run in parallel)")
 
 
 def instructor_config(args: argparse.Namespace) -> InstructorConfig:

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planlearn.cli.argtypes import positive_float, positive_int
+from planlearn.cli.argtypes import real, whole
 from planlearn.errors import OptionError
 
 if TYPE_CHECKING:
@@ -21,6 +21,7 @@ if TYPE_CHECKING:
 
 MAX_MOVE_DEG = 15.0  # a check moves a joint "a few degrees": more is a typo, not a check
 MAX_CHECK_SPEED = 2.0  # rad/s
+MAX_TICKS = 1000  # the measurement holds still with the fall check stretched to 10 s of ticks
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -31,10 +32,6 @@ def cmd_check(args: argparse.Namespace) -> int:
     from planlearn.hardware.robot_file import load_robot_file
     from planlearn.hardware.safety import close_after
 
-    if args.move_deg > MAX_MOVE_DEG:
-        raise OptionError(f"--move-deg {args.move_deg:g}: at most {MAX_MOVE_DEG:g} degrees")
-    if args.speed > MAX_CHECK_SPEED:
-        raise OptionError(f"--speed {args.speed:g}: at most {MAX_CHECK_SPEED:g} rad/s for a check")
     unknown = sorted(set(args.joint or ()) - set(JOINTS))
     if unknown:
         raise OptionError(f"--joint {unknown[0]}: not a joint of the biped; known: {', '.join(JOINTS)}")
@@ -58,8 +55,6 @@ def cmd_timing(args: argparse.Namespace) -> int:
     from planlearn.hardware.robot_file import load_robot_file
     from planlearn.hardware.timing import format_budget, measure_ticks, paper_budget
 
-    if args.ticks > 1000:  # the measurement holds still with the fall check stretched to 10 s of ticks
-        raise OptionError(f"--ticks {args.ticks}: at most 1000")
     robot = load_robot_file(args.robot_file)
     budget = paper_budget(len(robot.joints), robot.bus.baud_rate, robot.bus.return_delay_us, robot.control.period_s,
                           robot.control.position_reads_per_tick)  # fmt: skip
@@ -121,11 +116,14 @@ def add_robot_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("robot_file", help="the robot file (TOML, docs/hardware.md)")
     p.add_argument("--move", action="store_true", help="also move each joint a few degrees at low speed and back")
     p.add_argument("--joint", action="append", metavar="NAME", help="move only this joint (repeatable; implies --move)")
-    p.add_argument("--move-deg", type=positive_float, default=5.0, help="how far to move (degrees, default 5)")
-    p.add_argument("--speed", type=positive_float, default=0.2, help="moving speed for --move (rad/s, default 0.2)")
+    p.add_argument("--move-deg", type=real(above=0.0, high=MAX_MOVE_DEG), default=5.0,
+                   help=f"how far to move (degrees, default 5, at most {MAX_MOVE_DEG:g})")  # fmt: skip
+    p.add_argument("--speed", type=real(above=0.0, high=MAX_CHECK_SPEED), default=0.2,
+                   help=f"moving speed for --move (rad/s, default 0.2, at most {MAX_CHECK_SPEED:g})")  # fmt: skip
     p.set_defaults(handler=cmd_check)
 
     p = cmds.add_parser("timing", help="the bus time of one control tick: on paper, and measured holding still")
     p.add_argument("robot_file", help="the robot file (TOML, docs/hardware.md)")
-    p.add_argument("--ticks", type=positive_int, default=200, help="ticks to time (default 200, at most 1000)")
+    p.add_argument("--ticks", type=whole(1, MAX_TICKS), default=200,
+                   help=f"ticks to time (default 200, at most {MAX_TICKS})")  # fmt: skip
     p.set_defaults(handler=cmd_timing)

@@ -10,11 +10,16 @@ from dataclasses import replace
 from pathlib import Path
 
 from planlearn.cli.argtypes import (
-    non_negative_int,
+    actions,
+    expansions,
+    field_count,
+    field_limit,
+    folds,
     output_dir,
     output_file,
-    positive_int,
     post_width_m,
+    seed,
+    workers,
 )
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.cli.gait import say_video
@@ -242,16 +247,16 @@ def _add_field_commands(terrain: argparse._SubParsersAction) -> None:
     """generate, calibrate, export-scene."""
     p = terrain.add_parser("generate", help="write a seeded NIST-style step field as CSV (heights in metres)")
     add_field_options(p)
-    p.add_argument("--seed", type=non_negative_int, default=0, help="the field's seed")
+    p.add_argument("--seed", type=seed, default=0, help="the field's seed")
     p.add_argument("--out", required=True, type=output_file, help="CSV file to write")
     p.set_defaults(handler=cmd_generate)
 
     p = terrain.add_parser("calibrate", help="always-forward failure rate (and a search's) on seeded fields")
     add_field_options(p)
-    p.add_argument("--count", type=positive_int, default=30, help="fields, seeds SEED … SEED+COUNT-1")
-    p.add_argument("--seed", type=non_negative_int, default=0, help="first seed of the fields")
-    p.add_argument("--budget", type=non_negative_int, default=0, help="search expansions per field (0: forward only)")
-    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
+    p.add_argument("--count", type=field_count, default=30, help="fields, seeds SEED … SEED+COUNT-1")
+    p.add_argument("--seed", type=seed, default=0, help="first seed of the fields")
+    p.add_argument("--budget", type=expansions, default=0, help="search expansions per field (0: forward only)")
+    p.add_argument("--workers", type=workers, default=2, help="parallel processes (fields run in parallel)")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_calibrate))
 
@@ -270,7 +275,7 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     add_source_options(p)
     add_instructor_options(p)
     p.add_argument("--out", required=True, type=output_file, help="examples CSV (appended to; rerun to resume)")
-    p.add_argument("--max-fields", type=positive_int, default=None, help="stop after this many new fields")
+    p.add_argument("--max-fields", type=field_count, default=None, help="stop after this many new fields")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_instruct))
@@ -285,7 +290,7 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", required=True, type=output_file, help="model JSON to write")
     add_learner_options(p)
-    p.add_argument("--cv", type=non_negative_int, default=5, help="folds of field-grouped cross-validation (0: none)")
+    p.add_argument("--cv", type=folds, default=5, help="folds of field-grouped cross-validation (0: none)")
     p.add_argument("--quiet", action="store_true", help="do not print the rules")
     p.set_defaults(handler=cmd_train)
 
@@ -298,12 +303,10 @@ def _add_learning_commands(terrain: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", required=True, type=output_file, help="model JSON trained on everything")
     add_config_options(p, DAGGER_OPTIONS)
-    p.add_argument("--count", type=positive_int, default=60, help="fresh fields per round")
-    p.add_argument(
-        "--seed", type=non_negative_int, default=20000, help="first seed; round r uses SEED + r·COUNT onwards"
-    )
+    p.add_argument("--count", type=field_count, default=60, help="fresh fields per round")
+    p.add_argument("--seed", type=seed, default=20000, help="first seed; round r uses SEED + r·COUNT onwards")
     add_field_options(p)
-    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
+    p.add_argument("--workers", type=workers, default=2, help="parallel processes (fields run in parallel)")
     add_learner_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar, no rules printed")
     add_executor_options(p, workers=False)
@@ -318,13 +321,13 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     add_instructor_options(p)
     p.add_argument("--controllers", nargs="+", default=list(DEFAULT_CONTROLLERS), choices=list(CONTROLLERS),
                    help=f"default: {' '.join(DEFAULT_CONTROLLERS)}")  # fmt: skip
-    p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
+    p.add_argument("--random-seed", type=seed, default=0, help="seed of the random controller")
     add_envisage_options(p)
     add_world_options(p)
     p.add_argument("--json", type=output_file, help="write per-field results (each run's path and actions too) here")
     p.add_argument("--no-plots", action="store_true", help="no figures beside --json (summary, height maps, tree)")
     p.add_argument(
-        "--plot-fields", type=non_negative_int, default=0, metavar="N", help="height maps of the first N fields only"
+        "--plot-fields", type=field_limit, default=0, metavar="N", help="height maps of the first N fields only"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_video_option(p)  # --video run.mp4: each controller on the first field, as run.<controller>.mp4
@@ -334,12 +337,12 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     p = terrain.add_parser("video", help="film a controller driving the rover over a field to mp4/gif")
     p.add_argument("--out", required=True, type=output_file, help="video file (.mp4 or .gif)")
     p.add_argument("--field", default=None, metavar="CSV", help="step-field CSV (else generated: --pattern, --seed)")
-    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the generated field")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the generated field")
     add_field_options(p)
     p.add_argument("--controller", default="instructor", choices=list(CONTROLLERS), help="the controller filmed")
     p.add_argument("--model", default=None, help=MODEL_HELP)
-    p.add_argument("--random-seed", type=non_negative_int, default=0, help="seed of the random controller")
-    p.add_argument("--max-actions", type=positive_int, default=None, help="stop after this many actions")
+    p.add_argument("--random-seed", type=seed, default=0, help="seed of the random controller")
+    p.add_argument("--max-actions", type=actions, default=None, help="stop after this many actions")
     add_instructor_options(p)
     add_envisage_options(p)
     add_video_config_options(p)

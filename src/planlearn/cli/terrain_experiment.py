@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from planlearn.cli.argtypes import output_dir, pattern_mix, positive_int, post_width_m
+from planlearn.cli.argtypes import FIELD_TYPES, output_dir, pattern_mix, workers
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args
 from planlearn.cli.options import add_executor_options, with_executor
 from planlearn.errors import OptionError, exit_code, interruption
@@ -48,7 +48,7 @@ def _inherited(config: type, *not_inherited: str) -> frozenset[str]:
 # the DAgger rounds' numbers being the recipe's dagger_rounds and failure_rounds): set in Python, Recipe(...).
 RECIPE_OPTIONS = ConfigOptions(
     Recipe, names={"mix": "pattern-mix"}, omit=frozenset({"sklearn", "j48", "instructor", "dagger", "failure_dagger"}),
-    nested={"fields": ConfigOptions(FieldConfig, types={"post_width_m": post_width_m}, inherit=_inherited(FieldConfig),
+    nested={"fields": ConfigOptions(FieldConfig, types=FIELD_TYPES, inherit=_inherited(FieldConfig),
                                     inherit_help=_defaults(lambda r: r.fields))},
     types={"mix": pattern_mix}, metavars={"mix": "P=W,…"}, inherit=_inherited(Recipe, "mix"),
     inherit_help=_defaults(lambda r: r), title="the recipe (unset: the recipe's own, or with --quick the quick one's)",
@@ -120,7 +120,7 @@ def add_experiment_parser(terrain: argparse._SubParsersAction) -> None:
     p.add_argument("--work", required=True, type=output_dir, help="work directory (rerun the command to resume)")
     p.add_argument("--quick", action="store_true", help="a small recipe (12 + 6 fields, one DAgger round): a demo")
     add_config_options(p, RECIPE_OPTIONS)
-    p.add_argument("--workers", type=positive_int, default=2, help="parallel processes (fields run in parallel)")
+    p.add_argument("--workers", type=workers, default=2, help="parallel processes (fields run in parallel)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_experiment))

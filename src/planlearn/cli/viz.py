@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from planlearn.cli.argtypes import non_negative_int, output_file
+from planlearn.cli.argtypes import field_limit, output_file, seed, tree_depth
 from planlearn.cli.options import MODEL_HELP, load_tree, named_controllers
 from planlearn.errors import OptionError
 from planlearn.io import read_json
@@ -86,7 +86,7 @@ def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
 
     p = plot.add_parser("evaluation", help="summary and height maps with paths beside an evaluate JSON")
     p.add_argument("json", help="`terrain evaluate --json` file")
-    p.add_argument("--max-fields", type=non_negative_int, default=4, help="height maps for at most this many fields")
+    p.add_argument("--max-fields", type=field_limit, default=4, help="height maps for at most this many fields")
     p.add_argument("--trace", action="store_true", help=argparse.SUPPRESS)  # gone: files record their paths
     p.set_defaults(handler=cmd_plot_evaluation)
 
@@ -94,7 +94,7 @@ def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("model", help="`terrain train --out` model JSON")
     p.add_argument("--out", default=None, type=output_file, help="PNG to write")
     p.add_argument(
-        "--max-depth", type=non_negative_int, default=5, help="draw deeper subtrees as their majority leaf (0: all)"
+        "--max-depth", type=tree_depth, default=5, help="draw deeper subtrees as their majority leaf (0: all)"
     )
     p.set_defaults(handler=cmd_plot_tree)
 
@@ -113,14 +113,14 @@ def add_viz_parsers(sub: argparse._SubParsersAction) -> None:
 
     p = plot.add_parser("regions", help="the feature regions over one range image (Figure 2)")
     p.add_argument("--out", default=str(DEFAULT_OUT), type=output_file, help=f"PNG to write (default {DEFAULT_OUT})")
-    p.add_argument("--seed", type=non_negative_int, default=3, help="random field seen in the range image")
+    p.add_argument("--seed", type=seed, default=3, help="random field seen in the range image")
     p.set_defaults(handler=cmd_plot_regions)
 
     p = sub.add_parser("report", help="one self-contained HTML page of a run directory's tables and figures")
     p.add_argument("run_dir", metavar="RUN_DIR", help="directory a run wrote its results to")
     p.add_argument("--out", default=None, type=output_file, help=f"HTML file to write (default RUN_DIR/{REPORT_NAME})")
     p.add_argument("--title", default=None, help="page title")
-    p.add_argument("--max-fields", type=non_negative_int, default=4, help="height maps with paths per evaluation")
+    p.add_argument("--max-fields", type=field_limit, default=4, help="height maps with paths per evaluation")
     p.set_defaults(handler=cmd_report)
 
     p = sub.add_parser("check-gl", help="which headless GL back-ends render here (each in a fresh process)")

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planlearn.config import knob
+from planlearn.config import check_knobs, knob
 from planlearn.errors import InputError, SourceLocation
 from planlearn.interop._grid import HeightsOutOfLimits, check_unit, is_finite_number, is_whole_number, to_field
 from planlearn.terrain.world.stepfield import DEFAULT_LIMITS, DEFAULT_POST_WIDTH_M, FieldLimits, StepField
@@ -37,18 +37,18 @@ BITS = (8, 16)
 class HeightMapConfig:
     """How pixels become posts; give ``height_scale_m`` or ``max_height_m`` (not both). Every number is finite."""
 
-    post_width_m: float = knob(DEFAULT_POST_WIDTH_M, above=0.0)
+    post_width_m: float = knob(DEFAULT_POST_WIDTH_M, above=0.0, high=10.0)  # as FieldConfig.post_width_m
     """The posts' size (square, metres)."""
-    pixels_per_post: int = knob(1, low=1)
+    pixels_per_post: int = knob(1, low=1, high=1000)  # 1000 posts of 1000 pixels: more than Pillow decodes
     """Each post is a square of this many pixels per side, reduced to one height."""
-    height_scale_m: float | None = knob(None, above=0.0)
+    height_scale_m: float | None = knob(None, above=0.0, high=1.0)  # a level a metre: 8 bits span 255 m
     """Metres per grey level."""
-    min_height_m: float = knob(0.0, low=0.0)
+    min_height_m: float = knob(0.0, low=0.0, high=1000.0)  # a kilometre up is no ground robot's terrain
     """The height of grey level 0 (metres above the floor)."""
-    max_height_m: float | None = knob(None, above=0.0)
+    max_height_m: float | None = knob(None, above=0.0, high=1000.0)
     """The height of the brightest level the image type has, 255 or 65535 (metres, above ``min_height_m``); the
     levels between are spread linearly."""
-    unit_m: float | None = knob(None, above=0.0)
+    unit_m: float | None = knob(None, above=0.0, high=10.0)  # as MapConfig.unit_m
     """Snap heights to the nearest multiple of this (the field's height unit, metres; None: heights as read)."""
     reduce: str = knob("median", choices=REDUCTIONS)
     """How a post's pixels become its height: their median, max or mean."""
@@ -83,6 +83,7 @@ class HeightMapConfig:
             raise ValueError(f"unknown reduction {self.reduce!r}; known: {', '.join(REDUCTIONS)}")
         if self.orientation not in ORIENTATIONS:
             raise ValueError(f"unknown orientation {self.orientation!r}; known: {', '.join(ORIENTATIONS)}")
+        check_knobs(self)
 
 
 def _decode(path: Path, where: SourceLocation, max_size_px: tuple[int, int] | None) -> tuple[np.ndarray, str]:

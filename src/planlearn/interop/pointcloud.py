@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planlearn.config import knob
+from planlearn.config import check_knobs, knob
 from planlearn.interop._grid import HeightsOutOfLimits, check_unit, is_finite_number, is_whole_number, to_field
 from planlearn.interop.ply import PointCloud
 from planlearn.terrain.world.posts import post_cells
@@ -88,11 +88,11 @@ class ReconstructConfig:
     """A post's height: this percentile of its points' heights (50: the median)."""
     inner_fraction: float = knob(0.6, above=0.0, high=1.0)
     """Only points in this central part of a post's square count (the fraction of its width, centred)."""
-    min_points: int = knob(3, low=1)
+    min_points: int = knob(3, low=1, high=100_000)  # a 10 cm post scanned every mm has 10 000 points
     """A post with fewer points than this is unseen."""
     fill: str = knob("nearest", choices=FILL_RULES)
     """The height of an unseen post: the nearest seen post's (nearest), the floor's (floor), or refused (error)."""
-    unit_m: float | None = knob(None, above=0.0)
+    unit_m: float | None = knob(None, above=0.0, high=10.0)  # as MapConfig.unit_m
     """Snap heights to the nearest multiple of this (the field's height unit, metres; None: heights as recovered)."""
 
     def __post_init__(self) -> None:
@@ -105,6 +105,7 @@ class ReconstructConfig:
         if self.fill not in FILL_RULES:
             raise ValueError(f"unknown fill rule {self.fill!r}; known: {', '.join(FILL_RULES)}")
         check_unit(self.unit_m)
+        check_knobs(self)
 
 
 @dataclass(frozen=True, eq=False)

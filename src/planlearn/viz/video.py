@@ -41,21 +41,21 @@ ROVER_CAMERA = FollowCamera(
 class VideoConfig:
     """Frame size, frame rate in simulated time, and rendering quality."""
 
-    width: int = knob(640, low=16)
+    width: int = knob(640, low=16, high=8192)  # H.264's largest frames (level 6.2) are 8192 wide
     """The frame's width (pixels, even)."""
-    height: int = knob(480, low=16)
+    height: int = knob(480, low=16, high=8192)
     """The frame's height (pixels, even)."""
     fps: float | None = knob(None, above=0.0, high=240.0)
     """Frames per simulated second (None: 30 for .mp4, 20 for .gif)."""
     shadows: bool = True
     """Render shadows (off: faster frames)."""
-    shadow_size: int = knob(1024, low=1)
+    shadow_size: int = knob(1024, low=1, high=16384)  # GL's usual largest texture side
     """The shadow map's texels per side (more: sharper shadows, slower frames)."""
     reflections: bool = True
     """Render the floor's reflections."""
     caption: bool = True
     """Caption the frames, top left: the time, the distance and the current action."""
-    hold_end_s: float = knob(1.0, low=0.0)
+    hold_end_s: float = knob(1.0, low=0.0, high=60.0)  # a minute of a still frame is plenty to see it
     """The last frame is held this long, so the end state can be seen (seconds of video)."""
     crf: int = knob(23, low=0, high=51)
     """The H.264 quality of an .mp4 (its constant rate factor: lower is better and larger; 18 looks lossless)."""

@@ -132,12 +132,13 @@ def test_limits_themselves_are_checked() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"post_width_m": 0.0}, r"FieldConfig\.post_width_m must be a number > 0, got 0\.0"),
-        ({"post_width_m": float("inf")}, r"FieldConfig\.post_width_m must be a number > 0, got inf"),
-        ({"pallets": 0}, r"FieldConfig\.pallets must be a whole number ≥ 1, got 0"),
-        ({"max_units": 0}, r"FieldConfig\.max_units must be a whole number ≥ 1"),
-        ({"rows_per_pallet": 2.5}, r"FieldConfig\.rows_per_pallet must be a whole number ≥ 1, got 2\.5"),
-        ({"cols": True}, r"FieldConfig\.cols must be a whole number ≥ 1, got True"),
+        ({"post_width_m": 0.0}, r"FieldConfig\.post_width_m must be a number > 0 and ≤ 10, got 0\.0"),
+        ({"post_width_m": float("inf")}, r"FieldConfig\.post_width_m must be a number > 0 and ≤ 10, got inf"),
+        ({"pallets": 0}, r"FieldConfig\.pallets must be a whole number from 1 to 100000, got 0"),
+        ({"max_units": 0}, r"FieldConfig\.max_units must be a whole number from 1 to 10000"),
+        ({"rows_per_pallet": 2.5}, r"FieldConfig\.rows_per_pallet must be a whole number from 1 to 100000, got 2\.5"),
+        ({"cols": True}, r"FieldConfig\.cols must be a whole number from 1 to 100000, got True"),
+        ({"cols": 10**9}, r"FieldConfig\.cols must be a whole number from 1 to 100000, got 1000000000"),
         ({"cubic": "quarter"}, r"FieldConfig\.cubic must be one of full, half, got 'quarter'"),
     ],
 )

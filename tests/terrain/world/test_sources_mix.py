@@ -32,9 +32,11 @@ def test_todays_ids_and_records_are_unchanged() -> None:
 def test_parse_and_text() -> None:
     assert str(MIX) == "random=4,rubble=3,diagonal-hill=1,perpendicular-hill=1,pinnacle=1,valley=1"
     assert PatternMix.parse(" random = 2 , valley=1 ").weights == (("random", 2), ("valley", 1))
-    for bad, why in [("rubble=0", "positive"), ("foo=1", "unknown pattern 'foo'"), ("random=x", "positive"),
+    weight = "a whole number from 1 to 1000"
+    for bad, why in [("rubble=0", weight), ("foo=1", "unknown pattern 'foo'"), ("random=x", weight),
                      ("", "empty"), ("random", "PATTERN=WEIGHT"), ("random=1,random=2", "twice"),
-                     ("random=1,", "PATTERN=WEIGHT"), ("random=-1", "positive")]:  # fmt: skip
+                     ("random=1,", "PATTERN=WEIGHT"), ("random=-1", weight), ("random=1001", weight),
+                     ("random=99999999999", weight)]:  # fmt: skip
         with pytest.raises(ValueError, match=why):
             PatternMix.parse(bad)
 

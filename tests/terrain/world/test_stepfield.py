@@ -183,5 +183,5 @@ def test_more_malformed_csv(tmp_path) -> None:
 def test_field_config_is_validated() -> None:
     with pytest.raises(ValueError, match="cubic must be one of full, half, got 'quarter'"):
         FieldConfig(cubic="quarter")
-    with pytest.raises(ValueError, match="pallets must be a whole number ≥ 1"):
+    with pytest.raises(ValueError, match="pallets must be a whole number from 1 to 100000"):
         FieldConfig(pallets=0)

@@ -77,7 +77,7 @@ class GaitConfig:
     """Mirror-image actions (a left and a right step) share their parameters."""
     target_m: float = knob(0.5, above=0.0, high=100.0)
     """The distance that makes a trial a success, metres (the robot's own by default)."""
-    time_limit_s: float = knob(60.0, above=0.0, high=86_400.0)
+    time_limit_s: float = knob(60.0, above=0.0, high=3600.0)  # a robot description's own limit for a trial
     """Simulated seconds before a trial fails (the robot's own by default)."""
     mass_scale: float = knob(1.0, low=0.1, high=10.0)
     """Every body mass of the robot × this."""

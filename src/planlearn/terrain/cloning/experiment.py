@@ -56,19 +56,19 @@ class Recipe:
     ``test_fields`` of each of its patterns, reported per pattern."""
     fields: FieldConfig = field(default_factory=FieldConfig)
     """The fields' shape (more than one pallet with a mix: mixed courses, as in Figure 1)."""
-    train_fields: int = knob(400, low=1)
+    train_fields: int = knob(400, low=1, high=100_000)  # each field minutes of search: days of work
     """Fields the instructor's paths are recorded on."""
-    train_seed: int = knob(10000, low=0)
+    train_seed: int = knob(10000, low=0, high=2**32 - 1)
     """The first training field's seed."""
     dagger_rounds: int = knob(3, low=0, high=1000)
     """DAgger rounds after the instructor's examples."""
-    dagger_fields: int = knob(60, low=1)
+    dagger_fields: int = knob(60, low=1, high=100_000)
     """Fields per DAgger round."""
-    dagger_seed: int = knob(20000, low=0)
+    dagger_seed: int = knob(20000, low=0, high=2**32 - 1)
     """The first DAgger field's seed."""
-    test_fields: int = knob(50, low=1)
+    test_fields: int = knob(50, low=1, high=100_000)
     """Held-out fields the controllers are evaluated on (of each pattern, with a mix)."""
-    test_seed: int = knob(0, low=0)
+    test_seed: int = knob(0, low=0, high=2**32 - 1)
     """The first test field's seed."""
     sklearn: JsonObject = field(default_factory=lambda: {"min_samples_leaf": 5, "ccp_alpha": 0.0})
     """The scikit-learn tree's settings."""
@@ -81,15 +81,15 @@ class Recipe:
     failure_rounds: int = knob(0, low=0, high=1000)
     """Rounds after DAgger's that label only where the tree failed (no state of a run it crossed; the window up to 4
     states past a failure's onset), from the DAgger tree, into ``dagger-failures.csv``; 0: none."""
-    failure_fields: int = knob(80, low=1)
+    failure_fields: int = knob(80, low=1, high=100_000)
     """Fields per failure round."""
-    failure_seed: int = knob(44000, low=0)
+    failure_seed: int = knob(44000, low=0, high=2**32 - 1)
     """The first failure round's field seed."""
     failure_dagger: DaggerConfig = field(
         default_factory=lambda: DaggerConfig(query=InstructorConfig(budget=100), success_states=0, after_onset=4)
     )
     """The failure rounds' settings (their number is ``failure_rounds``)."""
-    cv_folds: int = knob(5, low=0)
+    cv_folds: int = knob(5, low=0, high=1000)  # each fold fits another tree: past a thousand is a typo
     """Folds of the field-grouped cross-validation reported for each tree (0 or 1: none)."""
 
     def __post_init__(self) -> None:

@@ -38,9 +38,12 @@ from planlearn.terrain.world.stepfield import (
 
 @dataclass(frozen=True)
 class PatternMix:
-    """Patterns with positive integer weights, in the order given (the order fixes the interleaving)."""
+    """Patterns with whole weights from 1 to 1000, in the order given (the order fixes the interleaving)."""
 
     weights: tuple[tuple[str, int], ...]
+    # The interleaving's period is the weights' sum (``cycle``): a weight past 1000 is a typo, not a share, and a
+    # huge one would make the period without end.
+    _WEIGHTS = "a whole number from 1 to 1000"
 
     def __post_init__(self) -> None:
         if not self.weights:
@@ -49,8 +52,8 @@ class PatternMix:
         for name, weight in self.weights:
             if name not in PATTERNS:
                 raise ValueError(f"unknown pattern {name!r} (known: {', '.join(PATTERNS)})")
-            if not isinstance(weight, int) or isinstance(weight, bool) or weight <= 0:
-                raise ValueError(f"the weight of {name!r} must be a positive integer, got {weight!r}")
+            if not isinstance(weight, int) or isinstance(weight, bool) or not 1 <= weight <= 1000:
+                raise ValueError(f"the weight of {name!r} must be {self._WEIGHTS}, got {weight!r}")
             if names.count(name) > 1:
                 raise ValueError(f"pattern {name!r} is named twice")
 
@@ -64,8 +67,8 @@ class PatternMix:
             name, sep, value = part.strip().partition("=")
             if not sep or not name.strip():
                 raise ValueError(f"expected PATTERN=WEIGHT, got {part.strip()!r}")
-            if re.fullmatch(r"[0-9]+", value.strip()) is None:
-                raise ValueError(f"the weight of {name.strip()!r} must be a positive integer, got {value.strip()!r}")
+            if re.fullmatch(r"[0-9]{1,9}", value.strip()) is None:  # more digits are out of range, before int()
+                raise ValueError(f"the weight of {name.strip()!r} must be {cls._WEIGHTS}, got {value.strip()!r}")
             weights.append((name.strip(), int(value)))
         return cls(tuple(weights))
 

@@ -226,17 +226,17 @@ class StepField:
 class FieldConfig:
     """How a generated field is shaped: pallet size, post width, height unit and the tallest post."""
 
-    rows_per_pallet: int = knob(12, low=1)
+    rows_per_pallet: int = knob(12, low=1, high=100_000)  # 10⁵ × 10⁵ posts are 80 GB: past any FieldLimits' field
     """Rows of posts in one pallet, along the course."""
-    cols: int = knob(12, low=1)
+    cols: int = knob(12, low=1, high=100_000)
     """Columns of posts, across the course."""
-    post_width_m: float = knob(DEFAULT_POST_WIDTH_M, above=0.0)
+    post_width_m: float = knob(DEFAULT_POST_WIDTH_M, above=0.0, high=10.0)  # a post 10 m wide is a building's floor
     """The posts' size (square, metres)."""
     cubic: str = knob("half", choices=tuple(CUBIC_UNITS))
     """The height unit: the post width (full cubic) or half of it (half cubic)."""
-    max_units: int = knob(4, low=1)
+    max_units: int = knob(4, low=1, high=10_000)  # 10 000 of the smallest unit (5 mm) is 50 m: no terrain
     """The tallest post, in height units."""
-    pallets: int = knob(1, low=1)
+    pallets: int = knob(1, low=1, high=100_000)
     """Pallets in a row along the course (a field's size is checked against the field limits by ``check``)."""
 
     def __post_init__(self) -> None:
