@@ -36,6 +36,7 @@ def test_a_claim_of_torque_off_with_a_servo_still_on_is_not_honest() -> None:
 
 
 def test_the_table_counts_each_check_per_fault() -> None:
-    runs = [_run("SIGTERM", True, True, False), _run("SIGTERM", False, True, False), _run("overload", True, True, False)]
+    runs = [_run("SIGTERM", True, True, False), _run("SIGTERM", False, True, False),
+            _run("overload", True, True, False)]  # fmt: skip
     table = fault_table(runs).splitlines()
     assert table[2] == "| SIGTERM | 2 | 1/2 | 1/2 | 2/2 | 2/2 | 1/2 |" and table[3].startswith("| overload | 1 | 1/1")

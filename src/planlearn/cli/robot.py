@@ -97,7 +97,8 @@ def learn_on_robot(
     print(f"learning on robot '{robot_file.name}' ({where}); distances from the {tracker.name}", flush=True)
 
     def resumed(n: int) -> None:
-        print(f"resuming {args.json}: its {n} trial(s) are replayed from the file, then the robot goes on", flush=True)
+        print(f"resuming {args.json}: its {n} trial(s) are replayed from the file; the robot runs only the trials it "
+              "lacks", flush=True)  # fmt: skip
 
     try:
         result = learn(run, tracker=tracker, pause=default_pause(robot_file, args.no_pause), on_trial=show,
