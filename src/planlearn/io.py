@@ -218,7 +218,7 @@ def read_json_objects(path: str | Path) -> tuple[list[JsonObject], list[int]]:
     """
     path = Path(path)
     try:
-        data = path.read_bytes()
+        data = read_capped(path, MAX_JSON_BYTES)
     except OSError as exc:
         raise InputError(SourceLocation(str(path)), f"cannot read it: {exc.strerror or exc}") from None
     objects: list[JsonObject] = []

@@ -20,8 +20,10 @@ from planlearn.errors import InputError, SourceLocation
 from planlearn.gait.robots.robot import JOINTS, PAD_SENSORS, SIDES
 from planlearn.gait.robots.servos import AX12_MAX_SPEED
 from planlearn.hardware import protocol as p
+from planlearn.io import read_capped
 from planlearn.toml_table import TomlTable
 
+MAX_TOML_BYTES = 1_000_000  # a robot file is a page of TOML
 EMULATED = "emulated"  # the port name that starts the emulated bus (emulator.py) instead of opening a device
 EMULATOR_MODELS = ("first-order", "biped")
 BAUD_RATES = (9600, 19200, 57600, 115200, 500000, 1000000)  # what both the AX-12 and the Robotis SDK can do
@@ -165,8 +167,8 @@ def is_robot_file(path: str | Path) -> bool:
         another TOML file), which :func:`load_robot_file` would explain.
     """
     try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        data = tomllib.loads(read_capped(path, MAX_TOML_BYTES).decode("utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, InputError):
         return False
     return isinstance(data.get("bus"), dict)
 
@@ -186,7 +188,7 @@ def load_robot_file(path: str | Path) -> RobotFile:
     """
     where = SourceLocation(str(path))
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_capped(path, MAX_TOML_BYTES).decode("utf-8")
     except FileNotFoundError:
         raise InputError(where, "no such robot file") from None
     except (OSError, UnicodeDecodeError) as exc:

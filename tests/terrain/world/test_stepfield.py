@@ -173,8 +173,10 @@ def test_more_malformed_csv(tmp_path) -> None:
             read_csv(path)
     with pytest.raises(InputError, match="no such step-field file"):
         read_csv(tmp_path / "missing.csv")
-    with pytest.raises(InputError, match="cannot read the step field"):
+    with pytest.raises(InputError, match=r"not a regular file \(a directory"):
         read_csv(tmp_path)  # a directory
+    with pytest.raises(InputError, match="/dev/zero: not a regular file"):
+        read_csv("/dev/zero")  # read to the end, it has none
     bom = tmp_path / "bom.csv"
     bom.write_bytes("\ufeff0.05,0.1\n".encode())
     assert read_csv(bom).heights_m.tolist() == [[0.05, 0.1]]

@@ -28,13 +28,14 @@ from planlearn.gait.language.domain import (
 )
 from planlearn.gait.language.expr import LinearExpr, Literal, Term
 from planlearn.gait.language.syntax import parse_tree
+from planlearn.io import read_capped
 
 
 def read_domain_text(path: str | Path) -> str:
     """The text of the domain file at ``path``; an :class:`InputError` naming the file when it cannot be read."""
     p = Path(path)
     try:
-        return p.read_text(encoding="utf-8")
+        return read_capped(p, 10_000_000).decode("utf-8")  # a domain is a page of text
     except OSError as exc:
         raise InputError(SourceLocation(str(p)), f"cannot read domain file: {exc.strerror or exc}") from exc
     except UnicodeDecodeError as exc:

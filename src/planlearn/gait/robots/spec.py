@@ -20,6 +20,7 @@ from functools import cached_property
 from pathlib import Path
 
 from planlearn.errors import InputError, SourceLocation
+from planlearn.io import read_capped
 from planlearn.toml_table import TomlTable
 
 Binding = tuple[tuple[str, float], ...]  # (joint, sign) pairs: commanding v sets joint j to sign_j * v
@@ -91,7 +92,7 @@ def load_robot_spec(path: str | Path) -> RobotSpec:
     """Read and check a robot description file (TOML)."""
     where = SourceLocation(str(path))
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_capped(path, 1_000_000).decode("utf-8")  # a robot's description is a page of TOML
     except FileNotFoundError:
         raise InputError(where, "no such robot description file") from None
     except (OSError, UnicodeDecodeError) as exc:

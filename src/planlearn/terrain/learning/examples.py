@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
+from planlearn.io import read_capped
 from planlearn.terrain.world.rover import ACTION_NAMES
 
 ID_COLUMNS = ("field", "step")
@@ -62,7 +63,7 @@ def read_examples(path: str | Path) -> Examples:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        text = read_capped(path, 4_000_000_000).decode("utf-8-sig")
     except FileNotFoundError:
         raise InputError(SourceLocation(str(path)), "no such examples file") from None
     except (OSError, UnicodeDecodeError) as exc:

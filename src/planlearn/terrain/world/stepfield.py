@@ -26,7 +26,7 @@ import numpy as np
 
 from planlearn.config import check_knobs, knob
 from planlearn.errors import InputError, SourceLocation
-from planlearn.io import atomic_write_text
+from planlearn.io import atomic_write_text, read_capped
 from planlearn.terrain.world.patterns import PATTERNS
 
 DEFAULT_POST_WIDTH_M = 0.10
@@ -330,7 +330,8 @@ def read_csv(
     limits.check_post_width(post_width_m)  # before reading: a bad width is not the file's fault
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8-sig")  # -sig: a spreadsheet's byte-order mark is not a height
+        # -sig: a spreadsheet's byte-order mark is not a height; 100 MB holds 1000 x 1000 posts many times over
+        text = read_capped(path, 100_000_000).decode("utf-8-sig")
     except FileNotFoundError:
         raise InputError(SourceLocation(str(path)), "no such step-field file") from None
     except UnicodeDecodeError as exc:
