@@ -66,7 +66,10 @@ class Bounds:
             return True
         if kind == "int" and not isinstance(value, int):
             return True
-        if not math.isfinite(value):
+        try:
+            if not math.isfinite(value):
+                return True
+        except OverflowError:  # an integer too large for a float (10**400) is no setting's value
             return True
         return any((
             self.low is not None and value < self.low, self.high is not None and value > self.high,

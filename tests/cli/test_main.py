@@ -57,3 +57,17 @@ def test_a_file_name_the_system_refuses_is_one_line(option: list[str], tmp_path,
     assert main([*option, name]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("planlearn: error: ") and "too long" in err and "\n" not in err, err
+
+
+def test_a_hand_written_number_option_shows_its_range_in_help(capsys) -> None:
+    with pytest.raises(SystemExit):
+        main(["gait", "experiment", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    shown = "--attempts ATTEMPTS learning attempts (the paper made 15) [whole number from 1 to 10000] (default: 15)"
+    assert shown in out
+
+
+def test_a_number_too_large_for_a_float_is_out_of_range_not_an_overflow() -> None:
+    from planlearn.config import Bounds
+
+    assert Bounds(low=1, high=10).problem(10**400, "int")

@@ -36,6 +36,9 @@ class DefaultsFormatter(argparse.HelpFormatter):
         if (not action.option_strings or plain_flag or action.default is argparse.SUPPRESS
                 or "default" in text.lower()):  # fmt: skip
             return text
+        expected = getattr(action.type, "expected", None)  # a Number's range, where the help does not show one
+        if isinstance(expected, str) and "[" not in text:
+            text = f"{text} [{expected.removeprefix('a ').replace('%', '%%')}]"
         return f"{text} (default: {shown_default(action)})".replace("%(default)", "%%(default)")
 
 
