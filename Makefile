@@ -34,7 +34,7 @@ test-fast: setup lint  # the suite without the few physics-heavy @slow tests
 	$(BIN)/python -m pytest -q -n 2 -m "not slow"
 
 # The suite without @slow on the oldest supported MuJoCo, Gymnasium and optuna, and on the newest (two more venvs)
-OLDEST := mujoco==4.0.1 gymnasium==1.0.0 optuna==4.0.0
+OLDEST := mujoco==4.0.1 gymnasium==1.0.0 optuna==5.0.0
 .venv-oldest/.stamp: pyproject.toml
 	test -x .venv-oldest/bin/python || $(PYTHON) -m venv .venv-oldest
 	.venv-oldest/bin/python -m pip install --quiet --upgrade pip
