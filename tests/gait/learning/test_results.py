@@ -14,7 +14,7 @@ from planlearn.errors import InputError
 from planlearn.gait.learning.analysis import RandomPoints, SpaceReport
 from planlearn.gait.learning.attempt import Attempt, AttemptTrial, best_attempt
 from planlearn.gait.learning.compare import run_comparison
-from planlearn.gait.learning.comparison import CellAttempt, CompareConfig, Comparison
+from planlearn.gait.learning.comparison import CellAttempt, CompareConfig, Comparison, library_versions
 from planlearn.gait.learning.config import GaitConfig
 from planlearn.gait.learning.experiment import Experiment, run_experiment
 from planlearn.gait.learning.hillclimb import HillClimbConfig
@@ -73,7 +73,10 @@ def test_the_files_of_then_resume(tmp_path: Path) -> None:
     config = GaitConfig(time_limit_s=2.0, optimizer="hill-climb", hill=HillClimbConfig(max_trials=2))
     resumed = run_experiment(2, 0, config, workers=1, json_path=tmp_path / "e.json", progress=False)
     assert resumed.attempts == Experiment.load(DATA / "experiment-v1.json").attempts
-    shutil.copy(DATA / "comparison-v1.json", tmp_path / "c.json")
+    # a comparison records the optimisation libraries' versions (a learner's attempts depend on them) and resumes only
+    # under the same: the file's are set to the installed ones, as if it had been written here
+    saved = json.loads((DATA / "comparison-v1.json").read_text())
+    (tmp_path / "c.json").write_text(json.dumps({**saved, "libraries": library_versions()}))
     compared = CompareConfig(("random", "tpe"), ("constrained", "box"), 2, GaitConfig(time_limit_s=2.0))
     again = run_comparison(2, 0, compared, workers=1, json_path=tmp_path / "c.json", progress=False)
     assert again.attempts_run == 0 and again.cells["tpe/box"] == Comparison.load(tmp_path / "c.json").cells["tpe/box"]

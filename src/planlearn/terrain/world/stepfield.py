@@ -330,8 +330,7 @@ def read_csv(
     limits.check_post_width(post_width_m)  # before reading: a bad width is not the file's fault
     path = Path(path)
     try:
-        # -sig: a spreadsheet's byte-order mark is not a height; 100 MB holds 1000 x 1000 posts many times over
-        text = read_capped(path, 100_000_000).decode("utf-8-sig")
+        text = read_capped(path, 100_000_000).decode("utf-8-sig")  # -sig: a spreadsheet's byte-order mark
     except FileNotFoundError:
         raise InputError(SourceLocation(str(path)), "no such step-field file") from None
     except UnicodeDecodeError as exc:
