@@ -55,7 +55,8 @@ def _refused(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
         (["terrain", "import-png", "m.png", "--height-scale-m", "1", "--unit-m", "0", "--out", "f.csv"], "--unit-m"),
         (["gait", "learn", "--max-trials", "0"], "--max-trials: expected a whole number from 1 to"),
         (["gait", "experiment", "--noise", "-0.1"], "--noise: expected a number > 0"),
-        (["gait", "video", "--out", "x.mp4", "--video-fps", "inf"], "--video-fps: expected a number > 0 and ≤ 240"),
+        (["gait", "video", "--out", "x.mp4", "--video-fps", "inf"], "--video-fps: expected a number from 1 to 240"),
+        (["gait", "video", "--out", "x.mp4", "--video-fps", "1e-10"], "--video-fps: expected a number from 1 to 240"),
     ],
 )
 def test_bad_option_values_are_refused_naming_the_option(argv, expected, capsys, tmp_path, monkeypatch) -> None:

@@ -45,7 +45,7 @@ class VideoConfig:
     """The frame's width (pixels, even)."""
     height: int = knob(480, low=16, high=8192)
     """The frame's height (pixels, even)."""
-    fps: float | None = knob(None, above=0.0, high=240.0)
+    fps: float | None = knob(None, low=1.0, high=240.0)  # ffmpeg and players take whole-ish rates; < 1 is a typo
     """Frames per simulated second (None: 30 for .mp4, 20 for .gif)."""
     shadows: bool = True
     """Render shadows (off: faster frames)."""

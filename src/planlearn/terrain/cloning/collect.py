@@ -111,10 +111,13 @@ def _append(path: Path, text: str) -> None:
     """One write, flushed to disk before the next (the CSV block must be durable before its log line)."""
     if not text:
         return
-    with open(path, "a", encoding="utf-8", newline="") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
+    try:
+        with open(path, "a", encoding="utf-8", newline="") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+    except OSError as exc:  # a full disk, a file-size limit: name the file (a write's error names none)
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
 
 
 def read_log(path: Path) -> dict[str, JsonObject]:
