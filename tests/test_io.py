@@ -175,3 +175,15 @@ def test_a_loop_of_links_is_an_os_error_naming_it(tmp_path) -> None:
         with pytest.raises(OSError) as info:
             call(tmp_path / "a")
         assert info.value.errno == errno.ELOOP and info.value.filename == str(tmp_path / "a")
+
+
+def test_an_output_that_is_a_device_is_never_replaced(tmp_path) -> None:
+    import os
+
+    from planlearn.io import atomic_write_bytes
+
+    fifo = tmp_path / "out.json"
+    os.mkfifo(fifo)
+    with pytest.raises(OSError, match="not a regular file"):
+        atomic_write_bytes(fifo, b"{}")
+    assert not fifo.is_file() and fifo.exists(), "the pipe is still a pipe"

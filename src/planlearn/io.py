@@ -50,6 +50,8 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` whole or not at all (a temporary file beside it, then renamed); a symlink's target
     is what is written, the link kept."""
     path = real_path(path)
+    if path.exists() and not path.is_file():  # the rename would replace a device node (/dev/null) with a file
+        raise OSError(errno.EINVAL, "not a regular file (a device or a pipe): an output is replaced whole", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:

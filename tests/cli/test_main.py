@@ -71,3 +71,10 @@ def test_a_number_too_large_for_a_float_is_out_of_range_not_an_overflow() -> Non
     from planlearn.config import Bounds
 
     assert Bounds(low=1, high=10).problem(10**400, "int")
+
+
+def test_an_output_option_naming_a_device_is_refused(capsys) -> None:
+    with pytest.raises(SystemExit) as info:  # argparse's refusal, before any work
+        main(["terrain", "generate", "--seed", "1", "--out", "/dev/null"])
+    assert info.value.code == 2
+    assert "'/dev/null' is not a regular file (a device or a pipe)" in capsys.readouterr().err

@@ -198,6 +198,8 @@ def output_file(text: str) -> str:
         raise _error("expected a file name, got an empty one")
     if path.is_dir():
         raise _error(f"{text!r} is a directory; expected a file to write")
+    if path.exists() and not path.is_file():  # a device or a pipe: an output is replaced whole, by a rename
+        raise _error(f"{text!r} is not a regular file (a device or a pipe); expected a file to write")
     if path.exists() and not os.access(path, os.W_OK):
         raise _error(f"{text!r} is not writable")
     _check_creatable(path, "file")
