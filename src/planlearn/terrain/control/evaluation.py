@@ -126,6 +126,10 @@ class Evaluation(SavedJson):
         if not isinstance(obj["fields"], list):
             raise FormatError("'fields' is a list")
         fields = tuple(FieldResult.from_json(f) for f in obj["fields"])
+        ids = [f.field_id for f in fields]
+        twice = sorted({i for i in ids if ids.count(i) > 1})
+        if twice:
+            raise FormatError(f"field {twice[0]!r} is there twice")
         for f in fields:
             missing = [c for c in controllers if c not in f.runs]
             if missing:

@@ -118,7 +118,7 @@ class Run:
         if obj["outcome"] not in ("success", "failure"):
             raise FormatError(f"a run's outcome is 'success' or 'failure', got {obj['outcome']!r}")
         path = tuple(_pose(p) for p in obj.get("path", ()))
-        return cls(
+        run = cls(
             success=obj["outcome"] == "success",
             reason=_text(obj["reason"], "reason"),
             detail=_text(obj.get("detail", ""), "detail"),
@@ -129,6 +129,24 @@ class Run:
             path=path,
             figures={k: v for k, v in obj.items() if k not in _RUN_KEYS},
         )
+        _check_run(run)
+        return run
+
+
+MAX_ACTIONS = 100_000  # one-second actions: more than a day of driving
+MAX_DISTANCE_M = 1_000.0  # a field is at most 100 m long
+
+
+def _check_run(run: Run) -> None:
+    """A run's numbers in their ranges and agreeing with each other, as planlearn writes them."""
+    if run.actions > MAX_ACTIONS:
+        raise FormatError(f"actions: expected at most {MAX_ACTIONS}, got {run.actions}")
+    if run.action_sequence and len(run.action_sequence) != run.actions:
+        raise FormatError(f"actions is {run.actions}, but action_sequence has {len(run.action_sequence)}")
+    if not abs(run.distance_m) <= MAX_DISTANCE_M:
+        raise FormatError(f"distance_m: expected -{MAX_DISTANCE_M:g} to {MAX_DISTANCE_M:g} m, got {run.distance_m!r}")
+    if not 0 <= run.wall_s <= 1e7:
+        raise FormatError(f"wall_s: expected 0 to 1e7 s, got {run.wall_s!r}")
 
 
 @dataclass(frozen=True)
