@@ -99,6 +99,7 @@ def _help(doc: str, kind: str, optional: bool, options: ConfigOptions, name: str
     first = doc.split("\n\n", 1)[0].replace("\n", " ") if doc else ""
     names = {f.name for f in dataclasses.fields(options.config)}
     first = re.sub(r"``([^`]+)``", lambda m: options.flag(m[1]) if m[1] in names else m[1], first)
+    first = re.sub(r"\bNone\b", "none", first)  # what the command line takes for Python's None
     bounds = bounds_of(next(f for f in dataclasses.fields(options.config) if f.name == name))
     scaled = options.scaled.get(name)
     if scaled is not None:
