@@ -118,3 +118,9 @@ def test_a_second_run_in_the_same_work_directory_is_refused(tmp_path: Path) -> N
     with exclusive(tmp_path), pytest.raises(OutputLockedError, match="another planlearn process is writing it"):
         run_recipe(tmp_path, Recipe())
     assert not list(tmp_path.iterdir()), "refused before writing anything"
+
+
+def test_the_by_hand_commands_carry_an_instructor_budget_other_than_the_default() -> None:
+    from planlearn.terrain.cloning.experiment import QUICK_MIX
+
+    assert " --budget 150 " in experiment._by_hand(QUICK_MIX, 2)[0]

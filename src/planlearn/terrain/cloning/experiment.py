@@ -278,8 +278,11 @@ def _by_hand(recipe: Recipe, n_test: int) -> list[str]:
     evaluations = [f" --pattern {p}{shape}" for p in recipe.test_patterns] if recipe.mix is not None else [pat]
     if recipe.mix is not None and recipe.fields.pallets > 1:
         evaluations.append(pat)
+    default = InstructorConfig().budget
+    budget = f" --budget {recipe.instructor.budget}" if recipe.instructor.budget != default else ""
     return [
-        f"planlearn terrain instruct --count {recipe.train_fields} --seed {recipe.train_seed}{pat} --out examples.csv",
+        f"planlearn terrain instruct --count {recipe.train_fields} --seed {recipe.train_seed}{pat}{budget} --out "
+        "examples.csv",
         f"planlearn terrain dagger --data examples.csv --dagger-out dagger.csv --out model.json --rounds "
         f"{recipe.dagger_rounds} --count {recipe.dagger_fields} --seed {recipe.dagger_seed}{pat} --budget "
         f"{recipe.dagger.query.budget} --min-samples-leaf {recipe.sklearn['min_samples_leaf']}",
