@@ -147,7 +147,8 @@ ALLOWED: dict[str, set[str]] = {
     "interop": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
     "viz": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
     "bench": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz"} | set(TERRAIN_ROOMS),
-    "cli": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz", "bench"} | set(TERRAIN_ROOMS),
+    "ros": GROUND | {"terrain"} | set(TERRAIN_ROOMS),  # ROS 2 for the rover: only the CLI imports it
+    "cli": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz", "bench", "ros"} | set(TERRAIN_ROOMS),
     "__main__": {"cli"},
 }
 
