@@ -1,4 +1,4 @@
-"""The rover's data as ROS 2 messages and back: points, pose, attitude and actions (docs: issue 26).
+"""The rover's data as ROS 2 messages and back: points, pose, attitude and actions.
 
 Every conversion here is pure: it builds or reads a message and never touches a node, a topic or the clock. The
 message classes come from the ``planlearn[ros]`` extra (the ``ros-*-msgs`` wheels, no ROS installation) and are
