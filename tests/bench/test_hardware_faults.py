@@ -12,16 +12,14 @@ from planlearn.hardware.robot_file import load_robot_file
 ROOT = Path(__file__).resolve().parents[2]
 
 
-# a signal, a servo nothing can confirm, and a whole bus that comes back (the others: tests/hardware)
-@pytest.mark.parametrize("fault", ["SIGTERM", "silent servo", "bus silent 1 s"])
+# a signal, and a whole bus that comes back (a servo nothing can confirm, an overload, corrupt replies: tests/hardware;
+# all of them, 20 runs each: the hardware-faults benchmark)
+@pytest.mark.parametrize("fault", ["SIGTERM", "bus silent 1 s"])
 def test_a_fault_mid_trial_leaves_every_servo_limp_and_says_so_honestly(fault: str, tmp_path: Path) -> None:
     run = fault_run(fault, 3, tmp_path, first_order(load_robot_file(ROOT / EXAMPLE)))
     assert run.message.startswith("trial 2 stopped: ") and run.torque_off, run
     assert run.honest and run.file_trials == 1 and run.ok, run
-    # what only a read-back can give: confirmed where the servo answers, named where it cannot
-    assert run.claims_off == (fault != "silent servo"), run.message
-    if fault == "silent servo":
-        assert f"servo {run.servo_id} (" in run.message and "does not answer" in run.message
+    assert run.claims_off, run.message  # confirmed by reading every servo back (the silent bus once it answers)
 
 
 def _run(fault: str, torque_off: bool, claims: bool, named: bool, trials: int = 1) -> FaultRun:
