@@ -135,7 +135,7 @@ ALLOWED: dict[str, set[str]] = {
     "interrupts": {"errors"},
     "records": {"io"},
     "search": set(),
-    "parallel": {"errors"},
+    "parallel": {"errors", "interrupts"},
     "sim": {"errors"},
     "toml_table": {"errors"},
     **{room: GROUND | {"gait"} | set(GAIT_ROOMS[:i]) for i, room in enumerate(GAIT_ROOMS)},

@@ -10,8 +10,10 @@ again every 0.1 s (SIGALRM) until the command has seen it.
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
+from collections.abc import Iterator
 from types import FrameType, TracebackType
 
 from planlearn.errors import Interrupted
@@ -64,3 +66,19 @@ class Interrupts:
     def _on_alarm(self, signum: int, frame: FrameType | None) -> None:
         if self.pending:
             raise self.error()
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """The ending signals (and the repeat's SIGALRM) wait until the block is done, then arrive: a second Ctrl-C or a
+    SIGTERM cannot cut short what must finish (a torque-off, stopping a pool's workers). Nothing is held where the
+    platform cannot."""
+    held = {*ENDING_SIGNALS, *([signal.SIGALRM] if hasattr(signal, "SIGALRM") else [])}
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing as mp
 import os
+import signal
 import socket
 import sys
 from collections.abc import Callable, Iterable, Iterator
@@ -24,6 +25,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar
 
 from planlearn.errors import MissingDependencyError, PlanlearnError
+from planlearn.interrupts import signals_held
 
 A = TypeVar("A")
 R = TypeVar("R")
@@ -63,17 +65,43 @@ class ProcessExecutor:
     def map_unordered(self, fn: Callable[[A], R], args: Iterable[A]) -> Iterator[tuple[A, R]]:
         method = start_method()
         ctx = mp.get_context(method) if method else None
-        with ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx) as pool:
-            pending: dict[Future[R], A] = {pool.submit(fn, a): a for a in args}
-            try:
-                while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        arg = pending.pop(fut)
-                        yield arg, fut.result()
-            finally:
-                for fut in pending:
-                    fut.cancel()
+        before = set(mp.active_children())
+        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_worker_signals)
+        pending: dict[Future[R], A] = {}
+        try:
+            pending = {pool.submit(fn, a): a for a in args}
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    arg = pending.pop(fut)
+                    yield arg, fut.result()
+        except BaseException:
+            _stop(pool, set(mp.active_children()) - before)
+            raise
+        pool.shutdown(wait=True)
+
+
+def _worker_signals() -> None:
+    """A worker leaves interrupts to its parent, whose handlers a fork copies: Ctrl-C (the terminal sends it to every
+    process of the job) is ignored — the parent stops the pool —, and the other ending signals end the worker at
+    once, as a terminated process should, with no traceback."""
+    for name in ("SIGTERM", "SIGHUP", "SIGQUIT", "SIGALRM"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop(pool: ProcessPoolExecutor, workers: set[Any]) -> None:
+    """End a pool at once: an interrupt, or a consumer that stopped. Its workers are terminated, not waited for: a
+    SIGTERM or SIGHUP reaches this process alone, and a shutdown that waits would wait for every running job — or for
+    ever, when the interrupt's repeat cuts the shutdown short and the workers never get the word to stop. The queued
+    jobs are cancelled by the shutdown; the running ones fail with the broken pool, and nobody reads them."""
+    with signals_held():  # the interrupt's repeat must not cut this short: the workers would outlive the command
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in workers:
+            process.terminate()
+        for process in workers:
+            process.join(timeout=5)
 
 
 # ---- Ray ------------------------------------------------------------------------------------------------------

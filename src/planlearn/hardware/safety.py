@@ -16,10 +16,8 @@ on every servo, or names each servo it could not confirm.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import signal
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from types import TracebackType
 from typing import Protocol
 
@@ -36,7 +34,7 @@ from planlearn.hardware.faults import (
     UnsafeCommand,
 )
 from planlearn.hardware.robot_file import JointConfig, RobotFile, SafetyConfig
-from planlearn.interrupts import ENDING_SIGNALS
+from planlearn.interrupts import signals_held
 
 
 class CommandFilter:
@@ -184,21 +182,6 @@ def switch_torque_off(bus: TorqueBus, servo_ids: Sequence[int], rounds: int = TO
         if not left:
             return
     raise TorqueNotConfirmed(why, {i: f"servo {i} ({n})" for i, n in bus.names.items()})
-
-
-@contextlib.contextmanager
-def signals_held() -> Iterator[None]:
-    """The ending signals (and ``planlearn.interrupts``' repeat, SIGALRM) wait until the block is done, then arrive: a
-    second Ctrl-C or a SIGTERM cannot cut a torque-off short. (Nothing is held where the platform cannot.)"""
-    held = {*ENDING_SIGNALS, *([signal.SIGALRM] if hasattr(signal, "SIGALRM") else [])}
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
 
 _TORQUE_OFF_TRIES = 5

@@ -201,3 +201,26 @@ def test_an_empty_existing_output_is_a_new_one(tmp_path, toy_fields) -> None:
     result = subprocess.run(_instruct_argv(fields, out), capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert out.read_text().splitlines()[0].startswith("field,step,"), "the header, then the rows"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+def test_a_signal_to_the_command_alone_stops_its_workers_and_keeps_its_fields(tmp_path: Path, sig: int) -> None:
+    """``kill`` or a closed terminal reach the command, not its pool's workers: it stops them and ends, no hang, no
+    traceback, every finished field kept for the resume."""
+    out = tmp_path / "examples.csv"
+    argv = _planlearn("terrain", "instruct", "--count", "40", "--seed", "100", "--workers", "2", "--quiet", "--out",
+                      str(out))  # fmt: skip
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    log = out.with_name(out.stem + ".fields.jsonl")
+    deadline = time.monotonic() + 120
+    while not (log.exists() and log.read_text().count("\n") >= 2):  # a few fields finished, the pool busy
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.1)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)  # a hang fails here
+    assert proc.returncode == 128 + sig and "Traceback" not in err, err
+    assert f"interrupted ({signal.Signals(sig).name})" in err
+    kept = log.read_text().count("\n")
+    assert kept >= 2 and f"({kept} of 40 already done)" in subprocess.run(
+        [*argv, "--max-fields", "1"], capture_output=True, text=True, timeout=300).stdout  # fmt: skip
