@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import pytest
 
+from parsers import subcommand
 from planlearn.cli.config_options import ConfigOptions, add_config_options, config_from_args, declared
 from planlearn.cli.main import DefaultsFormatter, build_parser
 from planlearn.cli.options import ENVISAGE_OPTIONS, FIELD_OPTIONS, INSTRUCTOR_OPTIONS, WORLD_OPTIONS
@@ -113,16 +114,8 @@ def _fields(options: ConfigOptions) -> set[str]:
     return out
 
 
-def _command(*names: str) -> argparse.ArgumentParser:
-    parser = build_parser()
-    for name in names:
-        (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        parser = sub.choices[name]
-    return parser
-
-
 def test_every_field_of_the_terrain_configs_is_an_option_of_evaluate() -> None:
-    flags = {s for a in _command("terrain", "evaluate")._actions for s in a.option_strings}
+    flags = {s for a in subcommand("terrain", "evaluate")._actions for s in a.option_strings}
     for options in (ENVISAGE_OPTIONS, INSTRUCTOR_OPTIONS, WORLD_OPTIONS, FIELD_OPTIONS):
         assert _fields(options) <= flags, sorted(_fields(options) - flags)
     # the names users' scripts have used keep working

@@ -10,20 +10,13 @@ from pathlib import Path
 
 import pytest
 
+from parsers import subcommand
 from planlearn.cli import interop
 from planlearn.cli.config_options import ConfigOptions
 from planlearn.cli.main import build_parser, shown_default
 from planlearn.config import bounds_of
 from planlearn.interop.heightmap import HeightMapConfig
 from planlearn.interop.pointcloud import ReconstructConfig
-
-
-def command(*names: str) -> argparse.ArgumentParser:
-    parser = build_parser()
-    for name in names:
-        (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        parser = sub.choices[name]
-    return parser
 
 
 def flags(options: ConfigOptions) -> dict[str, tuple[ConfigOptions, str]]:
@@ -58,18 +51,18 @@ def assert_generated(parser: argparse.ArgumentParser, views: Iterable[ConfigOpti
 
 # ---- terrain import-png, export-png, import-ply ----------------------------------------------------------------
 def test_every_height_map_and_reconstruction_setting_is_an_option() -> None:
-    assert_generated(command("terrain", "import-png"), [interop.HEIGHTMAP_OPTIONS], set())
-    assert_generated(command("terrain", "import-ply"), [interop.RECONSTRUCT_OPTIONS], set())
+    assert_generated(subcommand("terrain", "import-png"), [interop.HEIGHTMAP_OPTIONS], set())
+    assert_generated(subcommand("terrain", "import-ply"), [interop.RECONSTRUCT_OPTIONS], set())
     # export-png writes an image: what reading one needs (the height range, the reduction, the unit) is not asked
     export = interop._only(interop.HEIGHTMAP_OPTIONS, *interop.EXPORT_FIELDS)
-    assert_generated(command("terrain", "export-png"), [export], set(export.omit))
+    assert_generated(subcommand("terrain", "export-png"), [export], set(export.omit))
     assert export.omit == {"min_height_m", "max_height_m", "unit_m", "reduce"}
-    text = " ".join(command("terrain", "export-png").format_help().split())
+    text = " ".join(subcommand("terrain", "export-png").format_help().split())
     assert "--height-scale-m X Metres per grey level." in text and "(default: 0.001)" in text
 
 
 def test_the_height_map_options_reach_the_config() -> None:
-    parser = command("terrain", "import-png")
+    parser = subcommand("terrain", "import-png")
     given = ["m.png", "--out", "f.csv", "--max-height-m", "0.3", "--min-height-m", "0.05", "--pixels-per-post", "2",
              "--reduce", "max", "--orientation", "rows", "--unit-m", "0.05", "--post-width-m", "0.2"]  # fmt: skip
     assert interop.import_png_config(parser.parse_args(given)) == HeightMapConfig(
@@ -90,12 +83,12 @@ def test_the_height_map_options_reach_the_config() -> None:
 )  # fmt: skip
 def test_one_height_scale_and_one_unit(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
-        command("terrain", "import-png").parse_args(["m.png", *argv])
+        subcommand("terrain", "import-png").parse_args(["m.png", *argv])
     assert "error: " in capsys.readouterr().err
 
 
 def test_the_reconstruction_options_reach_the_config() -> None:
-    parser = command("terrain", "import-ply")
+    parser = subcommand("terrain", "import-ply")
     base = ["c.ply", "--out", "f.csv", "--rows", "2", "--cols", "3"]
     given = ["--percentile", "90", "--inner-fraction", "0.8", "--min-points", "5", "--fill", "floor",
              "--unit-m", "0.05"]  # fmt: skip
@@ -145,7 +138,7 @@ FILMING = [("gait", "video"), ("gait", "learn"), ("gait", "experiment"), ("terra
 def test_every_video_setting_is_an_option_of_every_filming_command(names: tuple[str, str]) -> None:
     from planlearn.cli.options import VIDEO_OPTIONS
 
-    parser = command(*names)
+    parser = subcommand(*names)
     assert_generated(parser, [VIDEO_OPTIONS], set())
     assert {"--video-size", "--video-fps", "--no-shadows", "--no-caption"} <= {
         s for a in parser._actions for s in a.option_strings
@@ -156,7 +149,7 @@ def test_the_video_options_reach_the_config() -> None:
     from planlearn.cli.options import video_config
     from planlearn.viz.video import VideoConfig
 
-    parser = command("gait", "video")
+    parser = subcommand("gait", "video")
     given = ["--out", "x.mp4", "--video-width", "320", "--video-height", "240", "--video-fps", "12", "--no-shadows",
              "--video-shadow-size", "512", "--no-video-reflections", "--no-caption", "--video-hold-end-s", "0.5",
              "--video-crf", "18"]  # fmt: skip
@@ -174,9 +167,9 @@ def test_every_comparison_setting_is_an_option_of_gait_compare() -> None:
     from planlearn.cli.gait_compare import COMPARE_OPTIONS
 
     # the gait configuration's options are the gait commands' own (--robot, the plan's, the trial's)
-    assert_generated(command("gait", "compare"), [COMPARE_OPTIONS], {"gait"})
+    assert_generated(subcommand("gait", "compare"), [COMPARE_OPTIONS], {"gait"})
     assert COMPARE_OPTIONS.omit == {"gait"}
-    text = " ".join(command("gait", "compare").format_help().split())
+    text = " ".join(subcommand("gait", "compare").format_help().split())
     assert "(any of hill-climb, random, cma-es, tpe, gp, tpe-centred) (default: hill-climb random cma-es tpe" in text
 
 
@@ -184,7 +177,7 @@ def test_the_comparison_options_reach_the_config() -> None:
     from planlearn.cli.gait_compare import compare_config
     from planlearn.gait.learning.config import CompareConfig
 
-    parser = command("gait", "compare")
+    parser = subcommand("gait", "compare")
     given = ["--optimizers", "random", "tpe", "random", "--spaces", "box", "--max-trials", "40", "--target-m", "0.2"]
     config = compare_config(parser.parse_args(given))
     assert (config.optimizers, config.spaces, config.max_trials) == (("random", "tpe"), ("box",), 40), "each once"
@@ -202,7 +195,7 @@ def test_every_recipe_setting_is_an_option_of_terrain_experiment() -> None:
     # the learners' hyperparameters (JSON objects) and the searches (configs of their own) are set in Python
     omitted = {"sklearn", "j48", "instructor", "dagger", "failure_dagger"}
     assert RECIPE_OPTIONS.omit == omitted
-    parser = command("terrain", "experiment")
+    parser = subcommand("terrain", "experiment")
     assert_generated(parser, [RECIPE_OPTIONS], omitted)
     text = " ".join(parser.format_help().split())
     assert "(default: 400; --quick 12, 11 with --pattern-mix)" in text and "--cv-folds INT" in text
@@ -215,7 +208,7 @@ def test_the_recipe_options_reach_the_recipe_on_its_base() -> None:
     from planlearn.terrain.world.sources import PatternMix
     from planlearn.terrain.world.stepfield import FieldConfig
 
-    parser = command("terrain", "experiment")
+    parser = subcommand("terrain", "experiment")
     args = parser.parse_args(["--work", "w", "--quick", "--train-fields", "20", "--cols", "10", "--cubic", "full",
                               "--cv-folds", "2", "--dagger-seed", "7", "--test-fields", "4"])  # fmt: skip
     recipe = experiment_recipe(args)
@@ -239,7 +232,7 @@ def test_a_bad_recipe_value_is_refused_naming_the_option(
     argv: list[str], expected: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
     with pytest.raises(SystemExit):
-        command("terrain", "experiment").parse_args(["--work", "w", *argv])
+        subcommand("terrain", "experiment").parse_args(["--work", "w", *argv])
     assert expected in capsys.readouterr().err
 
 
@@ -248,7 +241,7 @@ def test_recipe_fields_beyond_the_limits_are_one_line() -> None:
     from planlearn.errors import OptionError
 
     with pytest.raises(OptionError, match="--pallets, --rows-per-pallet"):
-        experiment_recipe(command("terrain", "experiment").parse_args(["--work", "w", "--pallets", "100"]))
+        experiment_recipe(subcommand("terrain", "experiment").parse_args(["--work", "w", "--pallets", "100"]))
 
 
 # ---- the tree learners' hyperparameters (terrain train, terrain dagger) -------------------------------------------
@@ -256,7 +249,7 @@ def test_recipe_fields_beyond_the_limits_are_one_line() -> None:
 def test_every_learner_setting_is_an_option_of_the_training_commands(name: str) -> None:
     from planlearn.cli.options import J48_OPTIONS, SKLEARN_OPTIONS
 
-    parser = command("terrain", name)
+    parser = subcommand("terrain", name)
     assert_generated(parser, [SKLEARN_OPTIONS], set(SKLEARN_OPTIONS.omit))
     assert_generated(parser, [J48_OPTIONS], set(J48_OPTIONS.omit))
 
@@ -305,7 +298,7 @@ def test_a_learner_made_in_python_is_checked_too() -> None:
 def test_every_scan_setting_is_an_option_of_scan_ply() -> None:
     from planlearn.cli.interop import SCAN_OPTIONS
 
-    assert_generated(command("terrain", "scan-ply"), [SCAN_OPTIONS], set())
+    assert_generated(subcommand("terrain", "scan-ply"), [SCAN_OPTIONS], set())
 
 
 @pytest.mark.parametrize("argv", [["--per-side", "100000"], ["--standoff-m", "1e300"], ["--noise-sd-m", "-1"]])

@@ -39,15 +39,9 @@ BARS = [("gait", "experiment"), ("gait", "compare"), ("terrain", "instruct"), ("
 
 @pytest.mark.parametrize("names", BARS)
 def test_every_command_that_draws_progress_bars_takes_quiet(names: tuple[str, str]) -> None:
-    import argparse
+    from parsers import subcommand
 
-    from planlearn.cli.main import build_parser
-
-    parser = build_parser()
-    for name in names:
-        (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        parser = sub.choices[name]
-    assert any("--quiet" in a.option_strings for a in parser._actions), names
+    assert any("--quiet" in a.option_strings for a in subcommand(*names)._actions), names
 
 
 @pytest.mark.parametrize("option", [["terrain", "generate", "--seed", "1", "--out"], ["gait", "learn", "--json"],
