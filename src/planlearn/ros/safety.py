@@ -13,7 +13,7 @@ in simulation and in tests.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from planlearn.config import check_knobs, knob
@@ -92,9 +92,10 @@ class Deadman:
             return "shut down"
         if self._estop:
             return "e-stop"
-        stale = self._stale(self.limits.inputs, now_s)
+        stale = self._first_stale(self._last, now_s)
         if stale is not None:
-            return stale
+            name, age = stale
+            return f"no {name} yet" if age is None else self._too_old(name, age)
         if self._attitude is None:
             return "no attitude yet"
         worst = max(abs(a) for a in self._attitude)
@@ -102,16 +103,15 @@ class Deadman:
             return f"tilted {math.degrees(worst):.0f}° (flip limit {math.degrees(self.limits.flip_limit_rad):.0f}°)"
         return None
 
-    def may_decide(self, stamps: dict[str, float], now_s: float) -> str | None:
+    def may_decide(self, stamps: Mapping[str, float], now_s: float) -> str | None:
         """Why a decision from data of these stamps must not be acted on (None: it may)."""
-        for name in self.limits.inputs:
-            stamp = stamps.get(name)
-            if stamp is None:
-                return f"no {name} in the decision"
-            age = now_s - stamp
-            if not age <= self.limits.stale_after_s:
-                return f"the decision's {name} is {age:.2f} s old (limit {self.limits.stale_after_s:g} s)"
-        return None
+        stale = self._first_stale(stamps, now_s)
+        if stale is None:
+            return None
+        name, age = stale
+        if age is None:
+            return f"no {name} in the decision"
+        return f"the decision's {self._too_old(name, age)}"
 
     def command(self, velocity: tuple[float, float], now_s: float) -> tuple[float, float]:
         """``velocity`` if the rover may move now, else zero."""
@@ -119,12 +119,16 @@ class Deadman:
             return ZERO
         return (float(velocity[0]), float(velocity[1]))
 
-    def _stale(self, names: Iterable[str], now_s: float) -> str | None:
-        for name in names:
-            last = self._last.get(name)
-            if last is None:
-                return f"no {name} yet"
-            age = now_s - last
+    def _first_stale(self, stamps: Mapping[str, float], now_s: float) -> tuple[str, float | None] | None:
+        """The first of the limits' inputs with no stamp (its age None) or one older than the limit, and its age."""
+        for name in self.limits.inputs:
+            stamp = stamps.get(name)
+            if stamp is None:
+                return name, None
+            age = now_s - stamp
             if not age <= self.limits.stale_after_s:
-                return f"{name} is {age:.2f} s old (limit {self.limits.stale_after_s:g} s)"
+                return name, age
         return None
+
+    def _too_old(self, name: str, age: float) -> str:
+        return f"{name} is {age:.2f} s old (limit {self.limits.stale_after_s:g} s)"
