@@ -258,10 +258,8 @@ class TorqueGuard:
             return
         if isinstance(exc, RobotFault) and (exc.message.endswith(TORQUE_OFF) or NOT_CONFIRMED in exc.message):
             return
-        try:
-            state = torque_state(force_torque_off(self._torque_off))
-        except KeyboardInterrupt:  # a signal held back while torque went off (confirmed): what escaped goes on
-            state = TORQUE_OFF
+        problem, _late = torque_off_noting_signals(self._torque_off)  # a signal meanwhile: what escaped goes on
+        state = torque_state(problem)
         if isinstance(exc, KeyboardInterrupt):
             raise RobotInterrupted(f"interrupted ({interruption(exc)}); {state}", signal_of(exc)) from None
         if isinstance(exc, RobotFault):
