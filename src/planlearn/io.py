@@ -46,6 +46,19 @@ def file_identity(path: str | Path) -> str:
         return str(real)
 
 
+def naming(exc: OSError, path: str | Path) -> OSError:
+    """``exc`` naming the file it was about: a write's error (a full disk, a file-size limit) names none.
+
+    Args:
+        exc: the error.
+        path: the file being written.
+
+    Returns:
+        The same error with ``path`` as its file name.
+    """
+    return OSError(exc.errno, exc.strerror or str(exc), str(path))
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` whole or not at all (a temporary file beside it, then renamed); a symlink's target
     is what is written, the link kept."""
@@ -61,9 +74,9 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except OSError as exc:  # a full disk, a file-size limit: the error names the file it was writing
+    except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
-        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+        raise naming(exc, path) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -22,7 +22,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 from planlearn.errors import InputError, SourceLocation
-from planlearn.io import JsonObject, atomic_write_json, atomic_write_text, read_json, read_json_objects
+from planlearn.io import JsonObject, atomic_write_json, atomic_write_text, naming, read_json, read_json_objects
 from planlearn.locks import exclusive
 from planlearn.parallel import make_executor
 from planlearn.records import differences, listed, plain
@@ -116,8 +116,8 @@ def _append(path: Path, text: str) -> None:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
-    except OSError as exc:  # a full disk, a file-size limit: name the file (a write's error names none)
-        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+    except OSError as exc:
+        raise naming(exc, path) from None
 
 
 def read_log(path: Path) -> dict[str, JsonObject]:
