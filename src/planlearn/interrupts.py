@@ -22,6 +22,8 @@ _REPEAT_S = 0.1
 # the signals that end a command the way Ctrl-C does (those this platform has)
 ENDING_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT")
                        if hasattr(signal, name))  # fmt: skip
+# those and the repeat's SIGALRM: what a block that must finish holds back, and what a worker leaves to its parent
+COMMAND_SIGNALS = (*ENDING_SIGNALS, *([signal.SIGALRM] if hasattr(signal, "SIGALRM") else []))
 
 
 class Interrupts:
@@ -73,11 +75,10 @@ def signals_held() -> Iterator[None]:
     """The ending signals (and the repeat's SIGALRM) wait until the block is done, then arrive: a second Ctrl-C or a
     SIGTERM cannot cut short what must finish (a torque-off, stopping a pool's workers). Nothing is held where the
     platform cannot."""
-    held = {*ENDING_SIGNALS, *([signal.SIGALRM] if hasattr(signal, "SIGALRM") else [])}
     if not hasattr(signal, "pthread_sigmask"):
         yield
         return
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, COMMAND_SIGNALS)
     try:
         yield
     finally:

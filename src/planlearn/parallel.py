@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar
 
 from planlearn.errors import MissingDependencyError, PlanlearnError
-from planlearn.interrupts import signals_held
+from planlearn.interrupts import COMMAND_SIGNALS, signals_held
 
 A = TypeVar("A")
 R = TypeVar("R")
@@ -85,9 +85,8 @@ def _worker_signals() -> None:
     """A worker leaves interrupts to its parent, whose handlers a fork copies: Ctrl-C (the terminal sends it to every
     process of the job) is ignored — the parent stops the pool —, and the other ending signals end the worker at
     once, as a terminated process should, with no traceback."""
-    for name in ("SIGTERM", "SIGHUP", "SIGQUIT", "SIGALRM"):
-        if hasattr(signal, name):
-            signal.signal(getattr(signal, name), signal.SIG_DFL)
+    for sig in COMMAND_SIGNALS:
+        signal.signal(sig, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 

@@ -116,10 +116,10 @@ _GL_PLATFORM = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin"
 def gl_setting_problem(value: str | None, system: str | None = None) -> str | None:
     """Why MuJoCo would refuse ``MUJOCO_GL=value`` at import (None: it accepts it)."""
     chosen = (value or "").lower().strip()
-    known = _GL_ON + _GL_PLATFORM.get(system or platform.system(), ())
-    if chosen in _GL_OFF or chosen in known:
+    platform_gl = _GL_PLATFORM.get(system or platform.system(), ())
+    if chosen in _GL_OFF or chosen in _GL_ON + platform_gl:
         return None
-    usable = ", ".join(v for v in (*_GL_PLATFORM.get(system or platform.system(), ()), "glfw") if v)
+    usable = ", ".join((*platform_gl, "glfw"))
     return (f"MUJOCO_GL={value} is not a GL back-end MuJoCo knows: use one of {usable}, `off` to turn rendering "
             "off, or unset it (then `planlearn check-gl` says which work here)")  # fmt: skip
 
