@@ -6,12 +6,19 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
+# ros-rosidl-parser (a ROS wheel in dev) pulls lark-parser 0.12, which installs over lark 1.x: put lark 1.x back
+define lark-1
+	$(1) -m pip uninstall --quiet --yes lark-parser
+	$(1) -m pip install --quiet --force-reinstall --no-deps 'lark>=1.1'
+endef
+
 .PHONY: setup demo test test-fast test-versions lint docs bench browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(call lark-1,$(BIN)/python)
 	touch $(STAMP)
 
 setup: $(STAMP)
@@ -39,11 +46,13 @@ OLDEST := mujoco==4.0.1 gymnasium==1.0.0 optuna==5.0.0
 	test -x .venv-oldest/bin/python || $(PYTHON) -m venv .venv-oldest
 	.venv-oldest/bin/python -m pip install --quiet --upgrade pip
 	.venv-oldest/bin/python -m pip install --quiet -e '.[dev]' $(OLDEST)
+	$(call lark-1,.venv-oldest/bin/python)
 	touch $@
 .venv-newest/.stamp: pyproject.toml
 	test -x .venv-newest/bin/python || $(PYTHON) -m venv .venv-newest
 	.venv-newest/bin/python -m pip install --quiet --upgrade pip
 	.venv-newest/bin/python -m pip install --quiet --upgrade -e '.[dev]' mujoco gymnasium optuna
+	$(call lark-1,.venv-newest/bin/python)
 	touch $@
 test-versions: .venv-oldest/.stamp .venv-newest/.stamp
 	.venv-oldest/bin/python -c "import mujoco, gymnasium, optuna; print('oldest:', mujoco.__version__, gymnasium.__version__, optuna.__version__)"
