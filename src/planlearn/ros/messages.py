@@ -92,6 +92,12 @@ def twist_to_action(msg: Twist, drive: SkidSteer = ROVER_DRIVE, stop_below: floa
 
 # ---- headers ------------------------------------------------------------------------------------------------------
 def _set_header(header: Any, frame_id: str, stamp_s: float) -> None:
+    header.frame_id = frame_id
+    _set_stamp(header.stamp, stamp_s)
+
+
+def _set_stamp(stamp: Any, stamp_s: float) -> None:
+    """A ``builtin_interfaces/Time`` set to ``stamp_s`` (seconds, to the nanosecond)."""
     if not math.isfinite(stamp_s) or stamp_s < 0:
         raise ValueError(f"a stamp is a time since the epoch, at least 0 seconds: got {stamp_s}")
     sec = math.floor(stamp_s)
@@ -99,8 +105,7 @@ def _set_header(header: Any, frame_id: str, stamp_s: float) -> None:
     nanosec = round((stamp_s - sec) * 1e9)
     if nanosec >= 1_000_000_000:
         sec, nanosec = sec + 1, nanosec - 1_000_000_000
-    header.frame_id = frame_id
-    header.stamp.sec, header.stamp.nanosec = int(sec), int(nanosec)
+    stamp.sec, stamp.nanosec = int(sec), int(nanosec)
 
 
 def stamp_seconds(msg: PointCloud2 | Odometry | Imu) -> float:

@@ -47,7 +47,7 @@ from planlearn.terrain.world.mapping import (
 )
 from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
 from planlearn.terrain.world.rover import Pose, Rover, RoverSnapshot
-from planlearn.terrain.world.sensors import RangeImager, RangeImagerConfig
+from planlearn.terrain.world.sensors import RangeImagerConfig
 from planlearn.terrain.world.stepfield import FieldConfig
 
 # The SR-3000's range noise: about 1 cm at 1 m, growing with range as a time-of-flight camera's does; the map's
@@ -149,6 +149,13 @@ class Decision:
     goal_x_m: float = math.nan
 
 
+def sensing_rng(seed: int, field_id: str) -> np.random.Generator:
+    """The imager noise's stream of a run on ``field_id``: a simulator that renders the envisaging rover's frames
+    elsewhere (a ROS node) draws from it to give the same frames."""
+    # its own stream: the random controller draws from [seed, crc32(field id)], and the two must not correlate
+    return np.random.default_rng([seed, _SENSING_STREAM, zlib.crc32(field_id.encode())])
+
+
 class EnvisagePolicy:
     """The envisaging controller for one run (see the module's docstring); ``figures()`` summarises its decisions."""
 
@@ -164,9 +171,7 @@ class EnvisagePolicy:
         self.config = config
         self.footprint = Footprint.of(rover.field)  # the only look at the field: its grid, never its heights
         self.map = TerrainMap(self.footprint, config.map)
-        self._imager = RangeImager(rover.sim, config.imager)
-        # its own stream: the random controller draws from [seed, crc32(field id)], and the two must not correlate
-        self._rng = np.random.default_rng([seed, _SENSING_STREAM, zlib.crc32(field_id.encode())])
+        self._rng = sensing_rng(seed, field_id)
         self._instructor = Instructor(config.instructor)
         self._tree = model if config.prior != "none" else None
         self._extractor = FeatureExtractor(features or FeatureConfig())
@@ -197,7 +202,7 @@ class EnvisagePolicy:
 
     def sense(self, rover: Rover) -> int:
         """Fuse one frame of the rover's imager into the map, placed with the tracked pose; the returns counted."""
-        frame = self._imager.capture(self._rng)
+        frame = rover.frame(self.config.imager, self._rng)
         position, rot = tracked_chassis_pose(rover)
         return fuse_frame(self.map, frame, position, rot)
 

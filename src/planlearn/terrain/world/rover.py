@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from enum import StrEnum
 
 import mujoco
 import numpy as np
 
 from planlearn.sim import Sim, Snapshot, require_names
+from planlearn.terrain.world.outcomes import Outcome, Pose, Status
 from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics, apply_world
 from planlearn.terrain.world.scene import SceneConfig, build_model
 from planlearn.terrain.world.sensors import (
@@ -22,7 +22,9 @@ from planlearn.terrain.world.sensors import (
     RangeImage,
     RangeImager,
     RangeImagerConfig,
+    axis_quat,
     euler_zyx,
+    mul_quat,
 )
 from planlearn.terrain.world.stepfield import StepField
 
@@ -56,19 +58,7 @@ ACTION_NAMES: tuple[str, ...] = tuple(ACTIONS)
 """The eight action names in the paper's order; an action's index here is its number (``Rover.apply(1)``)."""
 LEFT_DRIVES = ("drive_fl", "drive_rl")
 RIGHT_DRIVES = ("drive_fr", "drive_rr")
-
-
-class Status(StrEnum):
-    """How a run stands: ``running``, or why it ended: ``success``, ``flipped``, ``stuck``, ``left-field``, ``timeout``
-    or ``physics`` (a MuJoCo warning or a non-finite state)."""
-
-    RUNNING = "running"
-    SUCCESS = "success"
-    FLIPPED = "flipped"
-    STUCK = "stuck"
-    LEFT_FIELD = "left-field"
-    TIMEOUT = "timeout"
-    PHYSICS = "physics"
+WHEEL_JOINTS = ("wheel_fl", "wheel_rl", "wheel_fr", "wheel_rr")  # the wheels' hinge joints in models/rover.xml
 
 
 @dataclass(frozen=True)
@@ -104,51 +94,6 @@ class RoverConfig:
 
 
 @dataclass(frozen=True)
-class Pose:
-    """Tracked position and heading (the paper's laser tracker): ``x_m`` along the field (row 0 starts at 0) and
-    ``y_m`` across it, positive left of the centre line (metres); ``yaw_rad``, 0 along the field, positive left."""
-
-    x_m: float
-    y_m: float
-    yaw_rad: float
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """Where an action left the rover and whether the run is over."""
-
-    pose: Pose
-    """The tracked pose."""
-    attitude: Attitude
-    """Pitch and roll of the chassis."""
-    progress_m: float
-    """Distance gained along the field since the start (metres)."""
-    time_s: float
-    """Simulated time since the start (seconds, settling excluded)."""
-    actions: int
-    """Actions driven so far."""
-    status: Status
-    """Running, or why the run ended."""
-    detail: str = ""
-    """What ended the run, in words (``"pitch 60°, roll 3°"``); empty while running."""
-
-    @property
-    def done(self) -> bool:
-        """Whether the run is over (any status but running)."""
-        return self.status is not Status.RUNNING
-
-    @property
-    def success(self) -> bool:
-        """Whether the rover crossed the field."""
-        return self.status is Status.SUCCESS
-
-    @property
-    def failed(self) -> bool:
-        """Whether the run ended any other way than crossing the field."""
-        return self.done and not self.success
-
-
-@dataclass(frozen=True)
 class _Tracker:
     """Run bookkeeping beside the physics: restored with it so that a replay decides outcomes identically."""
 
@@ -162,18 +107,6 @@ class _Tracker:
 class RoverSnapshot:
     sim: Snapshot
     tracker: _Tracker
-
-
-def _mul_quat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out = np.empty(4)
-    mujoco.mju_mulQuat(out, a, b)
-    return out
-
-
-def _axis_quat(axis: tuple[float, float, float], angle_rad: float) -> np.ndarray:
-    out = np.empty(4)
-    mujoco.mju_axisAngle2Quat(out, np.array(axis, dtype=np.float64), angle_rad)
-    return out
 
 
 class Rover:
@@ -201,7 +134,7 @@ class Rover:
         self._tracker_pos = self.sim.sensor("tracker_pos")
         self._tracker_quat = self.sim.sensor("tracker_quat")
         self._attitude = AttitudeSensor(self.sim)
-        self._imager: RangeImager | None = None  # built on first use: searches never look
+        self._imagers: dict[RangeImagerConfig, RangeImager] = {}  # built on first use: searches never look
         self._steps_per_check = max(1, round(config.check_every_s / self.sim.timestep))
         self._checks_per_action = max(1, round(config.action_s / (self._steps_per_check * self.sim.timestep)))
         self.start_x_m = -config.start_gap_m - self._front_reach_m()
@@ -245,8 +178,8 @@ class Rover:
             The outcome there: running, no actions, no progress."""
         half = 0.3  # about half the rover's length and width
         ground = max(self.field.height_at(x_m + dx, y_m + dy) for dx in (-half, 0, half) for dy in (-half, 0, half))
-        quat = _mul_quat(_mul_quat(_axis_quat((0, 0, 1), yaw_rad), _axis_quat((0, 1, 0), pitch_rad)),
-                         _axis_quat((1, 0, 0), roll_rad))  # fmt: skip
+        quat = mul_quat(mul_quat(axis_quat((0, 0, 1), yaw_rad), axis_quat((0, 1, 0), pitch_rad)),
+                         axis_quat((1, 0, 0), roll_rad))  # fmt: skip
         data = self.sim.data
         q = self._root_qpos
         data.qpos[q : q + 3] = (x_m, y_m, ground + self._rest_z_m + 0.005)
@@ -254,8 +187,7 @@ class Rover:
         data.qvel[:] = 0.0
         data.ctrl[:] = 0.0
         mujoco.mj_forward(self.sim.model, data)
-        self._tracker = _Tracker(best_x_m=self.pose().x_m, best_time_s=self.sim.time)
-        return self.observe()
+        return self.restart_here()
 
     @property
     def root_qpos_address(self) -> int:
@@ -268,7 +200,14 @@ class Rover:
         Returns:
             The outcome at the start."""
         self.sim.restore(self._start)
-        self._tracker = _Tracker(best_x_m=self.pose().x_m, best_time_s=0.0)
+        return self.restart_here()
+
+    def restart_here(self) -> Outcome:
+        """Start a new run in the current state: no actions driven, progress and the stuck clock from here.
+
+        Returns:
+            The outcome here: running, no actions, no progress."""
+        self._tracker = _Tracker(best_x_m=self.pose().x_m, best_time_s=self.sim.time)
         return self.observe()
 
     def snapshot(self) -> RoverSnapshot:
@@ -302,16 +241,27 @@ class Rover:
         return self._attitude.read()
 
     def range_image(self, rng: np.random.Generator | None = None) -> RangeImage:
-        """A frame of the range imager in the current state.
+        """A frame of the rover's own range imager (``config.imager``) in the current state.
 
         Args:
             rng: draws the range noise when the imager has any; None: a fresh generator.
 
         Returns:
             Range per pixel and the returns as points in the chassis frame (metres)."""
-        if self._imager is None:
-            self._imager = RangeImager(self.sim, self.config.imager)
-        return self._imager.capture(rng)
+        return self.frame(self.config.imager, rng)
+
+    def frame(self, imager: RangeImagerConfig, rng: np.random.Generator | None = None) -> RangeImage:
+        """A frame of a range imager on the mast in the current state: what every controller senses through.
+
+        Args:
+            imager: the imager's configuration (resolution, field of view, range noise).
+            rng: draws the range noise when the imager has any; None: a fresh generator.
+
+        Returns:
+            Range per pixel and the returns as points in the chassis frame (metres)."""
+        if imager not in self._imagers:
+            self._imagers[imager] = RangeImager(self.sim, imager)
+        return self._imagers[imager].capture(rng)
 
     def observe(self) -> Outcome:
         """The current outcome, without acting.
@@ -355,12 +305,44 @@ class Rover:
             if status is not Status.RUNNING:
                 break
         mujoco.mj_forward(self.sim.model, data)  # sensors and poses of the state we stopped in, not a step behind
+        return self._account(status, detail)
+
+    def _account(self, status: Status, detail: str) -> Outcome:
+        """Count an action that has just ended in the current state (``status`` as its checks found it): the
+        progress bookkeeping, the stuck and time limits, and the run's end."""
         t = self._tracker
         x = self.pose().x_m
         if x > t.best_x_m + self.config.stuck_progress_m:
             self._tracker = _Tracker(t.actions + 1, x, self.sim.time)
         else:
             self._tracker = _Tracker(t.actions + 1, t.best_x_m, t.best_time_s)
+        if status is Status.RUNNING:
+            status, detail = self._check_after_action()
+        outcome = self._outcome(status, detail)
+        if outcome.done:
+            self._tracker = replace(self._tracker, outcome=outcome)
+        return outcome
+
+    def hold(self, seconds: float) -> Outcome:
+        """Stand still, the wheels held, for about ``seconds`` (whole checks of ``check_every_s``): time passes and
+        nothing is driven, as for a robot waiting on a decision. It is no action (``actions`` stays), but the time
+        counts towards being stuck and the time limit.
+
+        Args:
+            seconds: how long (seconds, at least one check).
+
+        Returns:
+            Where it left the rover; once the run is over, the outcome that ended it."""
+        if self._tracker.outcome is not None:
+            return self._tracker.outcome
+        self.sim.data.ctrl[:] = 0.0
+        status, detail = Status.RUNNING, ""
+        for _ in range(max(1, round(seconds / (self._steps_per_check * self.sim.timestep)))):
+            self.sim.step(self._steps_per_check)
+            status, detail = self._check_within_action()
+            if status is not Status.RUNNING:
+                break
+        mujoco.mj_forward(self.sim.model, self.sim.data)
         if status is Status.RUNNING:
             status, detail = self._check_after_action()
         outcome = self._outcome(status, detail)

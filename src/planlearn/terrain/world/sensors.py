@@ -165,6 +165,20 @@ def euler_zyx(quat: np.ndarray) -> tuple[float, float, float]:
     return math.atan2(r[1, 0], r[0, 0]), pitch, math.atan2(r[2, 1], r[2, 2])
 
 
+def mul_quat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The product ``a ⊗ b`` of two quaternions (w, x, y, z)."""
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, a, b)
+    return out
+
+
+def axis_quat(axis: tuple[float, float, float], angle_rad: float) -> np.ndarray:
+    """The quaternion (w, x, y, z) of a rotation by ``angle_rad`` about ``axis``."""
+    out = np.empty(4)
+    mujoco.mju_axisAngle2Quat(out, np.array(axis, dtype=np.float64), angle_rad)
+    return out
+
+
 class AttitudeSensor:
     """Pitch and roll from the IMU's orientation sensor (``framequat`` on the ``imu`` site)."""
 
