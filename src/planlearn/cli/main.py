@@ -70,6 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     from planlearn.cli.gait import add_gait_parser
     from planlearn.cli.interop import add_terrain_interop_parsers
     from planlearn.cli.robot import add_robot_parser
+    from planlearn.cli.ros import add_ros_parser
     from planlearn.cli.terrain import add_terrain_parser
     from planlearn.cli.viz import add_viz_parsers
 
@@ -81,6 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_terrain_interop_parsers(terrain)
     add_viz_parsers(sub)
     add_robot_parser(sub)
+    add_ros_parser(sub)
     add_demo_parser(sub)
     return with_defaults_shown(parser)
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from planlearn.config import check_knobs, knob
 from planlearn.terrain.world.rover import ACTION_NAMES, ACTIONS, RoverConfig
 
 WHEEL_RADIUS_M = 0.10
@@ -79,18 +80,15 @@ class SkidSteer:
     slower in MuJoCo than ``ω`` says (the wheel speeds, not the body's motion, are what an action fixes).
     """
 
-    wheel_radius_m: float = WHEEL_RADIUS_M
+    wheel_radius_m: float = knob(WHEEL_RADIUS_M, above=0.0, high=2.0)
     """``r``: the wheels' radius (metres)."""
-    track_width_m: float = TRACK_WIDTH_M
+    track_width_m: float = knob(TRACK_WIDTH_M, above=0.0, high=10.0)
     """``W``: between the left and right wheels' centres (metres)."""
-    full_speed_rad_s: float = FULL_WHEEL_SPEED_RAD_S
+    full_speed_rad_s: float = knob(FULL_WHEEL_SPEED_RAD_S, above=0.0, high=200.0)
     """A wheel's speed at an action's full speed, 1.0 (radians per second)."""
 
     def __post_init__(self) -> None:
-        for name in ("wheel_radius_m", "track_width_m", "full_speed_rad_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"SkidSteer.{name} must be a positive number, got {value!r}")
+        check_knobs(self)
 
     def body_velocity(self, left: float, right: float) -> tuple[float, float]:
         """The body's velocity when the wheels turn at fractions ``left`` and ``right`` of full speed.

@@ -118,6 +118,8 @@ class SensedRover(Rover):
         'running'
     """
 
+    simulates = False  # its state is the robot's: a planner searches a twin of it
+
     def __init__(self, field: StepField, config: RoverConfig | None = None) -> None:
         super().__init__(field, config or RoverConfig())
         self._frame: RangeImage | None = None

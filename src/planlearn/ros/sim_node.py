@@ -61,8 +61,8 @@ class SimConfig:
     publish_hz: float = knob(10.0, above=0.0, high=200.0)
     """Real time: how often the state is published (per second of sim time)."""
     listeners: int = knob(1, low=0, high=100)
-    """Publish the first state once this many nodes subscribe to the frames (and one publishes ``cmd_vel``), so
-    that the controller, and a recorder, hear the run from its start."""
+    """Publish the first state once this many nodes subscribe to the frames (and a command has come), so that the
+    controller, and a recorder, hear the run from its start."""
     carry_state: bool = True
     """Publish the simulator's own physics state (lockstep runs equal to one process)."""
     topics: Topics = field(default_factory=Topics)
@@ -117,6 +117,7 @@ class SimNode:
         self._capture()
         self.node.create_subscription(TwistStamped, t.cmd_vel, self._on_stamped, reliable())
         self._started = False
+        self._heard_command = False
         self._wall0, self._sim0 = time.monotonic(), rover.sim.time
         self._waiting = self.node.create_timer(0.02, self._start_when_heard)
         if config.lockstep:
@@ -126,9 +127,9 @@ class SimNode:
 
     def _start_when_heard(self) -> None:
         """Start the run (its first state, the real-time clock) once the listeners have joined."""
-        t = self.config.topics
-        if self.node.count_subscribers(t.points) < self.config.listeners or (
-            self.config.listeners and self.node.count_publishers(t.cmd_vel) < 1
+        # a command (a controller's standing zero will do) shows its path here is open, not only discovered
+        if self.node.count_subscribers(self.config.topics.points) < self.config.listeners or (
+            self.config.listeners and not self._heard_command
         ):
             return
         self._waiting.cancel()
@@ -201,6 +202,7 @@ class SimNode:
         """A decision's command: stamped with the time of the state it was decided from, it drives one action, once.
         Lockstep drives it now if it is for the state now; real time drives it at the next step if it is newer than
         the last driven. A zero twist (the controller standing) or a non-finite one drives nothing."""
+        self._heard_command = True
         stamp = (int(msg.header.stamp.sec), int(msg.header.stamp.nanosec))
         if self._outcome.done or stamp <= self._driven:
             return

@@ -113,9 +113,9 @@ class OutOfActions(Exception):
 
 
 def planning_rover(rover: Rover) -> Rover:
-    """The rover a planner searches: the world's own when its physics are nominal, else a twin on the same field
-    with the nominal physics, so that a gap in the world never leaks into a planner's model."""
-    return rover if rover.world.nominal else Rover(rover.field, rover.config)
+    """The rover a planner searches: the world's own when its physics are nominal (and simulated here), else a twin
+    on the same field with the nominal physics, so that a gap in the world never leaks into a planner's model."""
+    return rover if rover.world.nominal and rover.simulates else Rover(rover.field, rover.config)
 
 
 class NoPathError(PlanlearnError):

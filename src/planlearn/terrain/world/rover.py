@@ -117,6 +117,10 @@ class Rover:
         config: the action timing, the start pose and the outcome limits.
         world: the physics of the world it drives in, where they differ from the nominal model."""
 
+    simulates: bool = True
+    """``apply`` drives this rover's own physics (a rover known only from a robot's sensors does not), so a planner
+    may search it."""
+
     def __init__(
         self, field: StepField, config: RoverConfig = RoverConfig(), world: WorldPhysics = NOMINAL_WORLD
     ) -> None:
