@@ -29,7 +29,7 @@ from planlearn.ros.messages import imu_to_attitude, stamp_seconds
 from planlearn.ros.robot_messages import map_to_cloud, messages_to_sensed, status_message
 from planlearn.ros.safety import ZERO, Deadman, SafetyLimits
 from planlearn.ros.sensed import SensedRover
-from planlearn.ros.topics import Topics, reliable
+from planlearn.ros.topics import STATUS_HISTORY, Topics, reliable
 from planlearn.terrain.control.controllers import Controller, EnvisageController
 from planlearn.terrain.control.policies import NoPathError, OutOfActions
 
@@ -108,7 +108,7 @@ class DriveNode:
         self.node.create_subscription(Bool, t.estop, lambda m: self.deadman.estop(bool(m.data)), qos)
         self._cmd_type = TwistStamped if config.stamped else Twist
         self._cmd = self.node.create_publisher(self._cmd_type, t.cmd_vel, qos)
-        self._status = self.node.create_publisher(String, t.status, reliable(100, latched=True))
+        self._status = self.node.create_publisher(String, t.status, reliable(STATUS_HISTORY, latched=True))
         self._map = self.node.create_publisher(PointCloud2, t.map, reliable(1, latched=True))
         self._worker = ThreadPoolExecutor(1, thread_name_prefix="planlearn-decide")
         self._future: Future[_Decided] | None = None

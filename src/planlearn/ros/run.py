@@ -22,7 +22,7 @@ from planlearn.ros.drive_node import DriveConfig, DriveNode
 from planlearn.ros.robot_messages import status_of
 from planlearn.ros.sensed import SensedRover
 from planlearn.ros.sim_node import SimConfig, SimNode
-from planlearn.ros.topics import Topics, reliable, ros_context
+from planlearn.ros.topics import STATUS_HISTORY, Topics, reliable, ros_context
 from planlearn.terrain.control.controllers import Controller
 from planlearn.terrain.control.evaluation import Run
 from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics
@@ -143,7 +143,7 @@ class _Watcher:
         self.node = Node("planlearn_run", context=context)
         self.sim: list[JsonObject] = []
         self.drive: list[JsonObject] = []
-        latched = reliable(50, latched=True)
+        latched = reliable(STATUS_HISTORY, latched=True)
         self.node.create_subscription(String, topics.sim_status, lambda m: self._keep(self.sim, m), latched)
         self.node.create_subscription(String, topics.status, lambda m: self._keep(self.drive, m), latched)
         self.recorder: Any = None
@@ -203,7 +203,7 @@ def run_over_ros(source: FieldSource, controller: Controller, *, world: WorldPhy
     from planlearn.ros.sim_node import sim_config_for
     from planlearn.ros.topics import domain_from_environment
 
-    sim = sim or sim_config_for(controller.name, source.field_id)
+    sim = replace(sim or sim_config_for(controller.name, source.field_id), watchers=1)  # this process's watcher
     drive = drive or DriveConfig(stamped=True, lockstep=sim.lockstep, use_sim_state=sim.carry_state)
     drive = replace(drive, field_id=source.field_id)
     domain = domain_id if domain_id is not None else domain_from_environment()

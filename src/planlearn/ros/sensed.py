@@ -42,7 +42,7 @@ class Sensed:
     """What the robot sensed at one time, in the field's frame (REP 103/105: ``odom`` → ``base_link``).
 
     Attributes:
-        stamp_s: when (seconds on the robot's clock; sim time in simulation).
+        stamp_s: when (seconds on the robot's clock; sim time in simulation); the run's time counts from the first.
         position_m: the chassis origin (x along the field from row 0's near edge, y across from its centre line, z
             up).
         orientation_wxyz: the chassis orientation, a unit quaternion (w, x, y, z).
@@ -123,6 +123,7 @@ class SensedRover(Rover):
     def __init__(self, field: StepField, config: RoverConfig | None = None) -> None:
         super().__init__(field, config or RoverConfig())
         self._frame: RangeImage | None = None
+        self._t0_s: float | None = None  # the first reading's stamp
         self._sensed_once = False
         self._free_dof = int(self.sim.joint_dof_index(["root"])[0])
         self._wheel_qpos = dict(zip(WHEEL_JOINTS, self.sim.joint_qpos_index(WHEEL_JOINTS).tolist(), strict=True))
@@ -159,7 +160,9 @@ class SensedRover(Rover):
         for name in WHEEL_JOINTS:
             data.qvel[self._wheel_qvel[name]] = sensed.wheel_speed_radps.get(name, 0.0)
         data.qacc_warmstart[:] = 0.0  # a robot has no solver state to carry
-        data.time = sensed.stamp_s
+        if self._t0_s is None:  # the run's clock starts at its first reading, as a simulated run's does at 0
+            self._t0_s = sensed.stamp_s
+        data.time = sensed.stamp_s - self._t0_s
         if sensed.sim_state is not None:
             if sensed.sim_state.shape != (mujoco.mj_stateSize(self.sim.model, SIM_STATE),):
                 raise ValueError(f"a simulator state has {sensed.sim_state.size} values, this rover's has "

@@ -33,7 +33,7 @@ from planlearn.ros.robot_messages import (
     status_message,
 )
 from planlearn.ros.sensed import sensed_from, sim_state_of
-from planlearn.ros.topics import Topics, reliable
+from planlearn.ros.topics import STATUS_HISTORY, Topics, reliable
 from planlearn.terrain.control.envisage import REALISTIC_IMAGER, sensing_rng
 from planlearn.terrain.world.outcomes import Outcome
 from planlearn.terrain.world.rover import Rover
@@ -63,6 +63,8 @@ class SimConfig:
     listeners: int = knob(1, low=0, high=100)
     """Publish the first state once this many nodes subscribe to the frames (and a command has come), so that the
     controller, and a recorder, hear the run from its start."""
+    watchers: int = knob(0, low=0, high=100)
+    """Publish the first state once this many nodes also subscribe to the status (a run's own watcher)."""
     carry_state: bool = True
     """Publish the simulator's own physics state (lockstep runs equal to one process)."""
     topics: Topics = field(default_factory=Topics)
@@ -102,7 +104,7 @@ class SimNode:
             "imu": self.node.create_publisher(Imu, t.imu, qos),
             "joints": self.node.create_publisher(JointState, t.joints, qos),
             "sim_state": self.node.create_publisher(Float64MultiArray, t.sim_state, qos),
-            "status": self.node.create_publisher(String, t.sim_status, reliable(10, latched=True)),
+            "status": self.node.create_publisher(String, t.sim_status, reliable(STATUS_HISTORY, latched=True)),
         }
         self._rng = sensing_rng(config.seed, config.field_id)
         self._outcome = rover.reset()
@@ -128,8 +130,11 @@ class SimNode:
     def _start_when_heard(self) -> None:
         """Start the run (its first state, the real-time clock) once the listeners have joined."""
         # a command (a controller's standing zero will do) shows its path here is open, not only discovered
-        if self.node.count_subscribers(self.config.topics.points) < self.config.listeners or (
-            self.config.listeners and not self._heard_command
+        t = self.config.topics
+        if (
+            self.node.count_subscribers(t.points) < self.config.listeners
+            or self.node.count_subscribers(t.sim_status) < self.config.watchers
+            or (self.config.listeners and not self._heard_command)
         ):
             return
         self._waiting.cancel()

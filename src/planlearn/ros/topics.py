@@ -16,6 +16,8 @@ from typing import Any
 
 from planlearn.errors import MissingDependencyError
 
+STATUS_HISTORY = 2000  # statuses are latched this deep: a watcher that joins late still hears the whole run
+
 
 @dataclass(frozen=True)
 class Topics:
