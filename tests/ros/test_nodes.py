@@ -14,21 +14,21 @@ import pytest
 pytest.importorskip("rclpy", reason="the ROS 2 wheels (planlearn[ros]) are not installed")
 pytest.importorskip("sensor_msgs.msg", reason="the ROS 2 message wheels (planlearn[ros]) are not installed")
 
-from geometry_msgs.msg import Twist  # noqa: E402
-from nav_msgs.msg import Odometry  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from sensor_msgs.msg import Imu, PointCloud2  # noqa: E402
-from std_msgs.msg import Bool  # noqa: E402
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, PointCloud2
+from std_msgs.msg import Bool
 
-import planlearn as pl  # noqa: E402
-from planlearn.ros.drive_node import DriveConfig, DriveNode  # noqa: E402
-from planlearn.ros.robot_messages import frame_to_cloud, sensed_to_imu, sensed_to_odometry  # noqa: E402
-from planlearn.ros.run import footprint_field, run_over_ros  # noqa: E402
-from planlearn.ros.safety import SafetyLimits  # noqa: E402
-from planlearn.ros.sensed import SensedRover, sensed_from  # noqa: E402
-from planlearn.ros.topics import Topics, reliable, ros_context  # noqa: E402
-from planlearn.terrain.world.rover import Rover  # noqa: E402
+import planlearn as pl
+from planlearn.ros.drive_node import DriveConfig, DriveNode
+from planlearn.ros.robot_messages import frame_to_cloud, sensed_to_imu, sensed_to_odometry
+from planlearn.ros.run import footprint_field, run_over_ros
+from planlearn.ros.safety import SafetyLimits
+from planlearn.ros.sensed import SensedRover, sensed_from
+from planlearn.ros.topics import Topics, reliable, ros_context
+from planlearn.terrain.world.rover import Rover
 
 
 class FakeRobot:

@@ -81,7 +81,8 @@ def cloud_to_frame(msg: PointCloud2, origin_m: np.ndarray | None) -> RangeImage:
         ValueError: a cloud without float64 x, y, z and range fields in that layout.
     """
     names = tuple(f.name for f in msg.fields)
-    if names != _FRAME_FIELDS or any(f.datatype != _FLOAT64 for f in msg.fields) or msg.point_step != 32:
+    layout = [(f.datatype, f.offset, f.count) for f in msg.fields]
+    if names != _FRAME_FIELDS or layout != [(_FLOAT64, 8 * i, 1) for i in range(4)] or msg.point_step != 32:
         raise ValueError(f"a range frame's cloud has float64 fields x, y, z, range; got {', '.join(names)}")
     height, width = int(msg.height), int(msg.width)
     data = bytes(msg.data)

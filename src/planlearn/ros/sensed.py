@@ -140,14 +140,9 @@ class SensedRover(Rover):
             The run's outcome as the sensed state shows it.
 
         Raises:
-            ValueError: a non-finite reading, or an orientation that is not a unit quaternion."""
-        values = (sensed.stamp_s, *sensed.position_m, *sensed.orientation_wxyz, *sensed.linear_mps,
-                  *sensed.angular_radps)  # fmt: skip
-        if not all(np.isfinite(values)):
-            raise ValueError("a sensed state has a non-finite value")
-        quat = np.array(sensed.orientation_wxyz)
-        if abs(float(np.linalg.norm(quat)) - 1.0) > 1e-6:
-            raise ValueError(f"a sensed orientation is a unit quaternion, got norm {np.linalg.norm(quat):.6f}")
+            ValueError: a non-finite reading, an orientation that is not a unit quaternion, or a simulator state
+                of another rover (nothing is taken then)."""
+        quat = self._checked(sensed)
         data, q, v = self.sim.data, self.root_qpos_address, self._free_dof
         data.qpos[q : q + 3] = sensed.position_m
         data.qpos[q + 3 : q + 7] = quat
@@ -156,7 +151,8 @@ class SensedRover(Rover):
         data.qvel[v : v + 3] = rot.reshape(3, 3) @ np.array(sensed.linear_mps)
         data.qvel[v + 3 : v + 6] = sensed.angular_radps
         for name, angle in sensed.wheel_angle_rad.items():
-            data.qpos[self._wheel_qpos[name]] = angle
+            if name in self._wheel_qpos:  # a robot's JointState may name joints beside the wheels
+                data.qpos[self._wheel_qpos[name]] = angle
         for name in WHEEL_JOINTS:
             data.qvel[self._wheel_qvel[name]] = sensed.wheel_speed_radps.get(name, 0.0)
         data.qacc_warmstart[:] = 0.0  # a robot has no solver state to carry
@@ -164,17 +160,31 @@ class SensedRover(Rover):
             self._t0_s = sensed.stamp_s
         data.time = sensed.stamp_s - self._t0_s
         if sensed.sim_state is not None:
-            if sensed.sim_state.shape != (mujoco.mj_stateSize(self.sim.model, SIM_STATE),):
-                raise ValueError(f"a simulator state has {sensed.sim_state.size} values, this rover's has "
-                                 f"{mujoco.mj_stateSize(self.sim.model, SIM_STATE)}")  # fmt: skip
             mujoco.mj_setState(self.sim.model, data, np.array(sensed.sim_state, dtype=np.float64), SIM_STATE)
         mujoco.mj_forward(self.sim.model, data)
         self._frame = sensed.frame
         if not self._sensed_once:  # the run starts here: nothing driven yet
             self._sensed_once = True
             return self.restart_here()
+        if self.done:  # a run over stays over, as a simulated one does
+            return self.observe()
         status, detail = self._check_within_action()
         return self._account(status, detail)
+
+    def _checked(self, sensed: Sensed) -> np.ndarray:
+        """The reading's orientation, once every value is checked: a refused reading leaves the state as it was."""
+        wheels = (*sensed.wheel_angle_rad.values(), *sensed.wheel_speed_radps.values())
+        values = (sensed.stamp_s, *sensed.position_m, *sensed.orientation_wxyz, *sensed.linear_mps,
+                  *sensed.angular_radps, *wheels)  # fmt: skip
+        if not all(np.isfinite(values)):
+            raise ValueError("a sensed state has a non-finite value")
+        quat = np.array(sensed.orientation_wxyz)
+        if abs(float(np.linalg.norm(quat)) - 1.0) > 1e-6:
+            raise ValueError(f"a sensed orientation is a unit quaternion, got norm {np.linalg.norm(quat):.6f}")
+        size = mujoco.mj_stateSize(self.sim.model, SIM_STATE)
+        if sensed.sim_state is not None and sensed.sim_state.shape != (size,):
+            raise ValueError(f"a simulator state has {sensed.sim_state.size} values, this rover's has {size}")
+        return quat
 
     def frame(self, imager: RangeImagerConfig, rng: np.random.Generator | None = None) -> RangeImage:
         """The frame last sensed (the robot's own camera, whatever imager is asked for).

@@ -8,6 +8,7 @@ import pytest
 
 from planlearn.terrain.control.calibration import drive_forward, search_crossing
 from planlearn.terrain.world.rover import ACTION_NAMES, ACTIONS, Rover, RoverConfig, Status
+from planlearn.terrain.world.sensors import RangeImage, RangeImagerConfig
 from planlearn.terrain.world.stepfield import StepField, generate
 
 FLAT = StepField(np.zeros((12, 12)))  # a field of floor-level posts: flat ground all the way
@@ -136,3 +137,88 @@ def test_a_pillar_stops_forward_but_not_a_search() -> None:
     for name in found.actions:
         outcome = rover.apply(name)
     assert outcome.success, "the path replays to success"
+
+
+# ---- standing still: hold ------------------------------------------------------------------------------------------
+def test_hold_passes_time_without_an_action_or_moving(flat_rover: Rover) -> None:
+    start = flat_rover.reset()
+    held = flat_rover.hold(2.0)
+    assert held.time_s - start.time_s == pytest.approx(2.0, abs=1e-9)
+    assert held.status is Status.RUNNING and held.actions == 0 == flat_rover.observe().actions
+    assert abs(held.pose.x_m - start.pose.x_m) < 1e-3 and abs(held.pose.y_m - start.pose.y_m) < 1e-3
+    assert abs(held.pose.yaw_rad - start.pose.yaw_rad) < 1e-3
+    driven = flat_rover.apply("forward")
+    after = flat_rover.hold(1.0)
+    assert after.actions == driven.actions == 1, "a hold is no action"
+    assert after.pose.x_m - driven.pose.x_m < 0.02, "the wheels held: it stops, it does not drive on"
+    assert after.time_s - driven.time_s == pytest.approx(1.0, abs=1e-9)
+
+
+def test_hold_is_whole_checks_and_at_least_one(flat_rover: Rover) -> None:
+    check = flat_rover.config.check_every_s
+    start = flat_rover.reset()
+    assert flat_rover.hold(0.01).time_s - start.time_s == pytest.approx(check, abs=1e-9)
+    before = flat_rover.observe()
+    assert flat_rover.hold(3.3 * check).time_s - before.time_s == pytest.approx(3 * check, abs=1e-9)
+
+
+def test_holding_without_progress_is_stuck_and_the_run_stays_over(flat_rover: Rover) -> None:
+    limit = flat_rover.config.stuck_after_s
+    flat_rover.reset()
+    assert flat_rover.hold(limit - 0.5).status is Status.RUNNING
+    stuck = flat_rover.hold(1.0)
+    assert stuck.status is Status.STUCK and stuck.failed and stuck.done and stuck.actions == 0
+    assert stuck.time_s >= limit
+    assert flat_rover.hold(2.0) == stuck, "a finished run stays finished"
+    assert flat_rover.apply("forward") == stuck and flat_rover.observe() == stuck
+    assert flat_rover.reset().status is Status.RUNNING
+
+
+def test_holding_counts_towards_the_time_limit() -> None:
+    rover = Rover(FLAT, RoverConfig(time_limit_s=2.0, stuck_after_s=100.0))
+    rover.apply("forward")
+    outcome = rover.hold(1.5)
+    assert outcome.status is Status.TIMEOUT and outcome.actions == 1
+
+
+# ---- frames of any imager: frame ------------------------------------------------------------------------------------
+def assert_same_frame(a: RangeImage, b: RangeImage) -> None:
+    assert np.array_equal(a.range_m, b.range_m, equal_nan=True) and np.array_equal(a.valid, b.valid)
+    assert np.array_equal(a.points_m, b.points_m)
+    assert a.origin_m is not None and b.origin_m is not None and np.array_equal(a.origin_m, b.origin_m)
+
+
+def test_frame_of_the_rovers_own_imager_is_its_range_image(flat_rover: Rover) -> None:
+    flat_rover.reset()
+    flat_rover.apply("forward-left")
+    own = flat_rover.range_image()
+    assert_same_frame(flat_rover.frame(flat_rover.config.imager), own)
+    assert_same_frame(flat_rover.frame(RangeImagerConfig()), own)  # an equal configuration: the same imager
+    assert own.valid.any() and own.range_m.shape == own.valid.shape == (36, 44)
+
+
+def test_frame_of_another_imager_has_its_resolution(flat_rover: Rover) -> None:
+    flat_rover.reset()
+    coarse = flat_rover.frame(RangeImagerConfig(width_px=22, height_px=18))
+    assert coarse.range_m.shape == coarse.valid.shape == (18, 22)
+    assert coarse.points_m.shape == (int(coarse.valid.sum()), 3) and coarse.valid.any()
+    own = flat_rover.range_image()
+    assert own.origin_m is not None and coarse.origin_m is not None
+    assert np.array_equal(coarse.origin_m, own.origin_m), "the same mount"
+    tilted = flat_rover.frame(RangeImagerConfig(tilt_up_deg=20.0))
+    assert tilted.range_m.shape == own.range_m.shape and np.nanmean(tilted.range_m) > np.nanmean(own.range_m)
+
+
+def test_frame_noise_comes_from_the_generator(flat_rover: Rover) -> None:
+    flat_rover.reset()
+    noisy = RangeImagerConfig(noise_sd_per_m=0.01)
+    first = flat_rover.frame(noisy, np.random.default_rng(5))
+    assert_same_frame(flat_rover.frame(noisy, np.random.default_rng(5)), first)  # the same seed, the same frame
+    other = flat_rover.frame(noisy, np.random.default_rng(6))
+    exact = flat_rover.range_image()
+    for frame in (other, exact):
+        both = first.valid & frame.valid
+        assert not np.array_equal(first.range_m[both], frame.range_m[both])
+    both = first.valid & exact.valid
+    assert np.abs(first.range_m[both] - exact.range_m[both]).max() < 0.2, "noise of about 1 cm per metre"
+    assert_same_frame(flat_rover.range_image(), exact)  # sensing never moves the state
