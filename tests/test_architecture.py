@@ -146,7 +146,7 @@ ALLOWED: dict[str, set[str]] = {
     "envs": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
     "interop": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
     "viz": GROUND | GAIT | {"terrain"} | set(TERRAIN_ROOMS),
-    "bench": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz"} | set(TERRAIN_ROOMS),
+    "bench": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz", "ros"} | set(TERRAIN_ROOMS),
     "ros": GROUND | {"terrain"} | set(TERRAIN_ROOMS),  # ROS 2 for the rover: only the CLI imports it
     "cli": GROUND | GAIT | {"hardware", "terrain", "envs", "interop", "viz", "bench", "ros"} | set(TERRAIN_ROOMS),
     "__main__": {"cli"},

@@ -16,7 +16,8 @@ import planlearn as pl
 from planlearn.ros.sensed import SIM_STATE, Sensed, SensedRover, sensed_from, sim_state_of
 from planlearn.terrain.control.controllers import Controller
 from planlearn.terrain.control.envisage import EnvisageConfig, sensing_rng
-from planlearn.terrain.world.rover import WHEEL_JOINTS, Rover, RoverConfig, Status
+from planlearn.terrain.world.actions import WHEEL_JOINTS
+from planlearn.terrain.world.rover import Rover, RoverConfig, Status
 from planlearn.terrain.world.sensors import RangeImage, axis_quat
 from planlearn.terrain.world.sources import FieldSource
 from planlearn.terrain.world.stepfield import StepField

@@ -20,6 +20,7 @@ from planlearn.bench import (
     gait_robust,
     hardware_faults,
     interop,
+    ros,
     scale_out,
     scene_size,
     sim,
@@ -120,6 +121,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-varied-hills": _with_workdir(terrain_hills.bench_varied_hills, "terrain-mix"),
         "terrain-mix-tree": _with_workdir(terrain_mix_tree.bench_mix_tree, "terrain-mix"),
         "terrain-mix-tree-precision": _with_workdir(terrain_mix_tree.bench_tree_precision, "terrain-mix"),
+        "ros": _with_workdir(ros.bench_ros, "ros"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
     }

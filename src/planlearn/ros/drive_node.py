@@ -115,6 +115,7 @@ class DriveNode:
         self._acting: tuple[str, float, _Decided] | None = None  # the action, when it began (node clock), whence
         self._decided_stamp = -np.inf  # the points stamp of the last decision
         self._started = False
+        self._stopped = False  # stop() was called: no decision from now on
         self.decisions = 0
         self.ended: str | None = None  # the run's end as sensed, once over
         self._stop_reason: str | None = "starting"
@@ -149,8 +150,8 @@ class DriveNode:
         points, odometry = self._latest.get("points"), self._latest.get("odometry")
         if points is None or odometry is None or stamp_seconds(points) <= self._decided_stamp:
             return False
-        if not self.config.lockstep:
-            return True
+        if not self.config.lockstep:  # the newest of each, all of those the deadman wants
+            return all(n in self._latest for n in self.config.limits.inputs)
         wanted = ["odometry", "joints", *(["imu"] if "imu" in self.config.limits.inputs else []),
                   *(["sim_state"] if self.config.use_sim_state else [])]  # fmt: skip
         return all(n in self._latest and abs(self._stamp_of(n) - stamp_seconds(points)) < 1e-9 for n in wanted)
@@ -196,7 +197,7 @@ class DriveNode:
             newer = self._ready() if self.config.lockstep else False
             if newer or now - began >= self.rover.config.action_s:
                 self._acting = None
-        if self._acting is None and self._future is None and self.ended is None and self._ready():
+        if self._acting is None and self._future is None and self.ended is None and not self._stopped and self._ready():
             inputs = dict(self._latest)
             self._decided_stamp = stamp_seconds(inputs["points"])
             self._future = self._worker.submit(self._decide, inputs)
@@ -252,6 +253,7 @@ class DriveNode:
     def stop(self) -> None:
         """Stand still for good: zero from now on (published at once), the worker let go."""
         self.deadman.shut_down()
+        self._stopped = True
         self._acting = None
         for _ in range(3):  # reliable, but a subscriber that joins late still hears one
             self._send(ZERO, None)

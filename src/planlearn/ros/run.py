@@ -122,9 +122,9 @@ class RosRun:
 
     Attributes:
         run: the run as ``terrain evaluate`` records it (the simulator's outcome, the controller's figures).
-        added_latency_ms: per decision, the round trip from the simulator's publishing a state to its receiving the
-            command for it, less the controller's own time: what the ROS path (serialise, DDS, deserialise, the
-            executors' wake-ups) added.
+        added_latency_ms: per decision of a lockstep run, the round trip from the simulator's publishing a state to
+            its receiving the command for it, less the controller's own time: what the ROS path (serialise, DDS,
+            deserialise, the executors' wake-ups) added. Empty in real time, where a command waits for its turn.
         bag: the MCAP bag written, if any.
     """
 
@@ -237,11 +237,12 @@ def run_over_ros(source: FieldSource, controller: Controller, *, world: WorldPhy
             watcher.close()
             executor.shutdown()
             watcher.node.destroy_node()
-    return _result(watcher, time.perf_counter() - t0, None if bag is None else Path(bag))
+    return _result(watcher, time.perf_counter() - t0, None if bag is None else Path(bag), sim.lockstep)
 
 
-def _result(watcher: _Watcher, wall_s: float, bag: Path | None) -> RosRun:
-    """The run's record from the two nodes' statuses."""
+def _result(watcher: _Watcher, wall_s: float, bag: Path | None, lockstep: bool) -> RosRun:
+    """The run's record from the two nodes' statuses (the ROS path's latency in lockstep, where each decision's
+    round trip is its own)."""
     last = watcher.sim[-1] if watcher.sim else {}
     final = next((d for d in reversed(watcher.drive) if "figures" in d), {})
     figures_obj = final.get("figures", {})
@@ -260,7 +261,7 @@ def _result(watcher: _Watcher, wall_s: float, bag: Path | None) -> RosRun:
              if "round_trip_ms" in s}  # fmt: skip
     decided = {int(_number(d.get("decision"))): _number(d.get("decision_ms")) for d in watcher.drive
                if d.get("action") is not None}  # fmt: skip
-    added = tuple(round(trips[k] - decided[k], 2) for k in sorted(trips) if k in decided)
+    added = tuple(round(trips[k] - decided[k], 2) for k in sorted(trips) if k in decided) if lockstep else ()
     return RosRun(run, added, bag)
 
 

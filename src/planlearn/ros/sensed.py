@@ -20,7 +20,9 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from planlearn.terrain.world.rover import WHEEL_JOINTS, Outcome, Rover, RoverConfig, Status
+from planlearn.terrain.world.actions import WHEEL_JOINTS
+from planlearn.terrain.world.outcomes import Outcome, Status
+from planlearn.terrain.world.rover import Rover, RoverConfig
 from planlearn.terrain.world.sensors import RangeImage, RangeImagerConfig
 from planlearn.terrain.world.stepfield import StepField
 

@@ -10,8 +10,9 @@ was decided from, drives the nearest of the eight actions for one second, once (
 nothing). **Lockstep** (the default): the simulation stands still until the controller has decided: it republishes
 its state until the command for that state arrives, drives it, and publishes the next state. A run is deterministic
 and, decision for decision, the run ``terrain evaluate`` drives. **Real time**: sim time keeps up with the wall
-clock; while no new command has come the wheels are held and the state is published at ``publish_hz``, so the time a
-decision takes passes on the field (towards being stuck and the time limit), as it would on a robot.
+clock; while no new command has come the wheels are held and the state is published every check, so the time a
+decision takes passes on the field (towards being stuck and the time limit), as it would on a robot; an action is
+driven and published a check (``check_every_s``, 0.1 s) at a time.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from planlearn.ros.robot_messages import (
 from planlearn.ros.sensed import sensed_from, sim_state_of
 from planlearn.ros.topics import STATUS_HISTORY, Topics, reliable
 from planlearn.terrain.control.envisage import REALISTIC_IMAGER, sensing_rng
-from planlearn.terrain.world.outcomes import Outcome
+from planlearn.terrain.world.outcomes import Outcome, Status
 from planlearn.terrain.world.rover import Rover
 from planlearn.terrain.world.sensors import RangeImagerConfig
 
@@ -58,8 +59,6 @@ class SimConfig:
     """Stand still until each decision (True), or run at wall-clock rate."""
     republish_s: float = knob(1.0, above=0.0, high=10.0)
     """Lockstep: how often the state is published again while no command for it has come (seconds)."""
-    publish_hz: float = knob(10.0, above=0.0, high=200.0)
-    """Real time: how often the state is published (per second of sim time)."""
     listeners: int = knob(1, low=0, high=100)
     """Publish the first state once this many nodes subscribe to the frames (and a command has come), so that the
     controller, and a recorder, hear the run from its start."""
@@ -116,6 +115,7 @@ class SimNode:
         self._trip_ms: float | None = None  # from publishing the state decided from to its command's coming
         self._driven: tuple[int, int] = (-1, 0)  # the stamp of the last command driven: each drives once
         self._pending: tuple[tuple[int, int], str] | None = None  # real time: a command waiting for the next step
+        self._acting: tuple[str, int] | None = None  # real time: the action being driven, and its checks so far
         self._capture()
         self.node.create_subscription(TwistStamped, t.cmd_vel, self._on_stamped, reliable())
         self._started = False
@@ -125,7 +125,7 @@ class SimNode:
         if config.lockstep:
             self.node.create_timer(config.republish_s, self._publish)
         else:
-            self.node.create_timer(0.5 / config.publish_hz, self._run_real_time)
+            self.node.create_timer(rover.config.check_every_s / 4, self._run_real_time)
 
     def _start_when_heard(self) -> None:
         """Start the run (its first state, the real-time clock) once the listeners have joined."""
@@ -161,14 +161,16 @@ class SimNode:
         stamp = sensed.stamp_s
         odometry = sensed_to_odometry(sensed)
         self._stamp = (int(odometry.header.stamp.sec), int(odometry.header.stamp.nanosec))
+        # the clock after the readings: a node on sim time never sees its clock ahead of the newest data
         messages: list[tuple[str, Any]] = [
-            ("clock", clock_message(stamp)), ("points", frame_to_cloud(sensed.frame, stamp)),
-            ("odometry", odometry), ("imu", sensed_to_imu(sensed)), ("joints", sensed_to_joints(sensed)),
+            ("points", frame_to_cloud(sensed.frame, stamp)), ("odometry", odometry), ("imu", sensed_to_imu(sensed)),
+            ("joints", sensed_to_joints(sensed)),
         ]  # fmt: skip
         if self.config.carry_state:
             state = Float64MultiArray()
             state.data = sim_state_of(self.rover).tolist()
             messages.append(("sim_state", state))
+        messages.append(("clock", clock_message(stamp)))
         messages.append(("status", status_message(self._status(stamp))))
         self._messages = messages
         self._published[self._stamp] = time.perf_counter()  # published at once: when the round trip begins
@@ -227,19 +229,32 @@ class SimNode:
             self._pending = (stamp, action)
 
     def _run_real_time(self) -> None:
-        """Real time: keep sim time up with the wall clock, driving a decision's action when one has come and
-        holding the wheels otherwise (the time a decision takes passes on the field too)."""
+        """Real time: keep sim time up with the wall clock a check (``check_every_s``) at a time, publishing each:
+        a decision's action driven check by check once it has come, the wheels held while none has."""
+        rover = self.rover
         if self._outcome.done or not self._started:
             return
-        hold_s = 1.0 / self.config.publish_hz
-        if (time.monotonic() - self._wall0) - (self.rover.sim.time - self._sim0) < hold_s:
+        step_s = rover.config.check_every_s
+        if (time.monotonic() - self._wall0) - (rover.sim.time - self._sim0) < step_s:
             return
-        if self._pending is not None:
+        if self._acting is None and self._pending is not None:
             self._driven, action = self._pending
             self._pending = None
-            self._drive(action)
-            return
-        self._outcome = self.rover.hold(hold_s)
+            rover.start_action(action)
+            self._acting = (action, 0)
+        if self._acting is None:
+            self._outcome = rover.hold(step_s)
+        else:
+            action, checks = self._acting
+            status, detail = rover.advance(1, sense=True)
+            self._acting = (action, checks + 1)
+            if status is not Status.RUNNING or checks + 1 >= rover.checks_per_action:
+                self._outcome = rover.end_action(status, detail)
+                self._actions.append(action)
+                self._path.append(self._pose_list())
+                self._acting = None
+            else:
+                self._outcome = rover.observe()
         self._capture()
         self._publish()
 

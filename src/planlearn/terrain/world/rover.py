@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from planlearn.sim import Sim, Snapshot, require_names
+from planlearn.terrain.world.actions import ACTION_NAMES, ACTIONS, LEFT_DRIVES, RIGHT_DRIVES
 from planlearn.terrain.world.outcomes import Outcome, Pose, Status
 from planlearn.terrain.world.physics import NOMINAL_WORLD, WorldPhysics, apply_world
 from planlearn.terrain.world.scene import SceneConfig, build_model
@@ -27,38 +28,6 @@ from planlearn.terrain.world.sensors import (
     mul_quat,
 )
 from planlearn.terrain.world.stepfield import StepField
-
-
-@dataclass(frozen=True)
-class Action:
-    """One of the rover's actions, by ``name``: the ``left`` and ``right`` wheels' speeds as fractions of full speed
-    (-1 to 1, positive drives forward)."""
-
-    name: str
-    left: float
-    right: float
-
-
-ACTIONS: dict[str, Action] = {
-    a.name: a
-    for a in (
-        Action("forward-left", 0.0, 1.0),
-        Action("forward", 1.0, 1.0),
-        Action("forward-right", 1.0, 0.0),
-        Action("spin-left", -1.0, 1.0),
-        Action("spin-right", 1.0, -1.0),
-        Action("back-left", 0.0, -1.0),
-        Action("back", -1.0, -1.0),
-        Action("back-right", -1.0, 0.0),
-    )
-}
-"""The paper's eight actions by name, in its order (§2). Spins counter-rotate the sides; the backward turns reverse
-along the forward turns' arcs: ``back-left`` ends behind and to the left, like a car reversing with the wheel left."""
-ACTION_NAMES: tuple[str, ...] = tuple(ACTIONS)
-"""The eight action names in the paper's order; an action's index here is its number (``Rover.apply(1)``)."""
-LEFT_DRIVES = ("drive_fl", "drive_rl")
-RIGHT_DRIVES = ("drive_fr", "drive_rr")
-WHEEL_JOINTS = ("wheel_fl", "wheel_rl", "wheel_fr", "wheel_rr")  # the wheels' hinge joints in models/rover.xml
 
 
 @dataclass(frozen=True)
@@ -140,7 +109,8 @@ class Rover:
         self._attitude = AttitudeSensor(self.sim)
         self._imagers: dict[RangeImagerConfig, RangeImager] = {}  # built on first use: searches never look
         self._steps_per_check = max(1, round(config.check_every_s / self.sim.timestep))
-        self._checks_per_action = max(1, round(config.action_s / (self._steps_per_check * self.sim.timestep)))
+        self.checks_per_action = max(1, round(config.action_s / (self._steps_per_check * self.sim.timestep)))
+        """How many checks of ``check_every_s`` one action lasts."""
         self.start_x_m = -config.start_gap_m - self._front_reach_m()
         self.goal_x_m = field.length_m + config.goal_margin_m
         self._start = self._settled_start()
@@ -295,20 +265,53 @@ class Rover:
             Where the action left the rover; once the run is over, the outcome that ended it (nothing is driven)."""
         if self._tracker.outcome is not None:
             return self._tracker.outcome
+        self.start_action(action)
+        return self.end_action(*self.advance(self.checks_per_action))
+
+    def start_action(self, action: int | str) -> None:
+        """``apply`` in pieces (for a simulation that shows an action as it goes): set the wheels, then
+        :meth:`advance` a check at a time and :meth:`end_action`.
+
+        Args:
+            action: the action's name or its index in ``ACTION_NAMES``."""
         act = ACTIONS[action] if isinstance(action, str) else ACTIONS[ACTION_NAMES[action]]
         speed = self.config.wheel_speed_rad_s
-        data = self.sim.data
-        data.ctrl[self._left] = act.left * speed
-        data.ctrl[self._right] = act.right * speed
+        self.sim.data.ctrl[self._left] = act.left * speed
+        self.sim.data.ctrl[self._right] = act.right * speed
         if self.world.actuation_noise > 0.0:
             self._add_actuation_noise()
+
+    def advance(self, checks: int = 1, sense: bool = False) -> tuple[Status, str]:
+        """Drive on for ``checks`` checks of ``check_every_s`` (fewer if the run ends within them).
+
+        Args:
+            checks: how many.
+            sense: bring the sensors up to the state reached (for a reading within the action).
+
+        Returns:
+            The status the checks found (running, or how the run ended) and its detail."""
         status, detail = Status.RUNNING, ""
-        for _ in range(self._checks_per_action):
+        for _ in range(checks):
             self.sim.step(self._steps_per_check)
             status, detail = self._check_within_action()
             if status is not Status.RUNNING:
                 break
-        mujoco.mj_forward(self.sim.model, data)  # sensors and poses of the state we stopped in, not a step behind
+        if sense:
+            mujoco.mj_forward(self.sim.model, self.sim.data)
+        return status, detail
+
+    def end_action(self, status: Status = Status.RUNNING, detail: str = "") -> Outcome:
+        """End the action started: count it, its progress and the run's limits.
+
+        Args:
+            status: what its checks found (:meth:`advance`'s).
+            detail: its detail.
+
+        Returns:
+            Where the action left the rover."""
+        mujoco.mj_forward(
+            self.sim.model, self.sim.data
+        )  # sensors and poses of the state we stopped in, not a step behind
         return self._account(status, detail)
 
     def _account(self, status: Status, detail: str) -> Outcome:
@@ -320,6 +323,10 @@ class Rover:
             self._tracker = _Tracker(t.actions + 1, x, self.sim.time)
         else:
             self._tracker = _Tracker(t.actions + 1, t.best_x_m, t.best_time_s)
+        return self._end(status, detail)
+
+    def _end(self, status: Status, detail: str) -> Outcome:
+        """The outcome now, the stuck and time limits checked; the run's end kept."""
         if status is Status.RUNNING:
             status, detail = self._check_after_action()
         outcome = self._outcome(status, detail)
@@ -340,19 +347,9 @@ class Rover:
         if self._tracker.outcome is not None:
             return self._tracker.outcome
         self.sim.data.ctrl[:] = 0.0
-        status, detail = Status.RUNNING, ""
-        for _ in range(max(1, round(seconds / (self._steps_per_check * self.sim.timestep)))):
-            self.sim.step(self._steps_per_check)
-            status, detail = self._check_within_action()
-            if status is not Status.RUNNING:
-                break
+        status, detail = self.advance(max(1, round(seconds / (self._steps_per_check * self.sim.timestep))))
         mujoco.mj_forward(self.sim.model, self.sim.data)
-        if status is Status.RUNNING:
-            status, detail = self._check_after_action()
-        outcome = self._outcome(status, detail)
-        if outcome.done:
-            self._tracker = replace(self._tracker, outcome=outcome)
-        return outcome
+        return self._end(status, detail)
 
     def _add_actuation_noise(self) -> None:
         """Each wheel's command times its own 1 + N(0, S), drawn from the seed and this action's index in the run."""
