@@ -26,10 +26,12 @@ from planlearn.cli.options import (
 )
 from planlearn.config import Bounds
 from planlearn.errors import OptionError
+from planlearn.ros.depth import CameraMount
 from planlearn.ros.drive_node import DriveConfig
 from planlearn.ros.kinematics import SkidSteer
 from planlearn.ros.safety import INPUTS, SafetyLimits
 from planlearn.ros.sim_node import SimConfig
+from planlearn.ros.topics import Topics
 from planlearn.terrain.control.controllers import CONTROLLERS, EnvisageController
 from planlearn.terrain.world.sources import FieldSource, sources_from_files
 
@@ -43,7 +45,7 @@ SIM_OPTIONS = ConfigOptions(
     SimConfig, omit=frozenset({"field_id", "imager", "seed", "topics"}), title="the simulated rover behind its topics"
 )
 DRIVE_OPTIONS = ConfigOptions(
-    DriveConfig, omit=frozenset({"field_id", "limits", "topics", "drive"}), title="the controller's node"
+    DriveConfig, omit=frozenset({"field_id", "limits", "topics", "drive", "camera"}), title="the controller's node"
 )
 SAFETY_OPTIONS = ConfigOptions(
     SafetyLimits, omit=frozenset({"inputs"}),
@@ -51,7 +53,10 @@ SAFETY_OPTIONS = ConfigOptions(
     title="the deadman: when the rover must stand still",
 )  # fmt: skip
 KINEMATICS_OPTIONS = ConfigOptions(SkidSteer, title="the rover's drive: what an action's cmd_vel is (set yours)")
+TOPIC_OPTIONS = ConfigOptions(Topics, prefix="topic-", title="the topics (relative names move with --namespace)")
 FRAMES = ("envisage", "rover")
+MOUNT_M = Number("float", Bounds(low=-10.0, high=10.0))
+ANGLE_DEG = Number("float", Bounds(low=-180.0, high=180.0))
 DOMAIN = Number("int", Bounds(low=0, high=232))
 
 
@@ -96,7 +101,8 @@ def _sim_config(args: argparse.Namespace, source: FieldSource, controller: str) 
 
     config: SimConfig = config_from_args(args, SIM_OPTIONS)
     base = sim_config_for(controller, source.field_id, args.random_seed)
-    return replace(config, field_id=base.field_id, imager=base.imager, seed=base.seed)
+    return replace(config, field_id=base.field_id, imager=base.imager, seed=base.seed,
+                   topics=config_from_args(args, TOPIC_OPTIONS))  # fmt: skip
 
 
 # ---- the commands -------------------------------------------------------------------------------------------------
@@ -119,7 +125,11 @@ def _drive_config(args: argparse.Namespace, field_id: str) -> DriveConfig:
     limits: SafetyLimits = config_from_args(args, SAFETY_OPTIONS)
     inputs = tuple(n for n in INPUTS if not (n == "imu" and args.no_imu))
     drive: SkidSteer = config_from_args(args, KINEMATICS_OPTIONS)
-    return replace(config, field_id=field_id, limits=replace(limits, inputs=inputs), drive=drive)
+    roll, pitch, yaw = (math.radians(a) for a in args.camera_rpy_deg)
+    x, y, z = args.camera_position_m
+    camera = CameraMount((x, y, z), roll, pitch, yaw, optical=not args.camera_body_frame)
+    return replace(config, field_id=field_id, limits=replace(limits, inputs=inputs), drive=drive, camera=camera,
+                   topics=config_from_args(args, TOPIC_OPTIONS))  # fmt: skip
 
 
 def cmd_drive(args: argparse.Namespace) -> int:
@@ -161,6 +171,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                              carry_state=args.carry_state, listeners=1 + (args.bag is not None))  # fmt: skip
         drive = replace(_drive_config(args, source.field_id), stamped=True, lockstep=not args.real_time,
                         use_sim_state=sim.carry_state and not args.real_time)  # fmt: skip
+        sim = replace(sim, topics=drive.topics)
         bag = _bag_for(args.bag, source, len(todo) > 1)
         result = run_over_ros(source, controller, world=world, sim=sim, drive=drive, bag=bag,
                               domain_id=_domain(args), timeout_s=args.timeout_s)  # fmt: skip
@@ -211,6 +222,17 @@ def _add_drive_options(p: argparse.ArgumentParser) -> None:
     add_config_options(p, SAFETY_OPTIONS)
     p.add_argument("--no-imu", action="store_true", help="the rover has no IMU: decide from points and odometry")
     add_config_options(p, KINEMATICS_OPTIONS)
+    camera = p.add_argument_group("the depth camera's mount on the chassis (for a cloud not in planlearn's layout)")
+    mount = CameraMount()
+    camera.add_argument("--camera-position-m", nargs=3, type=MOUNT_M, metavar=("X", "Y", "Z"),
+                        default=mount.position_m, help="its origin in base_link (default: the simulated imager's, "
+                        f"{' '.join(f'{v:g}' for v in mount.position_m)})")  # fmt: skip
+    camera.add_argument("--camera-rpy-deg", nargs=3, type=ANGLE_DEG, metavar=("ROLL", "PITCH", "YAW"),
+                        default=(0.0, math.degrees(mount.pitch_rad), 0.0), help="its roll, pitch (positive looks "
+                        "down) and yaw in base_link (default: 0 45 0)")  # fmt: skip
+    camera.add_argument("--camera-body-frame", action="store_true", help="the cloud is in the camera's body frame "
+                        "(x forward), not its optical frame (z forward, x right, y down)")  # fmt: skip
+    add_config_options(p, TOPIC_OPTIONS)
 
 
 def add_ros_parser(sub: argparse._SubParsersAction) -> None:
@@ -224,6 +246,7 @@ def add_ros_parser(sub: argparse._SubParsersAction) -> None:
                    "envisaging rover's (noise on) or the rover's own (what the tree senses)")  # fmt: skip
     p.add_argument("--random-seed", type=seed, default=0, help="seed of the imager noise (as terrain evaluate's)")
     add_config_options(p, SIM_OPTIONS)
+    add_config_options(p, TOPIC_OPTIONS)
     add_world_options(p)
     _add_node_options(p)
     p.set_defaults(handler=cmd_sim)

@@ -24,9 +24,16 @@ import numpy as np
 
 from planlearn.config import check_knobs, knob
 from planlearn.formats import JsonObject
+from planlearn.ros.depth import CameraMount, camera_cloud_to_frame
 from planlearn.ros.kinematics import ROVER_DRIVE, SkidSteer, action_velocity
 from planlearn.ros.messages import imu_to_attitude, stamp_seconds
-from planlearn.ros.robot_messages import map_to_cloud, messages_to_sensed, status_message
+from planlearn.ros.robot_messages import (
+    cloud_to_frame,
+    is_frame_cloud,
+    map_to_cloud,
+    odometry_to_sensed,
+    status_message,
+)
 from planlearn.ros.safety import ZERO, Deadman, SafetyLimits
 from planlearn.ros.sensed import SensedRover
 from planlearn.ros.topics import STATUS_HISTORY, Topics, reliable
@@ -58,6 +65,9 @@ class DriveConfig:
     """The topic names."""
     drive: SkidSteer = ROVER_DRIVE
     """The rover's wheel radius, track width and full wheel speed: what an action's ``cmd_vel`` is."""
+    camera: CameraMount = field(default_factory=CameraMount)
+    """Where a robot's depth camera sits on the chassis (a cloud not in planlearn's own layout is placed with it
+    and resampled onto the rover's imager pixels)."""
 
     def __post_init__(self) -> None:
         check_knobs(self)
@@ -166,7 +176,9 @@ class DriveNode:
     def _decide(self, inputs: dict[str, Any]) -> _Decided:
         points, odometry = inputs["points"], inputs["odometry"]
         stamps: dict[str, float] = {n: stamp_seconds(inputs[n]) for n in ("points", "odometry", "imu") if n in inputs}
-        sensed = messages_to_sensed(odometry, points, None, inputs.get("joints"))
+        frame = (cloud_to_frame(points, None) if is_frame_cloud(points)
+                 else camera_cloud_to_frame(points, self.config.camera, self.rover.config.imager))  # fmt: skip
+        sensed = odometry_to_sensed(odometry, frame, inputs.get("joints"))
         if "sim_state" in inputs:
             from dataclasses import replace
 

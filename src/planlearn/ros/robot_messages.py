@@ -154,6 +154,11 @@ def sensed_to_imu(sensed: Sensed, frame_id: str = "base_link") -> Imu:
     return msg
 
 
+def is_frame_cloud(msg: PointCloud2) -> bool:
+    """Whether a cloud is in :func:`frame_to_cloud`'s layout (a planlearn simulator's), else a robot driver's."""
+    return tuple(f.name for f in msg.fields) == _FRAME_FIELDS
+
+
 def messages_to_sensed(odometry: Odometry, cloud: PointCloud2, origin_m: np.ndarray | None,
                        joints: JointState | None = None) -> Sensed:  # fmt: skip
     """The readings a decision is made from, out of the robot's messages.
@@ -170,6 +175,24 @@ def messages_to_sensed(odometry: Odometry, cloud: PointCloud2, origin_m: np.ndar
     Raises:
         ValueError: a cloud in another layout, or joint names and values of different lengths.
     """
+    return odometry_to_sensed(odometry, cloud_to_frame(cloud, origin_m), joints)
+
+
+def odometry_to_sensed(odometry: Odometry, frame: RangeImage, joints: JointState | None = None) -> Sensed:
+    """The readings a decision is made from: the odometry and wheels' messages, and a range frame however it was
+    made (:func:`cloud_to_frame`, or a camera's cloud resampled by :func:`~planlearn.ros.depth.camera_cloud_to_frame`).
+
+    Args:
+        odometry: the chassis pose and twist (its stamp is the readings').
+        frame: the range frame.
+        joints: the wheel joints, if the robot publishes them.
+
+    Returns:
+        The readings.
+
+    Raises:
+        ValueError: joint names and values of different lengths.
+    """
     p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
     lin, ang = odometry.twist.twist.linear, odometry.twist.twist.angular
     angles: dict[str, float] = {}
@@ -185,7 +208,7 @@ def messages_to_sensed(odometry: Odometry, cloud: PointCloud2, origin_m: np.ndar
         orientation_wxyz=(float(q.w), float(q.x), float(q.y), float(q.z)),
         linear_mps=(float(lin.x), float(lin.y), float(lin.z)),
         angular_radps=(float(ang.x), float(ang.y), float(ang.z)),
-        frame=cloud_to_frame(cloud, origin_m),
+        frame=frame,
         wheel_angle_rad=angles,
         wheel_speed_radps=speeds,
     )

@@ -24,7 +24,8 @@ class Topics:
     """The topic names (relative: under the node's namespace)."""
 
     points: str = "points"
-    """``sensor_msgs/PointCloud2``: the range frame, organised, in ``base_link``."""
+    """``sensor_msgs/PointCloud2``: the range frame (planlearn's organised layout in ``base_link``, or a depth
+    camera's cloud, placed on the chassis with its mount)."""
     odometry: str = "odom"
     """``nav_msgs/Odometry``: the chassis pose in the field's frame and its twist."""
     imu: str = "imu"
