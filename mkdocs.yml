@@ -66,6 +66,7 @@ nav:
       - Your own controller: tutorials/own-controller.md
       - Cloning a tree on your fields: tutorials/clone-on-your-fields.md
       - The real robot: hardware.md
+      - The rover on ROS 2: ros2.md
   - How-to:
       - Gait recipes: how-to/gait.md
       - Terrain recipes: how-to/terrain.md
@@ -81,6 +82,7 @@ nav:
           - planlearn.terrain: reference/api/terrain.md
           - planlearn.envs: reference/api/envs.md
           - planlearn.hardware: reference/api/hardware.md
+          - planlearn.ros: reference/api/ros.md
       - File formats:
           - reference/formats/index.md
           - Action domain (.domain): domain-language.md

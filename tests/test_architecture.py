@@ -258,7 +258,7 @@ def test_architecture_lists_every_module_with_its_job() -> None:
     assert all(docs.values()), [p for p, job in docs.items() if not job]
 
 
-@pytest.mark.parametrize("package", ["gait", "terrain", "sim", "envs", "viz", "interop"])
+@pytest.mark.parametrize("package", ["gait", "terrain", "sim", "envs", "viz", "interop", "ros"])
 def test_each_package_has_a_public_surface(package: str) -> None:
     import importlib
 

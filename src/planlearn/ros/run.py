@@ -5,7 +5,6 @@ it. :func:`spin_sim` and :func:`spin_drive` are what ``planlearn ros sim`` and `
 
 from __future__ import annotations
 
-import contextlib
 import multiprocessing
 import os
 import time
@@ -17,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from planlearn.formats import JsonObject, JsonValue
-from planlearn.interrupts import Interrupts
+from planlearn.interrupts import Interrupts, signals_held
 from planlearn.ros.drive_node import DriveConfig, DriveNode
 from planlearn.ros.robot_messages import status_of
 from planlearn.ros.sensed import SensedRover
@@ -50,12 +49,13 @@ def _spin(context: Any, nodes: list[Any], until: Callable[[], bool], stop: Calla
         while context.ok() and not until():
             executor.spin_once(timeout_sec=_SPIN_S)
     finally:
-        stop()
-        for _ in range(5):  # let the last messages go out before the nodes are destroyed
-            executor.spin_once(timeout_sec=0.01)
-        executor.shutdown()
-        for node in nodes:
-            node.destroy_node()
+        with signals_held():  # a second signal must not cut the last zero commands short
+            stop()
+            for _ in range(5):  # let the last messages go out before the nodes are destroyed
+                executor.spin_once(timeout_sec=0.01)
+            executor.shutdown()
+            for node in nodes:
+                node.destroy_node()
 
 
 def spin_sim(source: FieldSource, config: SimConfig, world: WorldPhysics = NOMINAL_WORLD,
@@ -106,14 +106,25 @@ def spin_drive(controller: Controller, field: StepField, config: DriveConfig, ro
 
 
 # ---- the two processes -----------------------------------------------------------------------------------------
+def _until_stopped(node_main: Callable[[], object]) -> None:
+    """Run a node's process until the run's watcher stops it (SIGTERM): a stop, not an error, even where the
+    interrupt landed inside rclpy's C++ and came out as another exception."""
+    with Interrupts() as interrupts:
+        try:
+            node_main()
+        except KeyboardInterrupt:
+            pass
+        except Exception:
+            if not interrupts.pending:
+                raise
+
+
 def _sim_process(source: FieldSource, config: SimConfig, world: WorldPhysics, domain_id: int) -> None:
-    with Interrupts(), contextlib.suppress(KeyboardInterrupt):  # asked to stop: the node has let go
-        spin_sim(source, config, world, domain_id=domain_id)
+    _until_stopped(lambda: spin_sim(source, config, world, domain_id=domain_id))
 
 
 def _drive_process(controller: Controller, field: StepField, config: DriveConfig, domain_id: int) -> None:
-    with Interrupts(), contextlib.suppress(KeyboardInterrupt):  # asked to stop: it stood still and let go
-        spin_drive(controller, field, config, domain_id=domain_id, use_sim_time=True)
+    _until_stopped(lambda: spin_drive(controller, field, config, domain_id=domain_id, use_sim_time=True))
 
 
 @dataclass(frozen=True)
