@@ -55,7 +55,10 @@ class CameraMount:
             raise ValueError(f"a camera mount more than 10 m from the chassis origin: {self.position_m}")
 
     def rotation(self) -> np.ndarray:
-        """The sensor's body axes in ``base_link`` (3 × 3: columns are its x, y, z)."""
+        """The sensor's orientation.
+
+        Returns:
+            Its body axes in ``base_link`` (3 × 3: the columns are its x, y and z)."""
         q = mul_quat(mul_quat(axis_quat((0, 0, 1), self.yaw_rad), axis_quat((0, 1, 0), self.pitch_rad)),
                      axis_quat((1, 0, 0), self.roll_rad))  # fmt: skip
         w, x, y, z = q

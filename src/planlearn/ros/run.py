@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from planlearn.errors import PlanlearnError
 from planlearn.formats import JsonObject, JsonValue
 from planlearn.interrupts import Interrupts, signals_held
 from planlearn.ros.drive_node import DriveConfig, DriveNode
@@ -127,6 +128,10 @@ def _drive_process(controller: Controller, field: StepField, config: DriveConfig
     _until_stopped(lambda: spin_drive(controller, field, config, domain_id=domain_id, use_sim_time=True))
 
 
+class RosRunError(PlanlearnError):
+    """A run over ROS that could not finish: a node's process ended first, or the run outlasted its time."""
+
+
 @dataclass(frozen=True)
 class RosRun:
     """A run over ROS 2.
@@ -207,7 +212,7 @@ def run_over_ros(source: FieldSource, controller: Controller, *, world: WorldPhy
         The run.
 
     Raises:
-        TimeoutError: the run did not end in ``timeout_s``.
+        RosRunError: the run did not end in ``timeout_s``, or a node's process ended before it.
     """
     from rclpy.executors import SingleThreadedExecutor
 
@@ -234,9 +239,12 @@ def run_over_ros(source: FieldSource, controller: Controller, *, world: WorldPhy
                 child.start()
             while not watcher.over():
                 if time.perf_counter() - t0 > timeout_s:
-                    raise TimeoutError(f"the run over ROS on {source.field_id} did not end in {timeout_s:g} s")
-                if not all(c.is_alive() for c in children):
-                    raise RuntimeError(f"a node of the run on {source.field_id} stopped before the run ended")
+                    raise RosRunError(f"the run over ROS on {source.field_id} did not end in {timeout_s:g} s")
+                names = ("the simulator", "the controller")
+                stopped = [f"{n} (exit {c.exitcode})" for n, c in zip(names, children, strict=True) if not c.is_alive()]
+                if stopped:
+                    raise RosRunError(f"the run over ROS on {source.field_id}: {' and '.join(stopped)} stopped "
+                                      "before the run was over (its error is printed above)")  # fmt: skip
                 executor.spin_once(timeout_sec=_SPIN_S)
         finally:
             for child in children:

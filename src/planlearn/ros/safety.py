@@ -68,18 +68,32 @@ class Deadman:
         self._shut_down = False
 
     def heard(self, name: str, stamp_s: float) -> None:
-        """An input arrived, stamped ``stamp_s`` (its header's time, not its arrival: a late message is old)."""
+        """An input arrived.
+
+        Args:
+            name: which (one of ``INPUTS``).
+            stamp_s: its header's time, not its arrival's: a late message is old (seconds).
+
+        Raises:
+            ValueError: no such input."""
         if name not in INPUTS:
             raise ValueError(f"no input {name!r}; known: {', '.join(INPUTS)}")
         if math.isfinite(stamp_s):
             self._last[name] = max(stamp_s, self._last.get(name, -math.inf))
 
     def attitude(self, roll_rad: float, pitch_rad: float) -> None:
-        """The latest attitude (from the IMU, or the pose)."""
+        """The latest attitude (from the IMU, or the pose).
+
+        Args:
+            roll_rad: roll (radians, positive left side up).
+            pitch_rad: pitch (radians, positive nose down)."""
         self._attitude = (roll_rad, pitch_rad)
 
     def estop(self, held: bool) -> None:
-        """The e-stop topic's value: True holds the rover still until it is released."""
+        """The e-stop topic's value.
+
+        Args:
+            held: True holds the rover still until it is released (False)."""
         self._estop = bool(held)
 
     def shut_down(self) -> None:
@@ -87,7 +101,13 @@ class Deadman:
         self._shut_down = True
 
     def stop_reason(self, now_s: float) -> str | None:
-        """Why the rover must stand still now (None: it may move)."""
+        """Why the rover must stand still now.
+
+        Args:
+            now_s: the time now (the same clock as the stamps).
+
+        Returns:
+            The reason, for the status topic; None when it may move."""
         if self._shut_down:
             return "shut down"
         if self._estop:
@@ -104,7 +124,14 @@ class Deadman:
         return None
 
     def may_decide(self, stamps: Mapping[str, float], now_s: float) -> str | None:
-        """Why a decision from data of these stamps must not be acted on (None: it may)."""
+        """Why a decision from data of these stamps must not be acted on.
+
+        Args:
+            stamps: the stamps of the inputs the decision was made from, by input name.
+            now_s: the time now.
+
+        Returns:
+            The reason; None when it may be acted on."""
         stale = self._first_stale(stamps, now_s)
         if stale is None:
             return None
@@ -114,7 +141,14 @@ class Deadman:
         return f"the decision's {self._too_old(name, age)}"
 
     def command(self, velocity: tuple[float, float], now_s: float) -> tuple[float, float]:
-        """``velocity`` if the rover may move now, else zero."""
+        """The command that may go out now.
+
+        Args:
+            velocity: ``(v, ω)`` the controller asks for (m/s, rad/s).
+            now_s: the time now.
+
+        Returns:
+            ``velocity`` if the rover may move now (and it is finite), else zero."""
         if self.stop_reason(now_s) is not None or not all(math.isfinite(v) for v in velocity):
             return ZERO
         return (float(velocity[0]), float(velocity[1]))

@@ -216,6 +216,12 @@ class SensedRover(Rover):
     def apply(self, action: int | str) -> Outcome:
         """Refused: the robot drives itself; tell this rover what it sensed instead.
 
+        Args:
+            action: the action asked for.
+
+        Returns:
+            Nothing: it always raises.
+
         Raises:
             RuntimeError: always."""
         raise RuntimeError(f"a sensed rover does not drive (asked for {action!r}): send the action to the robot")
