@@ -21,25 +21,30 @@ def _error(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
     return err.strip().splitlines()[-1]
 
 
-def test_a_run_over_ros_is_evaluated_recorded_and_replayed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_lockstep_run_over_dds_in_two_processes_is_the_evaluated_run_recorded_and_replayed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     pytest.importorskip("rclpy", reason="the ROS 2 wheels (planlearn[ros]) are not installed")
-    from planlearn.terrain.control.controllers import AlwaysForward
+    from planlearn.terrain.control.controllers import EnvisageController
     from planlearn.terrain.control.evaluate import evaluate
     from planlearn.terrain.control.evaluation import Evaluation
     from planlearn.terrain.world.sources import fields
 
     bag, out = tmp_path / "run.mcap", tmp_path / "run.json"
-    argv = ["ros", "run", "--count", "1", "--seed", "3201", "--pattern", "rubble", "--controller", "always-forward",
+    argv = ["ros", "run", "--count", "1", "--seed", "3201", "--pattern", "rubble", "--controller", "envisage",
             "--bag", str(bag), "--json", str(out)]  # fmt: skip
     assert main(argv) == 0
     printed = capsys.readouterr().out
-    assert "always-forward" in printed and "added by the ROS path" in printed
-    got = Evaluation.load(out).fields[0].runs["always-forward"]
-    expected = evaluate(fields(1, seed=3201, pattern="rubble"), [AlwaysForward()], workers=1)
-    assert got.action_sequence == expected.fields[0].runs["always-forward"].action_sequence
+    assert "envisage" in printed and "added by the ROS path" in printed
+    got = Evaluation.load(out).fields[0].runs["envisage"]
+    expected = evaluate(fields(1, seed=3201, pattern="rubble"), [EnvisageController()], workers=1)
+    want = expected.fields[0].runs["envisage"]
+    assert (got.action_sequence, got.reason, got.path) == (want.action_sequence, want.reason, want.path)
+    assert got.number("decisions") == want.number("decisions")  # the controller's own figures came back too
     assert main(["ros", "replay", str(bag)]) == 0
     replayed = capsys.readouterr().out
     assert f"outcome: {got.reason} after {got.actions} action" in replayed
+    assert all(f"  {action}" in replayed for action in set(got.action_sequence))
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,5 @@
 """The ROS 2 nodes over DDS: the deadman stops the rover when its frames stop, the e-stop holds it, shutdown leaves
-it still, and a lockstep run in two processes is ``terrain evaluate``'s run decision for decision."""
+it still. (A lockstep run in two processes, ``terrain evaluate``'s run decision for decision: tests/cli/test_ros.py.)"""
 
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ import uuid
 from collections.abc import Callable, Iterator
 from typing import Any
 
-import numpy as np
 import pytest
 
 pytest.importorskip("rclpy", reason="the ROS 2 wheels (planlearn[ros]) are not installed")
@@ -24,7 +23,7 @@ from std_msgs.msg import Bool
 import planlearn as pl
 from planlearn.ros.drive_node import DriveConfig, DriveNode
 from planlearn.ros.robot_messages import frame_to_cloud, sensed_to_imu, sensed_to_odometry
-from planlearn.ros.run import footprint_field, run_over_ros
+from planlearn.ros.run import footprint_field
 from planlearn.ros.safety import SafetyLimits
 from planlearn.ros.sensed import SensedRover, sensed_from
 from planlearn.ros.topics import Topics, reliable, ros_context
@@ -137,15 +136,3 @@ def test_stopping_the_node_sends_zero(robot_and_drive: Any) -> None:
     spin_until(lambda: any(t >= stopped and v == 0 for t, v in robot.commands), 2.0)
     assert robot.commands[-1][1] == 0.0
     assert drive.deadman.stop_reason(robot.now()) == "shut down"
-
-
-def test_a_lockstep_run_over_dds_in_two_processes_is_the_evaluated_run() -> None:
-    source = pl.fields(1, seed=3201, pattern="rubble")[0]
-    controller = pl.EnvisageController()
-    expected = pl.evaluate([source], [controller], workers=1).fields[0].runs["envisage"]
-    got = run_over_ros(source, controller, timeout_s=300)
-    assert got.run.action_sequence == expected.action_sequence
-    assert (got.run.reason, got.run.path) == (expected.reason, expected.path)
-    assert got.run.number("decisions") == expected.number("decisions")
-    assert len(got.added_latency_ms) == len(expected.action_sequence)
-    assert np.all(np.isfinite(got.added_latency_ms))

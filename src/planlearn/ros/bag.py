@@ -78,14 +78,18 @@ class BagRecorder:
         path: the ``.mcap`` file to write (replaced if it exists); its directory must exist.
         topics: ``(topic, type)`` pairs, the type ``pkg/msg/Type``: ``("points", "sensor_msgs/msg/PointCloud2")``.
         depth: each subscription's queue: a burst the executor is slow to drain is kept, not dropped.
+        qos: the QoS profile to subscribe to a topic with, by its resolved name (None: best effort, keep last
+            ``depth``, volatile); a run's own recorder asks its reliable topics reliably and its latched statuses
+            with their history, so that it loses nothing.
 
     Raises:
         InputError: no such directory, or a type malformed, not importable or without its .msg file.
         MissingDependencyError: the ROS wheels or mcap are not installed.
     """
 
-    def __init__(self, node: Node, path: str | Path, topics: Sequence[tuple[str, str]], depth: int = 50):
-        qos, mcap_writer = _module("rclpy.qos"), _module("mcap.writer")
+    def __init__(self, node: Node, path: str | Path, topics: Sequence[tuple[str, str]], depth: int = 50,
+                 qos: Any = None) -> None:  # fmt: skip
+        rclpy_qos, mcap_writer = _module("rclpy.qos"), _module("mcap.writer")
         self.path = Path(path)
         if not self.path.parent.is_dir():
             raise InputError(self.path, f"cannot write a bag there: no directory {self.path.parent}")
@@ -97,12 +101,13 @@ class BagRecorder:
         self._writer = mcap_writer.Writer(self._stream, compression=mcap_writer.CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="planlearn")
         schemas = {t: self._writer.register_schema(t, "ros2msg", text.encode()) for t, text in definitions.items()}
-        profile = qos.QoSProfile(depth=depth, reliability=qos.ReliabilityPolicy.BEST_EFFORT)  # keep last, volatile
+        best_effort = rclpy_qos.QoSProfile(depth=depth, reliability=rclpy_qos.ReliabilityPolicy.BEST_EFFORT)
         self._subscriptions: list[Any] = []
         try:
             for name, kind, cls in resolved:
                 # two parameters left, so rclpy passes the MessageInfo too, with the publisher's time
                 receive = partial(self._record, name, self._writer.register_channel(name, "cdr", schemas[kind]))
+                profile = best_effort if qos is None else qos(name)
                 self._subscriptions.append(node.create_subscription(cls, name, receive, profile, raw=True))
         except BaseException:
             self.close()

@@ -167,7 +167,9 @@ class _Watcher:
         if bag is not None:
             from planlearn.ros.bag import BagRecorder
 
-            self.recorder = BagRecorder(self.node, bag, topics.types(stamped_cmd=True))
+            statuses = {self.node.resolve_topic_name(t) for t in (topics.status, topics.sim_status)}
+            self.recorder = BagRecorder(self.node, bag, topics.types(stamped_cmd=True),
+                                        qos=lambda name: latched if name in statuses else reliable(50))  # fmt: skip
 
     @staticmethod
     def _keep(into: list[JsonObject], msg: Any) -> None:
