@@ -372,3 +372,21 @@ def test_joints_beside_the_wheels_are_ignored(world: Rover, sensed_rover: Sensed
                                 wheel_speed_radps={**sensed.wheel_speed_radps, "pan_tilt": 1.0})  # fmt: skip
     sensed_rover.sense(extra)
     assert sensed_rover.pose() == world.pose()
+
+
+def test_odometry_from_where_the_robot_was_switched_on_is_moved_onto_the_field(world: Rover) -> None:
+    from planlearn.ros.sensed import in_field
+
+    sensed = sensed_from(world, world.range_image())
+    assert in_field(sensed, 0.0, 0.0, 0.0) is sensed
+    # a robot switched on at the start, facing along the field, reads its own start as the origin
+    x0, y0, _ = sensed.position_m
+    local = dataclasses.replace(sensed, position_m=(0.0, 0.0, sensed.position_m[2]))
+    back = in_field(local, x0, y0, 0.0)
+    assert np.allclose(back.position_m, sensed.position_m) and back.orientation_wxyz == sensed.orientation_wxyz
+    # switched on turned 90° left: its x is the field's y
+    turned = in_field(dataclasses.replace(sensed, position_m=(1.0, 0.0, 0.2), orientation_wxyz=(1.0, 0, 0, 0)),
+                      0.5, 0.0, math.pi / 2)  # fmt: skip
+    assert np.allclose(turned.position_m, (0.5, 1.0, 0.2))
+    assert np.allclose(turned.orientation_wxyz, (math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)))
+    assert turned.linear_mps == sensed.linear_mps  # the chassis' own velocities stay

@@ -45,7 +45,9 @@ SIM_OPTIONS = ConfigOptions(
     SimConfig, omit=frozenset({"field_id", "imager", "seed", "topics"}), title="the simulated rover behind its topics"
 )
 DRIVE_OPTIONS = ConfigOptions(
-    DriveConfig, omit=frozenset({"field_id", "limits", "topics", "drive", "camera"}), title="the controller's node"
+    DriveConfig,
+    omit=frozenset({"field_id", "limits", "topics", "drive", "camera", "odom_in_field"}),
+    title="the controller's node",
 )
 SAFETY_OPTIONS = ConfigOptions(
     SafetyLimits, omit=frozenset({"inputs"}),
@@ -57,6 +59,7 @@ TOPIC_OPTIONS = ConfigOptions(Topics, prefix="topic-", title="the topics (relati
 FRAMES = ("envisage", "rover")
 MOUNT_M = Number("float", Bounds(low=-10.0, high=10.0))
 ANGLE_DEG = Number("float", Bounds(low=-180.0, high=180.0))
+ODOM_IN_FIELD = Number("float", Bounds(low=-1000.0, high=1000.0))
 DOMAIN = Number("int", Bounds(low=0, high=232))
 
 
@@ -128,8 +131,10 @@ def _drive_config(args: argparse.Namespace, field_id: str) -> DriveConfig:
     roll, pitch, yaw = (math.radians(a) for a in args.camera_rpy_deg)
     x, y, z = args.camera_position_m
     camera = CameraMount((x, y, z), roll, pitch, yaw, optical=not args.camera_body_frame)
+    ox, oy, oyaw = args.odom_in_field
+    topics: Topics = config_from_args(args, TOPIC_OPTIONS)
     return replace(config, field_id=field_id, limits=replace(limits, inputs=inputs), drive=drive, camera=camera,
-                   topics=config_from_args(args, TOPIC_OPTIONS))  # fmt: skip
+                   odom_in_field=(ox, oy, math.radians(oyaw)), topics=topics)  # fmt: skip
 
 
 def cmd_drive(args: argparse.Namespace) -> int:
@@ -230,6 +235,10 @@ def _add_drive_options(p: argparse.ArgumentParser) -> None:
     camera.add_argument("--camera-rpy-deg", nargs=3, type=ANGLE_DEG, metavar=("ROLL", "PITCH", "YAW"),
                         default=(0.0, math.degrees(mount.pitch_rad), 0.0), help="its roll, pitch (positive looks "
                         "down) and yaw in base_link (default: 0 45 0)")  # fmt: skip
+    p.add_argument("--odom-in-field", nargs=3, type=ODOM_IN_FIELD, metavar=("X_M", "Y_M", "YAW_DEG"),
+                   default=(0.0, 0.0, 0.0), help="where the odometry's origin is on the field (x from row 0's near "
+                   "edge, y from the centre line, its heading in degrees): the pose the robot was switched on at, "
+                   "e.g. -0.6 0 0 at the start line (default: the odometry is the field's frame)")  # fmt: skip
     camera.add_argument("--camera-body-frame", action="store_true", help="the cloud is in the camera's body frame "
                         "(x forward), not its optical frame (z forward, x right, y down)")  # fmt: skip
     add_config_options(p, TOPIC_OPTIONS)

@@ -35,7 +35,7 @@ from planlearn.ros.robot_messages import (
     status_message,
 )
 from planlearn.ros.safety import ZERO, Deadman, SafetyLimits
-from planlearn.ros.sensed import SensedRover
+from planlearn.ros.sensed import SensedRover, in_field
 from planlearn.ros.topics import STATUS_HISTORY, Topics, reliable
 from planlearn.terrain.control.controllers import Controller, EnvisageController
 from planlearn.terrain.control.policies import NoPathError, OutOfActions
@@ -65,6 +65,10 @@ class DriveConfig:
     """The topic names."""
     drive: SkidSteer = ROVER_DRIVE
     """The rover's wheel radius, track width and full wheel speed: what an action's ``cmd_vel`` is."""
+    odom_in_field: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Where the odometry's frame is on the field: its origin's x and y (metres; x along the field from row 0's near
+    edge, y from the centre line) and its heading (radians) — the pose where the robot was switched on; zero when
+    the odometry is the field's frame already (the simulator's)."""
     camera: CameraMount = field(default_factory=CameraMount)
     """Where a robot's depth camera sits on the chassis (a cloud not in planlearn's own layout is placed with it
     and resampled onto the rover's imager pixels)."""
@@ -178,7 +182,7 @@ class DriveNode:
         stamps: dict[str, float] = {n: stamp_seconds(inputs[n]) for n in ("points", "odometry", "imu") if n in inputs}
         frame = (cloud_to_frame(points, None) if is_frame_cloud(points)
                  else camera_cloud_to_frame(points, self.config.camera, self.rover.config.imager))  # fmt: skip
-        sensed = odometry_to_sensed(odometry, frame, inputs.get("joints"))
+        sensed = in_field(odometry_to_sensed(odometry, frame, inputs.get("joints")), *self.config.odom_in_field)
         if "sim_state" in inputs:
             from dataclasses import replace
 

@@ -14,8 +14,9 @@ kept from the sensed states, one per decision, by the same rules as a simulated 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -67,6 +68,30 @@ class Sensed:
     sim_state: np.ndarray | None = None
     """The simulator's own physics state (``SIM_STATE``), which a lockstep run in simulation may carry so that its
     decisions equal a run in one process bit for bit; a robot has none."""
+
+
+def in_field(sensed: Sensed, x_m: float, y_m: float, yaw_rad: float) -> Sensed:
+    """Readings whose pose is in another frame (a robot's ``odom``, whose origin is where it was switched on) moved
+    into the field's: that frame's origin is at ``(x_m, y_m)`` of the field, turned by ``yaw_rad``. The velocities
+    are the chassis' own and do not change.
+
+    Args:
+        sensed: the readings, the pose in the robot's frame.
+        x_m: where the robot's frame's origin is along the field (metres).
+        y_m: across it (metres).
+        yaw_rad: how its x axis is turned from the field's (radians, positive left).
+
+    Returns:
+        The readings, the pose in the field's frame.
+    """
+    if (x_m, y_m, yaw_rad) == (0.0, 0.0, 0.0):
+        return sensed
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    px, py, pz = sensed.position_m
+    turn = np.array([math.cos(yaw_rad / 2), 0.0, 0.0, math.sin(yaw_rad / 2)])
+    q = np.empty(4)
+    mujoco.mju_mulQuat(q, turn, np.array(sensed.orientation_wxyz))
+    return replace(sensed, position_m=(x_m + c * px - s * py, y_m + s * px + c * py, pz), orientation_wxyz=_four(q))
 
 
 def sensed_from(rover: Rover, frame: RangeImage) -> Sensed:
