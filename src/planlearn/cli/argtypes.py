@@ -133,6 +133,7 @@ folds = whole(0, 1000)
 tree_depth = whole(0, 10_000)
 # search expansions per field (0: none): the instructor's own bound (InstructorConfig.budget)
 expansions = whole(0, 10_000_000)
+positive_expansions = whole(1, 10_000_000)  # a search that must run (the oracle's budgets)
 # a run's actions: each drives a second and a run times out at 120 s (RoverConfig), so 10 000 is no limit a run meets
 actions = whole(1, 10_000)
 # The step-field limits (terrain.world.stepfield.FieldLimits) the command line's fields are checked against: a width
