@@ -17,7 +17,6 @@ from planlearn.cli.argtypes import (
     folds,
     output_dir,
     output_file,
-    positive_expansions,
     post_width_m,
     seed,
     workers,
@@ -49,12 +48,12 @@ from planlearn.cli.options import (
     world_config,
 )
 from planlearn.cli.terrain_experiment import add_experiment_parser
+from planlearn.cli.terrain_oracle import add_oracle_parser, oracle_verdicts
 from planlearn.errors import OptionError, exit_code, interruption
 from planlearn.terrain.cloning.collect import log_path
 from planlearn.terrain.cloning.dagger import DaggerConfig, dagger
 from planlearn.terrain.control.controllers import CONTROLLERS, DEFAULT_CONTROLLERS, Controller
 from planlearn.terrain.control.instructor import InstructorConfig
-from planlearn.terrain.control.oracle import Verdict
 from planlearn.terrain.control.policies import NoPathError
 from planlearn.terrain.learning.examples import read_example_sets
 from planlearn.terrain.learning.learners import LEARNERS
@@ -82,37 +81,6 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
     jobs = jobs_from_seeds(args.count, args.seed, pattern_spec(args), field_config(args), args.budget)
     print(summarize(calibrate(jobs, args.workers)))
-    return 0
-
-
-def cmd_oracle(args: argparse.Namespace) -> int:
-    from dataclasses import replace
-
-    from planlearn.terrain.control.oracle import OracleConfig, run_oracle
-
-    try:
-        config = OracleConfig(tuple(args.budgets), replace(instructor_config(args), budget=args.budgets[-1]))
-    except ValueError as exc:
-        raise OptionError(f"--budgets: {exc}") from None
-
-    def say(v: Verdict) -> None:  # as each field is done
-        where = (
-            ""
-            if v.crossable
-            else f", stopped in row {v.stopped_row}"
-            + ("" if v.stopped_pallet is None else f" (pallet {v.stopped_pallet + 1})")
-        )
-        print(f"{v.source.field_id}: {'crossable' if v.crossable else 'no path'} at {v.budget or v.tried} "
-              f"expansions ({v.expanded} in all, {v.wall_s:.0f} s){where}", flush=True)  # fmt: skip
-
-    verdicts = run_oracle(sources(args), args.out, config, workers=args.workers, on_verdict=say)
-    crossable = sum(v.crossable for v in verdicts)
-    print(f"crossable: {crossable}/{len(verdicts)} (the largest budget {config.budgets[-1]}); verdicts in {args.out}")
-    for v in verdicts:
-        if not v.crossable:
-            pallet = "" if v.stopped_pallet is None else f", pallet {v.stopped_pallet + 1}"
-            print(f"  no path on {v.source.field_id}: the search got to x = {v.reached_x_m:.2f} m (row "
-                  f"{v.stopped_row}{pallet})")  # fmt: skip
     return 0
 
 
@@ -197,9 +165,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     names = args.controllers
     controllers = named_controllers(names, settings)
     todo = sources(args)
+    verdicts = oracle_verdicts(args.oracle, todo) if args.oracle else None
     result = evaluate(todo, controllers, world=world, workers=args.workers, progress=not args.quiet)
     result = replace(result, model=args.model or SHIPPED_MODEL)
     print(result.table())
+    if verdicts is not None:
+        from planlearn.terrain.control.oracle import oracle_table
+
+        print("\nagainst what the fields allow (" + args.oracle + "):\n" + oracle_table(result, verdicts))
     if args.json:
         result.save(args.json)
         print(f"per-field results in {args.json}")
@@ -293,15 +266,7 @@ def _add_field_commands(terrain: argparse._SubParsersAction) -> None:
     add_executor_options(p, workers=False)
     p.set_defaults(handler=with_executor(cmd_calibrate))
 
-    p = terrain.add_parser("oracle", help="what each field allows: the full-knowledge search with growing budgets "
-                           "(resumable)")  # fmt: skip
-    add_source_options(p)
-    add_instructor_options(p)  # every setting of the search; --budget is replaced by --budgets
-    p.add_argument("--budgets", nargs="+", type=positive_expansions, default=[400, 1000, 3000], metavar="N",
-                   help="expansions of each search in turn, increasing (default 400 1000 3000)")  # fmt: skip
-    p.add_argument("--out", required=True, type=output_file, help="the oracle file (JSON; resumed if it exists)")
-    add_executor_options(p, workers=False)
-    p.set_defaults(handler=with_executor(cmd_oracle))
+    add_oracle_parser(terrain)
 
     p = terrain.add_parser("export-scene", help="write scene.xml + rover.xml of a field for MuJoCo's viewer")
     p.add_argument("field", help="step-field CSV")
@@ -368,6 +333,8 @@ def _add_evaluation_commands(terrain: argparse._SubParsersAction) -> None:
     add_envisage_options(p)
     add_world_options(p)
     p.add_argument("--json", type=output_file, help="write per-field results (each run's path and actions too) here")
+    p.add_argument("--oracle", default=None, metavar="JSON", help="terrain oracle's verdicts of these fields: each "
+                   "controller's share of the crossable fields, and the fields without a path")  # fmt: skip
     p.add_argument("--no-plots", action="store_true", help="no figures beside --json (summary, height maps, tree)")
     p.add_argument(
         "--plot-fields", type=field_limit, default=0, metavar="N", help="height maps of the first N fields only"

@@ -88,3 +88,34 @@ def test_the_command_prints_each_verdict_and_refuses_budgets_that_do_not_grow(
     assert "the search got to x =" in printed
     assert main([*argv[:-3], "--budgets", "400", "100", "--out", str(tmp_path / "o2.json")]) == 2
     assert "--budgets: OracleConfig.budgets must be increasing" in capsys.readouterr().err
+
+
+def test_evaluate_with_the_oracle_reports_the_share_of_the_crossable_fields(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from planlearn.cli.main import main
+
+    out = tmp_path / "oracle.json"
+    run_oracle([FLAT, RUBBLE], out, OracleConfig(budgets=(20,)), workers=1)  # flat crossable, the rubble field not
+    argv = ["terrain", "evaluate", "--count", "1", "--seed", "0", "--pattern", "flat", "--controllers",
+            "always-forward", "--oracle", str(out), "--quiet", "--workers", "1"]  # fmt: skip
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "| always-forward | 1/1 | 1.00 | 1/1 |" in printed
+    missing = ["terrain", "evaluate", "--count", "1", "--seed", "5", "--pattern", "flat", "--oracle", str(out)]
+    assert main(missing) == 2
+    assert "no verdict for flat-s5" in capsys.readouterr().err
+
+
+def test_the_oracle_table_names_the_fields_without_a_path() -> None:
+    from planlearn.terrain.control.controllers import AlwaysForward
+    from planlearn.terrain.control.evaluate import evaluate
+    from planlearn.terrain.control.oracle import oracle_table
+
+    evaluation = evaluate([FLAT, RUBBLE], [AlwaysForward()], workers=1)
+    verdicts = {v.source.field_id: v for v in (verdict(FLAT, OracleConfig(budgets=(20,))),
+                                               verdict(RUBBLE, OracleConfig(budgets=(1,))))}  # fmt: skip
+    table = oracle_table(evaluation, verdicts)
+    assert "crossed of the 1 crossable" in table and f"no path on {RUBBLE.field_id} within 1 expansions" in table
+    with pytest.raises(ValueError, match="no oracle verdict"):
+        oracle_table(evaluation, {FLAT.field_id: verdicts[FLAT.field_id]})

@@ -24,6 +24,7 @@ from planlearn.formats import FormatError, JsonObject
 from planlearn.io import atomic_write_json, read_json
 from planlearn.locks import exclusive
 from planlearn.parallel import Executor, make_executor
+from planlearn.terrain.control.evaluation import Evaluation
 from planlearn.terrain.control.instructor import Instructor, InstructorConfig
 from planlearn.terrain.world.rover import Rover, RoverConfig
 from planlearn.terrain.world.sources import FieldSource, source_from_json, source_json
@@ -199,22 +200,72 @@ def run_oracle(sources: Sequence[FieldSource], out: str | Path, config: OracleCo
 def _load(path: Path, config: OracleConfig) -> dict[str, Verdict]:
     if not path.exists():
         return {}
-    obj = read_json(path)
-    if not isinstance(obj, dict) or obj.get("format") != FORMAT:
-        raise InputError(path, f'not an oracle file (no "format": "{FORMAT}")')
-    weight = obj.get("config", {}).get("weight")
+    verdicts = load_verdicts(path)
+    settings = read_json(path).get("config")
+    weight = settings.get("weight") if isinstance(settings, dict) else None
     if weight != config.search.weight:
         raise InputError(path, f"its searches were weighted {weight}, these {config.search.weight}: another --out")
-    try:
-        verdicts = [Verdict.from_json(v) for v in obj.get("fields", [])]
-    except FormatError as exc:
-        raise InputError(path, str(exc)) from None
-    return {v.source.field_id: v for v in verdicts}
+    return verdicts
 
 
 def _save(path: Path, config: OracleConfig, known: dict[str, Verdict]) -> None:
     atomic_write_json(path, {"format": FORMAT, "version": VERSION, "config": config.to_json(),
                              "fields": [v.to_json() for v in known.values()]})  # fmt: skip
+
+
+def load_verdicts(path: str | Path) -> dict[str, Verdict]:
+    """The verdicts an oracle file holds, by field id (whatever budgets and weight made them).
+
+    Args:
+        path: the oracle file.
+
+    Returns:
+        Its verdicts.
+
+    Raises:
+        InputError: no such file, or not an oracle file.
+    """
+    obj = read_json(path)
+    if not isinstance(obj, dict) or obj.get("format") != FORMAT:
+        raise InputError(path, f'not an oracle file (no "format": "{FORMAT}")')
+    try:
+        return {v.source.field_id: v for v in (Verdict.from_json(x) for x in obj.get("fields", []))}
+    except FormatError as exc:
+        raise InputError(path, str(exc)) from None
+
+
+def oracle_table(evaluation: Evaluation, verdicts: dict[str, Verdict]) -> str:
+    """Each controller's successes against what the fields allow.
+
+    Args:
+        evaluation: the evaluation.
+        verdicts: the oracle's verdicts of (at least) its fields, by field id.
+
+    Returns:
+        Markdown: per controller, the crossable fields it crossed (and the share) beside its raw success; then the
+        fields the oracle found no path on, each with where its search stopped.
+
+    Raises:
+        ValueError: a field of the evaluation without a verdict (the message names them).
+    """
+    missing = [f.field_id for f in evaluation.fields if f.field_id not in verdicts]
+    if missing:
+        raise ValueError(f"no oracle verdict for {', '.join(missing[:5])}{' …' if len(missing) > 5 else ''}: run "
+                         "terrain oracle on the same fields")  # fmt: skip
+    mine = [verdicts[f.field_id] for f in evaluation.fields]
+    n, open_ = len(mine), sum(v.crossable for v in mine)
+    lines = [f"| controller | crossed of the {open_} crossable | share | raw success |", "|---|---|---|---|"]
+    for name in evaluation.controllers:
+        successes = {f.field_id: f.runs[name].success for f in evaluation.fields}
+        crossed, crossable = crossable_share(successes, mine)
+        share = f"{crossed / crossable:.2f}" if crossable else "—"
+        lines.append(f"| {name} | {crossed}/{crossable} | {share} | {sum(successes.values())}/{n} |")
+    for v in mine:
+        if not v.crossable:
+            pallet = "" if v.stopped_pallet is None else f", pallet {v.stopped_pallet + 1}"
+            lines.append(f"\nno path on {v.source.field_id} within {v.tried} expansions: the search got to "
+                         f"x = {v.reached_x_m:.2f} m (row {v.stopped_row}{pallet})")  # fmt: skip
+    return "\n".join(lines)
 
 
 def crossable_share(successes: dict[str, bool], verdicts: Sequence[Verdict]) -> tuple[int, int]:
