@@ -32,6 +32,7 @@ from planlearn.bench import (
     terrain_mapping,
     terrain_mix_tree,
     terrain_nist,
+    terrain_oracle,
     terrain_pretrained,
     terrain_scene,
     video,
@@ -121,6 +122,7 @@ SECTIONS: Mapping[str, Section] = MappingProxyType(
         "terrain-varied-hills": _with_workdir(terrain_hills.bench_varied_hills, "terrain-mix"),
         "terrain-mix-tree": _with_workdir(terrain_mix_tree.bench_mix_tree, "terrain-mix"),
         "terrain-mix-tree-precision": _with_workdir(terrain_mix_tree.bench_tree_precision, "terrain-mix"),
+        "terrain-oracle": _with_workdir(terrain_oracle.bench_oracle, "terrain-oracle"),
         "ros": _with_workdir(ros.bench_ros, "ros"),
         # the diagnostics last: they are about rubble fields (runs/terrain-rubble, instructed there if need be)
         **_diagnostics_sections(),
