@@ -259,7 +259,7 @@ class DriveNode:
             "decision_ms": None if decided is None else round(decided.decision_ms, 2),
             "stopped": refused or self._stop_reason, "outcome": self.ended or "running",
         }  # fmt: skip
-        policy = getattr(self.controller, "policy", None) if isinstance(self.controller, EnvisageController) else None
+        policy = self.controller.policy if isinstance(self.controller, EnvisageController) else None
         if policy is not None:
             status["map_known_share"] = round(policy.map.known_share, 4)
         if final:
