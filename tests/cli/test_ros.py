@@ -28,6 +28,7 @@ def test_a_lockstep_run_over_dds_in_two_processes_is_the_evaluated_run_recorded_
     from planlearn.terrain.control.controllers import EnvisageController
     from planlearn.terrain.control.evaluate import evaluate
     from planlearn.terrain.control.evaluation import Evaluation
+    from planlearn.terrain.learning.pretrained import load_tree
     from planlearn.terrain.world.sources import fields
 
     bag, out = tmp_path / "run.mcap", tmp_path / "run.json"
@@ -37,7 +38,8 @@ def test_a_lockstep_run_over_dds_in_two_processes_is_the_evaluated_run_recorded_
     printed = capsys.readouterr().out
     assert "envisage" in printed and "added by the ROS path" in printed
     got = Evaluation.load(out).fields[0].runs["envisage"]
-    expected = evaluate(fields(1, seed=3201, pattern="rubble"), [EnvisageController()], workers=1)
+    # the command's envisage is the command line's: the shipped tree as its prior
+    expected = evaluate(fields(1, seed=3201, pattern="rubble"), [EnvisageController(prior=load_tree())], workers=1)
     want = expected.fields[0].runs["envisage"]
     assert (got.action_sequence, got.reason, got.path) == (want.action_sequence, want.reason, want.path)
     assert got.number("decisions") == want.number("decisions")  # the controller's own figures came back too
