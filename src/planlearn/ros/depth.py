@@ -16,10 +16,18 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import mujoco
 import numpy as np
 
 from planlearn.ros.messages import cloud_to_points
-from planlearn.terrain.world.sensors import RangeImage, RangeImagerConfig, axis_quat, mul_quat
+from planlearn.terrain.world.sensors import (
+    RangeImage,
+    RangeImagerConfig,
+    axis_quat,
+    imager_mount,
+    mul_quat,
+    tilt_rotation,
+)
 
 if TYPE_CHECKING:
     from sensor_msgs.msg import PointCloud2
@@ -61,21 +69,14 @@ class CameraMount:
             Its body axes in ``base_link`` (3 × 3: the columns are its x, y and z)."""
         q = mul_quat(mul_quat(axis_quat((0, 0, 1), self.yaw_rad), axis_quat((0, 1, 0), self.pitch_rad)),
                      axis_quat((1, 0, 0), self.roll_rad))  # fmt: skip
-        w, x, y, z = q
-        return np.array([
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ])  # fmt: skip
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, q)
+        return rot.reshape(3, 3)
 
 
 def mount_of(rover: Rover, imager: RangeImagerConfig) -> tuple[np.ndarray, np.ndarray]:
     """The simulated imager's mount on a rover's model: its site's position and axes in the chassis frame."""
-    data = rover.sim.data
-    site, chassis = rover.sim.site_id(imager.site), rover.sim.body_id("chassis")
-    body_rot = data.xmat[chassis].reshape(3, 3)
-    position = (data.site_xpos[site] - data.xpos[chassis]) @ body_rot
-    return position, body_rot.T @ data.site_xmat[site].reshape(3, 3)
+    return imager_mount(rover.sim, imager.site)
 
 
 def resample(points_base: np.ndarray, origin: np.ndarray, axes: np.ndarray, imager: RangeImagerConfig) -> RangeImage:
@@ -93,8 +94,7 @@ def resample(points_base: np.ndarray, origin: np.ndarray, axes: np.ndarray, imag
     h, w = imager.height_px, imager.width_px
     d = (np.asarray(points_base, dtype=np.float64) - origin) @ axes  # into the sensor's frame
     if imager.tilt_up_deg:  # the rays were lifted by this much: bring the points down the same way
-        a = math.radians(imager.tilt_up_deg)
-        d = d @ np.array([[math.cos(a), 0.0, -math.sin(a)], [0.0, 1.0, 0.0], [math.sin(a), 0.0, math.cos(a)]])
+        d = d @ tilt_rotation(imager.tilt_up_deg)
     rng = np.linalg.norm(d, axis=1)
     ahead = (d[:, 0] > 1e-9) & (rng >= imager.min_range_m) & (rng <= imager.max_range_m)
     d, rng, kept_base = d[ahead], rng[ahead], np.asarray(points_base, dtype=np.float64)[ahead]

@@ -24,7 +24,7 @@ import numpy as np
 from planlearn.terrain.world.actions import WHEEL_JOINTS
 from planlearn.terrain.world.outcomes import Outcome, Status
 from planlearn.terrain.world.rover import Rover, RoverConfig
-from planlearn.terrain.world.sensors import RangeImage, RangeImagerConfig
+from planlearn.terrain.world.sensors import RangeImage, RangeImagerConfig, axis_quat, imager_mount, mul_quat
 from planlearn.terrain.world.stepfield import StepField
 
 _S = mujoco.mjtState
@@ -88,9 +88,7 @@ def in_field(sensed: Sensed, x_m: float, y_m: float, yaw_rad: float) -> Sensed:
         return sensed
     c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     px, py, pz = sensed.position_m
-    turn = np.array([math.cos(yaw_rad / 2), 0.0, 0.0, math.sin(yaw_rad / 2)])
-    q = np.empty(4)
-    mujoco.mju_mulQuat(q, turn, np.array(sensed.orientation_wxyz))
+    q = mul_quat(axis_quat((0, 0, 1), yaw_rad), np.array(sensed.orientation_wxyz))
     return replace(sensed, position_m=(x_m + c * px - s * py, y_m + s * px + c * py, pz), orientation_wxyz=_four(q))
 
 
@@ -231,10 +229,7 @@ class SensedRover(Rover):
             raise RuntimeError("the sensed rover has no frame yet: sense() first")
         if self._frame.origin_m is not None:
             return self._frame
-        # the rays' origin is the imager's mount on this rover's model, placed as the imager places it
-        data = self.sim.data
-        site, chassis = self.sim.site_id(imager.site), self.sim.body_id("chassis")
-        origin = (data.site_xpos[site] - data.xpos[chassis]) @ data.xmat[chassis].reshape(3, 3)
+        origin, _ = imager_mount(self.sim, imager.site)  # the rays' origin: the mount on this rover's model
         f = self._frame
         return RangeImage(f.range_m, f.points_m, f.valid, origin)
 

@@ -93,10 +93,37 @@ def pixel_directions(config: RangeImagerConfig) -> np.ndarray:
     dirs = np.stack([np.ones_like(tu_grid), -tu_grid, -tv_grid], axis=-1).reshape(-1, 3)
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     if config.tilt_up_deg:
-        a = math.radians(config.tilt_up_deg)  # a rotation about the sensor's y (left) axis by -a lifts +x to +z
-        rot = np.array([[math.cos(a), 0.0, -math.sin(a)], [0.0, 1.0, 0.0], [math.sin(a), 0.0, math.cos(a)]])
-        dirs = dirs @ rot.T
+        dirs = dirs @ tilt_rotation(config.tilt_up_deg).T
     return dirs
+
+
+def tilt_rotation(tilt_up_deg: float) -> np.ndarray:
+    """The rotation that re-aims an imager's rays ``tilt_up_deg`` up (``RangeImagerConfig.tilt_up_deg``).
+
+    Args:
+        tilt_up_deg: the tilt (degrees, positive up).
+
+    Returns:
+        3 × 3, about the sensor's y (left) axis by minus the tilt, which lifts +x towards +z."""
+    a = math.radians(tilt_up_deg)
+    return np.array([[math.cos(a), 0.0, -math.sin(a)], [0.0, 1.0, 0.0], [math.sin(a), 0.0, math.cos(a)]])
+
+
+def imager_mount(sim: Sim, site: str, frame_body: str = "chassis") -> tuple[np.ndarray, np.ndarray]:
+    """Where an imager's site is on the rover in the current state, computed as :class:`RangeImager` places a
+    frame's origin.
+
+    Args:
+        sim: the rover's simulation (``mj_forward`` run).
+        site: the imager's MJCF site.
+        frame_body: the body whose frame the mount is in.
+
+    Returns:
+        The site's position and its axes (3 × 3, columns x, y, z) in ``frame_body``'s frame."""
+    data = sim.data
+    site_id, body = sim.site_id(site), sim.body_id(frame_body)
+    body_rot = data.xmat[body].reshape(3, 3)
+    return (data.site_xpos[site_id] - data.xpos[body]) @ body_rot, body_rot.T @ data.site_xmat[site_id].reshape(3, 3)
 
 
 class RangeImager:
