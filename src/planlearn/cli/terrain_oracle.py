@@ -31,9 +31,7 @@ def cmd_oracle(args: argparse.Namespace) -> int:
 
     def say(v: Verdict) -> None:  # as each field is done
         found = f"crossable at {v.budget}" if v.crossable else f"no path at {v.tried}"
-        where = "" if v.crossable else f", stopped in row {v.stopped_row}"
-        if not v.crossable and v.stopped_pallet is not None:
-            where += f" (pallet {v.stopped_pallet + 1})"
+        where = "" if v.crossable else f", stopped in {v.stopped_at}"
         print(f"{v.source.field_id}: {found} expansions ({v.expanded} in all, {v.wall_s:.0f} s){where}", flush=True)
 
     verdicts = run_oracle(sources(args), args.out, config, workers=args.workers, on_verdict=say)
@@ -41,9 +39,7 @@ def cmd_oracle(args: argparse.Namespace) -> int:
     print(f"crossable: {crossable}/{len(verdicts)} (the largest budget {config.budgets[-1]}); verdicts in {args.out}")
     for v in verdicts:
         if not v.crossable:
-            pallet = "" if v.stopped_pallet is None else f", pallet {v.stopped_pallet + 1}"
-            print(f"  no path on {v.source.field_id}: the search got to x = {v.reached_x_m:.2f} m (row "
-                  f"{v.stopped_row}{pallet})")  # fmt: skip
+            print(f"  no path on {v.source.field_id}: the search got to x = {v.reached_x_m:.2f} m ({v.stopped_at})")
     return 0
 
 

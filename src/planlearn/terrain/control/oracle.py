@@ -83,6 +83,15 @@ class Verdict:
     expanded: int
     wall_s: float
 
+    @property
+    def stopped_at(self) -> str:
+        """Where the search of an uncrossable field stopped, in words (``"row 11, pallet 1"``); empty when found."""
+        if self.crossable:
+            return ""
+        return f"row {self.stopped_row}" + (
+            "" if self.stopped_pallet is None else f", pallet {self.stopped_pallet + 1}"
+        )
+
     def to_json(self) -> JsonObject:
         """The verdict as the oracle file holds it."""
         return {
@@ -200,8 +209,8 @@ def run_oracle(sources: Sequence[FieldSource], out: str | Path, config: OracleCo
 def _load(path: Path, config: OracleConfig) -> dict[str, Verdict]:
     if not path.exists():
         return {}
-    verdicts = load_verdicts(path)
-    settings = read_json(path).get("config")
+    obj, verdicts = _read(path)
+    settings = obj.get("config")
     weight = settings.get("weight") if isinstance(settings, dict) else None
     if weight != config.search.weight:
         raise InputError(path, f"its searches were weighted {weight}, these {config.search.weight}: another --out")
@@ -225,11 +234,16 @@ def load_verdicts(path: str | Path) -> dict[str, Verdict]:
     Raises:
         InputError: no such file, or not an oracle file.
     """
+    return _read(path)[1]
+
+
+def _read(path: str | Path) -> tuple[JsonObject, dict[str, Verdict]]:
+    """An oracle file's object and its verdicts, read once."""
     obj = read_json(path)
     if not isinstance(obj, dict) or obj.get("format") != FORMAT:
         raise InputError(path, f'not an oracle file (no "format": "{FORMAT}")')
     try:
-        return {v.source.field_id: v for v in (Verdict.from_json(x) for x in obj.get("fields", []))}
+        return obj, {v.source.field_id: v for v in (Verdict.from_json(x) for x in obj.get("fields", []))}
     except FormatError as exc:
         raise InputError(path, str(exc)) from None
 
@@ -262,9 +276,8 @@ def oracle_table(evaluation: Evaluation, verdicts: dict[str, Verdict]) -> str:
         lines.append(f"| {name} | {crossed}/{crossable} | {share} | {sum(successes.values())}/{n} |")
     for v in mine:
         if not v.crossable:
-            pallet = "" if v.stopped_pallet is None else f", pallet {v.stopped_pallet + 1}"
             lines.append(f"\nno path on {v.source.field_id} within {v.tried} expansions: the search got to "
-                         f"x = {v.reached_x_m:.2f} m (row {v.stopped_row}{pallet})")  # fmt: skip
+                         f"x = {v.reached_x_m:.2f} m ({v.stopped_at})")  # fmt: skip
     return "\n".join(lines)
 
 
