@@ -14,14 +14,11 @@ Each field's runs are kept in the work directory, so an interrupted section resu
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
-
-import numpy as np
 
 from planlearn.io import atomic_write_json, read_json
 from planlearn.ros.drive_node import DriveConfig
-from planlearn.ros.run import RosRun, run_over_ros
+from planlearn.ros.run import RosRun, latency_summary, run_over_ros
 from planlearn.ros.sim_node import sim_config_for
 from planlearn.terrain.control.controllers import EnvisageController
 from planlearn.terrain.control.envisage import EnvisageConfig
@@ -52,11 +49,6 @@ def _kept(work: Path, source: FieldSource, mode: str) -> tuple[Run, tuple[float,
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_json(path, {"run": result.run.to_json(), "added_latency_ms": list(result.added_latency_ms)})
     return result.run, result.added_latency_ms
-
-
-def _p95(values: list[float]) -> float:
-    ordered = sorted(values)
-    return ordered[min(len(ordered) - 1, math.ceil(0.95 * len(ordered)) - 1)] if ordered else math.nan
 
 
 def bench_ros(work: Path, workers: int = 2) -> str:
@@ -93,11 +85,11 @@ def bench_ros(work: Path, workers: int = 2) -> str:
         f"| same decisions as evaluate | — | {same['lockstep']}/{n} | {same['messages']}/{n} | — | "
         f"{same['real-time']}/{n} |",
     ])  # fmt: skip
-    lat = np.array(latency)
+    median, p95, worst = latency_summary(latency)
     return (
         f"### The envisaging rover over ROS 2\n\n`python -m planlearn.bench --only ros` — rubble seeds {SEED}–"
         f"{SEED + n - 1} (held out), the simulator and the controller in two processes over DDS (Fast DDS, "
         f"this machine), lockstep and real time.\n\n{table}\n\nAdded by the ROS path per lockstep decision "
-        f"(serialise, DDS, deserialise, the executors' wake-ups; {len(lat)} decisions): median "
-        f"{np.median(lat):.1f} ms, p95 {_p95(latency):.1f} ms, max {lat.max():.1f} ms.\n"
+        f"(serialise, DDS, deserialise, the executors' wake-ups; {len(latency)} decisions): median "
+        f"{median:.1f} ms, p95 {p95:.1f} ms, max {worst:.1f} ms.\n"
     )

@@ -161,7 +161,7 @@ def _bag_for(bag: str | None, source: FieldSource, many: bool) -> Path | None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from planlearn.ros.run import run_over_ros
+    from planlearn.ros.run import latency_summary, run_over_ros
     from planlearn.ros.sim_node import sim_config_for
 
     todo = sources(args)
@@ -187,10 +187,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     evaluation = _evaluation(controller, runs, world, settings.envisage, time.perf_counter() - t0)
     print(evaluation.table())
     if latency:
-        ordered = sorted(latency)
-        p95 = ordered[min(len(ordered) - 1, math.ceil(0.95 * len(ordered)) - 1)]
-        print(f"added by the ROS path per decision: median {ordered[len(ordered) // 2]:.1f} ms, p95 {p95:.1f} ms "
-              f"({len(ordered)} decisions)")  # fmt: skip
+        median, p95, _ = latency_summary(latency)
+        print(f"added by the ROS path per decision: median {median:.1f} ms, p95 {p95:.1f} ms "
+              f"({len(latency)} decisions)")  # fmt: skip
     if args.json:
         evaluation.save(args.json)
         print(f"per-field results in {args.json}")

@@ -5,10 +5,11 @@ it. :func:`spin_sim` and :func:`spin_drive` are what ``planlearn ros sim`` and `
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -284,6 +285,19 @@ def _result(watcher: _Watcher, wall_s: float, bag: Path | None, lockstep: bool) 
                if d.get("action") is not None}  # fmt: skip
     added = tuple(round(trips[k] - decided[k], 2) for k in sorted(trips) if k in decided) if lockstep else ()
     return RosRun(run, added, bag)
+
+
+def latency_summary(latency_ms: Sequence[float]) -> tuple[float, float, float]:
+    """The added latency of many decisions, as the command and the benchmark report it.
+
+    Args:
+        latency_ms: each decision's (``RosRun.added_latency_ms``, pooled), milliseconds; not empty.
+
+    Returns:
+        ``(median, p95, max)``: the p95 the nearest rank, a decision's own value."""
+    ordered = sorted(latency_ms)
+    p95 = ordered[min(len(ordered) - 1, math.ceil(0.95 * len(ordered)) - 1)]
+    return float(np.median(ordered)), p95, ordered[-1]
 
 
 def _list(value: JsonValue | None) -> list[JsonValue]:
