@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -184,8 +184,6 @@ class DriveNode:
                  else camera_cloud_to_frame(points, self.config.camera, self.rover.config.imager))  # fmt: skip
         sensed = in_field(odometry_to_sensed(odometry, frame, inputs.get("joints")), *self.config.odom_in_field)
         if "sim_state" in inputs:
-            from dataclasses import replace
-
             sensed = replace(sensed, sim_state=np.array(inputs["sim_state"].data, dtype=np.float64))
         t0 = time.perf_counter()
         outcome = self.rover.sense(sensed)

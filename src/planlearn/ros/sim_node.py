@@ -94,6 +94,7 @@ class SimNode:
         from std_msgs.msg import Float64MultiArray, String
 
         self.rover, self.config, self.drive = rover, config, drive
+        self._state_type = Float64MultiArray
         self.node = Node("planlearn_sim", context=context, namespace=namespace)
         t, qos = config.topics, reliable()
         self._pub = {
@@ -155,8 +156,6 @@ class SimNode:
 
     def _capture(self) -> None:
         """Take the sensors' readings now and make (but do not send) the messages of this state."""
-        from std_msgs.msg import Float64MultiArray
-
         sensed = sensed_from(self.rover, self.rover.frame(self.config.imager, self._rng))
         stamp = sensed.stamp_s
         odometry = sensed_to_odometry(sensed)
@@ -167,7 +166,7 @@ class SimNode:
             ("joints", sensed_to_joints(sensed)),
         ]  # fmt: skip
         if self.config.carry_state:
-            state = Float64MultiArray()
+            state = self._state_type()
             state.data = sim_state_of(self.rover).tolist()
             messages.append(("sim_state", state))
         messages.append(("clock", clock_message(stamp)))
